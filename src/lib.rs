@@ -1,0 +1,30 @@
+//! # dsm — discrete thin-shell mechanics
+//!
+//! A drop-in replacement for the Fortran module `dsm` of Chen's thesis
+//! (Appendix B): edge springs plus dihedral bending on a triangle mesh, with
+//! energy, gradient and **exact** Hessians (closed form or hyper-dual numbers),
+//! dense or sparse.
+//!
+//! Layers, data flowing one way:
+//! - [`mesh`] and [`topology`]: triangle meshes, edges and hinges;
+//! - [`kernels`]: one file per element energy;
+//! - [`term`], [`network`]: families of elements and the legacy spring network;
+//! - [`model`], [`sparse`]: assembly of energy, gradient and Hessians;
+//! - `ffi`: the C ABI under `include/dsm.h`, on which `fortran/dsm.f90` sits.
+//!
+//! Conventions: node ids are 0-based in the Rust API and 1-based in the legacy
+//! (C/Fortran) API; coordinates are node-major `x[3 i + d]`; dense matrices are
+//! column-major; angles are radians.
+
+pub mod error;
+pub mod kernels;
+pub mod mesh;
+pub mod model;
+pub mod network;
+pub mod sparse;
+pub mod term;
+pub mod topology;
+
+pub use error::{DsmError, Result, Status};
+pub use model::Model;
+pub use term::{HessianMethod, Term};

@@ -1,0 +1,319 @@
+//! Assembly: a [`Model`] is a list of [`Term`]s over `nnode` nodes, and
+//! evaluates energy, gradient, dense and sparse Hessians and Hessian-vector
+//! products of their sum.
+//!
+//! Global vectors are node-major, `x[3 i + d]` for 0-based node `i` and
+//! component `d` — the same memory as the legacy `x(3*i-2:3*i)` for 1-based `i`.
+//! Dense Hessians are `ndof x ndof`, column-major (symmetric).
+
+use crate::error::{check_finite, DsmError, Result, Status};
+use crate::sparse::{SparseHessian, SparsePattern};
+use crate::term::{HessianMethod, Term};
+
+/// An element that hit its kernel's degenerate-geometry guard.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DegenerateElement {
+    /// Name of the term (e.g. `"dihedral"`).
+    pub term: &'static str,
+    /// 0-based index of the term within the model.
+    pub term_index: usize,
+    /// 0-based element index within the term.
+    pub element: usize,
+}
+
+/// A set of energy terms over `nnode` nodes (3 degrees of freedom each).
+#[derive(Debug)]
+pub struct Model {
+    nnode: usize,
+    terms: Vec<Box<dyn Term>>,
+    hessian_method: HessianMethod,
+}
+
+impl Model {
+    /// An empty model over `nnode` nodes (zero energy until terms are added).
+    pub fn new(nnode: usize) -> Self {
+        Self {
+            nnode,
+            terms: Vec::new(),
+            hessian_method: HessianMethod::default(),
+        }
+    }
+
+    /// Adds a term; fails when an element names a node `>= nnode`.
+    pub fn with_term(mut self, term: impl Term + 'static) -> Result<Self> {
+        self.add_term(Box::new(term))?;
+        Ok(self)
+    }
+
+    /// Adds a boxed term; fails when an element names a node `>= nnode`.
+    pub fn add_term(&mut self, term: Box<dyn Term>) -> Result<()> {
+        for e in 0..term.len() {
+            if let Some(&n) = term.nodes(e).iter().find(|&&n| n >= self.nnode) {
+                return Err(DsmError::invalid(format!(
+                    "{} element {} names node {} (0-based) but the model has {} nodes",
+                    term.name(),
+                    e,
+                    n,
+                    self.nnode
+                )));
+            }
+        }
+        self.terms.push(term);
+        Ok(())
+    }
+
+    /// Selects how element Hessians are computed (default: [`HessianMethod::Fastest`]).
+    pub fn set_hessian_method(&mut self, method: HessianMethod) {
+        self.hessian_method = method;
+    }
+
+    /// The current element-Hessian method.
+    pub fn hessian_method(&self) -> HessianMethod {
+        self.hessian_method
+    }
+
+    /// Number of nodes.
+    pub fn nnode(&self) -> usize {
+        self.nnode
+    }
+
+    /// Number of degrees of freedom, `3 nnode`.
+    pub fn ndof(&self) -> usize {
+        3 * self.nnode
+    }
+
+    /// The terms, in the order they were added.
+    pub fn terms(&self) -> &[Box<dyn Term>] {
+        &self.terms
+    }
+
+    /// Checks that `x` has `ndof` finite entries; `what` names it in the message.
+    pub fn check_coordinates(&self, what: &str, x: &[f64]) -> Result<()> {
+        if x.len() != self.ndof() {
+            return Err(DsmError::shape(format!(
+                "{what} has {} entries, expected ndof = 3 * nnode = {}",
+                x.len(),
+                self.ndof()
+            )));
+        }
+        check_finite(what, x)
+    }
+
+    fn check_output(&self, what: &str, values: &[f64]) -> Result<()> {
+        check_finite(what, values).map_err(|e| {
+            DsmError::new(
+                Status::NonFinite,
+                format!("{} (overflow: coordinates too large for the parameters?)", e.message),
+            )
+        })
+    }
+
+    /// Total energy at `x` (length `ndof`).
+    pub fn energy(&self, x: &[f64]) -> Result<f64> {
+        self.check_coordinates("x", x)?;
+        let e: f64 = self
+            .terms
+            .iter()
+            .map(|t| (0..t.len()).map(|e| t.energy(e, x)).sum::<f64>())
+            .sum();
+        self.check_output("energy", &[e])?;
+        Ok(e)
+    }
+
+    /// Energy and gradient at `x`; `g` (length `ndof`) is overwritten only on success.
+    pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> Result<f64> {
+        self.check_coordinates("x", x)?;
+        self.check_len("gradient", g.len(), self.ndof())?;
+        let mut grad = vec![0.0; self.ndof()];
+        let mut energy = 0.0;
+        let mut local = [0.0; 3 * MAX_NODES];
+        for t in &self.terms {
+            let k = t.nodes_per_element();
+            for e in 0..t.len() {
+                energy += t.energy_gradient(e, x, &mut local[..3 * k]);
+                scatter_vector(t.nodes(e), &local[..3 * k], &mut grad);
+            }
+        }
+        self.check_output("energy", &[energy])?;
+        self.check_output("gradient", &grad)?;
+        g.copy_from_slice(&grad);
+        Ok(energy)
+    }
+
+    /// Calls `visit(nodes, local_hessian)` for every element, with the local
+    /// Hessian `3k x 3k` column-major. Returns the total energy.
+    pub fn for_each_element_hessian(
+        &self,
+        x: &[f64],
+        mut visit: impl FnMut(&[usize], &[f64]),
+    ) -> Result<f64> {
+        self.check_coordinates("x", x)?;
+        let mut energy = 0.0;
+        let mut g = [0.0; 3 * MAX_NODES];
+        let mut h = vec![0.0; 9 * MAX_NODES * MAX_NODES];
+        for t in &self.terms {
+            let k = t.nodes_per_element();
+            let (gl, hl) = (&mut g[..3 * k], &mut h[..9 * k * k]);
+            for e in 0..t.len() {
+                energy += t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
+                visit(t.nodes(e), hl);
+            }
+        }
+        Ok(energy)
+    }
+
+    /// Dense Hessian at `x`: `h` is `ndof x ndof` column-major, overwritten only on success.
+    pub fn hessian_dense(&self, x: &[f64], h: &mut [f64]) -> Result<()> {
+        let n = self.ndof();
+        self.check_len("hessian", h.len(), n * n)?;
+        let mut dense = vec![0.0; n * n];
+        self.for_each_element_hessian(x, |nodes, hl| {
+            scatter_matrix(nodes, hl, |r, c, v| dense[r + n * c] += v)
+        })?;
+        self.check_output("hessian", &dense)?;
+        h.copy_from_slice(&dense);
+        Ok(())
+    }
+
+    /// The sparsity pattern of the Hessian (both triangles), built once per model.
+    pub fn sparse_pattern(&self) -> SparsePattern {
+        SparsePattern::new(self.ndof(), &self.terms)
+    }
+
+    /// Refills the values of a sparse Hessian built on this model's pattern
+    /// ([`Model::sparse_pattern`]); values are overwritten only on success.
+    pub fn hessian_sparse(&self, x: &[f64], out: &mut SparseHessian) -> Result<()> {
+        let pattern = out.pattern();
+        let mut values = vec![0.0; pattern.nnz()];
+        let positions = pattern.positions();
+        let mut cursor = 0usize;
+        let mut mismatch = pattern.ndof() != self.ndof();
+        self.for_each_element_hessian(x, |nodes, hl| {
+            let k = nodes.len();
+            if mismatch || cursor + k * k > positions.len() {
+                mismatch = true;
+                return;
+            }
+            let pos = &positions[cursor..cursor + k * k];
+            cursor += k * k;
+            let m = 3 * k;
+            for (b, &nb) in nodes.iter().enumerate() {
+                for db in 0..3 {
+                    let col = &hl[m * (3 * b + db)..m * (3 * b + db + 1)];
+                    for a in 0..k {
+                        let base = pattern.value_index(nb, db, pos[b * k + a], 0);
+                        for da in 0..3 {
+                            values[base + da] += col[3 * a + da];
+                        }
+                    }
+                }
+            }
+        })?;
+        if mismatch || cursor != positions.len() {
+            return Err(DsmError::invalid(
+                "sparse Hessian was built on a different model's pattern",
+            ));
+        }
+        self.check_output("hessian", &values)?;
+        out.values_mut().copy_from_slice(&values);
+        Ok(())
+    }
+
+    /// `out = H(x) v` without forming `H` (O(elements) work, O(ndof) memory).
+    pub fn hessian_vector_product(&self, x: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
+        let n = self.ndof();
+        self.check_len("v", v.len(), n)?;
+        self.check_len("out", out.len(), n)?;
+        check_finite("v", v)?;
+        let mut hv = vec![0.0; n];
+        self.for_each_element_hessian(x, |nodes, hl| {
+            scatter_matrix(nodes, hl, |r, c, val| hv[r] += val * v[c])
+        })?;
+        self.check_output("hessian-vector product", &hv)?;
+        out.copy_from_slice(&hv);
+        Ok(())
+    }
+
+    /// The legacy `comphdiff`: column `i` of `h` is `(g(x + eps e_i) - g(x - eps e_i)) / (2 eps)`
+    /// (not symmetrised, as in the thesis). `h` is `ndof x ndof` column-major.
+    pub fn hessian_central_difference(&self, x: &[f64], eps: f64, h: &mut [f64]) -> Result<()> {
+        let n = self.ndof();
+        self.check_coordinates("x", x)?;
+        self.check_len("hessian", h.len(), n * n)?;
+        if !(eps > 0.0 && eps.is_finite()) {
+            return Err(DsmError::invalid(format!("eps = {eps} must be positive")));
+        }
+        let mut dense = vec![0.0; n * n];
+        let (mut xp, mut gp, mut gm) = (x.to_vec(), vec![0.0; n], vec![0.0; n]);
+        for i in 0..n {
+            xp[i] = x[i] + eps;
+            self.energy_gradient(&xp, &mut gp)?;
+            xp[i] = x[i] - eps;
+            self.energy_gradient(&xp, &mut gm)?;
+            xp[i] = x[i];
+            for r in 0..n {
+                dense[r + n * i] = (gp[r] - gm[r]) / (2.0 * eps);
+            }
+        }
+        h.copy_from_slice(&dense);
+        Ok(())
+    }
+
+    /// Elements that hit their degenerate-geometry guard at `x`.
+    pub fn degenerate_elements(&self, x: &[f64]) -> Result<Vec<DegenerateElement>> {
+        self.check_coordinates("x", x)?;
+        let mut out = Vec::new();
+        for (ti, t) in self.terms.iter().enumerate() {
+            for e in 0..t.len() {
+                if t.is_degenerate(e, x) {
+                    out.push(DegenerateElement {
+                        term: t.name(),
+                        term_index: ti,
+                        element: e,
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    fn check_len(&self, what: &str, got: usize, want: usize) -> Result<()> {
+        if got == want {
+            Ok(())
+        } else {
+            Err(DsmError::shape(format!(
+                "{what} has {got} entries, expected {want}"
+            )))
+        }
+    }
+}
+
+/// Largest number of nodes an element may have (the quadratic-fit stencil has 6).
+pub const MAX_NODES: usize = 8;
+
+/// Adds a local node-major vector into the global one.
+#[inline]
+pub fn scatter_vector(nodes: &[usize], local: &[f64], global: &mut [f64]) {
+    for (a, &n) in nodes.iter().enumerate() {
+        for d in 0..3 {
+            global[3 * n + d] += local[3 * a + d];
+        }
+    }
+}
+
+/// Calls `add(global_row, global_col, value)` for every entry of a local
+/// `3k x 3k` column-major Hessian.
+#[inline]
+pub fn scatter_matrix(nodes: &[usize], local: &[f64], mut add: impl FnMut(usize, usize, f64)) {
+    let m = 3 * nodes.len();
+    for (b, &nb) in nodes.iter().enumerate() {
+        for db in 0..3 {
+            let c = 3 * b + db;
+            for (a, &na) in nodes.iter().enumerate() {
+                for da in 0..3 {
+                    add(3 * na + da, 3 * nb + db, local[3 * a + da + m * c]);
+                }
+            }
+        }
+    }
+}

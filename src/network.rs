@@ -1,0 +1,308 @@
+//! The legacy spring network of the thesis's Fortran module: edge springs
+//! ([`BondTerm`]) and dihedral bending ([`DihedralTerm`]) with per-type parameters.
+//!
+//! [`LegacyInput`] carries the arrays of the Fortran `init` call (1-based ids,
+//! column-major lists) and validates them with messages that name the argument
+//! and the offending entry; [`LegacyInput::build`] turns them into a [`Model`].
+
+use crate::error::{check_finite, DsmError, Result};
+use crate::kernels::{bond, dihedral};
+use crate::model::Model;
+use crate::term::{node, HessianMethod, Term};
+
+/// Harmonic edge springs `E = ks (r - r0)^2`, with per-type `ks` and `r0`.
+#[derive(Clone, Debug)]
+pub struct BondTerm {
+    nodes: Vec<[usize; 2]>,
+    types: Vec<usize>,
+    ks: Vec<f64>,
+    r0: Vec<f64>,
+}
+
+impl BondTerm {
+    /// Bonds between 0-based node pairs; `types[e]` indexes `ks` and `r0` (0-based).
+    /// `ks` is the spring constant itself (use [`bond::spring_constant`] for the legacy `S`).
+    pub fn new(nodes: Vec<[usize; 2]>, types: Vec<usize>, ks: Vec<f64>, r0: Vec<f64>) -> Self {
+        Self {
+            nodes,
+            types,
+            ks,
+            r0,
+        }
+    }
+    /// 0-based node pairs.
+    pub fn pairs(&self) -> &[[usize; 2]] {
+        &self.nodes
+    }
+    /// 0-based type of each bond.
+    pub fn types(&self) -> &[usize] {
+        &self.types
+    }
+    /// Spring constant `ks` and rest length `r0` of bond `e`.
+    pub fn params(&self, e: usize) -> (f64, f64) {
+        let t = self.types[e];
+        (self.ks[t], self.r0[t])
+    }
+}
+
+impl Term for BondTerm {
+    fn name(&self) -> &'static str {
+        "bond"
+    }
+    fn len(&self) -> usize {
+        self.nodes.len()
+    }
+    fn nodes_per_element(&self) -> usize {
+        2
+    }
+    fn nodes(&self, e: usize) -> &[usize] {
+        &self.nodes[e]
+    }
+    fn energy(&self, e: usize, x: &[f64]) -> f64 {
+        let [i, j] = self.nodes[e];
+        let (ks, r0) = self.params(e);
+        bond::energy(&node(x, i), &node(x, j), ks, r0)
+    }
+    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
+        let [i, j] = self.nodes[e];
+        let (ks, r0) = self.params(e);
+        let (en, gl) = bond::energy_gradient(&node(x, i), &node(x, j), ks, r0);
+        g.copy_from_slice(gl.as_slice());
+        en
+    }
+    fn energy_gradient_hessian(
+        &self,
+        e: usize,
+        x: &[f64],
+        method: HessianMethod,
+        g: &mut [f64],
+        h: &mut [f64],
+    ) -> f64 {
+        let [i, j] = self.nodes[e];
+        let (ks, r0) = self.params(e);
+        let (xi, xj) = (node(x, i), node(x, j));
+        let (en, gl, hl) = match method {
+            HessianMethod::Fastest => bond::energy_gradient_hessian(&xi, &xj, ks, r0),
+            HessianMethod::HyperDual => bond::energy_gradient_hessian_dual(&xi, &xj, ks, r0),
+        };
+        g.copy_from_slice(gl.as_slice());
+        h.copy_from_slice(hl.as_slice());
+        en
+    }
+    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
+        let [i, j] = self.nodes[e];
+        node(x, i) == node(x, j)
+    }
+}
+
+/// Dihedral bending `E = kb (1 + cos(phi - phi0))`, with per-type `kb` and `phi0`.
+#[derive(Clone, Debug)]
+pub struct DihedralTerm {
+    nodes: Vec<[usize; 4]>,
+    types: Vec<usize>,
+    kb: Vec<f64>,
+    phi0: Vec<f64>,
+}
+
+impl DihedralTerm {
+    /// Hinges over 0-based nodes `(wing1, edge1, edge2, wing2)`; `types[e]` indexes
+    /// `kb` and `phi0` (radians). `kb` is the constant itself (see [`dihedral::bending_constant`]).
+    pub fn new(nodes: Vec<[usize; 4]>, types: Vec<usize>, kb: Vec<f64>, phi0: Vec<f64>) -> Self {
+        Self {
+            nodes,
+            types,
+            kb,
+            phi0,
+        }
+    }
+    /// 0-based node quadruples.
+    pub fn quads(&self) -> &[[usize; 4]] {
+        &self.nodes
+    }
+    /// 0-based type of each hinge.
+    pub fn types(&self) -> &[usize] {
+        &self.types
+    }
+    /// Constant `kb` and phase `phi0` (radians) of hinge `e`.
+    pub fn params(&self, e: usize) -> (f64, f64) {
+        let t = self.types[e];
+        (self.kb[t], self.phi0[t])
+    }
+    fn gather(&self, e: usize, x: &[f64]) -> dihedral::HingeNodes {
+        let n = self.nodes[e];
+        [node(x, n[0]), node(x, n[1]), node(x, n[2]), node(x, n[3])]
+    }
+}
+
+impl Term for DihedralTerm {
+    fn name(&self) -> &'static str {
+        "dihedral"
+    }
+    fn len(&self) -> usize {
+        self.nodes.len()
+    }
+    fn nodes_per_element(&self) -> usize {
+        4
+    }
+    fn nodes(&self, e: usize) -> &[usize] {
+        &self.nodes[e]
+    }
+    fn energy(&self, e: usize, x: &[f64]) -> f64 {
+        let (kb, phi0) = self.params(e);
+        dihedral::energy(&self.gather(e, x), kb, phi0)
+    }
+    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
+        let (kb, phi0) = self.params(e);
+        let (en, gl) = dihedral::energy_gradient(&self.gather(e, x), kb, phi0);
+        g.copy_from_slice(gl.as_slice());
+        en
+    }
+    fn energy_gradient_hessian(
+        &self,
+        e: usize,
+        x: &[f64],
+        _method: HessianMethod,
+        g: &mut [f64],
+        h: &mut [f64],
+    ) -> f64 {
+        let (kb, phi0) = self.params(e);
+        let (en, gl, hl) = dihedral::energy_gradient_hessian_dual(&self.gather(e, x), kb, phi0);
+        g.copy_from_slice(gl.as_slice());
+        h.copy_from_slice(hl.as_slice());
+        en
+    }
+    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
+        dihedral::is_degenerate(&self.gather(e, x))
+    }
+}
+
+/// The arguments of the legacy Fortran `init`, as the caller passed them.
+///
+/// Lists are column-major with 1-based ids, exactly as Fortran stores them:
+/// `blist` is `nbond x 3` (`node1, node2, type`), `dlist` is `ndihedral x 5`
+/// (`n1, n2, n3, n4, type`). `s`, `r0` are per bond type, `b`, `phi0` (radians)
+/// per dihedral type.
+#[derive(Clone, Copy, Debug)]
+pub struct LegacyInput<'a> {
+    /// Bond list, column-major, `blist_rows x blist_cols` (must be 3 columns).
+    pub blist: &'a [i32],
+    /// Rows of `blist` (number of bonds).
+    pub blist_rows: usize,
+    /// Columns of `blist` (must be 3).
+    pub blist_cols: usize,
+    /// Dihedral list, column-major, `dlist_rows x dlist_cols` (must be 5 columns).
+    pub dlist: &'a [i32],
+    /// Rows of `dlist` (number of dihedrals).
+    pub dlist_rows: usize,
+    /// Columns of `dlist` (must be 5).
+    pub dlist_cols: usize,
+    /// 2-D Young's modulus per bond type (`ks = S sqrt(3)/4`).
+    pub s: &'a [f64],
+    /// Rest length per bond type.
+    pub r0: &'a [f64],
+    /// Bending rigidity per dihedral type (`kb = B 2/sqrt(3)`).
+    pub b: &'a [f64],
+    /// Phase per dihedral type, radians (`phi0 = phi_rest - pi` for zero rest energy).
+    pub phi0: &'a [f64],
+    /// Number of nodes (`ndof = 3 nnode`).
+    pub nnode: i64,
+}
+
+impl LegacyInput<'_> {
+    /// Validates the arrays and builds the model. Error messages name the Fortran
+    /// argument and the 1-based entry, e.g. `blist(3,2) = 17 is outside 1..nnode = 12`.
+    pub fn build(&self) -> Result<Model> {
+        if self.nnode <= 0 {
+            return Err(DsmError::invalid(format!(
+                "nnode = {} must be positive",
+                self.nnode
+            )));
+        }
+        let nnode = self.nnode as usize;
+        check_list_shape("blist", self.blist.len(), self.blist_rows, self.blist_cols, 3)?;
+        check_list_shape("dlist", self.dlist.len(), self.dlist_rows, self.dlist_cols, 5)?;
+        check_same_size("S", self.s.len(), "r0_", self.r0.len())?;
+        check_same_size("B", self.b.len(), "phi0_", self.phi0.len())?;
+        check_finite("S", self.s)?;
+        check_finite("r0_", self.r0)?;
+        check_finite("B", self.b)?;
+        check_finite("phi0_", self.phi0)?;
+        let bonds = read_list::<2>("blist", self.blist, self.blist_rows, nnode, self.s.len(), "S")?;
+        let dihedrals =
+            read_list::<4>("dlist", self.dlist, self.dlist_rows, nnode, self.b.len(), "B")?;
+        let (bond_nodes, bond_types) = bonds.into_iter().unzip();
+        let (dih_nodes, dih_types) = dihedrals.into_iter().unzip();
+        let ks = self.s.iter().map(|&s| bond::spring_constant(s)).collect();
+        let kb = self.b.iter().map(|&b| dihedral::bending_constant(b)).collect();
+        Model::new(nnode)
+            .with_term(BondTerm::new(bond_nodes, bond_types, ks, self.r0.to_vec()))?
+            .with_term(DihedralTerm::new(
+                dih_nodes,
+                dih_types,
+                kb,
+                self.phi0.to_vec(),
+            ))
+    }
+}
+
+fn check_list_shape(name: &str, len: usize, rows: usize, cols: usize, want: usize) -> Result<()> {
+    if cols != want {
+        return Err(DsmError::shape(format!(
+            "size({name}, 2) = {cols}, expected {want}"
+        )));
+    }
+    if rows.checked_mul(cols) != Some(len) {
+        return Err(DsmError::shape(format!(
+            "{name} holds {len} entries, expected size({name}, 1) * {cols} = {rows} * {cols}"
+        )));
+    }
+    Ok(())
+}
+
+fn check_same_size(a: &str, na: usize, b: &str, nb: usize) -> Result<()> {
+    if na == nb {
+        Ok(())
+    } else {
+        Err(DsmError::shape(format!(
+            "size({a}) = {na} but size({b}) = {nb}; they must match (one entry per type)"
+        )))
+    }
+}
+
+/// Reads a column-major 1-based element list with `N` node columns and a type
+/// column; returns 0-based `(nodes, type)` per row.
+fn read_list<const N: usize>(
+    name: &str,
+    list: &[i32],
+    rows: usize,
+    nnode: usize,
+    ntypes: usize,
+    type_array: &str,
+) -> Result<Vec<([usize; N], usize)>> {
+    let entry = |r: usize, c: usize| list[r + rows * c];
+    (0..rows)
+        .map(|r| {
+            let mut nodes = [0usize; N];
+            for (c, slot) in nodes.iter_mut().enumerate() {
+                let v = entry(r, c);
+                if v < 1 || v as usize > nnode {
+                    return Err(DsmError::invalid(format!(
+                        "{name}({},{}) = {v} is outside 1..nnode = {nnode}",
+                        r + 1,
+                        c + 1
+                    )));
+                }
+                *slot = v as usize - 1;
+            }
+            let t = entry(r, N);
+            if t < 1 || t as usize > ntypes {
+                return Err(DsmError::invalid(format!(
+                    "{name}({},{}) = {t} is not a type: size({type_array}) = {ntypes}",
+                    r + 1,
+                    N + 1
+                )));
+            }
+            Ok((nodes, t as usize - 1))
+        })
+        .collect()
+}

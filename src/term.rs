@@ -1,0 +1,60 @@
+//! The [`Term`] trait: a family of elements that share one kernel.
+//!
+//! A model is a list of terms (edge springs, hinges, later membrane triangles,
+//! substrates, loads …). Assembly (in [`crate::model`]) gathers each element's
+//! coordinates, calls the term, and scatters the result; a term knows nothing
+//! of threads or global matrices.
+
+/// How element Hessians are computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum HessianMethod {
+    /// The fastest exact path each term offers (closed form where it has one).
+    #[default]
+    Fastest,
+    /// Hyper-dual numbers (`num-dual`) on the element energy: the reference path.
+    HyperDual,
+}
+
+/// A family of elements that share one energy kernel.
+///
+/// Node ids are 0-based. Local arrays are node-major (`[x1, y1, z1, x2, …]`);
+/// local Hessians are `3k x 3k` for `k = nodes_per_element()` and stored
+/// column-major (they are symmetric).
+pub trait Term: Send + Sync + std::fmt::Debug {
+    /// Short name used in messages and reports (e.g. `"bond"`, `"dihedral"`).
+    fn name(&self) -> &'static str;
+    /// Number of elements.
+    fn len(&self) -> usize;
+    /// True when the term has no elements.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Number of nodes of every element of this term.
+    fn nodes_per_element(&self) -> usize;
+    /// The 0-based node ids of element `e`.
+    fn nodes(&self, e: usize) -> &[usize];
+    /// Energy of element `e`; `x` is the global coordinate vector (length `3 nnode`).
+    fn energy(&self, e: usize, x: &[f64]) -> f64;
+    /// Energy of element `e`, writing its local gradient into `g` (length `3k`).
+    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64;
+    /// Energy, local gradient `g` (length `3k`) and local Hessian `h`
+    /// (`3k x 3k`, column-major) of element `e`.
+    fn energy_gradient_hessian(
+        &self,
+        e: usize,
+        x: &[f64],
+        method: HessianMethod,
+        g: &mut [f64],
+        h: &mut [f64],
+    ) -> f64;
+    /// True when element `e` hits its kernel's degenerate-geometry guard at `x`.
+    fn is_degenerate(&self, _e: usize, _x: &[f64]) -> bool {
+        false
+    }
+}
+
+/// Coordinates of node `i` (0-based) from the global vector.
+#[inline]
+pub fn node(x: &[f64], i: usize) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2])
+}
