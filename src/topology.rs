@@ -4,11 +4,11 @@
 
 use std::collections::HashMap;
 
-use crate::error::{DsmError, Result};
+use crate::error::{check_finite, DsmError, Result};
 use crate::kernels::dihedral;
 use crate::mesh::TriMesh;
-use crate::network::{BondTerm, DihedralTerm};
 use crate::model::Model;
+use crate::network::{BondTerm, DihedralTerm};
 use crate::term::node;
 
 /// Edges and hinges of a consistently oriented, manifold triangle mesh.
@@ -115,4 +115,431 @@ pub fn network_at_rest(mesh: &TriMesh, ks: f64, kb: f64) -> Result<Model> {
             vec![kb; nh],
             phi0,
         ))
+}
+
+// ---------------------------------------------------------------------------
+// Legacy topology builder: triangle mesh + material -> the arrays of `init`.
+// ---------------------------------------------------------------------------
+
+/// Isotropic thin-shell material and its Seung–Nelson mapping to the legacy
+/// parameters `S` (per bond type) and `B` (per dihedral type).
+///
+/// Units are the caller's: `young` is a 3-D Young's modulus (force / length²),
+/// `thickness` a length; `S` is then force / length and `B` force · length.
+///
+/// Mapping (checked by `tests/topology_mapping.rs` on equilateral meshes):
+/// - `S = E t`, the 2-D Young's modulus. With `ks = S sqrt(3)/4` a triangular
+///   network of equal springs has exactly that 2-D Young's modulus and a
+///   Poisson's ratio fixed by the lattice at `1/3`: **a network cannot
+///   represent `nu != 1/3`**; `nu` only enters `B`.
+/// - `B = D = E t³ / (12 (1 - nu²))`, the flexural rigidity. With
+///   `kb = 2 B / sqrt(3)` (the thesis's hinge coefficient, eq. 2.44, on an
+///   equilateral mesh) the network's bending rigidity for a mesh inscribed in a
+///   cylinder is `sqrt(3) kb / 2 = B` (Seung & Nelson 1988); the test bends
+///   equilateral meshes of two lattice orientations and checks `D / (2 R²)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShellMaterial {
+    /// Young's modulus `E` (force / length²).
+    pub young: f64,
+    /// Poisson's ratio `nu`, in `(-1, 1/2)`.
+    pub poisson: f64,
+    /// Shell thickness `t` (length).
+    pub thickness: f64,
+}
+
+impl ShellMaterial {
+    /// Validates and builds a material: `E > 0`, `t > 0`, `-1 < nu < 1/2`, all finite.
+    pub fn new(young: f64, poisson: f64, thickness: f64) -> Result<Self> {
+        check_finite("material (E, nu, t)", &[young, poisson, thickness])?;
+        if young <= 0.0 {
+            return Err(DsmError::invalid(format!(
+                "Young's modulus E = {young} must be positive"
+            )));
+        }
+        if thickness <= 0.0 {
+            return Err(DsmError::invalid(format!(
+                "thickness t = {thickness} must be positive"
+            )));
+        }
+        if poisson <= -1.0 || poisson >= 0.5 {
+            return Err(DsmError::invalid(format!(
+                "Poisson's ratio nu = {poisson} must lie in (-1, 0.5)"
+            )));
+        }
+        Ok(Self {
+            young,
+            poisson,
+            thickness,
+        })
+    }
+    /// Legacy `S = E t` (2-D Young's modulus, force / length).
+    pub fn stretching_modulus(&self) -> f64 {
+        self.young * self.thickness
+    }
+    /// Flexural rigidity `D = E t³ / (12 (1 - nu²))` (force · length).
+    pub fn flexural_rigidity(&self) -> f64 {
+        self.young * self.thickness.powi(3) / (12.0 * (1.0 - self.poisson * self.poisson))
+    }
+    /// The legacy `(S, B) = (E t, D)` of this material.
+    pub fn legacy_parameters(&self) -> (f64, f64) {
+        (self.stretching_modulus(), self.flexural_rigidity())
+    }
+}
+
+/// What the builder does with triangles whose orientation disagrees with a neighbour's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Orientation {
+    /// Reject the mesh, naming the two triangles (the default: a mesher that
+    /// writes inconsistent normals usually has a bug worth seeing).
+    #[default]
+    Reject,
+    /// Re-orient by breadth-first search from the first triangle of each
+    /// connected component (which keeps its orientation); fails only on a
+    /// non-orientable surface (e.g. a Möbius strip).
+    Reorient,
+}
+
+/// Options of [`build_legacy`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BuildOptions {
+    /// Merge bond types whose `r0` differ by at most this (length units).
+    /// `None` (default): one type per bond.
+    pub r0_tolerance: Option<f64>,
+    /// Merge dihedral types whose `phi0` differ by at most this (radians).
+    /// `None` (default): one type per dihedral.
+    pub phi0_tolerance: Option<f64>,
+    /// Orientation policy.
+    pub orientation: Orientation,
+    /// A triangle is degenerate when its area is at most this times the square
+    /// of its longest edge (0 = only exactly zero area). Default 0; the CLI uses 1e-12.
+    pub degenerate_tolerance: f64,
+}
+
+/// The arguments of the legacy `init`, built from a mesh (ids 1-based, as Fortran).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegacyModel {
+    /// Number of nodes (`ndof = 3 nnode`).
+    pub nnode: usize,
+    /// Rest coordinates, node-major `x[3 i + d]` (0-based `i`), length `3 nnode`.
+    pub coordinates: Vec<f64>,
+    /// Bond rows `(node1, node2, type)`, 1-based.
+    pub blist: Vec<[i32; 3]>,
+    /// Dihedral rows `(wing1, edge1, edge2, wing2, type)`, 1-based, kernel order.
+    pub dlist: Vec<[i32; 5]>,
+    /// `S` per bond type (2-D Young's modulus).
+    pub s: Vec<f64>,
+    /// `r0_` per bond type (rest length).
+    pub r0: Vec<f64>,
+    /// `B` per dihedral type (bending parameter, `kb = 2 B / sqrt(3)`).
+    pub b: Vec<f64>,
+    /// `phi0_` per dihedral type, radians in `(-pi, pi]` (`phi_rest - pi`).
+    pub phi0: Vec<f64>,
+    /// Number of triangles flipped by [`Orientation::Reorient`] (0 otherwise).
+    pub flipped: usize,
+}
+
+impl LegacyModel {
+    /// `blist` as Fortran stores it: column-major `nbond x 3`.
+    pub fn blist_column_major(&self) -> Vec<i32> {
+        column_major(&self.blist)
+    }
+    /// `dlist` as Fortran stores it: column-major `ndihedral x 5`.
+    pub fn dlist_column_major(&self) -> Vec<i32> {
+        column_major(&self.dlist)
+    }
+    /// Builds the model exactly as the legacy `init` would (through [`LegacyInput`]).
+    ///
+    /// [`LegacyInput`]: crate::network::LegacyInput
+    pub fn to_model(&self) -> Result<Model> {
+        let blist = self.blist_column_major();
+        let dlist = self.dlist_column_major();
+        crate::network::LegacyInput {
+            blist: &blist,
+            blist_rows: self.blist.len(),
+            blist_cols: 3,
+            dlist: &dlist,
+            dlist_rows: self.dlist.len(),
+            dlist_cols: 5,
+            s: &self.s,
+            r0: &self.r0,
+            b: &self.b,
+            phi0: &self.phi0,
+            nnode: self.nnode as i64,
+        }
+        .build()
+    }
+}
+
+fn column_major<const N: usize>(rows: &[[i32; N]]) -> Vec<i32> {
+    let mut out = Vec::with_capacity(rows.len() * N);
+    for c in 0..N {
+        out.extend(rows.iter().map(|r| r[c]));
+    }
+    out
+}
+
+/// Checks a triangle list (0-based ids) for the defects the builder rejects and
+/// returns it consistently oriented, with the number of flipped triangles.
+///
+/// Errors (each naming the 1-based triangle): node id out of range, repeated
+/// node, degenerate triangle (area `<= degenerate_tolerance * longest_edge²`),
+/// duplicate triangle (same three nodes), an edge shared by more than two
+/// triangles, and — under [`Orientation::Reject`] — two neighbours that traverse
+/// their shared edge in the same direction.
+pub fn check_mesh(
+    points: &[[f64; 3]],
+    triangles: &[[usize; 3]],
+    options: &BuildOptions,
+) -> Result<(Vec<[usize; 3]>, usize)> {
+    let nnode = points.len();
+    check_finite(
+        "node coordinates",
+        &points.iter().flatten().copied().collect::<Vec<_>>(),
+    )?;
+    let mut seen: HashMap<[usize; 3], usize> = HashMap::new();
+    let mut edge_use: HashMap<[usize; 2], Vec<usize>> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        if let Some(&n) = tri.iter().find(|&&n| n >= nnode) {
+            return Err(DsmError::invalid(format!(
+                "triangle {} names node {} but the mesh has {nnode} nodes",
+                t + 1,
+                n + 1
+            )));
+        }
+        if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+            return Err(DsmError::invalid(format!(
+                "triangle {} = {:?} repeats a node",
+                t + 1,
+                tri.map(|n| n + 1)
+            )));
+        }
+        let p = tri.map(|n| nalgebra::Vector3::from(points[n]));
+        let area2 = (p[1] - p[0]).cross(&(p[2] - p[0])).norm();
+        let longest = [(p[1] - p[0]), (p[2] - p[1]), (p[0] - p[2])]
+            .iter()
+            .map(|e| e.norm_squared())
+            .fold(0.0, f64::max);
+        if 0.5 * area2 <= options.degenerate_tolerance * longest {
+            return Err(DsmError::invalid(format!(
+                "triangle {} = {:?} is degenerate (area {:.3e}, longest edge {:.3e})",
+                t + 1,
+                tri.map(|n| n + 1),
+                0.5 * area2,
+                longest.sqrt()
+            )));
+        }
+        let mut key = *tri;
+        key.sort_unstable();
+        if let Some(&first) = seen.get(&key) {
+            return Err(DsmError::invalid(format!(
+                "triangle {} = {:?} duplicates triangle {}",
+                t + 1,
+                tri.map(|n| n + 1),
+                first + 1
+            )));
+        }
+        seen.insert(key, t);
+        for k in 0..3 {
+            let (i, j) = (tri[k], tri[(k + 1) % 3]);
+            let users = edge_use.entry([i.min(j), i.max(j)]).or_default();
+            users.push(t);
+            if users.len() > 2 {
+                return Err(DsmError::invalid(format!(
+                    "triangle {} makes edge {}-{} non-manifold: triangles {}, {} and {} share it",
+                    t + 1,
+                    i.min(j) + 1,
+                    i.max(j) + 1,
+                    users[0] + 1,
+                    users[1] + 1,
+                    t + 1
+                )));
+            }
+        }
+    }
+    orient(triangles, &edge_use, options.orientation)
+}
+
+/// True when triangle `tri` traverses the edge `i -> j` (in that direction).
+fn has_directed(tri: &[usize; 3], i: usize, j: usize) -> bool {
+    (0..3).any(|k| tri[k] == i && tri[(k + 1) % 3] == j)
+}
+
+fn orient(
+    triangles: &[[usize; 3]],
+    edge_use: &HashMap<[usize; 2], Vec<usize>>,
+    policy: Orientation,
+) -> Result<(Vec<[usize; 3]>, usize)> {
+    let mut tris = triangles.to_vec();
+    let neighbours = |tri: &[usize; 3], t: usize| -> Vec<(usize, usize, usize)> {
+        (0..3)
+            .filter_map(|k| {
+                let (i, j) = (tri[k], tri[(k + 1) % 3]);
+                let users = &edge_use[&[i.min(j), i.max(j)]];
+                users.iter().find(|&&u| u != t).map(|&u| (u, i, j))
+            })
+            .collect()
+    };
+    if policy == Orientation::Reject {
+        for (t, tri) in tris.iter().enumerate() {
+            for (u, i, j) in neighbours(tri, t) {
+                if has_directed(&tris[u], i, j) {
+                    return Err(DsmError::invalid(format!(
+                        "triangles {} and {} are oriented inconsistently: both traverse \
+                         edge {} -> {} (re-orient the mesh, or use Orientation::Reorient)",
+                        t.min(u) + 1,
+                        t.max(u) + 1,
+                        i + 1,
+                        j + 1
+                    )));
+                }
+            }
+        }
+        return Ok((tris, 0));
+    }
+    let mut visited = vec![false; tris.len()];
+    let mut flipped = 0;
+    for start in 0..tris.len() {
+        if visited[start] {
+            continue;
+        }
+        visited[start] = true;
+        let mut queue = std::collections::VecDeque::from([start]);
+        while let Some(t) = queue.pop_front() {
+            let tri = tris[t];
+            for (u, i, j) in neighbours(&tri, t) {
+                let clash = has_directed(&tris[u], i, j);
+                if visited[u] {
+                    if clash {
+                        return Err(DsmError::invalid(format!(
+                            "the surface is not orientable: triangles {} and {} cannot be \
+                             oriented consistently",
+                            t + 1,
+                            u + 1
+                        )));
+                    }
+                } else {
+                    if clash {
+                        tris[u].swap(1, 2);
+                        flipped += 1;
+                    }
+                    visited[u] = true;
+                    queue.push_back(u);
+                }
+            }
+        }
+    }
+    Ok((tris, flipped))
+}
+
+/// Assigns types to `values`: with `tol = None` one type per value; otherwise
+/// sorted values are clustered greedily (each cluster spans at most `tol`) and
+/// every member gets the cluster's mean. Returns (1-based type per value, value per type).
+fn assign_types(values: &[f64], tol: Option<f64>) -> (Vec<i32>, Vec<f64>) {
+    let Some(tol) = tol else {
+        return ((1..=values.len() as i32).collect(), values.to_vec());
+    };
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let mut types = vec![0i32; values.len()];
+    let mut reps: Vec<f64> = Vec::new();
+    let mut k = 0;
+    while k < order.len() {
+        let start = values[order[k]];
+        let mut end = k;
+        while end < order.len() && values[order[end]] - start <= tol {
+            end += 1;
+        }
+        let members = &order[k..end];
+        let mean = members.iter().map(|&m| values[m]).sum::<f64>() / members.len() as f64;
+        reps.push(mean);
+        for &m in members {
+            types[m] = reps.len() as i32;
+        }
+        k = end;
+    }
+    (types, reps)
+}
+
+/// Wraps an angle into `(-pi, pi]`.
+fn wrap_angle(a: f64) -> f64 {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let w = a - two_pi * (a / two_pi).round();
+    if w <= -std::f64::consts::PI {
+        w + two_pi
+    } else {
+        w
+    }
+}
+
+/// Builds the legacy `init` arrays of the spring network whose rest state is
+/// the mesh: one bond per edge with `r0` its rest length, one dihedral per
+/// interior edge (node order of [`Topology::hinges`], 1-based) with
+/// `phi0 = phi_rest - pi` wrapped into `(-pi, pi]`, so the rest shape has zero
+/// energy and zero gradient and is a minimum. `s` and `b` are the legacy `S`
+/// and `B` given to every type (see [`ShellMaterial`]).
+///
+/// `points` are the rest coordinates, `triangles` 0-based; the mesh is first
+/// checked by [`check_mesh`]. Bonds are sorted by `(node1, node2)`, `node1 < node2`.
+pub fn build_legacy(
+    points: &[[f64; 3]],
+    triangles: &[[usize; 3]],
+    s: f64,
+    b: f64,
+    options: &BuildOptions,
+) -> Result<LegacyModel> {
+    check_finite("S, B", &[s, b])?;
+    for (name, tol) in [
+        ("r0", options.r0_tolerance),
+        ("phi0", options.phi0_tolerance),
+    ] {
+        if let Some(t) = tol {
+            if !(t >= 0.0 && t.is_finite()) {
+                return Err(DsmError::invalid(format!(
+                    "{name} tolerance = {t} must be finite and non-negative"
+                )));
+            }
+        }
+    }
+    if points.len() > i32::MAX as usize {
+        return Err(DsmError::invalid(
+            "more nodes than a Fortran integer can index",
+        ));
+    }
+    let (tris, flipped) = check_mesh(points, triangles, options)?;
+    let topo = Topology::new(points.len(), &tris)?;
+    let x: Vec<f64> = points.iter().flatten().copied().collect();
+    let r0: Vec<f64> = topo
+        .edges
+        .iter()
+        .map(|&[i, j]| (node(&x, i) - node(&x, j)).norm())
+        .collect();
+    let phi0: Vec<f64> = topo
+        .hinges
+        .iter()
+        .map(|h| wrap_angle(hinge_angle(&x, h) - std::f64::consts::PI))
+        .collect();
+    let (btype, r0_types) = assign_types(&r0, options.r0_tolerance);
+    let (dtype, phi0_types) = assign_types(&phi0, options.phi0_tolerance);
+    let id = |n: usize| n as i32 + 1;
+    Ok(LegacyModel {
+        nnode: points.len(),
+        coordinates: x,
+        blist: topo
+            .edges
+            .iter()
+            .zip(&btype)
+            .map(|(&[i, j], &t)| [id(i), id(j), t])
+            .collect(),
+        dlist: topo
+            .hinges
+            .iter()
+            .zip(&dtype)
+            .map(|(h, &t)| [id(h[0]), id(h[1]), id(h[2]), id(h[3]), t])
+            .collect(),
+        s: vec![s; r0_types.len()],
+        r0: r0_types,
+        b: vec![b; phi0_types.len()],
+        phi0: phi0_types,
+        flipped,
+    })
 }
