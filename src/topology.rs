@@ -234,6 +234,9 @@ pub struct LegacyModel {
     pub b: Vec<f64>,
     /// `phi0_` per dihedral type, radians in `(-pi, pi]` (`phi_rest - pi`).
     pub phi0: Vec<f64>,
+    /// The mesh's triangles, 0-based, consistently oriented (after any
+    /// re-orientation); empty when the model was read from a file without them.
+    pub triangles: Vec<[usize; 3]>,
     /// Number of triangles flipped by [`Orientation::Reorient`] (0 otherwise).
     pub flipped: usize,
 }
@@ -540,6 +543,7 @@ pub fn build_legacy(
         r0: r0_types,
         b: vec![b; phi0_types.len()],
         phi0: phi0_types,
+        triangles: tris,
         flipped,
     })
 }

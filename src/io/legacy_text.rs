@@ -1,1 +1,197 @@
+//! A small text format for the legacy `init` arrays (`dsm topology -o model.txt`).
+//!
+//! ```text
+//! # dsm legacy model 1          <- first line (the version tag is required)
+//! nnode 4                       <- then sections, each a header and its rows:
+//! coordinates                   <- nnode rows "x y z": rest coordinates
+//! bond_types 5                  <- rows "S r0": 2-D Young's modulus, rest length
+//! dihedral_types 1              <- rows "B phi0": bending parameter, phase (radians)
+//! bonds 5                       <- rows "i j type", 1-based
+//! dihedrals 1                   <- rows "i1 i2 i3 i4 type", 1-based, kernel order
+//! triangles 2                   <- rows "i j k", 1-based (optional; used for VTK output)
+//! ```
+//!
+//! `#` starts a comment anywhere; blank lines are ignored; numbers are written
+//! in shortest round-trip form, so write → read is exact. Sections may come
+//! in any order after `nnode`; each must appear at most once. The reader
+//! validates the arrays as `init` would (ids and types in range, finite values).
 
+use std::fmt::Write as _;
+
+use super::{parse_f64, parse_i64};
+use crate::error::{DsmError, Result};
+use crate::topology::LegacyModel;
+
+/// The required first line.
+pub const HEADER: &str = "# dsm legacy model 1";
+
+/// Writes `model` in the text format.
+pub fn to_string(model: &LegacyModel) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{HEADER}");
+    let _ = writeln!(
+        s,
+        "# init arrays: E = sum ks (r - r0)^2 + sum kb (1 + cos(phi - phi0)), ks = S sqrt(3)/4, kb = 2 B / sqrt(3)"
+    );
+    let _ = writeln!(s, "nnode {}", model.nnode);
+    let _ = writeln!(s, "coordinates");
+    for p in model.coordinates.chunks(3) {
+        let _ = writeln!(s, "{:e} {:e} {:e}", p[0], p[1], p[2]);
+    }
+    let _ = writeln!(s, "bond_types {}", model.s.len());
+    for (a, b) in model.s.iter().zip(&model.r0) {
+        let _ = writeln!(s, "{a:e} {b:e}");
+    }
+    let _ = writeln!(s, "dihedral_types {}", model.b.len());
+    for (a, b) in model.b.iter().zip(&model.phi0) {
+        let _ = writeln!(s, "{a:e} {b:e}");
+    }
+    let _ = writeln!(s, "bonds {}", model.blist.len());
+    for r in &model.blist {
+        let _ = writeln!(s, "{} {} {}", r[0], r[1], r[2]);
+    }
+    let _ = writeln!(s, "dihedrals {}", model.dlist.len());
+    for r in &model.dlist {
+        let _ = writeln!(s, "{} {} {} {} {}", r[0], r[1], r[2], r[3], r[4]);
+    }
+    if !model.triangles.is_empty() {
+        let _ = writeln!(s, "triangles {}", model.triangles.len());
+        for t in &model.triangles {
+            let _ = writeln!(s, "{} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+        }
+    }
+    s
+}
+
+/// Meaningful lines: (1-based line number, fields), comments stripped.
+fn tokens(text: &str) -> impl Iterator<Item = (usize, Vec<&str>)> {
+    text.lines().enumerate().filter_map(|(k, l)| {
+        let l = l.split('#').next().unwrap_or("");
+        let f: Vec<&str> = l.split_whitespace().collect();
+        (!f.is_empty()).then_some((k + 1, f))
+    })
+}
+
+/// Reads the text format; errors name the 1-based line.
+pub fn from_str(text: &str) -> Result<LegacyModel> {
+    if text.lines().next().map(str::trim) != Some(HEADER) {
+        return Err(DsmError::invalid(format!(
+            "line 1: not a dsm legacy model file (expected first line '{HEADER}')"
+        )));
+    }
+    let mut lines = tokens(text).peekable();
+    let (l, f) = lines
+        .next()
+        .ok_or_else(|| DsmError::invalid("the file ends before 'nnode N'"))?;
+    if f.len() != 2 || f[0] != "nnode" {
+        return Err(DsmError::invalid(format!("line {l}: expected 'nnode N'")));
+    }
+    let nnode = count(f[1], l, "nnode")?;
+    let mut m = LegacyModel {
+        nnode,
+        coordinates: Vec::new(),
+        blist: Vec::new(),
+        dlist: Vec::new(),
+        s: Vec::new(),
+        r0: Vec::new(),
+        b: Vec::new(),
+        phi0: Vec::new(),
+        triangles: Vec::new(),
+        flipped: 0,
+    };
+    let mut seen: Vec<&str> = Vec::new();
+    while let Some((l, f)) = lines.next() {
+        let name = f[0];
+        if seen.contains(&name) {
+            return Err(DsmError::invalid(format!(
+                "line {l}: section '{name}' appears twice"
+            )));
+        }
+        let (n, width) = match (name, f.len()) {
+            ("coordinates", 1) => (nnode, 3),
+            ("bond_types" | "dihedral_types", 2) => (count(f[1], l, name)?, 2),
+            ("bonds", 2) => (count(f[1], l, name)?, 3),
+            ("dihedrals", 2) => (count(f[1], l, name)?, 5),
+            ("triangles", 2) => (count(f[1], l, name)?, 3),
+            _ => {
+                return Err(DsmError::invalid(format!(
+                    "line {l}: expected a section header (coordinates, bond_types N, \
+                     dihedral_types N, bonds N, dihedrals N, triangles N), found '{}'",
+                    f.join(" ")
+                )))
+            }
+        };
+        seen.push(name);
+        for row in 0..n {
+            let (rl, rf) = lines.next().ok_or_else(|| {
+                DsmError::invalid(format!(
+                    "the file ends in section '{name}' (line {l}) after {row} of {n} rows"
+                ))
+            })?;
+            if rf.len() != width {
+                return Err(DsmError::invalid(format!(
+                    "line {rl}: a '{name}' row needs {width} fields, found {}",
+                    rf.len()
+                )));
+            }
+            match name {
+                "coordinates" => {
+                    for t in &rf {
+                        m.coordinates.push(parse_f64(t, rl, "coordinate")?);
+                    }
+                }
+                "bond_types" => {
+                    m.s.push(parse_f64(rf[0], rl, "S")?);
+                    m.r0.push(parse_f64(rf[1], rl, "r0")?);
+                }
+                "dihedral_types" => {
+                    m.b.push(parse_f64(rf[0], rl, "B")?);
+                    m.phi0.push(parse_f64(rf[1], rl, "phi0")?);
+                }
+                "bonds" => m.blist.push(ints::<3>(&rf, rl)?),
+                "dihedrals" => m.dlist.push(ints::<5>(&rf, rl)?),
+                _ => {
+                    let t = ints::<3>(&rf, rl)?;
+                    let mut tri = [0usize; 3];
+                    for (k, &v) in t.iter().enumerate() {
+                        if v < 1 || v as usize > nnode {
+                            return Err(DsmError::invalid(format!(
+                                "line {rl}: triangle node {v} is outside 1..nnode = {nnode}"
+                            )));
+                        }
+                        tri[k] = v as usize - 1;
+                    }
+                    m.triangles.push(tri);
+                }
+            }
+        }
+    }
+    if !seen.contains(&"coordinates") {
+        return Err(DsmError::invalid("the file has no 'coordinates' section"));
+    }
+    m.to_model()?; // validates ids and types exactly as init would
+    Ok(m)
+}
+
+fn count(tok: &str, line: usize, what: &str) -> Result<usize> {
+    let v = parse_i64(tok, line, what)?;
+    if !(0..=100_000_000).contains(&v) {
+        return Err(DsmError::invalid(format!(
+            "line {line}: {what} = {v} must be in 0..=1e8"
+        )));
+    }
+    Ok(v as usize)
+}
+
+fn ints<const N: usize>(f: &[&str], line: usize) -> Result<[i32; N]> {
+    let mut out = [0i32; N];
+    for (k, t) in f.iter().enumerate() {
+        let v = parse_i64(t, line, "id")?;
+        out[k] = i32::try_from(v).map_err(|_| {
+            DsmError::invalid(format!(
+                "line {line}: id {v} does not fit a Fortran integer"
+            ))
+        })?;
+    }
+    Ok(out)
+}
