@@ -61,7 +61,7 @@ impl VtuWriter {
                 .collect::<Vec<_>>(),
             triangles,
         );
-        if x.len() % 3 != 0 {
+        if !x.len().is_multiple_of(3) {
             w.point_data.push(DataArray {
                 name: "(coordinates)".into(),
                 components: 3,
@@ -301,7 +301,7 @@ pub fn read_vtu(text: &str) -> Result<VtuData> {
             .collect::<Result<_>>()?;
         match section {
             "Points" => {
-                if components != 3 || values.len() % 3 != 0 {
+                if components != 3 || !values.len().is_multiple_of(3) {
                     return Err(bad("points need 3 components"));
                 }
                 out.points = values.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
@@ -333,7 +333,7 @@ pub fn read_vtu(text: &str) -> Result<VtuData> {
         }
         rest = &rest[body_end + "</DataArray>".len()..];
     }
-    if conn.len() % 3 != 0 {
+    if !conn.len().is_multiple_of(3) {
         return Err(bad("connectivity is not a list of triangles"));
     }
     out.triangles = conn.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();
