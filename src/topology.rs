@@ -237,6 +237,10 @@ pub struct LegacyModel {
     /// The mesh's triangles, 0-based, consistently oriented (after any
     /// re-orientation); empty when the model was read from a file without them.
     pub triangles: Vec<[usize; 3]>,
+    /// Named node sets (e.g. ABAQUS `*Nset`s for boundary conditions): upper-case
+    /// name and sorted 0-based node ids. Not used by `init`; carried to the
+    /// text format and to LAMMPS `group` commands.
+    pub node_sets: Vec<(String, Vec<usize>)>,
     /// Number of triangles flipped by [`Orientation::Reorient`] (0 otherwise).
     pub flipped: usize,
 }
@@ -544,6 +548,7 @@ pub fn build_legacy(
         b: vec![b; phi0_types.len()],
         phi0: phi0_types,
         triangles: tris,
+        node_sets: Vec::new(),
         flipped,
     })
 }

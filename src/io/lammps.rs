@@ -111,6 +111,38 @@ pub fn bounding_box(x: &[f64]) -> ([f64; 3], [f64; 3]) {
 /// A LAMMPS input script that reads `data_file` and evaluates the legacy energy
 /// (`run 0`); `pe` is the legacy `E`, `-grad E` the per-atom forces.
 pub fn input_script(data_file: &str) -> String {
+    input_script_with_groups(data_file, &[])
+}
+
+/// [`input_script`] plus one `group NAME id …` per node set (0-based ids in
+/// `node_sets`, written 1-based), ready for e.g. `fix 1 NAME setforce 0 0 0`.
+pub fn input_script_with_groups(data_file: &str, node_sets: &[(String, Vec<usize>)]) -> String {
+    let mut s = script_body(data_file);
+    for (name, ids) in node_sets {
+        let safe: String = name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let list: Vec<String> = ids.iter().map(|i| (i + 1).to_string()).collect();
+        let _ = writeln!(s, "group          {safe} id {}", list.join(" "));
+    }
+    if !node_sets.is_empty() {
+        let _ = writeln!(
+            s,
+            "# e.g. clamp a set: fix clamp <group> setforce 0.0 0.0 0.0"
+        );
+    }
+    s.push_str("run            0\n");
+    s
+}
+
+fn script_body(data_file: &str) -> String {
     format!(
         "# dsm legacy spring network in LAMMPS: E = sum K (r - r0)^2 + sum K [1 + cos(phi - d)]\n\
          units          lj          # the data file is in the caller's units; lj does no conversion\n\
@@ -123,8 +155,7 @@ pub fn input_script(data_file: &str) -> String {
          read_data      {data_file}\n\
          comm_modify    cutoff 4.0  # at least the longest dihedral span when run in parallel\n\
          thermo_style   custom step pe ebond edihed fnorm fmax\n\
-         thermo_modify  format float %23.16e\n\
-         run            0\n"
+         thermo_modify  norm no format float %23.16e\n"
     )
 }
 
@@ -261,6 +292,7 @@ pub fn from_data_str(text: &str) -> Result<LegacyModel> {
         b: dcoef.iter().map(|c| c.0).collect(),
         phi0: dcoef.iter().map(|c| c.1).collect(),
         triangles: Vec::new(),
+        node_sets: Vec::new(),
         flipped: 0,
     };
     m.to_model()?;

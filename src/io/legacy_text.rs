@@ -9,6 +9,7 @@
 //! bonds 5                       <- rows "i j type", 1-based
 //! dihedrals 1                   <- rows "i1 i2 i3 i4 type", 1-based, kernel order
 //! triangles 2                   <- rows "i j k", 1-based (optional; used for VTK output)
+//! nset LEFT 2                   <- rows "i", 1-based: a named node set (optional, repeatable)
 //! ```
 //!
 //! `#` starts a comment anywhere; blank lines are ignored; numbers are written
@@ -60,6 +61,12 @@ pub fn to_string(model: &LegacyModel) -> String {
             let _ = writeln!(s, "{} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
         }
     }
+    for (name, ids) in &model.node_sets {
+        let _ = writeln!(s, "nset {name} {}", ids.len());
+        for i in ids {
+            let _ = writeln!(s, "{}", i + 1);
+        }
+    }
     s
 }
 
@@ -97,11 +104,43 @@ pub fn from_str(text: &str) -> Result<LegacyModel> {
         b: Vec::new(),
         phi0: Vec::new(),
         triangles: Vec::new(),
+        node_sets: Vec::new(),
         flipped: 0,
     };
     let mut seen: Vec<&str> = Vec::new();
     while let Some((l, f)) = lines.next() {
         let name = f[0];
+        if name == "nset" {
+            if f.len() != 3 {
+                return Err(DsmError::invalid(format!(
+                    "line {l}: expected 'nset NAME N'"
+                )));
+            }
+            let set = f[1].to_uppercase();
+            if m.node_sets.iter().any(|(n, _)| *n == set) {
+                return Err(DsmError::invalid(format!(
+                    "line {l}: node set {set} appears twice"
+                )));
+            }
+            let n = count(f[2], l, "nset size")?;
+            let mut ids = Vec::with_capacity(n.min(1 << 20));
+            for row in 0..n {
+                let (rl, rf) = lines.next().ok_or_else(|| {
+                    DsmError::invalid(format!(
+                        "the file ends in node set {set} (line {l}) after {row} of {n} rows"
+                    ))
+                })?;
+                let v = parse_i64(rf[0], rl, "node id")?;
+                if rf.len() != 1 || v < 1 || v as usize > nnode {
+                    return Err(DsmError::invalid(format!(
+                        "line {rl}: a node set row is one node id in 1..nnode = {nnode}"
+                    )));
+                }
+                ids.push(v as usize - 1);
+            }
+            m.node_sets.push((set, ids));
+            continue;
+        }
         if seen.contains(&name) {
             return Err(DsmError::invalid(format!(
                 "line {l}: section '{name}' appears twice"

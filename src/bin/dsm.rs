@@ -1,0 +1,464 @@
+//! `dsm`: command-line bridge between ABAQUS meshes, the legacy `init` arrays,
+//! LAMMPS data files and ParaView.
+//!
+//! ```text
+//! dsm info mesh.inp                                   # counts, quality, bounding box, sets
+//! dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt
+//! dsm lammps-data model.txt -o shell.data [--script in.shell]
+//! dsm vtk model.txt -o shell.vtu [--coords deformed.txt]   # or: dsm vtk mesh.inp -o mesh.vtu
+//! ```
+//!
+//! Errors go to stderr as `dsm: error: …` with exit status 1 (2 for usage errors).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use dsm::io::abaqus::{read_inp, AbaqusMesh, InpOptions};
+use dsm::io::{lammps, legacy_text, read_text, vtk, write_text};
+use dsm::topology::{build_legacy, BuildOptions, LegacyModel, Orientation, ShellMaterial};
+use dsm::{DsmError, Result};
+
+#[derive(Parser)]
+#[command(
+    name = "dsm",
+    version,
+    about = "Discrete thin-shell mechanics: ABAQUS meshes in, legacy init arrays, LAMMPS data and ParaView files out",
+    long_about = "Discrete thin-shell mechanics (the thesis's legacy spring network: \
+                  E = sum ks (r - r0)^2 + sum kb (1 + cos(phi - phi0)), ks = S sqrt(3)/4, kb = 2 B / sqrt(3)).\n\n\
+                  Typical pipeline:\n  dsm info mesh.inp\n  dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt\n  \
+                  dsm lammps-data model.txt -o shell.data --script in.shell\n  dsm vtk model.txt -o shell.vtu"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print counts, mesh quality, bounding box and sets of an ABAQUS .inp mesh.
+    Info {
+        /// ABAQUS input file with *Node and S3/S3R/STRI3 *Element blocks.
+        mesh: PathBuf,
+        /// Skip unknown keywords instead of failing.
+        #[arg(long)]
+        allow_unknown: bool,
+    },
+    /// Build the legacy init arrays (bonds, dihedrals, S, r0, B, phi0) from a mesh.
+    ///
+    /// S = E t (2-D Young's modulus; the network's Poisson ratio is always 1/3)
+    /// and B = E t^3 / (12 (1 - nu^2)) (flexural rigidity); r0 and phi0 are
+    /// measured on the mesh, so it is the stress-free rest state.
+    Topology {
+        /// ABAQUS input file.
+        mesh: PathBuf,
+        /// Young's modulus E (force / length^2).
+        #[arg(long = "E", value_name = "E", allow_negative_numbers = true)]
+        young: f64,
+        /// Poisson's ratio nu, in (-1, 0.5); enters B only.
+        #[arg(long = "nu", value_name = "NU", allow_negative_numbers = true)]
+        poisson: f64,
+        /// Shell thickness t (length).
+        #[arg(long = "t", value_name = "T", allow_negative_numbers = true)]
+        thickness: f64,
+        /// Output file (dsm legacy model text format).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Merge bond types whose rest lengths differ by at most this (length).
+        #[arg(long, value_name = "TOL")]
+        r0_tol: Option<f64>,
+        /// Merge dihedral types whose phi0 differ by at most this (radians).
+        #[arg(long, value_name = "TOL")]
+        phi0_tol: Option<f64>,
+        /// Re-orient triangles consistently (BFS) instead of rejecting the mesh.
+        #[arg(long)]
+        reorient: bool,
+        /// Triangles with area <= TOL * (longest edge)^2 are rejected as degenerate.
+        #[arg(long, value_name = "TOL", default_value_t = 1e-12)]
+        degenerate_tol: f64,
+        /// Skip unknown keywords in the .inp instead of failing.
+        #[arg(long)]
+        allow_unknown: bool,
+    },
+    /// Write a LAMMPS data file (bond harmonic + dihedral fourier) of a legacy model.
+    LammpsData {
+        /// Legacy model text file (from `dsm topology`).
+        model: PathBuf,
+        /// Output LAMMPS data file.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Also write a LAMMPS input script that reads the data file and evaluates the energy.
+        #[arg(long, value_name = "FILE")]
+        script: Option<PathBuf>,
+    },
+    /// Write a ParaView .vtu: a legacy model (with energy densities) or an .inp mesh (with its sets).
+    Vtk {
+        /// Legacy model text file (needs its triangles section) or ABAQUS .inp file.
+        input: PathBuf,
+        /// Output .vtu file.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Deformed coordinates, one "x y z" row per node (model input only):
+        /// adds displacement and the per-triangle membrane/bending energy densities there.
+        #[arg(long, value_name = "FILE")]
+        coords: Option<PathBuf>,
+        /// Skip unknown keywords in an .inp instead of failing.
+        #[arg(long)]
+        allow_unknown: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("dsm: error: {}", e.message);
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cmd: Command) -> Result<()> {
+    match cmd {
+        Command::Info {
+            mesh,
+            allow_unknown,
+        } => {
+            let m = read_inp(
+                &mesh,
+                InpOptions {
+                    allow_unknown_keywords: allow_unknown,
+                },
+            )?;
+            print!("{}", info(&mesh, &m));
+            Ok(())
+        }
+        Command::Topology {
+            mesh,
+            young,
+            poisson,
+            thickness,
+            output,
+            r0_tol,
+            phi0_tol,
+            reorient,
+            degenerate_tol,
+            allow_unknown,
+        } => {
+            let mat = ShellMaterial::new(young, poisson, thickness)?;
+            let m = read_inp(
+                &mesh,
+                InpOptions {
+                    allow_unknown_keywords: allow_unknown,
+                },
+            )?;
+            let opts = BuildOptions {
+                r0_tolerance: r0_tol,
+                phi0_tolerance: phi0_tol,
+                orientation: if reorient {
+                    Orientation::Reorient
+                } else {
+                    Orientation::Reject
+                },
+                degenerate_tolerance: degenerate_tol,
+            };
+            let (s, b) = mat.legacy_parameters();
+            let mut legacy = build_legacy(&m.points, &m.triangles, s, b, &opts)
+                .map_err(|e| in_file(&mesh, e))?;
+            legacy.node_sets = m.nsets.into_iter().collect();
+            write_text(&output, &legacy_text::to_string(&legacy))?;
+            eprintln!(
+                "dsm: {} nodes, {} triangles -> {} bonds ({} types), {} dihedrals ({} types); \
+                 S = {s:e}, B = {b:e}{}; wrote {}",
+                legacy.nnode,
+                legacy.triangles.len(),
+                legacy.blist.len(),
+                legacy.r0.len(),
+                legacy.dlist.len(),
+                legacy.phi0.len(),
+                if legacy.flipped > 0 {
+                    format!("; re-oriented {} triangles", legacy.flipped)
+                } else {
+                    String::new()
+                },
+                output.display()
+            );
+            if (poisson - 1.0 / 3.0).abs() > 1e-12 {
+                eprintln!(
+                    "dsm: note: the spring network's in-plane Poisson ratio is 1/3 whatever nu is; \
+                     nu = {poisson} only enters B"
+                );
+            }
+            Ok(())
+        }
+        Command::LammpsData {
+            model,
+            output,
+            script,
+        } => {
+            let legacy = read_model(&model)?;
+            write_text(&output, &lammps::to_data_string(&legacy))?;
+            if let Some(sc) = script {
+                write_text(
+                    &sc,
+                    &lammps::input_script_with_groups(&output.to_string_lossy(), &legacy.node_sets),
+                )?;
+            }
+            eprintln!("dsm: wrote {}", output.display());
+            Ok(())
+        }
+        Command::Vtk {
+            input,
+            output,
+            coords,
+            allow_unknown,
+        } => {
+            if input
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("inp"))
+            {
+                if coords.is_some() {
+                    return Err(DsmError::invalid(
+                        "--coords needs a legacy model input, not an .inp mesh",
+                    ));
+                }
+                let m = read_inp(
+                    &input,
+                    InpOptions {
+                        allow_unknown_keywords: allow_unknown,
+                    },
+                )?;
+                let mut w = vtk::VtuWriter::new(&m.points, &m.triangles);
+                for (name, members) in &m.nsets {
+                    let mut v = vec![0.0; m.points.len()];
+                    members.iter().for_each(|&i| v[i] = 1.0);
+                    w = w.point_scalar(&format!("nset {name}"), &v);
+                }
+                for (name, members) in &m.elsets {
+                    let mut v = vec![0.0; m.triangles.len()];
+                    members.iter().for_each(|&i| v[i] = 1.0);
+                    w = w.cell_scalar(&format!("elset {name}"), &v);
+                }
+                w.write(&output)?;
+            } else {
+                let legacy = read_model(&input)?;
+                if legacy.triangles.is_empty() {
+                    return Err(DsmError::invalid(format!(
+                        "{}: the model has no triangles section, so there is no surface to write",
+                        input.display()
+                    )));
+                }
+                let rest = &legacy.coordinates;
+                let x = match &coords {
+                    Some(c) => read_coords(c, legacy.nnode)?,
+                    None => rest.clone(),
+                };
+                let model = legacy.to_model()?;
+                let u: Vec<f64> = x.iter().zip(rest).map(|(a, b)| a - b).collect();
+                let mut w = vtk::VtuWriter::from_coordinates(&x, &legacy.triangles)
+                    .point_vector("displacement", &u);
+                for (name, d) in vtk::energy_density_by_term(&model, &legacy.triangles, rest, &x)? {
+                    let label = match name {
+                        "bond" => "membrane energy density",
+                        "dihedral" => "bending energy density",
+                        other => other,
+                    };
+                    w = w.cell_scalar(label, &d);
+                }
+                w.write(&output)?;
+            }
+            eprintln!("dsm: wrote {}", output.display());
+            Ok(())
+        }
+    }
+}
+
+fn in_file(path: &Path, e: DsmError) -> DsmError {
+    DsmError::new(e.status, format!("{}: {}", path.display(), e.message))
+}
+
+fn read_model(path: &Path) -> Result<LegacyModel> {
+    legacy_text::from_str(&read_text(path)?).map_err(|e| in_file(path, e))
+}
+
+/// Reads `nnode` rows of "x y z" (`#` comments, blank lines skipped).
+fn read_coords(path: &Path, nnode: usize) -> Result<Vec<f64>> {
+    let text = read_text(path)?;
+    let mut x = Vec::with_capacity(3 * nnode);
+    for (k, line) in text.lines().enumerate() {
+        let body = line.split('#').next().unwrap_or("");
+        let f: Vec<&str> = body.split_whitespace().collect();
+        if f.is_empty() {
+            continue;
+        }
+        if f.len() != 3 {
+            return Err(in_file(
+                path,
+                DsmError::invalid(format!(
+                    "line {}: expected 'x y z', found {} fields",
+                    k + 1,
+                    f.len()
+                )),
+            ));
+        }
+        for t in f {
+            let v: f64 = t
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| {
+                    in_file(
+                        path,
+                        DsmError::invalid(format!("line {}: bad coordinate '{t}'", k + 1)),
+                    )
+                })?;
+            x.push(v);
+        }
+    }
+    if x.len() != 3 * nnode {
+        return Err(in_file(
+            path,
+            DsmError::shape(format!(
+                "{} coordinate rows, the model has {nnode} nodes",
+                x.len() / 3
+            )),
+        ));
+    }
+    Ok(x)
+}
+
+/// The `dsm info` report.
+fn info(path: &Path, m: &AbaqusMesh) -> String {
+    use std::collections::HashMap;
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(s, "file:       {}", path.display());
+    let _ = writeln!(s, "nodes:      {}", m.points.len());
+    let _ = writeln!(s, "triangles:  {}", m.triangles.len());
+    let mut edges: HashMap<[usize; 2], usize> = HashMap::new();
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (i, j) = (t[k], t[(k + 1) % 3]);
+            *edges.entry([i.min(j), i.max(j)]).or_default() += 1;
+        }
+    }
+    let boundary = edges.values().filter(|&&c| c == 1).count();
+    let nonmanifold = edges.values().filter(|&&c| c > 2).count();
+    let _ = writeln!(
+        s,
+        "edges:      {} ({} interior = dihedrals, {} boundary, {} non-manifold)",
+        edges.len(),
+        edges.len() - boundary - nonmanifold,
+        boundary,
+        nonmanifold
+    );
+    let used: std::collections::HashSet<usize> = m.triangles.iter().flatten().copied().collect();
+    let _ = writeln!(
+        s,
+        "euler char: {} (V - E + F over the {} nodes used by triangles)",
+        used.len() as i64 - edges.len() as i64 + m.triangles.len() as i64,
+        used.len()
+    );
+    let x: Vec<f64> = m.points.iter().flatten().copied().collect();
+    let (lo, hi) = lammps::bounding_box(&x);
+    let _ = writeln!(s, "bbox min:   {:.6e} {:.6e} {:.6e}", lo[0], lo[1], lo[2]);
+    let _ = writeln!(s, "bbox max:   {:.6e} {:.6e} {:.6e}", hi[0], hi[1], hi[2]);
+    if !m.triangles.is_empty() {
+        let q = quality(&m.points, &m.triangles);
+        let _ = writeln!(
+            s,
+            "edge:       min {:.6e}  max {:.6e}  mean {:.6e}",
+            q.edge_min, q.edge_max, q.edge_mean
+        );
+        let _ = writeln!(
+            s,
+            "area:       min {:.6e}  max {:.6e}  total {:.6e}",
+            q.area_min, q.area_max, q.area_total
+        );
+        let _ = writeln!(
+            s,
+            "min angle:  {:.3} deg (equilateral: 60)",
+            q.min_angle_deg
+        );
+        let _ = writeln!(
+            s,
+            "quality:    worst {:.4}, mean {:.4} (q = 4 sqrt(3) area / sum of squared edges; 1 = equilateral, 0 = degenerate); \
+             {:.1} % of triangles have q > 0.9",
+            q.worst, q.mean, q.near_equilateral_percent
+        );
+    }
+    for (kind, sets) in [("nset", &m.nsets), ("elset", &m.elsets)] {
+        for (name, members) in sets.iter() {
+            let _ = writeln!(s, "{kind:<6}      {name}: {} members", members.len());
+        }
+    }
+    s
+}
+
+struct Quality {
+    edge_min: f64,
+    edge_max: f64,
+    edge_mean: f64,
+    area_min: f64,
+    area_max: f64,
+    area_total: f64,
+    min_angle_deg: f64,
+    worst: f64,
+    mean: f64,
+    near_equilateral_percent: f64,
+}
+
+fn quality(points: &[[f64; 3]], triangles: &[[usize; 3]]) -> Quality {
+    let mut q = Quality {
+        edge_min: f64::INFINITY,
+        edge_max: 0.0,
+        edge_mean: 0.0,
+        area_min: f64::INFINITY,
+        area_max: 0.0,
+        area_total: 0.0,
+        min_angle_deg: 180.0,
+        worst: 1.0,
+        mean: 0.0,
+        near_equilateral_percent: 0.0,
+    };
+    let mut good = 0usize;
+    for t in triangles {
+        let p = t.map(|v| nalgebra::Vector3::from(points[v]));
+        let e = [p[1] - p[0], p[2] - p[1], p[0] - p[2]];
+        let l: Vec<f64> = e.iter().map(|v| v.norm()).collect();
+        let area = 0.5 * e[0].cross(&e[2]).norm();
+        for (k, &len) in l.iter().enumerate() {
+            q.edge_min = q.edge_min.min(len);
+            q.edge_max = q.edge_max.max(len);
+            q.edge_mean += len;
+            // angle opposite edge k, by the law of cosines
+            let (a, b) = (l[(k + 1) % 3], l[(k + 2) % 3]);
+            if a > 0.0 && b > 0.0 {
+                let c = ((a * a + b * b - len * len) / (2.0 * a * b)).clamp(-1.0, 1.0);
+                q.min_angle_deg = q.min_angle_deg.min(c.acos().to_degrees());
+            } else {
+                q.min_angle_deg = 0.0;
+            }
+        }
+        q.area_min = q.area_min.min(area);
+        q.area_max = q.area_max.max(area);
+        q.area_total += area;
+        let sq: f64 = l.iter().map(|v| v * v).sum();
+        let quality = if sq > 0.0 {
+            4.0 * 3f64.sqrt() * area / sq
+        } else {
+            0.0
+        };
+        q.worst = q.worst.min(quality);
+        q.mean += quality;
+        if quality > 0.9 {
+            good += 1;
+        }
+    }
+    let n = triangles.len() as f64;
+    q.edge_mean /= 3.0 * n;
+    q.mean /= n;
+    q.near_equilateral_percent = 100.0 * good as f64 / n;
+    q
+}
