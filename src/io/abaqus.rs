@@ -352,7 +352,7 @@ fn set_labels(
             Some(s) => parse_i64(s, line, "generate step")?,
             None => 1,
         };
-        if step <= 0 || last < first || (last - first) / step > 10_000_000 {
+        if step <= 0 || last < first || (last as i128 - first as i128) / step as i128 > 10_000_000 {
             return Err(DsmError::invalid(format!(
                 "line {line}: set {name}: generate {first}, {last}, {step} needs first <= last, \
                  step > 0 and at most 1e7 labels"

@@ -181,6 +181,7 @@ pub fn from_data_str(text: &str) -> Result<LegacyModel> {
     let mut bcoef: Vec<Option<(f64, f64)>> = Vec::new();
     let mut dcoef: Vec<Option<(f64, f64)>> = Vec::new();
     let mut section = Section::Header;
+    let nlines = text.lines().count();
     for (k, raw) in text.lines().enumerate().skip(1) {
         let line = k + 1;
         let (body, comment) = match raw.split_once('#') {
@@ -205,7 +206,7 @@ pub fn from_data_str(text: &str) -> Result<LegacyModel> {
             continue;
         }
         match section {
-            Section::Header => header_line(&f, line, &mut natoms, &mut counts)?,
+            Section::Header => header_line(&f, line, nlines, &mut natoms, &mut counts)?,
             Section::Skip => {}
             Section::Atoms { full } => {
                 let (want, off) = if full { (7, 4) } else { (6, 3) };
@@ -366,6 +367,7 @@ fn section_header(
 fn header_line(
     f: &[&str],
     line: usize,
+    nlines: usize,
     natoms: &mut Option<usize>,
     counts: &mut [Option<usize>; 4],
 ) -> Result<()> {
@@ -402,9 +404,10 @@ fn header_line(
         }
     };
     let v = parse_i64(f[0], line, &key)?;
-    if !(0..=100_000_000).contains(&v) {
+    if v < 0 || v as usize > nlines {
+        // every entry needs a line of its own, so this also bounds what we allocate
         return Err(DsmError::invalid(format!(
-            "line {line}: {key} = {v} must be in 0..=1e8"
+            "line {line}: {key} = {v} must be in 0..={nlines} (the file has {nlines} lines)"
         )));
     }
     if target.replace(v as usize).is_some() {

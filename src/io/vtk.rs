@@ -307,6 +307,12 @@ pub fn read_vtu(text: &str) -> Result<VtuData> {
                 out.points = values.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
             }
             "Cells" if name == "connectivity" => {
+                if values
+                    .iter()
+                    .any(|&v| !(v >= 0.0 && v.fract() == 0.0 && v < 1e15))
+                {
+                    return Err(bad("connectivity entries must be non-negative integers"));
+                }
                 conn = values.iter().map(|&v| v as usize).collect();
             }
             "Cells" if name == "types" => {
@@ -335,6 +341,12 @@ pub fn read_vtu(text: &str) -> Result<VtuData> {
     }
     if !conn.len().is_multiple_of(3) {
         return Err(bad("connectivity is not a list of triangles"));
+    }
+    if let Some(&v) = conn.iter().find(|&&v| v >= out.points.len()) {
+        return Err(bad(&format!(
+            "connectivity names point {v} of {}",
+            out.points.len()
+        )));
     }
     out.triangles = conn.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();
     Ok(out)
