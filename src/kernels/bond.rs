@@ -111,7 +111,7 @@ pub fn energy_gradient_hessian_dual(
     let flat = BondGradient::new(xi[0], xi[1], xi[2], xj[0], xj[1], xj[2]);
     num_dual::hessian(
         |v: SVector<num_dual::Dual2SVec64<6>, 6>| {
-            let arr: [num_dual::Dual2SVec64<6>; 6] = std::array::from_fn(|i| v[i].clone());
+            let arr: [num_dual::Dual2SVec64<6>; 6] = std::array::from_fn(|i| v[i]);
             energy_generic(&arr, ks, r0)
         },
         &flat,

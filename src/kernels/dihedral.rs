@@ -152,7 +152,7 @@ pub fn energy_gradient_hessian_dual(
     let flat = HingeGradient::from_iterator(x.iter().flat_map(|p| p.iter().copied()));
     let (e, g, h) = hessian(
         |v: SVector<Dual2SVec64<12>, 12>| {
-            let arr: [Dual2SVec64<12>; 12] = std::array::from_fn(|i| v[i].clone());
+            let arr: [Dual2SVec64<12>; 12] = std::array::from_fn(|i| v[i]);
             energy_generic(&arr, kb, phi0)
         },
         &flat,
