@@ -21,6 +21,7 @@ pub mod kernels;
 pub mod mesh;
 pub mod model;
 pub mod network;
+pub mod shell;
 pub mod sparse;
 pub mod term;
 pub mod topology;

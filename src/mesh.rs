@@ -87,7 +87,10 @@ pub fn rectangle_equilateral(nx: usize, ny: usize, a: f64) -> TriMesh {
 /// staggered by half a spacing so triangles are near-equilateral when
 /// `length / (n_along - 1) ≈ (sqrt(3)/2) 2 pi radius / n_around`.
 pub fn cylinder(n_around: usize, n_along: usize, radius: f64, length: f64) -> TriMesh {
-    assert!(n_around >= 3 && n_along >= 2, "cylinder needs n_around >= 3, n_along >= 2");
+    assert!(
+        n_around >= 3 && n_along >= 2,
+        "cylinder needs n_around >= 3, n_along >= 2"
+    );
     let id = |i: usize, j: usize| j * n_around + (i % n_around);
     let mut points = Vec::with_capacity(n_around * n_along);
     for j in 0..n_along {
@@ -128,8 +131,16 @@ pub fn spherical_cap(rings: usize, radius: f64, alpha: f64) -> TriMesh {
         let rho = (x * x + y * y).sqrt();
         let theta = alpha * rho / n;
         let (st, ct) = theta.sin_cos();
-        let (cp, sp) = if rho > 0.0 { (x / rho, y / rho) } else { (1.0, 0.0) };
-        [radius * st * cp, radius * st * sp, radius * (ct - alpha.cos())]
+        let (cp, sp) = if rho > 0.0 {
+            (x / rho, y / rho)
+        } else {
+            (1.0, 0.0)
+        };
+        [
+            radius * st * cp,
+            radius * st * sp,
+            radius * (ct - alpha.cos()),
+        ]
     })
 }
 
@@ -161,4 +172,288 @@ pub fn hexagon(rings: usize) -> TriMesh {
     }
     triangles.sort_unstable();
     TriMesh { points, triangles }
+}
+
+/// A tiny seeded xorshift64* generator (deterministic meshes without a `rand` dependency).
+#[derive(Clone, Debug)]
+pub struct XorShift(u64);
+
+impl XorShift {
+    /// A generator from `seed` (any value; 0 is remapped).
+    pub fn new(seed: u64) -> Self {
+        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    /// Uniform in `[0, 1)`.
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let v = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
+        (v >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// An unstructured flat `lx x ly` rectangle ("irregular" mesh, thesis Fig. 2.5c):
+/// an `nx x ny` lattice whose nodes are jittered by up to `jitter` (fraction of
+/// the spacing, clamped to `[0, 0.35]` so no triangle inverts; boundary nodes
+/// move only along their edge, corners not at all), each cell cut along a
+/// random diagonal. Deterministic for a given `seed`. Node ids and orientation
+/// as [`rectangle_regular`].
+pub fn rectangle_irregular(
+    nx: usize,
+    ny: usize,
+    lx: f64,
+    ly: f64,
+    jitter: f64,
+    seed: u64,
+) -> TriMesh {
+    let jitter = jitter.clamp(0.0, 0.35);
+    let mut rng = XorShift::new(seed);
+    let (dx, dy) = (lx / nx as f64, ly / ny as f64);
+    let mut mesh = rectangle_regular(nx, ny, lx, ly);
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let (u, v) = (2.0 * rng.next_f64() - 1.0, 2.0 * rng.next_f64() - 1.0);
+            let p = &mut mesh.points[j * (nx + 1) + i];
+            if i > 0 && i < nx {
+                p[0] += jitter * dx * u;
+            }
+            if j > 0 && j < ny {
+                p[1] += jitter * dy * v;
+            }
+        }
+    }
+    let id = |i: usize, j: usize| j * (nx + 1) + i;
+    mesh.triangles.clear();
+    for j in 0..ny {
+        for i in 0..nx {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            if rng.next_f64() < 0.5 {
+                mesh.triangles.push([a, b, c]);
+                mesh.triangles.push([a, c, d]);
+            } else {
+                mesh.triangles.push([a, b, d]);
+                mesh.triangles.push([b, c, d]);
+            }
+        }
+    }
+    mesh
+}
+
+/// Bends a flat mesh in the `z = 0` plane isometrically onto a cylinder of
+/// radius `radius` whose axis is parallel to y: `(x, y) -> (R sin(x/R), y, R (1 - cos(x/R)))`.
+pub fn wrap_cylinder(mesh: TriMesh, radius: f64) -> TriMesh {
+    mesh.map_points(|[x, y, _]| {
+        let t = x / radius;
+        [radius * t.sin(), y, radius * (1.0 - t.cos())]
+    })
+}
+
+/// Maps a flat mesh around the origin onto a sphere of radius `radius`
+/// touching the plane at the origin (azimuthal equidistant map: distances from
+/// the origin are kept, the sphere's centre is at `(0, 0, radius)`).
+pub fn wrap_sphere(mesh: TriMesh, radius: f64) -> TriMesh {
+    mesh.map_points(|[x, y, _]| {
+        let rho = (x * x + y * y).sqrt();
+        let t = rho / radius;
+        let (c, s) = if rho > 0.0 {
+            (x / rho, y / rho)
+        } else {
+            (1.0, 0.0)
+        };
+        [
+            radius * t.sin() * c,
+            radius * t.sin() * s,
+            radius * (1.0 - t.cos()),
+        ]
+    })
+}
+
+/// Concentric rings joined by near-equilateral triangles: ring `k` has radius
+/// `radii[k]` and `counts[k]` nodes at angles `2 pi (i + shift_k) / counts[k]`
+/// (`shift_k = 1/2` on odd rings). Returns the points `(r, phi)` in polar form
+/// and triangles CCW in the `(r cos phi, r sin phi)` plane.
+fn ring_mesh(radii: &[f64], counts: &[usize]) -> (Vec<[f64; 2]>, Vec<[usize; 3]>) {
+    let mut polar = Vec::new();
+    let mut start = Vec::new();
+    for (k, (&r, &m)) in radii.iter().zip(counts).enumerate() {
+        start.push(polar.len());
+        let shift = if k % 2 == 1 { 0.5 } else { 0.0 };
+        for i in 0..m {
+            polar.push([r, 2.0 * PI * (i as f64 + shift) / m as f64]);
+        }
+    }
+    let mut tris = Vec::new();
+    for k in 0..radii.len() - 1 {
+        let (mi, mo) = (counts[k], counts[k + 1]);
+        let (si, so) = (start[k], start[k + 1]);
+        if mi == 1 {
+            for j in 0..mo {
+                tris.push([si, so + j, so + (j + 1) % mo]);
+            }
+            continue;
+        }
+        // zipper: advance along whichever ring has the smaller next angle
+        let ang = |s: usize, m: usize, i: usize| polar[s + i % m][1] + 2.0 * PI * (i / m) as f64;
+        let (mut i, mut j) = (0usize, 0usize);
+        while i < mi || j < mo {
+            let advance_inner = j >= mo || (i < mi && ang(si, mi, i + 1) <= ang(so, mo, j + 1));
+            if advance_inner {
+                tris.push([si + i % mi, so + j % mo, si + (i + 1) % mi]);
+                i += 1;
+            } else {
+                tris.push([si + i % mi, so + j % mo, so + (j + 1) % mo]);
+                j += 1;
+            }
+        }
+    }
+    (polar, tris)
+}
+
+/// A spherical cap with a **circular** outline: sphere radius `radius`,
+/// half-opening angle `alpha` (radians, `0 < alpha <= pi/2` recommended),
+/// `rings` rings of nodes around the apex (ring `k` at polar angle
+/// `alpha k / rings` with `6 k` nodes), near-equilateral triangles. The apex
+/// is node 0 at `(0, 0, radius (1 - cos alpha))` on the +z axis, the base
+/// circle lies in `z = 0`; triangles are CCW seen from outside the sphere.
+/// Returns the mesh and the 0-based ids of the boundary (outermost ring) nodes, in angular order.
+pub fn spherical_cap_circular(rings: usize, radius: f64, alpha: f64) -> (TriMesh, Vec<usize>) {
+    let rings = rings.max(1);
+    let radii: Vec<f64> = (0..=rings)
+        .map(|k| alpha * k as f64 / rings as f64)
+        .collect();
+    let counts: Vec<usize> = (0..=rings)
+        .map(|k| if k == 0 { 1 } else { 6 * k })
+        .collect();
+    let (polar, triangles) = ring_mesh(&radii, &counts);
+    let points = polar
+        .iter()
+        .map(|&[t, p]| {
+            let (st, ct) = t.sin_cos();
+            [
+                radius * st * p.cos(),
+                radius * st * p.sin(),
+                radius * (ct - alpha.cos()),
+            ]
+        })
+        .collect();
+    let nb = 6 * rings;
+    let first = polar.len() - nb;
+    (
+        TriMesh { points, triangles },
+        (first..polar.len()).collect(),
+    )
+}
+
+/// A flat annulus in `z = 0` with inner radius `r_inner`, outer radius
+/// `r_outer` and `n_radial` element layers; each ring gets about
+/// `2 pi r / h` nodes (`h = (r_outer - r_inner) / n_radial`), so triangles are
+/// near-equilateral. Returns the mesh and the inner and outer boundary node ids.
+pub fn annulus(r_inner: f64, r_outer: f64, n_radial: usize) -> (TriMesh, Vec<usize>, Vec<usize>) {
+    let n_radial = n_radial.max(1);
+    let h = (r_outer - r_inner) / n_radial as f64;
+    let radii: Vec<f64> = (0..=n_radial).map(|k| r_inner + h * k as f64).collect();
+    let counts: Vec<usize> = radii
+        .iter()
+        .map(|r| ((2.0 * PI * r / h).round() as usize).max(3))
+        .collect();
+    let (polar, triangles) = ring_mesh(&radii, &counts);
+    let points = polar
+        .iter()
+        .map(|&[r, p]| [r * p.cos(), r * p.sin(), 0.0])
+        .collect();
+    let inner = (0..counts[0]).collect();
+    let outer = (polar.len() - counts[n_radial]..polar.len()).collect();
+    (TriMesh { points, triangles }, inner, outer)
+}
+
+/// Quality of a triangle mesh: angles (degrees), edge-length spread and node valence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshQuality {
+    /// Smallest interior angle of any triangle (degrees).
+    pub min_angle: f64,
+    /// Largest interior angle of any triangle (degrees).
+    pub max_angle: f64,
+    /// Shortest edge length.
+    pub min_edge: f64,
+    /// Longest edge length.
+    pub max_edge: f64,
+    /// Standard deviation of edge lengths divided by their mean.
+    pub edge_cv: f64,
+    /// Root-mean-square deviation of all angles from 60° (degrees).
+    pub angle_rms_dev: f64,
+    /// `valence[k]` = number of interior nodes with `k` neighbours (boundary nodes excluded).
+    pub valence: Vec<usize>,
+}
+
+impl MeshQuality {
+    /// Fraction of interior nodes with valence 6 (1 for an equilateral lattice).
+    pub fn valence6_fraction(&self) -> f64 {
+        let total: usize = self.valence.iter().sum();
+        if total == 0 {
+            0.0
+        } else {
+            self.valence.get(6).copied().unwrap_or(0) as f64 / total as f64
+        }
+    }
+}
+
+/// Computes [`MeshQuality`] of `mesh` (in its current coordinates).
+pub fn quality(mesh: &TriMesh) -> MeshQuality {
+    use std::collections::{BTreeSet, HashMap};
+    let p = |i: usize| nalgebra::Vector3::from(mesh.points[i]);
+    let (mut amin, mut amax, mut dev2, mut na) = (f64::INFINITY, 0.0f64, 0.0, 0usize);
+    let mut edge_count: HashMap<(usize, usize), usize> = HashMap::new();
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let (u, v) = (p(b) - p(a), p(c) - p(a));
+            let ang = u.angle(&v).to_degrees();
+            amin = amin.min(ang);
+            amax = amax.max(ang);
+            dev2 += (ang - 60.0).powi(2);
+            na += 1;
+            *edge_count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+    }
+    let lengths: Vec<f64> = edge_count
+        .keys()
+        .map(|&(a, b)| (p(a) - p(b)).norm())
+        .collect();
+    let n = lengths.len().max(1) as f64;
+    let mean = lengths.iter().sum::<f64>() / n;
+    let var = lengths.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / n;
+    let mut boundary = BTreeSet::new();
+    let mut nbrs: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); mesh.nnode()];
+    for (&(a, b), &c) in &edge_count {
+        nbrs[a].insert(b);
+        nbrs[b].insert(a);
+        if c == 1 {
+            boundary.insert(a);
+            boundary.insert(b);
+        }
+    }
+    let mut valence = vec![0usize; 1];
+    for (i, s) in nbrs.iter().enumerate() {
+        if boundary.contains(&i) || s.is_empty() {
+            continue;
+        }
+        if valence.len() <= s.len() {
+            valence.resize(s.len() + 1, 0);
+        }
+        valence[s.len()] += 1;
+    }
+    MeshQuality {
+        min_angle: if na > 0 { amin } else { 0.0 },
+        max_angle: amax,
+        min_edge: lengths.iter().copied().fold(f64::INFINITY, f64::min),
+        max_edge: lengths.iter().copied().fold(0.0, f64::max),
+        edge_cv: if mean > 0.0 { var.sqrt() / mean } else { 0.0 },
+        angle_rms_dev: if na > 0 {
+            (dev2 / na as f64).sqrt()
+        } else {
+            0.0
+        },
+        valence,
+    }
 }

@@ -1,0 +1,137 @@
+//! Hinge bending (thesis §2.3.2.1, eqs. 2.37–2.44), one element per interior edge:
+//!
+//! $$E_b = k\,[1 - \cos(\theta - \bar\theta)],\qquad k = \frac{D L^2}{A_1 + A_2} = \frac{E t^3 L^2}{12(1-\nu^2)(A_1+A_2)},$$
+//!
+//! with $\theta$ the angle between the two triangle normals (eq. 2.40 corrected:
+//! $\arccos(N_1\cdot N_2)$, evaluated without `acos` as a signed angle),
+//! $\bar\theta$ its rest value, $L$ the rest edge length and $A_1, A_2$ the rest
+//! areas of the two triangles.
+//!
+//! **The constant** (eqs. 2.42/2.44 print it inverted, DESIGN §4). Eq. 2.41
+//! gives $|\kappa| = \theta L/(A_1+A_2)$ along the edge normal, a uniaxial
+//! curvature, so $W_b = (D/2)\kappa^2$ whatever $\nu$. Taking $A_1 + A_2$ as the
+//! area of the hinge gives $E_b = D L^2\theta^2/(2(A_1+A_2))$, i.e.
+//! $k = DL^2/(A_1+A_2)$ with $1 - \cos x \approx x^2/2$: eq. 2.44 inverted
+//! (and eq. 2.42 should read $Et^3L^2(\theta-\bar\theta)^2/(24(1-\nu^2)(A_1+A_2))$,
+//! a further erratum: printed inverted *and* with 6 for 1/24).
+//! The cylinder test pins the constant independently: an equilateral sheet
+//! bent isometrically onto a cylinder of radius $R$ gives $D/(2R^2)$ per unit
+//! area (measured 1.0028 and 0.9915 of it for the two lattice orientations at
+//! $a/R = 1/160$, `tests/shell_hinge.rs`). A naive estimate that puts the
+//! fold of each edge at its centroid distance times the normal curvature
+//! predicts *twice* this; it misses the chord (sagitta) fold of edges along the
+//! curved direction, so only the numerical cylinder test is trusted here.
+//!
+//! **No Poisson ratio.** On a sphere the same lattice gives $(2/3)D/R^2$ per
+//! unit area (measured 0.6656), while Koiter gives $D(1+\nu)/R^2$: the
+//! hinge model's effective Gaussian modulus is $-4D/3$ instead of
+//! $-D(1-\nu)$, i.e. it behaves as $\nu = -1/3$. Where $\int\det\kappa$
+//! vanishes (closed or periodic surfaces, the plate modes of Figs. 2.6/2.7)
+//! this does not matter; for doubly curved shells with boundaries it does.
+//!
+//! The kernel is the legacy dihedral kernel ([`crate::kernels::dihedral`]):
+//! $k[1 - \cos(\theta-\bar\theta)] = k[1 + \cos(\phi - \phi_0)]$ with
+//! $\phi_0 = \phi_{rest} - \pi$, so the gradient is closed form and the exact
+//! Hessian comes from `num-dual`. Node order `[wing1, i, j, wing2]` as in
+//! [`crate::topology::Topology::hinges`]; local DOF order
+//! `[x_w1, y_w1, z_w1, x_i, …, z_w2]`.
+//!
+//! Degenerate deformed hinges (zero edge or collinear wing) follow the legacy
+//! guard: energy `k`, zero gradient and zero Hessian (finite, never NaN).
+
+use super::geom::rest_area;
+use super::material::Koiter;
+use crate::error::Result;
+use crate::kernels::dihedral;
+use crate::term::{node, HessianMethod, Term};
+use crate::topology::{hinge_angle, Topology};
+
+/// Hinge bending over every interior edge of a mesh.
+#[derive(Clone, Debug)]
+pub struct HingeTerm {
+    hinges: Vec<[usize; 4]>,
+    k: Vec<f64>,
+    phi0: Vec<f64>,
+}
+
+impl HingeTerm {
+    /// Hinges of the mesh `triangles` (0-based, consistently oriented) whose rest
+    /// shape is `rest` (node-major). Fails on a zero-area rest triangle (naming it,
+    /// 1-based), an invalid material or a non-manifold mesh.
+    pub fn new(rest: &[f64], triangles: &[[usize; 3]], material: Koiter) -> Result<Self> {
+        material.validate()?;
+        let topo = Topology::new(rest.len() / 3, triangles)?;
+        for (t, tri) in triangles.iter().enumerate() {
+            let [a, b, c] = tri.map(|n| node(rest, n));
+            rest_area(t, &a, &b, &c)?;
+        }
+        let d = material.bending_stiffness();
+        let mut k = Vec::with_capacity(topo.hinges.len());
+        let mut phi0 = Vec::with_capacity(topo.hinges.len());
+        for h in &topo.hinges {
+            let [w1, i, j, w2] = h.map(|n| node(rest, n));
+            let a1 = 0.5 * (i - w1).cross(&(j - w1)).norm();
+            let a2 = 0.5 * (j - w2).cross(&(i - w2)).norm();
+            let l2 = (j - i).norm_squared();
+            k.push(d * l2 / (a1 + a2));
+            phi0.push(hinge_angle(rest, h) - std::f64::consts::PI);
+        }
+        Ok(Self {
+            hinges: topo.hinges,
+            k,
+            phi0,
+        })
+    }
+    /// Stiffness `k` of hinge `e` (energy units).
+    pub fn stiffness(&self, e: usize) -> f64 {
+        self.k[e]
+    }
+    /// Legacy phase `phi0 = phi_rest - pi` of hinge `e` (radians).
+    pub fn phase(&self, e: usize) -> f64 {
+        self.phi0[e]
+    }
+}
+
+impl Term for HingeTerm {
+    fn name(&self) -> &'static str {
+        "hinge"
+    }
+    fn len(&self) -> usize {
+        self.hinges.len()
+    }
+    fn nodes_per_element(&self) -> usize {
+        4
+    }
+    fn nodes(&self, e: usize) -> &[usize] {
+        &self.hinges[e]
+    }
+    fn energy(&self, e: usize, x: &[f64]) -> f64 {
+        dihedral::energy(&self.hinges[e].map(|n| node(x, n)), self.k[e], self.phi0[e])
+    }
+    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
+        let (en, gl) =
+            dihedral::energy_gradient(&self.hinges[e].map(|n| node(x, n)), self.k[e], self.phi0[e]);
+        g.copy_from_slice(gl.as_slice());
+        en
+    }
+    fn energy_gradient_hessian(
+        &self,
+        e: usize,
+        x: &[f64],
+        _method: HessianMethod,
+        g: &mut [f64],
+        h: &mut [f64],
+    ) -> f64 {
+        let (en, gl, hl) = dihedral::energy_gradient_hessian_dual(
+            &self.hinges[e].map(|n| node(x, n)),
+            self.k[e],
+            self.phi0[e],
+        );
+        g.copy_from_slice(gl.as_slice());
+        h.copy_from_slice(hl.as_slice());
+        en
+    }
+    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
+        dihedral::is_degenerate(&self.hinges[e].map(|n| node(x, n)))
+    }
+}

@@ -1,0 +1,90 @@
+//! The thesis's Koiter-based discrete shell models (Chapter 2): a membrane
+//! term and three bending terms, each a [`crate::term::Term`] with an exact
+//! Hessian, plus a builder that assembles a [`crate::Model`] from a mesh.
+//!
+//! - [`material`]: typed Koiter parameters (`E`, `nu`, `t` → `Y`, `D`, `alpha`, `beta`);
+//! - [`membrane`]: constant-strain triangle, exact Koiter energy for homogeneous strain;
+//! - [`hinge`]: hinge bending `k [1 - cos(theta - theta_rest)]`;
+//! - [`averaged`]: triangle-averaged bending;
+//! - [`quadfit`]: quadratic-fit bending;
+//! - [`stencil`]: triangle neighbours and the boundary rule of the 6-node models;
+//! - [`recommend`]: "model no more than a scene needs".
+
+pub mod geom;
+pub mod hinge;
+pub mod material;
+pub mod membrane;
+
+pub use material::Koiter;
+
+use crate::error::Result;
+use crate::mesh::TriMesh;
+use crate::model::Model;
+
+/// The discrete bending model of a shell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Bending {
+    /// No bending energy (membrane only).
+    None,
+    /// Hinge model (§2.3.2.1).
+    Hinge,
+    /// Triangle-averaged model (§2.3.2.2).
+    Averaged,
+    /// Quadratic-fit model (§2.3.2.3).
+    QuadFit,
+}
+
+impl Bending {
+    /// The three bending models, cheapest first.
+    pub const ALL: [Bending; 3] = [Bending::Hinge, Bending::Averaged, Bending::QuadFit];
+    /// Short name (`"hinge"`, `"averaged"`, `"quadfit"`, `"none"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Bending::None => "none",
+            Bending::Hinge => "hinge",
+            Bending::Averaged => "averaged",
+            Bending::QuadFit => "quadfit",
+        }
+    }
+}
+
+/// Adds the bending term of `bending` for a mesh at rest in `mesh.points`.
+pub fn add_bending(
+    model: &mut Model,
+    mesh: &TriMesh,
+    material: Koiter,
+    bending: Bending,
+) -> Result<()> {
+    let rest = mesh.coordinates();
+    match bending {
+        Bending::None => Ok(()),
+        Bending::Hinge => model.add_term(Box::new(hinge::HingeTerm::new(
+            &rest,
+            &mesh.triangles,
+            material,
+        )?)),
+        _ => Err(crate::error::DsmError::invalid(format!(
+            "bending model {} is not available yet",
+            bending.name()
+        ))),
+    }
+}
+
+/// A Koiter shell whose rest (zero-energy) shape is `mesh`: membrane plus `bending`.
+pub fn shell_model(mesh: &TriMesh, material: Koiter, bending: Bending) -> Result<Model> {
+    let mut model = Model::new(mesh.nnode());
+    model.add_term(Box::new(membrane::MembraneTerm::new(
+        &mesh.coordinates(),
+        &mesh.triangles,
+        material,
+    )?))?;
+    add_bending(&mut model, mesh, material, bending)?;
+    Ok(model)
+}
+
+/// A model with only the bending term of `bending` (no membrane), rest shape `mesh`.
+pub fn bending_model(mesh: &TriMesh, material: Koiter, bending: Bending) -> Result<Model> {
+    let mut model = Model::new(mesh.nnode());
+    add_bending(&mut model, mesh, material, bending)?;
+    Ok(model)
+}
