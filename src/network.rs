@@ -6,7 +6,7 @@
 //! and the offending entry; [`LegacyInput::build`] turns them into a [`Model`].
 
 use crate::error::{check_finite, DsmError, Result};
-use crate::kernels::{bond, dihedral};
+use crate::kernels::{bond, dihedral, dihedral_hessian};
 use crate::model::Model;
 use crate::term::{node, HessianMethod, Term};
 
@@ -161,12 +161,16 @@ impl Term for DihedralTerm {
         &self,
         e: usize,
         x: &[f64],
-        _method: HessianMethod,
+        method: HessianMethod,
         g: &mut [f64],
         h: &mut [f64],
     ) -> f64 {
         let (kb, phi0) = self.params(e);
-        let (en, gl, hl) = dihedral::energy_gradient_hessian_dual(&self.gather(e, x), kb, phi0);
+        let xs = self.gather(e, x);
+        let (en, gl, hl) = match method {
+            HessianMethod::Fastest => dihedral_hessian::energy_gradient_hessian(&xs, kb, phi0),
+            HessianMethod::HyperDual => dihedral::energy_gradient_hessian_dual(&xs, kb, phi0),
+        };
         g.copy_from_slice(gl.as_slice());
         h.copy_from_slice(hl.as_slice());
         en
@@ -219,21 +223,50 @@ impl LegacyInput<'_> {
             )));
         }
         let nnode = self.nnode as usize;
-        check_list_shape("blist", self.blist.len(), self.blist_rows, self.blist_cols, 3)?;
-        check_list_shape("dlist", self.dlist.len(), self.dlist_rows, self.dlist_cols, 5)?;
+        check_list_shape(
+            "blist",
+            self.blist.len(),
+            self.blist_rows,
+            self.blist_cols,
+            3,
+        )?;
+        check_list_shape(
+            "dlist",
+            self.dlist.len(),
+            self.dlist_rows,
+            self.dlist_cols,
+            5,
+        )?;
         check_same_size("S", self.s.len(), "r0_", self.r0.len())?;
         check_same_size("B", self.b.len(), "phi0_", self.phi0.len())?;
         check_finite("S", self.s)?;
         check_finite("r0_", self.r0)?;
         check_finite("B", self.b)?;
         check_finite("phi0_", self.phi0)?;
-        let bonds = read_list::<2>("blist", self.blist, self.blist_rows, nnode, self.s.len(), "S")?;
-        let dihedrals =
-            read_list::<4>("dlist", self.dlist, self.dlist_rows, nnode, self.b.len(), "B")?;
+        let bonds = read_list::<2>(
+            "blist",
+            self.blist,
+            self.blist_rows,
+            nnode,
+            self.s.len(),
+            "S",
+        )?;
+        let dihedrals = read_list::<4>(
+            "dlist",
+            self.dlist,
+            self.dlist_rows,
+            nnode,
+            self.b.len(),
+            "B",
+        )?;
         let (bond_nodes, bond_types) = bonds.into_iter().unzip();
         let (dih_nodes, dih_types) = dihedrals.into_iter().unzip();
         let ks = self.s.iter().map(|&s| bond::spring_constant(s)).collect();
-        let kb = self.b.iter().map(|&b| dihedral::bending_constant(b)).collect();
+        let kb = self
+            .b
+            .iter()
+            .map(|&b| dihedral::bending_constant(b))
+            .collect();
         Model::new(nnode)
             .with_term(BondTerm::new(bond_nodes, bond_types, ks, self.r0.to_vec()))?
             .with_term(DihedralTerm::new(

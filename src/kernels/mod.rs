@@ -12,3 +12,4 @@
 
 pub mod bond;
 pub mod dihedral;
+pub mod dihedral_hessian;
