@@ -10,6 +10,10 @@ use crate::error::{check_finite, DsmError, Result, Status};
 use crate::sparse::{SparseHessian, SparsePattern};
 use crate::term::{HessianMethod, Term};
 
+mod parallel;
+use parallel::Threads;
+pub use parallel::PARALLEL_MIN_ELEMENTS;
+
 /// An element that hit its kernel's degenerate-geometry guard.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DegenerateElement {
@@ -22,11 +26,14 @@ pub struct DegenerateElement {
 }
 
 /// A set of energy terms over `nnode` nodes (3 degrees of freedom each).
+///
+/// Evaluation runs on one thread unless [`Model::set_threads`] asks for more.
 #[derive(Debug)]
 pub struct Model {
     nnode: usize,
     terms: Vec<Box<dyn Term>>,
     hessian_method: HessianMethod,
+    threads: Threads,
 }
 
 impl Model {
@@ -36,7 +43,29 @@ impl Model {
             nnode,
             terms: Vec::new(),
             hessian_method: HessianMethod::default(),
+            threads: Threads::default(),
         }
+    }
+
+    /// Sets the number of threads that energy and energy+gradient evaluation use
+    /// (`0` = all available cores). The default is 1: results are then summed in
+    /// element order, term by term, exactly as a serial loop would.
+    ///
+    /// With `n > 1` threads and at least [`PARALLEL_MIN_ELEMENTS`] elements, the
+    /// elements of every term are split into `n` contiguous ranges; range `t`
+    /// of every term is accumulated (in element order) into its own gradient
+    /// buffer and energy, and the buffers are then added in order `0, 1, …, n-1`.
+    /// The result is deterministic for a given `n`, and differs from the
+    /// one-thread result only by rounding (≤ 1e-12 relative in our tests).
+    /// Fails with [`Status::InvalidArgument`] if the thread pool cannot be built.
+    pub fn set_threads(&mut self, n: usize) -> Result<()> {
+        self.threads = Threads::new(n)?;
+        Ok(())
+    }
+
+    /// Number of threads evaluation uses (see [`Model::set_threads`]).
+    pub fn threads(&self) -> usize {
+        self.threads.count()
     }
 
     /// Adds a term; fails when an element names a node `>= nnode`.
@@ -114,11 +143,7 @@ impl Model {
     /// Total energy at `x` (length `ndof`).
     pub fn energy(&self, x: &[f64]) -> Result<f64> {
         self.check_coordinates("x", x)?;
-        let e: f64 = self
-            .terms
-            .iter()
-            .map(|t| (0..t.len()).map(|e| t.energy(e, x)).sum::<f64>())
-            .sum();
+        let e = parallel::energy(&self.threads, &self.terms, x);
         self.check_output("energy", &[e])?;
         Ok(e)
     }
@@ -128,15 +153,7 @@ impl Model {
         self.check_coordinates("x", x)?;
         self.check_len("gradient", g.len(), self.ndof())?;
         let mut grad = vec![0.0; self.ndof()];
-        let mut energy = 0.0;
-        let mut local = [0.0; 3 * MAX_NODES];
-        for t in &self.terms {
-            let k = t.nodes_per_element();
-            for e in 0..t.len() {
-                energy += t.energy_gradient(e, x, &mut local[..3 * k]);
-                scatter_vector(t.nodes(e), &local[..3 * k], &mut grad);
-            }
-        }
+        let energy = parallel::energy_gradient(&self.threads, &self.terms, x, &mut grad);
         self.check_output("energy", &[energy])?;
         self.check_output("gradient", &grad)?;
         g.copy_from_slice(&grad);

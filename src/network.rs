@@ -5,8 +5,10 @@
 //! column-major lists) and validates them with messages that name the argument
 //! and the offending entry; [`LegacyInput::build`] turns them into a [`Model`].
 
+use std::ops::Range;
+
 use crate::error::{check_finite, DsmError, Result};
-use crate::kernels::{bond, dihedral, dihedral_hessian};
+use crate::kernels::{bond, dihedral, dihedral_fast, dihedral_hessian};
 use crate::model::Model;
 use crate::term::{node, HessianMethod, Term};
 
@@ -93,6 +95,54 @@ impl Term for BondTerm {
         let [i, j] = self.nodes[e];
         node(x, i) == node(x, j)
     }
+    fn sum_energy(&self, elements: Range<usize>, x: &[f64]) -> f64 {
+        let mut energy = 0.0;
+        for e in elements {
+            let [i, j] = self.nodes[e];
+            let (ks, r0) = self.params(e);
+            let (xi, xj) = (xyz(x, i), xyz(x, j));
+            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+            let dr = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt() - r0;
+            energy += ks * dr * dr;
+        }
+        energy
+    }
+    fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
+        let mut energy = 0.0;
+        for e in elements {
+            let [i, j] = self.nodes[e];
+            let (ks, r0) = self.params(e);
+            let (xi, xj) = (xyz(x, i), xyz(x, j));
+            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+            let r = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt();
+            let dr = r - r0;
+            energy += ks * dr * dr;
+            if r > 0.0 {
+                let f = 2.0 * ks * dr / r;
+                let gi = xyz_mut(g, i);
+                for d in 0..3 {
+                    gi[d] += f * del[d];
+                }
+                let gj = xyz_mut(g, j);
+                for d in 0..3 {
+                    gj[d] -= f * del[d];
+                }
+            }
+        }
+        energy
+    }
+}
+
+/// Coordinates of node `i` (0-based) as a 3-array view of the global vector.
+#[inline(always)]
+fn xyz(x: &[f64], i: usize) -> &[f64; 3] {
+    x[3 * i..3 * i + 3].try_into().expect("3 entries")
+}
+
+/// Mutable 3-array view of node `i`'s entries of a global vector.
+#[inline(always)]
+fn xyz_mut(g: &mut [f64], i: usize) -> &mut [f64; 3] {
+    (&mut g[3 * i..3 * i + 3]).try_into().expect("3 entries")
 }
 
 /// Dihedral bending `E = kb (1 + cos(phi - phi0))`, with per-type `kb` and `phi0`.
@@ -102,17 +152,21 @@ pub struct DihedralTerm {
     types: Vec<usize>,
     kb: Vec<f64>,
     phi0: Vec<f64>,
+    /// `(sin(phi0), cos(phi0))` per type, for the assembly's fast loops.
+    sin_cos_phi0: Vec<(f64, f64)>,
 }
 
 impl DihedralTerm {
     /// Hinges over 0-based nodes `(wing1, edge1, edge2, wing2)`; `types[e]` indexes
     /// `kb` and `phi0` (radians). `kb` is the constant itself (see [`dihedral::bending_constant`]).
     pub fn new(nodes: Vec<[usize; 4]>, types: Vec<usize>, kb: Vec<f64>, phi0: Vec<f64>) -> Self {
+        let sin_cos_phi0 = phi0.iter().map(|p| p.sin_cos()).collect();
         Self {
             nodes,
             types,
             kb,
             phi0,
+            sin_cos_phi0,
         }
     }
     /// 0-based node quadruples.
@@ -177,6 +231,35 @@ impl Term for DihedralTerm {
     }
     fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
         dihedral::is_degenerate(&self.gather(e, x))
+    }
+    fn sum_energy(&self, elements: Range<usize>, x: &[f64]) -> f64 {
+        let mut energy = 0.0;
+        for e in elements {
+            let n = self.nodes[e];
+            let t = self.types[e];
+            let (sin0, cos0) = self.sin_cos_phi0[t];
+            let xs = [xyz(x, n[0]), xyz(x, n[1]), xyz(x, n[2]), xyz(x, n[3])].map(|p| *p);
+            energy += dihedral_fast::energy_gradient(&xs, self.kb[t], sin0, cos0).0;
+        }
+        energy
+    }
+    fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
+        let mut energy = 0.0;
+        for e in elements {
+            let n = self.nodes[e];
+            let t = self.types[e];
+            let (sin0, cos0) = self.sin_cos_phi0[t];
+            let xs = [xyz(x, n[0]), xyz(x, n[1]), xyz(x, n[2]), xyz(x, n[3])].map(|p| *p);
+            let (en, gl) = dihedral_fast::energy_gradient(&xs, self.kb[t], sin0, cos0);
+            energy += en;
+            for (k, &nk) in n.iter().enumerate() {
+                let gk = xyz_mut(g, nk);
+                for d in 0..3 {
+                    gk[d] += gl[k][d];
+                }
+            }
+        }
+        energy
     }
 }
 

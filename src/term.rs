@@ -51,6 +51,40 @@ pub trait Term: Send + Sync + std::fmt::Debug {
     fn is_degenerate(&self, _e: usize, _x: &[f64]) -> bool {
         false
     }
+    /// Sum of the energies of elements `elements` (in increasing order) at `x`.
+    ///
+    /// Assembly calls this on element ranges (one per thread); the default loops
+    /// over [`Term::energy`]. Terms may override it with a faster loop that
+    /// gives the same values.
+    fn sum_energy(&self, elements: std::ops::Range<usize>, x: &[f64]) -> f64 {
+        elements.map(|e| self.energy(e, x)).sum()
+    }
+    /// Adds the gradient of elements `elements` (in increasing order) into the
+    /// global gradient `g` (length `3 nnode`, node-major) and returns the sum of
+    /// their energies.
+    ///
+    /// Assembly calls this on element ranges (one per thread, each with its own
+    /// `g`); the default loops over [`Term::energy_gradient`] and scatters.
+    /// Terms may override it with a faster loop that gives the same values.
+    fn add_energy_gradient(
+        &self,
+        elements: std::ops::Range<usize>,
+        x: &[f64],
+        g: &mut [f64],
+    ) -> f64 {
+        let k = self.nodes_per_element();
+        let mut local = vec![0.0; 3 * k];
+        let mut energy = 0.0;
+        for e in elements {
+            energy += self.energy_gradient(e, x, &mut local);
+            for (a, &n) in self.nodes(e).iter().enumerate() {
+                for d in 0..3 {
+                    g[3 * n + d] += local[3 * a + d];
+                }
+            }
+        }
+        energy
+    }
 }
 
 /// Coordinates of node `i` (0-based) from the global vector.

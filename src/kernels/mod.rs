@@ -12,4 +12,5 @@
 
 pub mod bond;
 pub mod dihedral;
+pub mod dihedral_fast;
 pub mod dihedral_hessian;

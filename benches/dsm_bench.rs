@@ -1,0 +1,426 @@
+//! Benchmark table: dsm (Rust API) against a plain Fortran implementation of
+//! the thesis's algorithm (`benches/baseline/thesis_dsm.f90`, built here with
+//! `gfortran -O2`), on one machine in one run.
+//!
+//! ```text
+//! nice cargo bench --bench dsm_bench              # all sizes (a few minutes)
+//! nice cargo bench --bench dsm_bench -- --quick   # small sizes only
+//! ```
+//!
+//! Every figure is the minimum over a few repetitions. Times per element are
+//! the total time divided by the number of elements (bonds + hinges) unless a
+//! column says otherwise. The baseline runs as a separate process that reads
+//! the same mesh from a binary file; its energy is compared with ours as a
+//! sanity check.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use dsm::kernels::{bond, dihedral};
+use dsm::mesh::{self, TriMesh};
+use dsm::network::{BondTerm, DihedralTerm};
+use dsm::sparse::SparseHessian;
+use dsm::topology::{hinge_angle, Topology};
+use dsm::{HessianMethod, Model};
+
+/// Which element families a benchmark model contains.
+#[derive(Clone, Copy, PartialEq)]
+enum Parts {
+    All,
+    Bonds,
+    Hinges,
+}
+
+/// A legacy network on a mesh, as lists (for the baseline) and as a model.
+struct Scene {
+    name: String,
+    nnode: usize,
+    x: Vec<f64>,
+    bonds: Vec<[usize; 2]>,
+    hinges: Vec<[usize; 4]>,
+    r0: Vec<f64>,
+    phi0: Vec<f64>,
+    s: f64,
+    b: f64,
+}
+
+impl Scene {
+    /// Rest state = the mesh's shape; evaluation point = mesh + deterministic noise.
+    fn new(name: &str, mesh: &TriMesh) -> Scene {
+        let topo = Topology::new(mesh.nnode(), &mesh.triangles).expect("valid mesh");
+        let rest = mesh.coordinates();
+        let r0 = topo
+            .edges
+            .iter()
+            .map(|&[i, j]| {
+                (0..3)
+                    .map(|d| (rest[3 * i + d] - rest[3 * j + d]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect();
+        let phi0 = topo
+            .hinges
+            .iter()
+            .map(|h| hinge_angle(&rest, h) - std::f64::consts::PI)
+            .collect();
+        let x = rest
+            .iter()
+            .enumerate()
+            .map(|(k, v)| v + 0.05 * ((k as f64 * 1.618).sin() * (k as f64 * 0.37).cos()))
+            .collect();
+        Scene {
+            name: name.to_string(),
+            nnode: mesh.nnode(),
+            x,
+            bonds: topo.edges,
+            hinges: topo.hinges,
+            r0,
+            phi0,
+            s: 2.0,
+            b: 0.3,
+        }
+    }
+
+    fn model(&self, parts: Parts) -> Model {
+        let nb = if parts == Parts::Hinges { 0 } else { self.bonds.len() };
+        let nh = if parts == Parts::Bonds { 0 } else { self.hinges.len() };
+        Model::new(self.nnode)
+            .with_term(BondTerm::new(
+                self.bonds[..nb].to_vec(),
+                (0..nb).collect(),
+                vec![bond::spring_constant(self.s); nb],
+                self.r0[..nb].to_vec(),
+            ))
+            .unwrap()
+            .with_term(DihedralTerm::new(
+                self.hinges[..nh].to_vec(),
+                (0..nh).collect(),
+                vec![dihedral::bending_constant(self.b); nh],
+                self.phi0[..nh].to_vec(),
+            ))
+            .unwrap()
+    }
+
+    fn elements(&self, parts: Parts) -> usize {
+        match parts {
+            Parts::All => self.bonds.len() + self.hinges.len(),
+            Parts::Bonds => self.bonds.len(),
+            Parts::Hinges => self.hinges.len(),
+        }
+    }
+
+    /// Writes the binary file the Fortran driver reads (see `driver.f90`).
+    fn write_for_baseline(&self, path: &Path, parts: Parts) {
+        let nb = if parts == Parts::Hinges { 0 } else { self.bonds.len() };
+        let nh = if parts == Parts::Bonds { 0 } else { self.hinges.len() };
+        let mut buf: Vec<u8> = Vec::new();
+        for v in [self.nnode, nb, nh, nb.max(1), nh.max(1)] {
+            buf.extend((v as i32).to_le_bytes());
+        }
+        for v in &self.x {
+            buf.extend(v.to_le_bytes());
+        }
+        for c in 0..3 {
+            for (e, p) in self.bonds[..nb].iter().enumerate() {
+                let v = if c < 2 { p[c] + 1 } else { e + 1 };
+                buf.extend((v as i32).to_le_bytes());
+            }
+        }
+        for c in 0..5 {
+            for (e, p) in self.hinges[..nh].iter().enumerate() {
+                let v = if c < 4 { p[c] + 1 } else { e + 1 };
+                buf.extend((v as i32).to_le_bytes());
+            }
+        }
+        let pad = |v: &[f64], n: usize| {
+            let mut out = v[..n].to_vec();
+            if out.is_empty() {
+                out.push(1.0);
+            }
+            out
+        };
+        let vals = [
+            vec![self.s; nb.max(1)],
+            pad(&self.r0, nb),
+            vec![self.b; nh.max(1)],
+            pad(&self.phi0, nh),
+        ];
+        for arr in vals {
+            for v in arr {
+                buf.extend(v.to_le_bytes());
+            }
+        }
+        std::fs::File::create(path)
+            .and_then(|mut f| f.write_all(&buf))
+            .expect("write baseline input");
+    }
+}
+
+fn cylinder(nodes: usize) -> Scene {
+    // near-equilateral tube with unit edges, about as long as it is around
+    let n = (nodes as f64).sqrt().round() as usize;
+    let radius = n as f64 / (2.0 * std::f64::consts::PI);
+    let length = (n - 1) as f64 * 3f64.sqrt() / 2.0;
+    Scene::new(
+        &format!("cylinder {n}x{n}"),
+        &mesh::cylinder(n, n, radius, length),
+    )
+}
+
+fn sheet(nodes: usize) -> Scene {
+    let n = (nodes as f64).sqrt().round() as usize;
+    Scene::new(
+        &format!("sheet {n}x{n}"),
+        &mesh::rectangle_equilateral(n - 1, n - 1, 1.0),
+    )
+}
+
+/// Minimum wall time (seconds) of `f` over repetitions: at least `min_reps`,
+/// and more while the total stays under `budget` seconds.
+fn time_min(min_reps: usize, budget: f64, mut f: impl FnMut()) -> f64 {
+    let start = Instant::now();
+    let mut best = f64::INFINITY;
+    let mut reps = 0;
+    while reps < min_reps || (start.elapsed().as_secs_f64() < budget && reps < 50) {
+        let t = Instant::now();
+        f();
+        best = best.min(t.elapsed().as_secs_f64());
+        reps += 1;
+    }
+    best
+}
+
+/// The Fortran baseline driver, compiled once per run; `None` without gfortran.
+struct Baseline {
+    exe: PathBuf,
+    dir: PathBuf,
+}
+
+impl Baseline {
+    fn build() -> Option<Baseline> {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baseline");
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("thesis-baseline");
+        std::fs::create_dir_all(&dir).ok()?;
+        let exe = dir.join("driver");
+        let status = Command::new("gfortran")
+            .args(["-O2", "-J"])
+            .arg(&dir)
+            .arg(src.join("hdn.f90"))
+            .arg(src.join("thesis_dsm.f90"))
+            .arg(src.join("driver.f90"))
+            .arg("-o")
+            .arg(&exe)
+            .status()
+            .ok()?;
+        status.success().then_some(Baseline { exe, dir })
+    }
+
+    /// Runs `mode` (`ev`, `h`, `hdiff`) `reps` times; returns (seconds, check value).
+    fn run(&self, scene: &Scene, parts: Parts, mode: &str, reps: usize) -> Option<(f64, f64)> {
+        let input = self.dir.join("scene.bin");
+        scene.write_for_baseline(&input, parts);
+        // the thesis's comphdiff keeps ndof-sized arrays on the stack
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -s unlimited 2>/dev/null; exec '{}' '{}' {mode} {reps}",
+                self.exe.display(),
+                input.display()
+            ))
+            .output()
+            .ok()?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        let field = |key: &str| -> Option<f64> {
+            let rest = text.split(key).nth(1)?;
+            rest.split_whitespace().next()?.parse().ok()
+        };
+        Some((field("seconds=")?, field("check=")?))
+    }
+}
+
+fn ns(seconds: f64, count: usize) -> f64 {
+    seconds * 1e9 / count.max(1) as f64
+}
+
+fn fmt_opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("n/a".into(), |v| format!("{v:.digits$}"))
+}
+
+fn energy_gradient_table(baseline: Option<&Baseline>, scenes: &[Scene]) {
+    println!("\n## Energy + gradient (compev), ns per element (bonds + hinges)\n");
+    println!(
+        "| mesh | nodes | elements | parts | Fortran baseline | dsm 1 thread | ratio | dsm 2 threads | ratio | rel. energy diff |"
+    );
+    println!("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|");
+    for scene in scenes {
+        let part_list: &[Parts] = if scene.nnode >= 50_000 && scene.nnode <= 200_000 {
+            &[Parts::All, Parts::Bonds, Parts::Hinges]
+        } else {
+            &[Parts::All]
+        };
+        for &parts in part_list {
+            let model1 = scene.model(parts);
+            let mut model2 = scene.model(parts);
+            model2.set_threads(2).unwrap();
+            let n = model1.ndof();
+            let count = scene.elements(parts);
+            let mut g = vec![0.0; n];
+            let budget = 0.5;
+            let reps = 3;
+            let t1 = time_min(reps, budget, || {
+                model1.energy_gradient(&scene.x, &mut g).unwrap();
+            });
+            let t2 = time_min(reps, budget, || {
+                model2.energy_gradient(&scene.x, &mut g).unwrap();
+            });
+            let e = model1.energy_gradient(&scene.x, &mut g).unwrap();
+            let nrep = ((budget / (t1 * 2.0).max(1e-6)) as usize).clamp(3, 50);
+            let base = baseline.and_then(|b| b.run(scene, parts, "ev", nrep));
+            let tb = base.map(|(t, _)| t);
+            let ediff = base.map(|(_, eb)| (eb - e).abs() / e.abs().max(1e-300));
+            let label = match parts {
+                Parts::All => "all",
+                Parts::Bonds => "bonds only",
+                Parts::Hinges => "hinges only",
+            };
+            println!(
+                "| {} | {} | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} |",
+                scene.name,
+                scene.nnode,
+                count,
+                label,
+                fmt_opt(tb.map(|t| ns(t, count)), 2),
+                ns(t1, count),
+                fmt_opt(tb.map(|t| t1 / t), 3),
+                ns(t2, count),
+                fmt_opt(tb.map(|t| t2 / t), 3),
+                ediff.map_or("n/a".into(), |d| format!("{d:.1e}")),
+            );
+        }
+    }
+}
+
+fn sparse_table(scenes: &[Scene], hyper_dual_max_nodes: usize) {
+    println!("\n## Sparse exact Hessian (pattern built once, values refilled)\n");
+    println!(
+        "| mesh | nodes | nnz | pattern build ms | refill ms | ns/bond | ns/hinge | hyper-dual ns/hinge | HVP ms | HVP ns/element |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for scene in scenes {
+        let model = scene.model(Parts::All);
+        let t_pat = time_min(1, 0.0, || {
+            std::hint::black_box(model.sparse_pattern());
+        });
+        let mut sp = SparseHessian::new(model.sparse_pattern());
+        let nnz = sp.values().len();
+        let t_all = time_min(2, 0.5, || model.hessian_sparse(&scene.x, &mut sp).unwrap());
+        let per = |parts: Parts, method: HessianMethod| {
+            let mut m = scene.model(parts);
+            m.set_hessian_method(method);
+            let mut h = SparseHessian::new(m.sparse_pattern());
+            let t = time_min(2, 0.5, || m.hessian_sparse(&scene.x, &mut h).unwrap());
+            ns(t, scene.elements(parts))
+        };
+        let bond_ns = per(Parts::Bonds, HessianMethod::Fastest);
+        let hinge_ns = per(Parts::Hinges, HessianMethod::Fastest);
+        let hd = (scene.nnode <= hyper_dual_max_nodes)
+            .then(|| per(Parts::Hinges, HessianMethod::HyperDual));
+        let v: Vec<f64> = (0..model.ndof()).map(|k| (k as f64 * 0.77).cos()).collect();
+        let mut hv = vec![0.0; model.ndof()];
+        let t_hvp = time_min(2, 0.5, || {
+            model.hessian_vector_product(&scene.x, &v, &mut hv).unwrap()
+        });
+        println!(
+            "| {} | {} | {} | {:.1} | {:.2} | {:.1} | {:.1} | {} | {:.2} | {:.1} |",
+            scene.name,
+            scene.nnode,
+            nnz,
+            t_pat * 1e3,
+            t_all * 1e3,
+            bond_ns,
+            hinge_ns,
+            fmt_opt(hd, 0),
+            t_hvp * 1e3,
+            ns(t_hvp, scene.elements(Parts::All)),
+        );
+    }
+}
+
+fn dense_table(baseline: Option<&Baseline>, scenes: &[Scene]) {
+    println!("\n## Dense Hessian (legacy comph / comphdiff), ms per call\n");
+    println!(
+        "| mesh | nodes | ndof | Fortran comph (hyper-dual per entry) | dsm comph (closed form) | speed-up | Fortran comphdiff | dsm comphdiff | speed-up | rel. diff sum(h^2) |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for scene in scenes {
+        let model = scene.model(Parts::All);
+        let n = model.ndof();
+        let mut h = vec![0.0; n * n];
+        let t_dsm = time_min(2, 0.5, || model.hessian_dense(&scene.x, &mut h).unwrap());
+        let sumsq: f64 = h.iter().map(|v| v * v).sum();
+        let t_fd = time_min(1, 0.0, || {
+            model
+                .hessian_central_difference(&scene.x, 1e-5, &mut h)
+                .unwrap()
+        });
+        drop(h);
+        let base_h = baseline.and_then(|b| b.run(scene, Parts::All, "h", 2));
+        let base_fd = baseline.and_then(|b| b.run(scene, Parts::All, "hdiff", 1));
+        let diff = base_h.map(|(_, s)| (s - sumsq).abs() / sumsq);
+        println!(
+            "| {} | {} | {} | {} | {:.2} | {} | {} | {:.1} | {} | {} |",
+            scene.name,
+            scene.nnode,
+            n,
+            fmt_opt(base_h.map(|(t, _)| t * 1e3), 1),
+            t_dsm * 1e3,
+            fmt_opt(base_h.map(|(t, _)| t / t_dsm), 1),
+            fmt_opt(base_fd.map(|(t, _)| t * 1e3), 1),
+            t_fd * 1e3,
+            fmt_opt(base_fd.map(|(t, _)| t / t_fd), 2),
+            diff.map_or("n/a".into(), |d| format!("{d:.1e}")),
+        );
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let quick = args.iter().any(|a| a == "--quick");
+    let baseline = Baseline::build();
+    if baseline.is_none() {
+        eprintln!("gfortran not found or baseline failed to build: baseline columns are n/a");
+    }
+    println!(
+        "# dsm benchmarks ({} cores available; baseline: gfortran -O2 thesis-style module)",
+        std::thread::available_parallelism().map_or(1, |c| c.get())
+    );
+    let eg_sizes: &[usize] = if quick {
+        &[1_000, 10_000]
+    } else {
+        &[1_000, 10_000, 100_000, 1_000_000]
+    };
+    let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
+    scenes.extend(eg_sizes.iter().map(|&n| sheet(n)));
+    energy_gradient_table(baseline.as_ref(), &scenes);
+    let sparse_scenes: Vec<&Scene> = scenes.iter().filter(|s| s.name.starts_with("cyl")).collect();
+    let owned: Vec<Scene> = sparse_scenes
+        .iter()
+        .map(|s| cylinder(s.nnode))
+        .collect();
+    drop(scenes);
+    sparse_table(&owned, 100_000);
+    drop(owned);
+    let dense_sizes: &[usize] = if quick {
+        &[100, 400]
+    } else {
+        &[100, 400, 1_000, 2_000]
+    };
+    let dense: Vec<Scene> = dense_sizes.iter().map(|&n| cylinder(n)).collect();
+    dense_table(baseline.as_ref(), &dense);
+    println!(
+        "\n(c) dsm through the legacy Fortran module: not measured here (the C ABI / fortran/dsm.f90 are not in this branch)."
+    );
+}
