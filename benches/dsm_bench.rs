@@ -85,8 +85,16 @@ impl Scene {
     }
 
     fn model(&self, parts: Parts) -> Model {
-        let nb = if parts == Parts::Hinges { 0 } else { self.bonds.len() };
-        let nh = if parts == Parts::Bonds { 0 } else { self.hinges.len() };
+        let nb = if parts == Parts::Hinges {
+            0
+        } else {
+            self.bonds.len()
+        };
+        let nh = if parts == Parts::Bonds {
+            0
+        } else {
+            self.hinges.len()
+        };
         Model::new(self.nnode)
             .with_term(BondTerm::new(
                 self.bonds[..nb].to_vec(),
@@ -114,8 +122,16 @@ impl Scene {
 
     /// Writes the binary file the Fortran driver reads (see `driver.f90`).
     fn write_for_baseline(&self, path: &Path, parts: Parts) {
-        let nb = if parts == Parts::Hinges { 0 } else { self.bonds.len() };
-        let nh = if parts == Parts::Bonds { 0 } else { self.hinges.len() };
+        let nb = if parts == Parts::Hinges {
+            0
+        } else {
+            self.bonds.len()
+        };
+        let nh = if parts == Parts::Bonds {
+            0
+        } else {
+            self.hinges.len()
+        };
         let mut buf: Vec<u8> = Vec::new();
         for v in [self.nnode, nb, nh, nb.max(1), nh.max(1)] {
             buf.extend((v as i32).to_le_bytes());
@@ -405,11 +421,11 @@ fn main() {
     let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
     scenes.extend(eg_sizes.iter().map(|&n| sheet(n)));
     energy_gradient_table(baseline.as_ref(), &scenes);
-    let sparse_scenes: Vec<&Scene> = scenes.iter().filter(|s| s.name.starts_with("cyl")).collect();
-    let owned: Vec<Scene> = sparse_scenes
+    let sparse_scenes: Vec<&Scene> = scenes
         .iter()
-        .map(|s| cylinder(s.nnode))
+        .filter(|s| s.name.starts_with("cyl"))
         .collect();
+    let owned: Vec<Scene> = sparse_scenes.iter().map(|s| cylinder(s.nnode)).collect();
     drop(scenes);
     sparse_table(&owned, 100_000);
     drop(owned);
