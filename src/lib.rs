@@ -17,6 +17,7 @@
 //! column-major; angles are radians.
 
 pub mod error;
+pub mod ffi;
 pub mod kernels;
 pub mod mesh;
 pub mod model;

@@ -1,0 +1,269 @@
+//! The model handle behind `DsmModel *`, and the safe operations both the
+//! handle calls and the legacy global-state calls share.
+
+use std::sync::{Mutex, OnceLock};
+
+use crate::error::{DsmError, Result, Status};
+use crate::model::Model;
+use crate::network::LegacyInput;
+use crate::sparse::{SparseHessian, SparsePattern};
+use crate::term::HessianMethod;
+
+/// Owned copies of the legacy `init` arrays (1-based ids, column-major lists).
+#[derive(Clone, Debug, Default)]
+pub struct LegacyArrays {
+    /// Bond list, `blist_rows x blist_cols` column-major.
+    pub blist: Vec<i32>,
+    /// Rows of `blist`.
+    pub blist_rows: usize,
+    /// Columns of `blist` (3 when valid).
+    pub blist_cols: usize,
+    /// Dihedral list, `dlist_rows x dlist_cols` column-major.
+    pub dlist: Vec<i32>,
+    /// Rows of `dlist`.
+    pub dlist_rows: usize,
+    /// Columns of `dlist` (5 when valid).
+    pub dlist_cols: usize,
+    /// 2-D Young's modulus per bond type.
+    pub s: Vec<f64>,
+    /// Rest length per bond type.
+    pub r0: Vec<f64>,
+    /// Bending rigidity per dihedral type.
+    pub b: Vec<f64>,
+    /// Phase per dihedral type (radians).
+    pub phi0: Vec<f64>,
+    /// Number of nodes.
+    pub nnode: i64,
+}
+
+impl LegacyArrays {
+    /// Borrows the arrays as a [`LegacyInput`].
+    pub fn input(&self) -> LegacyInput<'_> {
+        LegacyInput {
+            blist: &self.blist,
+            blist_rows: self.blist_rows,
+            blist_cols: self.blist_cols,
+            dlist: &self.dlist,
+            dlist_rows: self.dlist_rows,
+            dlist_cols: self.dlist_cols,
+            s: &self.s,
+            r0: &self.r0,
+            b: &self.b,
+            phi0: &self.phi0,
+            nnode: self.nnode,
+        }
+    }
+}
+
+/// An opaque, immutable model for the C ABI. `Send + Sync`: any number of
+/// threads may evaluate the same handle at once.
+#[derive(Debug)]
+pub struct DsmModel {
+    arrays: LegacyArrays,
+    fastest: Model,
+    hyper_dual: OnceLock<Model>,
+    pattern: OnceLock<SparsePattern>,
+    /// Reusable sparse Hessians (one per concurrent caller at most).
+    pool: Mutex<Vec<SparseHessian>>,
+}
+
+/// Decodes the C `method` argument: 0 = fastest exact, 1 = hyper-dual.
+pub fn hessian_method(method: i32) -> Result<HessianMethod> {
+    match method {
+        0 => Ok(HessianMethod::Fastest),
+        1 => Ok(HessianMethod::HyperDual),
+        m => Err(DsmError::invalid(format!(
+            "method = {m} is not a Hessian method (0 = DSM_HESSIAN_FASTEST, 1 = DSM_HESSIAN_HYPER_DUAL)"
+        ))),
+    }
+}
+
+fn check_base(index_base: i32) -> Result<usize> {
+    match index_base {
+        0 | 1 => Ok(index_base as usize),
+        b => Err(DsmError::invalid(format!(
+            "index_base = {b} must be 0 or 1"
+        ))),
+    }
+}
+
+fn check_len(what: &str, got: usize, want: usize, how: &str) -> Result<()> {
+    if got == want {
+        Ok(())
+    } else {
+        Err(DsmError::shape(format!(
+            "{what} has {got} entries, expected {how} = {want}"
+        )))
+    }
+}
+
+impl DsmModel {
+    /// Validates the legacy arrays and builds the model (messages name the Fortran argument).
+    pub fn new(arrays: LegacyArrays) -> Result<Self> {
+        let fastest = arrays.input().build()?;
+        Ok(Self {
+            arrays,
+            fastest,
+            hyper_dual: OnceLock::new(),
+            pattern: OnceLock::new(),
+            pool: Mutex::new(Vec::new()),
+        })
+    }
+
+    /// The model evaluated with `method` (the hyper-dual one is built on first use).
+    pub fn model(&self, method: HessianMethod) -> Result<&Model> {
+        match method {
+            HessianMethod::Fastest => Ok(&self.fastest),
+            HessianMethod::HyperDual => {
+                if let Some(m) = self.hyper_dual.get() {
+                    return Ok(m);
+                }
+                let mut m = self.arrays.input().build()?;
+                m.set_hessian_method(HessianMethod::HyperDual);
+                Ok(self.hyper_dual.get_or_init(|| m))
+            }
+        }
+    }
+
+    /// Degrees of freedom, `3 nnode`.
+    pub fn ndof(&self) -> usize {
+        self.fastest.ndof()
+    }
+
+    /// The Hessian's CSC pattern (built on first use).
+    pub fn pattern(&self) -> &SparsePattern {
+        self.pattern.get_or_init(|| self.fastest.sparse_pattern())
+    }
+
+    /// Energy at `x`.
+    pub fn energy(&self, x: &[f64]) -> Result<f64> {
+        self.fastest.energy(x)
+    }
+
+    /// Energy and gradient; `g` written only on success.
+    pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> Result<f64> {
+        self.fastest.check_coordinates("x", x)?;
+        check_len("gradient", g.len(), self.ndof(), "ndof")?;
+        self.fastest.energy_gradient(x, g)
+    }
+
+    /// Dense exact Hessian, `ndof x ndof` column-major; written only on success.
+    pub fn hessian(&self, method: HessianMethod, x: &[f64], h: &mut [f64]) -> Result<()> {
+        let n = self.ndof();
+        self.fastest.check_coordinates("x", x)?;
+        check_len("h", h.len(), n * n, "ndof * ndof")?;
+        self.model(method)?.hessian_dense(x, h)
+    }
+
+    /// The legacy central-difference Hessian with step `eps`; written only on success.
+    pub fn hessian_fd(&self, x: &[f64], eps: f64, h: &mut [f64]) -> Result<()> {
+        let n = self.ndof();
+        self.fastest.check_coordinates("x", x)?;
+        check_len("h", h.len(), n * n, "ndof * ndof")?;
+        self.fastest.hessian_central_difference(x, eps, h)
+    }
+
+    /// Number of stored entries of the sparse Hessian (both triangles).
+    pub fn sparse_nnz(&self) -> usize {
+        self.pattern().nnz()
+    }
+
+    /// Copies the CSC pattern (`col_ptr`: ndof + 1, `row_idx`: nnz) shifted by `index_base`.
+    pub fn sparse_pattern(
+        &self,
+        index_base: i32,
+        col_ptr: &mut [i64],
+        row_idx: &mut [i64],
+    ) -> Result<()> {
+        let base = check_base(index_base)? as i64;
+        let p = self.pattern();
+        check_len("col_ptr", col_ptr.len(), p.ndof() + 1, "ndof + 1")?;
+        check_len("row_idx", row_idx.len(), p.nnz(), "nnz")?;
+        for (o, &v) in col_ptr.iter_mut().zip(p.col_ptr()) {
+            *o = v as i64 + base;
+        }
+        for (o, &v) in row_idx.iter_mut().zip(p.row_idx()) {
+            *o = v as i64 + base;
+        }
+        Ok(())
+    }
+
+    /// Sparse Hessian values aligned with the pattern's `row_idx`; written only on success.
+    pub fn sparse_values(
+        &self,
+        method: HessianMethod,
+        x: &[f64],
+        values: &mut [f64],
+    ) -> Result<()> {
+        self.fastest.check_coordinates("x", x)?;
+        check_len("values", values.len(), self.sparse_nnz(), "nnz")?;
+        let model = self.model(method)?;
+        let taken = self.pool.lock().unwrap_or_else(|p| p.into_inner()).pop();
+        let mut sp = taken.unwrap_or_else(|| SparseHessian::new(self.pattern().clone()));
+        let result = model.hessian_sparse(x, &mut sp);
+        if result.is_ok() {
+            values.copy_from_slice(sp.values());
+        }
+        self.pool.lock().unwrap_or_else(|p| p.into_inner()).push(sp);
+        result
+    }
+
+    /// `out = H(x) v`; written only on success.
+    pub fn hvp(&self, method: HessianMethod, x: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
+        self.fastest.check_coordinates("x", x)?;
+        check_len("v", v.len(), self.ndof(), "ndof")?;
+        check_len("out", out.len(), self.ndof(), "ndof")?;
+        self.model(method)?.hessian_vector_product(x, v, out)
+    }
+
+    /// Degenerate elements at `x` as `(term, element)` 0-based pairs
+    /// (term 0 = bonds, 1 = dihedrals).
+    pub fn degenerate(&self, x: &[f64]) -> Result<Vec<(usize, usize)>> {
+        Ok(self
+            .fastest
+            .degenerate_elements(x)?
+            .into_iter()
+            .map(|d| (d.term_index, d.element))
+            .collect())
+    }
+
+    /// Writes the degenerate list shifted by `index_base`; fails with
+    /// `BufferTooSmall` (writing nothing) when `cap` is below the count.
+    pub fn degenerate_list(
+        &self,
+        x: &[f64],
+        index_base: i32,
+        terms: &mut [i32],
+        elements: &mut [i64],
+    ) -> Result<usize> {
+        let base = check_base(index_base)?;
+        let list = self.degenerate(x)?;
+        if terms.len() < list.len() || elements.len() < list.len() {
+            return Err(DsmError::new(
+                Status::BufferTooSmall,
+                format!(
+                    "cap = {} but there are {} degenerate elements",
+                    terms.len().min(elements.len()),
+                    list.len()
+                ),
+            ));
+        }
+        for (k, &(t, e)) in list.iter().enumerate() {
+            terms[k] = (t + base) as i32;
+            elements[k] = (e + base) as i64;
+        }
+        Ok(list.len())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_send_sync<T: Send + Sync>() {}
+
+    #[test]
+    fn handle_is_send_and_sync() {
+        assert_send_sync::<DsmModel>();
+    }
+}

@@ -1,0 +1,380 @@
+//! `dsm_model_*`: handle-based calls. See `include/dsm.h` for shapes and index bases.
+
+use super::handle::{hessian_method, DsmModel, LegacyArrays};
+use super::{guard, out_ptr, slice_in, slice_out, write_out};
+use crate::error::{DsmError, Result, Status};
+
+/// Copies the legacy `init` arrays from C pointers (shared with `dsm_legacy_init`).
+///
+/// # Safety
+/// Every pointer must be NULL (only with a zero length) or valid for reads of
+/// its stated length (`blist`: `blist_rows * blist_cols`, `dlist`: `dlist_rows * dlist_cols`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn read_legacy(
+    blist: *const i32,
+    blist_rows: usize,
+    blist_cols: usize,
+    dlist: *const i32,
+    dlist_rows: usize,
+    dlist_cols: usize,
+    s: *const f64,
+    ns: usize,
+    r0: *const f64,
+    nr0: usize,
+    b: *const f64,
+    nb: usize,
+    phi0: *const f64,
+    nphi0: usize,
+    nnode: i64,
+) -> Result<LegacyArrays> {
+    let nbl = blist_rows
+        .checked_mul(blist_cols)
+        .ok_or_else(|| DsmError::shape("blist: size(blist,1) * size(blist,2) overflows"))?;
+    let ndl = dlist_rows
+        .checked_mul(dlist_cols)
+        .ok_or_else(|| DsmError::shape("dlist: size(dlist,1) * size(dlist,2) overflows"))?;
+    // SAFETY (all six reads): the caller guarantees each pointer is readable for
+    // its stated length; `slice_in` rejects NULL with a non-zero length.
+    let arrays = unsafe {
+        LegacyArrays {
+            blist: slice_in(blist, nbl, "blist")?.to_vec(),
+            blist_rows,
+            blist_cols,
+            dlist: slice_in(dlist, ndl, "dlist")?.to_vec(),
+            dlist_rows,
+            dlist_cols,
+            s: slice_in(s, ns, "S")?.to_vec(),
+            r0: slice_in(r0, nr0, "r0_")?.to_vec(),
+            b: slice_in(b, nb, "B")?.to_vec(),
+            phi0: slice_in(phi0, nphi0, "phi0_")?.to_vec(),
+            nnode,
+        }
+    };
+    Ok(arrays)
+}
+
+/// Borrows a handle pointer.
+///
+/// # Safety
+/// `m` must be NULL or a pointer returned by `dsm_model_new_legacy` and not yet freed.
+pub(crate) unsafe fn handle<'a>(m: *const DsmModel) -> Result<&'a DsmModel> {
+    if m.is_null() {
+        return Err(DsmError::new(Status::NullPointer, "model is NULL"));
+    }
+    // SAFETY: non-NULL, and the caller guarantees a live handle from `dsm_model_new_legacy`.
+    Ok(unsafe { &*m })
+}
+
+/// Builds a model from the legacy `init` arrays; `*out` is set only on success.
+///
+/// # Safety
+/// Array pointers as in `include/dsm.h`; `out` must be valid for one write.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn dsm_model_new_legacy(
+    blist: *const i32,
+    blist_rows: usize,
+    blist_cols: usize,
+    dlist: *const i32,
+    dlist_rows: usize,
+    dlist_cols: usize,
+    s: *const f64,
+    ns: usize,
+    r0: *const f64,
+    nr0: usize,
+    b: *const f64,
+    nb: usize,
+    phi0: *const f64,
+    nphi0: usize,
+    nnode: i64,
+    out: *mut *mut DsmModel,
+) -> i32 {
+    guard(|| {
+        let out = out_ptr(out, "out")?;
+        // SAFETY: pointer contract forwarded from this function's caller.
+        let arrays = unsafe {
+            read_legacy(
+                blist, blist_rows, blist_cols, dlist, dlist_rows, dlist_cols, s, ns, r0, nr0, b,
+                nb, phi0, nphi0, nnode,
+            )?
+        };
+        let model = Box::new(DsmModel::new(arrays)?);
+        // SAFETY: `out` checked non-NULL and aligned; the caller guarantees it is writable.
+        unsafe { write_out(out, Box::into_raw(model)) };
+        Ok(())
+    })
+}
+
+/// Frees a handle (NULL is a no-op). The handle must not be in use by another thread.
+///
+/// # Safety
+/// `m` must be NULL or a live handle from `dsm_model_new_legacy`, freed at most once.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_free(m: *mut DsmModel) {
+    if m.is_null() {
+        return;
+    }
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        // SAFETY: the caller passes a pointer from `Box::into_raw` in
+        // `dsm_model_new_legacy` that was not freed before.
+        drop(unsafe { Box::from_raw(m) });
+    }));
+}
+
+/// Writes the number of degrees of freedom (`3 nnode`) to `*ndof`.
+///
+/// # Safety
+/// `m` a live handle; `ndof` valid for one write.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_ndof(m: *const DsmModel, ndof: *mut usize) -> i32 {
+    guard(|| {
+        // SAFETY: handle contract forwarded from the caller.
+        let h = unsafe { handle(m)? };
+        let ndof = out_ptr(ndof, "ndof")?;
+        // SAFETY: checked by `out_ptr`; writable by the caller's contract.
+        unsafe { write_out(ndof, h.ndof()) };
+        Ok(())
+    })
+}
+
+/// Energy at `x` (`nx = ndof` values) into `*e`.
+///
+/// # Safety
+/// `m` a live handle; `x` readable for `nx` doubles; `e` valid for one write.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_energy(
+    m: *const DsmModel,
+    x: *const f64,
+    nx: usize,
+    e: *mut f64,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (h, x) = unsafe { (handle(m)?, slice_in(x, nx, "x")?) };
+        let e = out_ptr(e, "e")?;
+        let energy = h.energy(x)?;
+        // SAFETY: checked by `out_ptr`.
+        unsafe { write_out(e, energy) };
+        Ok(())
+    })
+}
+
+/// Energy and gradient at `x`.
+///
+/// # Safety
+/// `m` a live handle; `x` readable for `nx`, `g` writable for `ng` doubles; `e` one write.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_energy_gradient(
+    m: *const DsmModel,
+    x: *const f64,
+    nx: usize,
+    e: *mut f64,
+    g: *mut f64,
+    ng: usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (h, x, g) = unsafe { (handle(m)?, slice_in(x, nx, "x")?, slice_out(g, ng, "g")?) };
+        let e = out_ptr(e, "e")?;
+        let energy = h.energy_gradient(x, g)?;
+        // SAFETY: checked by `out_ptr`.
+        unsafe { write_out(e, energy) };
+        Ok(())
+    })
+}
+
+/// Dense exact Hessian (`ndof x ndof`, column-major) by `method` (0 fastest, 1 hyper-dual).
+///
+/// # Safety
+/// `m` a live handle; `x` readable for `nx`, `h` writable for `nh` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_hessian(
+    m: *const DsmModel,
+    method: i32,
+    x: *const f64,
+    nx: usize,
+    h: *mut f64,
+    nh: usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (m, x, h) = unsafe { (handle(m)?, slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
+        m.hessian(hessian_method(method)?, x, h)
+    })
+}
+
+/// The legacy central-difference Hessian (column i = (g(x+eps e_i) - g(x-eps e_i)) / (2 eps)).
+///
+/// # Safety
+/// `m` a live handle; `x` readable for `nx`, `h` writable for `nh` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_hessian_fd(
+    m: *const DsmModel,
+    x: *const f64,
+    nx: usize,
+    eps: f64,
+    h: *mut f64,
+    nh: usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (m, x, h) = unsafe { (handle(m)?, slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
+        m.hessian_fd(x, eps, h)
+    })
+}
+
+/// Number of stored entries (both triangles) of the sparse Hessian into `*nnz`.
+///
+/// # Safety
+/// `m` a live handle; `nnz` valid for one write.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_sparse_nnz(m: *const DsmModel, nnz: *mut usize) -> i32 {
+    guard(|| {
+        // SAFETY: handle contract forwarded from the caller.
+        let h = unsafe { handle(m)? };
+        let nnz = out_ptr(nnz, "nnz")?;
+        // SAFETY: checked by `out_ptr`.
+        unsafe { write_out(nnz, h.sparse_nnz()) };
+        Ok(())
+    })
+}
+
+/// Copies the CSC pattern: `col_ptr` (`ndof + 1`), `row_idx` (`nnz`), indices shifted by `index_base`.
+///
+/// # Safety
+/// `m` a live handle; `col_ptr`, `row_idx` writable for their stated lengths.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_sparse_pattern(
+    m: *const DsmModel,
+    index_base: i32,
+    col_ptr: *mut i64,
+    ncol_ptr: usize,
+    row_idx: *mut i64,
+    nrow_idx: usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (m, cp, ri) = unsafe {
+            (
+                handle(m)?,
+                slice_out(col_ptr, ncol_ptr, "col_ptr")?,
+                slice_out(row_idx, nrow_idx, "row_idx")?,
+            )
+        };
+        m.sparse_pattern(index_base, cp, ri)
+    })
+}
+
+/// Sparse Hessian values (`nnz`, aligned with `row_idx` of the pattern).
+///
+/// # Safety
+/// `m` a live handle; `x` readable for `nx`, `values` writable for `nvalues` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_sparse_values(
+    m: *const DsmModel,
+    method: i32,
+    x: *const f64,
+    nx: usize,
+    values: *mut f64,
+    nvalues: usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (m, x, v) = unsafe {
+            (
+                handle(m)?,
+                slice_in(x, nx, "x")?,
+                slice_out(values, nvalues, "values")?,
+            )
+        };
+        m.sparse_values(hessian_method(method)?, x, v)
+    })
+}
+
+/// Hessian-vector product `out = H(x) v` without forming `H`.
+///
+/// # Safety
+/// `m` a live handle; `x`, `v` readable and `out` writable for their stated lengths.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn dsm_model_hvp(
+    m: *const DsmModel,
+    method: i32,
+    x: *const f64,
+    nx: usize,
+    v: *const f64,
+    nv: usize,
+    out: *mut f64,
+    nout: usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (m, x, v, o) = unsafe {
+            (
+                handle(m)?,
+                slice_in(x, nx, "x")?,
+                slice_in(v, nv, "v")?,
+                slice_out(out, nout, "out")?,
+            )
+        };
+        m.hvp(hessian_method(method)?, x, v, o)
+    })
+}
+
+/// Number of degenerate elements at `x` into `*count`.
+///
+/// # Safety
+/// `m` a live handle; `x` readable for `nx` doubles; `count` valid for one write.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_model_degenerate_count(
+    m: *const DsmModel,
+    x: *const f64,
+    nx: usize,
+    count: *mut usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (m, x) = unsafe { (handle(m)?, slice_in(x, nx, "x")?) };
+        let count = out_ptr(count, "count")?;
+        let n = m.degenerate(x)?.len();
+        // SAFETY: checked by `out_ptr`.
+        unsafe { write_out(count, n) };
+        Ok(())
+    })
+}
+
+/// Lists degenerate elements: `terms[k]` (bonds = base + 0, dihedrals = base + 1) and
+/// `elements[k]` (row of `blist`/`dlist`, shifted by `index_base`), `cap` entries each.
+///
+/// # Safety
+/// `m` a live handle; `x` readable for `nx`; `terms`, `elements` writable for `cap`;
+/// `count` valid for one write.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn dsm_model_degenerate_list(
+    m: *const DsmModel,
+    x: *const f64,
+    nx: usize,
+    index_base: i32,
+    terms: *mut i32,
+    elements: *mut i64,
+    cap: usize,
+    count: *mut usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: pointer contract forwarded from the caller.
+        let (m, x, t, e) = unsafe {
+            (
+                handle(m)?,
+                slice_in(x, nx, "x")?,
+                slice_out(terms, cap, "terms")?,
+                slice_out(elements, cap, "elements")?,
+            )
+        };
+        let count = out_ptr(count, "count")?;
+        let n = m.degenerate_list(x, index_base, t, e)?;
+        // SAFETY: checked by `out_ptr`.
+        unsafe { write_out(count, n) };
+        Ok(())
+    })
+}
