@@ -1,0 +1,273 @@
+/*
+ * dsm.h — C interface of dsm (discrete thin-shell mechanics).
+ *
+ * Hand-written; tests/ffi_header.rs fails when this header and the
+ * `extern "C"` functions in src/ffi drift (names, argument names and types).
+ *
+ * Conventions
+ * - Every function returning int32_t returns a status (DSM_OK = 0 on success).
+ *   On failure a message naming the argument and the offending entry is kept
+ *   per thread: dsm_last_error_message(). A successful call clears it.
+ * - Outputs are written only on success: on failure no output is touched.
+ * - NULL is rejected (DSM_NULL_POINTER) except for an array of length 0.
+ * - Inputs and outputs must not overlap.
+ * - Lengths are passed with every array; a wrong length gives
+ *   DSM_SHAPE_MISMATCH, never an out-of-bounds access.
+ * - Legacy lists (blist, dlist) are 1-based, column-major (Fortran order).
+ * - Coordinates x[3*i + d] (node-major, node i 0-based here, i.e. the
+ *   Fortran x(3*i-2:3*i) for 1-based i); ndof = 3 * nnode.
+ * - Dense matrices are ndof x ndof, column-major: h[r + ndof*c].
+ * - Sparse Hessians are CSC with both triangles stored; the caller chooses the
+ *   index base (0 or 1) of col_ptr / row_idx.
+ * - Energies are in the caller's units (S * length^2, B); angles in radians.
+ * - A DsmModel is immutable after creation: any number of threads may call
+ *   dsm_model_* on the same handle at once (only dsm_model_free is exclusive).
+ * - The dsm_legacy_* calls act on one global model (the Fortran module's
+ *   state), guarded by a lock; init replaces it only on success.
+ */
+#ifndef DSM_H
+#define DSM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Stable status codes (never renumbered). */
+#define DSM_OK 0
+#define DSM_INVALID_ARGUMENT 1  /* out-of-range id, wrong count, nnode <= 0, bad method/base */
+#define DSM_SHAPE_MISMATCH 2    /* array length or number of columns wrong */
+#define DSM_NON_FINITE 3        /* NaN or Inf in a parameter, coordinate or result */
+#define DSM_NOT_INITIALIZED 4   /* dsm_legacy_* call before dsm_legacy_init */
+#define DSM_NULL_POINTER 5      /* a required pointer was NULL */
+#define DSM_NUMERICAL_FAILURE 6 /* a numerical method failed */
+#define DSM_BUFFER_TOO_SMALL 7  /* an output buffer is too short */
+#define DSM_INTERNAL 99         /* internal error (caught Rust panic); please report */
+
+/* Hessian methods (argument `method`). Both are exact. */
+#define DSM_HESSIAN_FASTEST 0    /* closed form where a term has one */
+#define DSM_HESSIAN_HYPER_DUAL 1 /* hyper-dual numbers on each element energy */
+
+/* Opaque model handle. */
+typedef struct DsmModel DsmModel;
+
+/* ---- errors -------------------------------------------------------------- */
+
+/* Copies this thread's last error message into buf (len bytes, always
+ * NUL-terminated when len > 0, truncated if needed; nothing written when buf
+ * is NULL or len == 0). Returns the full message length without the NUL
+ * (like snprintf): call with (NULL, 0), then with a buffer of returned + 1. */
+size_t dsm_last_error_message(char *buf /* [len] bytes, or NULL */, size_t len);
+
+/* Static name of a status code, e.g. "DSM_SHAPE_MISMATCH". Never NULL, never free it. */
+const char *dsm_status_name(int32_t status);
+
+/* ---- handle-based calls -------------------------------------------------- */
+
+/* Builds a model from the legacy init arrays (the same as the Fortran init).
+ * Bond (i, j, t): E = S(t) sqrt(3)/4 (|x_i - x_j| - r0(t))^2.
+ * Dihedral (i1, i2, i3, i4, t): E = B(t) 2/sqrt(3) (1 + cos(phi - phi0(t))).
+ * *out is set only on success; free it with dsm_model_free. */
+int32_t dsm_model_new_legacy(
+    const int32_t *blist /* [blist_cols][blist_rows] column-major, 1-based: node1, node2, type */,
+    size_t blist_rows /* number of bonds (may be 0) */,
+    size_t blist_cols /* must be 3 */,
+    const int32_t *dlist /* [dlist_cols][dlist_rows] column-major, 1-based: n1, n2, n3, n4, type */,
+    size_t dlist_rows /* number of dihedrals (may be 0) */,
+    size_t dlist_cols /* must be 5 */,
+    const double *s /* [ns] 2-D Young's modulus per bond type */,
+    size_t ns,
+    const double *r0 /* [nr0] rest length per bond type; nr0 == ns */,
+    size_t nr0,
+    const double *b /* [nb] bending rigidity per dihedral type */,
+    size_t nb,
+    const double *phi0 /* [nphi0] phase per dihedral type, radians; nphi0 == nb */,
+    size_t nphi0,
+    int64_t nnode /* number of nodes, > 0 */,
+    DsmModel **out /* [1] receives the new handle */);
+
+/* Frees a handle (NULL is a no-op). No other thread may be using it. */
+void dsm_model_free(DsmModel *m /* handle or NULL */);
+
+/* Number of degrees of freedom, 3 * nnode. */
+int32_t dsm_model_ndof(const DsmModel *m, size_t *ndof /* [1] */);
+
+/* Total energy at x. */
+int32_t dsm_model_energy(
+    const DsmModel *m,
+    const double *x /* [nx] node-major coordinates, nx == ndof */,
+    size_t nx,
+    double *e /* [1] energy */);
+
+/* Energy and gradient at x. */
+int32_t dsm_model_energy_gradient(
+    const DsmModel *m,
+    const double *x /* [nx] node-major coordinates, nx == ndof */,
+    size_t nx,
+    double *e /* [1] energy */,
+    double *g /* [ng] gradient dE/dx, node-major, ng == ndof */,
+    size_t ng);
+
+/* Exact dense Hessian at x (method: DSM_HESSIAN_FASTEST or DSM_HESSIAN_HYPER_DUAL). */
+int32_t dsm_model_hessian(
+    const DsmModel *m,
+    int32_t method,
+    const double *x /* [nx] node-major coordinates, nx == ndof */,
+    size_t nx,
+    double *h /* [nh] ndof x ndof column-major, nh == ndof * ndof */,
+    size_t nh);
+
+/* The legacy central-difference Hessian: column i = (g(x + eps e_i) - g(x - eps e_i)) / (2 eps),
+ * not symmetrised (the thesis's comphdiff uses eps = 1e-5). */
+int32_t dsm_model_hessian_fd(
+    const DsmModel *m,
+    const double *x /* [nx] node-major coordinates, nx == ndof */,
+    size_t nx,
+    double eps /* step, > 0 */,
+    double *h /* [nh] ndof x ndof column-major, nh == ndof * ndof */,
+    size_t nh);
+
+/* Number of stored entries of the sparse Hessian (CSC, both triangles). */
+int32_t dsm_model_sparse_nnz(const DsmModel *m, size_t *nnz /* [1] */);
+
+/* Copies the sparse Hessian's CSC pattern; rows sorted within each column. */
+int32_t dsm_model_sparse_pattern(
+    const DsmModel *m,
+    int32_t index_base /* 0 or 1: added to every col_ptr and row_idx entry */,
+    int64_t *col_ptr /* [ncol_ptr] column pointers, ncol_ptr == ndof + 1 */,
+    size_t ncol_ptr,
+    int64_t *row_idx /* [nrow_idx] row indices, nrow_idx == nnz */,
+    size_t nrow_idx);
+
+/* Sparse Hessian values at x, aligned with row_idx of dsm_model_sparse_pattern. */
+int32_t dsm_model_sparse_values(
+    const DsmModel *m,
+    int32_t method,
+    const double *x /* [nx] node-major coordinates, nx == ndof */,
+    size_t nx,
+    double *values /* [nvalues] nvalues == nnz */,
+    size_t nvalues);
+
+/* Hessian-vector product out = H(x) v without forming H. */
+int32_t dsm_model_hvp(
+    const DsmModel *m,
+    int32_t method,
+    const double *x /* [nx] node-major coordinates, nx == ndof */,
+    size_t nx,
+    const double *v /* [nv] nv == ndof */,
+    size_t nv,
+    double *out /* [nout] nout == ndof */,
+    size_t nout);
+
+/* Number of elements that hit their degenerate-geometry guard at x
+ * (zero-length bond; zero-length hinge edge or collinear wing triangle). */
+int32_t dsm_model_degenerate_count(
+    const DsmModel *m,
+    const double *x /* [nx] node-major coordinates, nx == ndof */,
+    size_t nx,
+    size_t *count /* [1] */);
+
+/* Lists the degenerate elements: terms[k] is index_base + 0 for a bond,
+ * index_base + 1 for a dihedral; elements[k] its row in blist / dlist
+ * (shifted by index_base). DSM_BUFFER_TOO_SMALL (nothing written) if cap < count. */
+int32_t dsm_model_degenerate_list(
+    const DsmModel *m,
+    const double *x /* [nx] node-major coordinates, nx == ndof */,
+    size_t nx,
+    int32_t index_base /* 0 or 1 */,
+    int32_t *terms /* [cap] */,
+    int64_t *elements /* [cap] */,
+    size_t cap,
+    size_t *count /* [1] number written */);
+
+/* ---- global-state (legacy Fortran module) calls -------------------------- */
+
+/* The legacy init (arguments as dsm_model_new_legacy). Replaces the global
+ * model on success; on failure the previous model (if any) stays. */
+int32_t dsm_legacy_init(
+    const int32_t *blist /* [blist_cols][blist_rows] column-major, 1-based */,
+    size_t blist_rows,
+    size_t blist_cols /* must be 3 */,
+    const int32_t *dlist /* [dlist_cols][dlist_rows] column-major, 1-based */,
+    size_t dlist_rows,
+    size_t dlist_cols /* must be 5 */,
+    const double *s /* [ns] */,
+    size_t ns,
+    const double *r0 /* [nr0] */,
+    size_t nr0,
+    const double *b /* [nb] */,
+    size_t nb,
+    const double *phi0 /* [nphi0] radians */,
+    size_t nphi0,
+    int64_t nnode);
+
+/* Frees the global model; later calls give DSM_NOT_INITIALIZED until the next init. */
+int32_t dsm_legacy_free(void);
+
+/* ndof of the global model. */
+int32_t dsm_legacy_ndof(size_t *ndof /* [1] */);
+
+/* Energy only (Fortran: compe). */
+int32_t dsm_legacy_compe(
+    const double *x /* [nx] node-major, nx == ndof */,
+    size_t nx,
+    double *e /* [1] */);
+
+/* Energy and gradient (Fortran: compev). */
+int32_t dsm_legacy_compev(
+    const double *x /* [nx] node-major, nx == ndof */,
+    size_t nx,
+    double *e /* [1] */,
+    double *v /* [nv] gradient, nv == ndof */,
+    size_t nv);
+
+/* Exact dense Hessian (Fortran: comph). */
+int32_t dsm_legacy_comph(
+    const double *x /* [nx] node-major, nx == ndof */,
+    size_t nx,
+    double *h /* [nh] ndof x ndof column-major, nh == ndof * ndof */,
+    size_t nh);
+
+/* Central-difference Hessian with eps = 1e-5 (Fortran: comphdiff). */
+int32_t dsm_legacy_comphdiff(
+    const double *x /* [nx] node-major, nx == ndof */,
+    size_t nx,
+    double *h /* [nh] ndof x ndof column-major, nh == ndof * ndof */,
+    size_t nh);
+
+/* Sparse Hessian of the global model: entry count, pattern, values. */
+int32_t dsm_legacy_sparse_nnz(size_t *nnz /* [1] */);
+int32_t dsm_legacy_sparse_pattern(
+    int32_t index_base /* 0 or 1 */,
+    int64_t *col_ptr /* [ncol_ptr] ncol_ptr == ndof + 1 */,
+    size_t ncol_ptr,
+    int64_t *row_idx /* [nrow_idx] nrow_idx == nnz */,
+    size_t nrow_idx);
+int32_t dsm_legacy_sparse_values(
+    const double *x /* [nx] node-major, nx == ndof */,
+    size_t nx,
+    double *values /* [nvalues] nvalues == nnz */,
+    size_t nvalues);
+
+/* Hessian-vector product of the global model. */
+int32_t dsm_legacy_hvp(
+    const double *x /* [nx] node-major, nx == ndof */,
+    size_t nx,
+    const double *v /* [nv] nv == ndof */,
+    size_t nv,
+    double *out /* [nout] nout == ndof */,
+    size_t nout);
+
+/* Number of degenerate elements of the global model at x. */
+int32_t dsm_legacy_degenerate_count(
+    const double *x /* [nx] node-major, nx == ndof */,
+    size_t nx,
+    size_t *count /* [1] */);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DSM_H */

@@ -1,0 +1,216 @@
+//! Keeps `include/dsm.h` in sync with the `extern "C"` functions in `src/ffi`.
+//!
+//! The header is hand-written (so every pointer argument carries its shape,
+//! index base and storage order in a comment). This test parses both sides
+//! and compares, function by function, the name, the return type and the
+//! argument names and types (Rust types mapped to their C spelling). It also
+//! checks that the `DSM_*` status macros equal `dsm::Status` and that
+//! `dsm_status_name` spells them. Any drift fails here, in `cargo test`.
+
+use std::collections::BTreeMap;
+use std::ffi::CStr;
+use std::fs;
+use std::path::Path;
+
+/// (return type, [(arg name, arg type)]) in normalised C spelling.
+type Sig = (String, Vec<(String, String)>);
+
+fn norm(t: &str) -> String {
+    t.replace('*', " * ")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn strip_c_comments(s: &str) -> String {
+    let mut out = String::new();
+    let mut rest = s;
+    while let Some(i) = rest.find("/*") {
+        out.push_str(&rest[..i]);
+        let j = rest[i..].find("*/").expect("unterminated comment") + i + 2;
+        out.push(' ');
+        rest = &rest[j..];
+    }
+    out.push_str(rest);
+    out.lines()
+        .filter(|l| !l.trim_start().starts_with('#'))
+        .map(|l| l.split("//").next().unwrap())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn parse_header(text: &str) -> BTreeMap<String, Sig> {
+    let code = strip_c_comments(text);
+    let mut out = BTreeMap::new();
+    for decl in code.split(';') {
+        let decl = decl.replace("extern \"C\" {", "").replace('}', "");
+        let Some(open) = decl.find('(') else { continue };
+        let head = decl[..open].trim();
+        if head.starts_with("typedef") || head.is_empty() {
+            continue;
+        }
+        let close = decl.rfind(')').expect("prototype without ')'");
+        let (ret, name) = split_last_ident(head);
+        let args_text = decl[open + 1..close].trim();
+        let args = if args_text == "void" || args_text.is_empty() {
+            Vec::new()
+        } else {
+            args_text
+                .split(',')
+                .map(|a| {
+                    let (t, n) = split_last_ident(a.trim());
+                    (n, t)
+                })
+                .collect()
+        };
+        out.insert(name, (ret, args));
+    }
+    out
+}
+
+/// Splits `const double *x` into (`const double *`, `x`).
+fn split_last_ident(s: &str) -> (String, String) {
+    let s = s.trim();
+    let k = s
+        .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .map(|k| k + 1)
+        .unwrap_or(0);
+    (norm(&s[..k]), s[k..].to_string())
+}
+
+fn rust_to_c(t: &str) -> String {
+    let t = t.trim();
+    if let Some(r) = t.strip_prefix("*const ") {
+        return norm(&format!("const {} *", rust_to_c(r)));
+    }
+    if let Some(r) = t.strip_prefix("*mut ") {
+        return norm(&format!("{} *", rust_to_c(r)));
+    }
+    match t {
+        "i32" => "int32_t",
+        "i64" => "int64_t",
+        "usize" => "size_t",
+        "f64" => "double",
+        "c_char" => "char",
+        "DsmModel" => "DsmModel",
+        other => panic!("no C spelling for Rust type `{other}`"),
+    }
+    .to_string()
+}
+
+fn parse_rust(text: &str) -> BTreeMap<String, Sig> {
+    let mut out = BTreeMap::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("extern \"C\" fn ") {
+        let after = &rest[i + "extern \"C\" fn ".len()..];
+        let open = after.find('(').unwrap();
+        let name = after[..open].trim().to_string();
+        // Arguments end at the matching ')'.
+        let mut depth = 0;
+        let mut close = 0;
+        for (k, c) in after[open..].char_indices() {
+            match c {
+                '(' => depth += 1,
+                ')' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        close = open + k;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        let args: Vec<(String, String)> = after[open + 1..close]
+            .split(',')
+            .map(str::trim)
+            .filter(|a| !a.is_empty())
+            .map(|a| {
+                let (n, t) = a.split_once(':').expect("argument without type");
+                (n.trim().to_string(), rust_to_c(t))
+            })
+            .collect();
+        let brace = after[close..].find('{').unwrap() + close;
+        let ret_text = after[close + 1..brace].trim();
+        let ret = match ret_text.strip_prefix("->") {
+            Some(r) => rust_to_c(r),
+            None => "void".to_string(),
+        };
+        out.insert(name, (ret, args));
+        rest = &after[brace..];
+    }
+    out
+}
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn header_matches_extern_c_functions() {
+    let header = parse_header(&fs::read_to_string(root().join("include/dsm.h")).unwrap());
+    let mut rust = BTreeMap::new();
+    for entry in fs::read_dir(root().join("src/ffi")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "rs") {
+            rust.extend(parse_rust(&fs::read_to_string(&path).unwrap()));
+        }
+    }
+    assert!(
+        rust.len() >= 20,
+        "parser found only {} Rust functions",
+        rust.len()
+    );
+    let hn: Vec<_> = header.keys().collect();
+    let rn: Vec<_> = rust.keys().collect();
+    assert_eq!(
+        hn, rn,
+        "function names differ between include/dsm.h and src/ffi"
+    );
+    for (name, sig) in &rust {
+        assert_eq!(
+            &header[name], sig,
+            "signature of {name} differs (header vs Rust)"
+        );
+    }
+}
+
+#[test]
+fn the_parsers_see_a_real_difference() {
+    // The comparison above is only worth something if the parsers notice drift.
+    let h = parse_header("int32_t dsm_f(const double *x /* [n] */, size_t n);");
+    let r = parse_rust("pub unsafe extern \"C\" fn dsm_f(x: *const f64, n: usize) -> i32 {}");
+    assert_eq!(h, r);
+    let r2 = parse_rust("pub unsafe extern \"C\" fn dsm_f(x: *mut f64, n: usize) -> i32 {}");
+    assert_ne!(h, r2);
+    let r3 = parse_rust("pub unsafe extern \"C\" fn dsm_f(y: *const f64, n: usize) -> i32 {}");
+    assert_ne!(h, r3);
+}
+
+#[test]
+fn status_macros_match_the_rust_enum() {
+    use dsm::Status::*;
+    let text = fs::read_to_string(root().join("include/dsm.h")).unwrap();
+    let expected = [
+        ("DSM_OK", Ok),
+        ("DSM_INVALID_ARGUMENT", InvalidArgument),
+        ("DSM_SHAPE_MISMATCH", ShapeMismatch),
+        ("DSM_NON_FINITE", NonFinite),
+        ("DSM_NOT_INITIALIZED", NotInitialized),
+        ("DSM_NULL_POINTER", NullPointer),
+        ("DSM_NUMERICAL_FAILURE", NumericalFailure),
+        ("DSM_BUFFER_TOO_SMALL", BufferTooSmall),
+        ("DSM_INTERNAL", Internal),
+    ];
+    for (name, status) in expected {
+        let line = text
+            .lines()
+            .find(|l| l.starts_with(&format!("#define {name} ")))
+            .unwrap_or_else(|| panic!("{name} not defined in dsm.h"));
+        let value: i32 = line.split_whitespace().nth(2).unwrap().parse().unwrap();
+        assert_eq!(value, status.code(), "{name}");
+        // SAFETY: dsm_status_name returns a static NUL-terminated string.
+        let spelled = unsafe { CStr::from_ptr(dsm::ffi::error::dsm_status_name(value)) };
+        assert_eq!(spelled.to_str().unwrap(), name);
+    }
+}
