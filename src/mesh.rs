@@ -87,7 +87,10 @@ pub fn rectangle_equilateral(nx: usize, ny: usize, a: f64) -> TriMesh {
 /// staggered by half a spacing so triangles are near-equilateral when
 /// `length / (n_along - 1) ≈ (sqrt(3)/2) 2 pi radius / n_around`.
 pub fn cylinder(n_around: usize, n_along: usize, radius: f64, length: f64) -> TriMesh {
-    assert!(n_around >= 3 && n_along >= 2, "cylinder needs n_around >= 3, n_along >= 2");
+    assert!(
+        n_around >= 3 && n_along >= 2,
+        "cylinder needs n_around >= 3, n_along >= 2"
+    );
     let id = |i: usize, j: usize| j * n_around + (i % n_around);
     let mut points = Vec::with_capacity(n_around * n_along);
     for j in 0..n_along {
@@ -128,8 +131,16 @@ pub fn spherical_cap(rings: usize, radius: f64, alpha: f64) -> TriMesh {
         let rho = (x * x + y * y).sqrt();
         let theta = alpha * rho / n;
         let (st, ct) = theta.sin_cos();
-        let (cp, sp) = if rho > 0.0 { (x / rho, y / rho) } else { (1.0, 0.0) };
-        [radius * st * cp, radius * st * sp, radius * (ct - alpha.cos())]
+        let (cp, sp) = if rho > 0.0 {
+            (x / rho, y / rho)
+        } else {
+            (1.0, 0.0)
+        };
+        [
+            radius * st * cp,
+            radius * st * sp,
+            radius * (ct - alpha.cos()),
+        ]
     })
 }
 

@@ -103,7 +103,10 @@ impl Model {
         check_finite(what, values).map_err(|e| {
             DsmError::new(
                 Status::NonFinite,
-                format!("{} (overflow: coordinates too large for the parameters?)", e.message),
+                format!(
+                    "{} (overflow: coordinates too large for the parameters?)",
+                    e.message
+                ),
             )
         })
     }

@@ -219,21 +219,50 @@ impl LegacyInput<'_> {
             )));
         }
         let nnode = self.nnode as usize;
-        check_list_shape("blist", self.blist.len(), self.blist_rows, self.blist_cols, 3)?;
-        check_list_shape("dlist", self.dlist.len(), self.dlist_rows, self.dlist_cols, 5)?;
+        check_list_shape(
+            "blist",
+            self.blist.len(),
+            self.blist_rows,
+            self.blist_cols,
+            3,
+        )?;
+        check_list_shape(
+            "dlist",
+            self.dlist.len(),
+            self.dlist_rows,
+            self.dlist_cols,
+            5,
+        )?;
         check_same_size("S", self.s.len(), "r0_", self.r0.len())?;
         check_same_size("B", self.b.len(), "phi0_", self.phi0.len())?;
         check_finite("S", self.s)?;
         check_finite("r0_", self.r0)?;
         check_finite("B", self.b)?;
         check_finite("phi0_", self.phi0)?;
-        let bonds = read_list::<2>("blist", self.blist, self.blist_rows, nnode, self.s.len(), "S")?;
-        let dihedrals =
-            read_list::<4>("dlist", self.dlist, self.dlist_rows, nnode, self.b.len(), "B")?;
+        let bonds = read_list::<2>(
+            "blist",
+            self.blist,
+            self.blist_rows,
+            nnode,
+            self.s.len(),
+            "S",
+        )?;
+        let dihedrals = read_list::<4>(
+            "dlist",
+            self.dlist,
+            self.dlist_rows,
+            nnode,
+            self.b.len(),
+            "B",
+        )?;
         let (bond_nodes, bond_types) = bonds.into_iter().unzip();
         let (dih_nodes, dih_types) = dihedrals.into_iter().unzip();
         let ks = self.s.iter().map(|&s| bond::spring_constant(s)).collect();
-        let kb = self.b.iter().map(|&b| dihedral::bending_constant(b)).collect();
+        let kb = self
+            .b
+            .iter()
+            .map(|&b| dihedral::bending_constant(b))
+            .collect();
         Model::new(nnode)
             .with_term(BondTerm::new(bond_nodes, bond_types, ks, self.r0.to_vec()))?
             .with_term(DihedralTerm::new(

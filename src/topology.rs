@@ -7,8 +7,8 @@ use std::collections::HashMap;
 use crate::error::{DsmError, Result};
 use crate::kernels::dihedral;
 use crate::mesh::TriMesh;
-use crate::network::{BondTerm, DihedralTerm};
 use crate::model::Model;
+use crate::network::{BondTerm, DihedralTerm};
 use crate::term::node;
 
 /// Edges and hinges of a consistently oriented, manifold triangle mesh.

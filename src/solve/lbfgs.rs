@@ -1,0 +1,156 @@
+//! Limited-memory BFGS (thesis Box 3.2; Nocedal & Wright Algorithm 7.5): the
+//! two-loop recursion with `H_k^0 = (s·y / y·y) I`, memory `m`, and a
+//! strong-Wolfe line search (`c2 = 0.9`).
+
+use std::collections::VecDeque;
+
+use super::linesearch::{strong_wolfe, WolfeParams};
+use super::{check_start, dot, Counter, MinResult, Objective, StopCriteria, StopReason};
+use crate::error::{DsmError, Result};
+
+/// Options of [`minimize`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LbfgsOptions {
+    /// Number of stored correction pairs `m` (default 10, at least 1).
+    pub memory: usize,
+    /// Largest allowed change of any variable in one step (default `inf`);
+    /// caps the line search's step length like LAMMPS `dmax`.
+    pub max_step: f64,
+    /// Line-search parameters (default `c1 = 1e-4`, `c2 = 0.9`).
+    pub wolfe: WolfeParams,
+    /// Stop criteria.
+    pub stop: StopCriteria,
+}
+
+impl Default for LbfgsOptions {
+    fn default() -> Self {
+        Self {
+            memory: 10,
+            max_step: f64::INFINITY,
+            wolfe: WolfeParams::new(0.9),
+            stop: StopCriteria::default(),
+        }
+    }
+}
+
+/// Minimises `obj` from `x0` with L-BFGS. `x0` is not modified.
+pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &LbfgsOptions) -> Result<MinResult> {
+    check_start(obj, x0)?;
+    opt.stop.validate()?;
+    if opt.memory == 0 || !(opt.max_step > 0.0) {
+        return Err(DsmError::invalid(format!(
+            "L-BFGS needs memory >= 1 and max_step > 0 (got {}, {})",
+            opt.memory, opt.max_step
+        )));
+    }
+    let n = obj.dim();
+    let mut c = Counter {
+        obj,
+        evaluations: 0,
+    };
+    let mut x = x0.to_vec();
+    let mut g = vec![0.0; n];
+    let mut f = c.eval(&x, &mut g)?;
+    let mut pairs: VecDeque<(Vec<f64>, Vec<f64>, f64)> = VecDeque::new();
+    let mut iterations = 0;
+    let finish = |x, f, g, it, ev, reason| MinResult {
+        x,
+        energy: f,
+        gradient: g,
+        iterations: it,
+        evaluations: ev,
+        reason,
+    };
+    loop {
+        if let Some(r) = opt.stop.gradient_met(&g) {
+            return Ok(finish(x, f, g, iterations, c.evaluations, r));
+        }
+        if iterations >= opt.stop.max_iterations {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::MaxIterations,
+            ));
+        }
+        if c.evaluations >= opt.stop.max_evaluations {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::MaxEvaluations,
+            ));
+        }
+        // two-loop recursion: p = -H g
+        let mut q = g.clone();
+        let mut alphas = Vec::with_capacity(pairs.len());
+        for (s, y, rho) in pairs.iter().rev() {
+            let a = rho * dot(s, &q);
+            q.iter_mut().zip(y).for_each(|(qi, yi)| *qi -= a * yi);
+            alphas.push(a);
+        }
+        let gamma = match pairs.back() {
+            Some((s, y, _)) => dot(s, y) / dot(y, y),
+            None => 1.0 / super::norms(&g).1.max(1e-300),
+        };
+        q.iter_mut().for_each(|v| *v *= gamma);
+        for ((s, y, rho), a) in pairs.iter().zip(alphas.iter().rev()) {
+            let b = rho * dot(y, &q);
+            q.iter_mut().zip(s).for_each(|(qi, si)| *qi += (a - b) * si);
+        }
+        let mut p: Vec<f64> = q.iter().map(|v| -v).collect();
+        let mut d0 = dot(&g, &p);
+        if !(d0 < 0.0) {
+            pairs.clear();
+            p = g
+                .iter()
+                .map(|v| -v / super::norms(&g).1.max(1e-300))
+                .collect();
+            d0 = dot(&g, &p);
+        }
+        let pmax = super::norms(&p).0;
+        let alpha_max = (opt.max_step / pmax).min(1e20);
+        let ls = strong_wolfe(&mut c, &x, f, d0, &p, 1.0, alpha_max, &opt.wolfe)?;
+        iterations += 1;
+        let Some(out) = ls else {
+            if !pairs.is_empty() {
+                pairs.clear(); // retry once along steepest descent
+                continue;
+            }
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::LineSearchFailed,
+            ));
+        };
+        let t = out.trial;
+        let s: Vec<f64> = t.x.iter().zip(&x).map(|(a, b)| a - b).collect();
+        let y: Vec<f64> = t.g.iter().zip(&g).map(|(a, b)| a - b).collect();
+        let sy = dot(&s, &y);
+        if sy > 1e-12 * super::norms(&s).1 * super::norms(&y).1 && sy > 0.0 {
+            if pairs.len() == opt.memory {
+                pairs.pop_front();
+            }
+            pairs.push_back((s, y, 1.0 / sy));
+        }
+        let f_old = f;
+        (x, f, g) = (t.x, t.f, t.g);
+        if opt.stop.energy_met(f_old, f) {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::EnergyChange,
+            ));
+        }
+    }
+}

@@ -1,0 +1,200 @@
+//! Minimizers on an [`Objective`]: L-BFGS ([`lbfgs`]), Polak–Ribière+
+//! conjugate gradient ([`cg`]), both with a strong-Wolfe line search
+//! ([`linesearch`], thesis §3.2.2 Boxes 3.1–3.2); FIRE damped dynamics
+//! ([`fire`]); and Newton with the exact sparse Hessian ([`newton`]).
+//!
+//! All minimizers share [`StopCriteria`] and return a [`MinResult`] that says
+//! which criterion stopped them. Vectors are plain `&[f64]` of length
+//! [`Objective::dim`] (0-based); for a [`crate::problem::Problem`] they are the
+//! free degrees of freedom only.
+//!
+//! Why not `argmin`: its solvers own the state through their own `Executor`
+//! and `State` types, clone the parameter vector at each iteration, and its
+//! line searches report failures as generic errors; our NEB/string drivers need
+//! the FIRE loop on a non-gradient force and a stop reason per criterion. The
+//! algorithms here are short (≈100 lines each) and follow Nocedal & Wright.
+
+pub mod cg;
+pub mod fire;
+pub mod lbfgs;
+pub mod linesearch;
+pub mod newton;
+pub mod objective;
+
+pub use objective::{FnObjective, Objective};
+
+use crate::error::{check_finite, DsmError, Result};
+
+/// When a minimizer stops. A criterion set to `0` (or `usize::MAX` for counts) is off.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StopCriteria {
+    /// Stop when `max_i |g_i| <= grad_max` (energy units per length). Default `1e-8`.
+    pub grad_max: f64,
+    /// Stop when `|g|_2 <= grad_norm`. Default `0` (off).
+    pub grad_norm: f64,
+    /// Stop when `|E_{k+1} - E_k| <= energy_change * (|E_k| + |E_{k+1}|) / 2 + 1e-300`
+    /// (relative, as LAMMPS `etol`). Default `0` (off).
+    pub energy_change: f64,
+    /// Maximum number of iterations. Default `10_000`.
+    pub max_iterations: usize,
+    /// Maximum number of objective evaluations. Default `100_000`.
+    pub max_evaluations: usize,
+}
+
+impl Default for StopCriteria {
+    fn default() -> Self {
+        Self {
+            grad_max: 1e-8,
+            grad_norm: 0.0,
+            energy_change: 0.0,
+            max_iterations: 10_000,
+            max_evaluations: 100_000,
+        }
+    }
+}
+
+impl StopCriteria {
+    /// Criteria with only the gradient max-norm tolerance changed.
+    pub fn grad_max(tol: f64) -> Self {
+        Self {
+            grad_max: tol,
+            ..Self::default()
+        }
+    }
+
+    /// Checks that tolerances are non-negative and finite.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("grad_max", self.grad_max),
+            ("grad_norm", self.grad_norm),
+            ("energy_change", self.energy_change),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(DsmError::invalid(format!(
+                    "stop criterion {name} = {v} must be finite and >= 0"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The gradient criterion met by `g`, if any.
+    pub fn gradient_met(&self, g: &[f64]) -> Option<StopReason> {
+        let (gmax, gnorm) = norms(g);
+        if gmax <= self.grad_max {
+            Some(StopReason::GradientMaxNorm)
+        } else if gnorm <= self.grad_norm {
+            Some(StopReason::GradientNorm)
+        } else {
+            None
+        }
+    }
+
+    /// True when the energy change from `e0` to `e1` meets the criterion.
+    pub fn energy_met(&self, e0: f64, e1: f64) -> bool {
+        self.energy_change > 0.0
+            && (e1 - e0).abs() <= self.energy_change * 0.5 * (e0.abs() + e1.abs()) + 1e-300
+    }
+}
+
+/// Which criterion stopped a minimizer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StopReason {
+    /// The gradient max-norm fell below [`StopCriteria::grad_max`] (converged).
+    GradientMaxNorm,
+    /// The gradient 2-norm fell below [`StopCriteria::grad_norm`] (converged).
+    GradientNorm,
+    /// The relative energy change fell below [`StopCriteria::energy_change`] (converged).
+    EnergyChange,
+    /// The iteration limit was reached (not converged).
+    MaxIterations,
+    /// The evaluation limit was reached (not converged).
+    MaxEvaluations,
+    /// The line search could not find an acceptable step (not converged; the
+    /// point is the best found, often at the limit of floating-point precision).
+    LineSearchFailed,
+}
+
+impl StopReason {
+    /// True for the criteria that mean convergence.
+    pub fn converged(self) -> bool {
+        matches!(
+            self,
+            Self::GradientMaxNorm | Self::GradientNorm | Self::EnergyChange
+        )
+    }
+}
+
+/// The outcome of a minimization.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MinResult {
+    /// Final point (length `dim`).
+    pub x: Vec<f64>,
+    /// Objective value at `x`.
+    pub energy: f64,
+    /// Gradient at `x`.
+    pub gradient: Vec<f64>,
+    /// Number of iterations performed.
+    pub iterations: usize,
+    /// Number of objective (value + gradient) evaluations.
+    pub evaluations: usize,
+    /// The criterion that stopped the run.
+    pub reason: StopReason,
+}
+
+impl MinResult {
+    /// True when a convergence criterion (not a limit or a failure) stopped the run.
+    pub fn converged(&self) -> bool {
+        self.reason.converged()
+    }
+    /// `max_i |g_i|` at the final point.
+    pub fn grad_max(&self) -> f64 {
+        norms(&self.gradient).0
+    }
+    /// `|g|_2` at the final point.
+    pub fn grad_norm(&self) -> f64 {
+        norms(&self.gradient).1
+    }
+}
+
+/// `(max_i |v_i|, |v|_2)`.
+pub fn norms(v: &[f64]) -> (f64, f64) {
+    let mut m = 0.0f64;
+    let mut s = 0.0;
+    for &x in v {
+        m = m.max(x.abs());
+        s += x * x;
+    }
+    (m, s.sqrt())
+}
+
+/// Dot product.
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Checks a start point against an objective: right length, finite entries.
+pub fn check_start(obj: &dyn Objective, x0: &[f64]) -> Result<()> {
+    if x0.len() != obj.dim() {
+        return Err(DsmError::shape(format!(
+            "start point has {} entries, the objective has dim = {}",
+            x0.len(),
+            obj.dim()
+        )));
+    }
+    check_finite("start point x0", x0)
+}
+
+/// Counts evaluations and enforces the evaluation limit.
+pub(crate) struct Counter<'a> {
+    pub obj: &'a dyn Objective,
+    pub evaluations: usize,
+}
+
+impl Counter<'_> {
+    pub fn eval(&mut self, x: &[f64], g: &mut [f64]) -> Result<f64> {
+        self.evaluations += 1;
+        self.obj.value_gradient(x, g)
+    }
+}

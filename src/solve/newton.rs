@@ -1,0 +1,191 @@
+//! Newton's method with the exact sparse Hessian: the step solves
+//! `(H + τ I) p = −g` by sparse Cholesky (`faer`), with `τ = 0` first and, when
+//! the factorisation fails (H not positive definite), `τ` raised from
+//! `1e-3 max|H_ii|` by factors of 10 ("Cholesky with added multiple of the
+//! identity", Nocedal & Wright Algorithm 3.3). If no shift up to
+//! `1e10 max|H_ii|` works, the step is steepest descent. A strong-Wolfe line
+//! search (`c2 = 0.9`, first trial `α = 1`) globalises it.
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::SparseColMat;
+use faer::Side;
+
+use super::linesearch::{strong_wolfe, WolfeParams};
+use super::{check_start, dot, norms, Counter, MinResult, Objective, StopCriteria, StopReason};
+use crate::error::{DsmError, Result};
+
+/// Options of [`minimize`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewtonOptions {
+    /// Largest allowed change of any variable in one step (default `inf`).
+    pub max_step: f64,
+    /// Line-search parameters (default `c1 = 1e-4`, `c2 = 0.9`).
+    pub wolfe: WolfeParams,
+    /// Stop criteria.
+    pub stop: StopCriteria,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        Self {
+            max_step: f64::INFINITY,
+            wolfe: WolfeParams::new(0.9),
+            stop: StopCriteria {
+                max_iterations: 500,
+                ..StopCriteria::default()
+            },
+        }
+    }
+}
+
+/// Solves `(H + τ I) p = rhs` by sparse Cholesky of the lower triangle; `None`
+/// when the factorisation fails. `H` must store its diagonal.
+pub fn shifted_cholesky_solve(
+    h: &SparseColMat<usize, f64>,
+    tau: f64,
+    rhs: &[f64],
+) -> Option<Vec<f64>> {
+    let n = h.nrows();
+    let mut m = h.clone();
+    if tau != 0.0 {
+        let sym = h.symbolic();
+        let (cp, ri) = (sym.col_ptr(), sym.row_idx());
+        let vals = m.val_mut();
+        let mut found = 0;
+        for j in 0..n {
+            for k in cp[j]..cp[j + 1] {
+                if ri[k] == j {
+                    vals[k] += tau;
+                    found += 1;
+                }
+            }
+        }
+        if found != n {
+            return None;
+        }
+    }
+    let llt = m.sp_cholesky(Side::Lower).ok()?;
+    let mut x = faer::Mat::<f64>::from_fn(n, 1, |i, _| rhs[i]);
+    llt.solve_in_place(x.as_mut());
+    let out: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
+
+/// Largest absolute diagonal entry.
+fn max_diag(h: &SparseColMat<usize, f64>) -> f64 {
+    let sym = h.symbolic();
+    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
+    let vals = h.val();
+    let mut m = 0.0f64;
+    for j in 0..h.ncols() {
+        for k in cp[j]..cp[j + 1] {
+            if ri[k] == j {
+                m = m.max(vals[k].abs());
+            }
+        }
+    }
+    m
+}
+
+/// A descent direction from the (shifted) Newton system, or steepest descent.
+fn direction(h: &SparseColMat<usize, f64>, g: &[f64]) -> Vec<f64> {
+    let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
+    if let Some(p) = shifted_cholesky_solve(h, 0.0, &rhs) {
+        if dot(&p, g) < 0.0 {
+            return p;
+        }
+    }
+    let d = max_diag(h).max(1e-300);
+    let mut tau = 1e-3 * d;
+    while tau <= 1e10 * d {
+        if let Some(p) = shifted_cholesky_solve(h, tau, &rhs) {
+            if dot(&p, g) < 0.0 {
+                return p;
+            }
+        }
+        tau *= 10.0;
+    }
+    rhs
+}
+
+/// Minimises `obj` from `x0` with (shifted) Newton steps. `x0` is not modified.
+pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &NewtonOptions) -> Result<MinResult> {
+    check_start(obj, x0)?;
+    opt.stop.validate()?;
+    if !(opt.max_step > 0.0) {
+        return Err(DsmError::invalid(format!(
+            "Newton max_step = {} must be > 0",
+            opt.max_step
+        )));
+    }
+    let n = obj.dim();
+    let mut c = Counter {
+        obj,
+        evaluations: 0,
+    };
+    let mut x = x0.to_vec();
+    let mut g = vec![0.0; n];
+    let mut f = c.eval(&x, &mut g)?;
+    let mut iterations = 0;
+    let finish = |x, f, g, it, ev, reason| MinResult {
+        x,
+        energy: f,
+        gradient: g,
+        iterations: it,
+        evaluations: ev,
+        reason,
+    };
+    loop {
+        if let Some(r) = opt.stop.gradient_met(&g) {
+            return Ok(finish(x, f, g, iterations, c.evaluations, r));
+        }
+        if iterations >= opt.stop.max_iterations {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::MaxIterations,
+            ));
+        }
+        if c.evaluations >= opt.stop.max_evaluations {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::MaxEvaluations,
+            ));
+        }
+        let h = obj.hessian(&x)?;
+        let p = direction(&h, &g);
+        let d0 = dot(&g, &p);
+        let alpha_max = (opt.max_step / norms(&p).0).min(1e20);
+        let ls = strong_wolfe(&mut c, &x, f, d0, &p, 1.0, alpha_max, &opt.wolfe)?;
+        iterations += 1;
+        let Some(out) = ls else {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::LineSearchFailed,
+            ));
+        };
+        let f_old = f;
+        (x, f, g) = (out.trial.x, out.trial.f, out.trial.g);
+        if opt.stop.energy_met(f_old, f) {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::EnergyChange,
+            ));
+        }
+    }
+}
