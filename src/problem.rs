@@ -10,6 +10,9 @@
 //! sparse Hessian (free rows and columns only; reduced CSC pattern built once,
 //! values refilled) and Hessian-vector products are all on the free DOFs.
 
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 pub mod indenter;
 
 use std::sync::{Arc, OnceLock};
@@ -402,4 +405,24 @@ impl Objective for Problem {
     fn hessian(&self, y: &[f64]) -> Result<SparseColMat<usize, f64>> {
         self.hessian_free(y)
     }
+}
+
+/// Nodes on the boundary of a triangle mesh (on an edge used by one triangle only),
+/// 0-based and sorted.
+pub fn boundary_nodes(triangles: &[[usize; 3]]) -> Vec<usize> {
+    let mut count = std::collections::HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *count.entry((a.min(b), a.max(b))).or_insert(0usize) += 1;
+        }
+    }
+    let mut nodes: Vec<usize> = count
+        .iter()
+        .filter(|(_, &c)| c == 1)
+        .flat_map(|(&(a, b), _)| [a, b])
+        .collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    nodes
 }

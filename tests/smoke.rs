@@ -26,8 +26,14 @@ fn smoke_gradient_and_hessian_match_fd() {
     let mut h = vec![0.0; n * n];
     model.hessian_dense(&x, &mut h).unwrap();
     let mut hfd = vec![0.0; n * n];
-    model.hessian_central_difference(&x, 1e-5, &mut hfd).unwrap();
-    let max = h.iter().zip(&hfd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    model
+        .hessian_central_difference(&x, 1e-5, &mut hfd)
+        .unwrap();
+    let max = h
+        .iter()
+        .zip(&hfd)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     assert!(max < 1e-5, "max diff {max}");
     let pattern = model.sparse_pattern();
     let mut sp = dsm::sparse::SparseHessian::new(pattern);

@@ -7,6 +7,9 @@
 //! `∇E = −K δ² n`, `∇²E = 2 K δ n nᵀ − (K δ² / r)(I − n nᵀ)`. At `r = 0` the
 //! direction is undefined: the node gets `E = K r0³ / 3` and no force.
 
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use nalgebra::{Matrix3, Vector3};
 use num_dual::DualNum;
 

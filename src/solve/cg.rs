@@ -6,6 +6,9 @@
 //! direction. Strong-Wolfe line search with `c2 = 0.1`; initial step from
 //! N&W eq. 3.60.
 
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use super::linesearch::{strong_wolfe, WolfeParams};
 use super::{check_start, dot, norms, Counter, MinResult, Objective, StopCriteria, StopReason};
 use crate::error::{DsmError, Result};

@@ -7,6 +7,9 @@
 //! [`relax`] runs the loop on any force field (also the non-conservative
 //! NEB/string forces); [`minimize`] uses `F = −∇E` of an [`Objective`].
 
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use super::{check_start, norms, MinResult, Objective, StopCriteria, StopReason};
 use crate::error::{DsmError, Result};
 

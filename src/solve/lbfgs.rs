@@ -2,6 +2,9 @@
 //! two-loop recursion with `H_k^0 = (s·y / y·y) I`, memory `m`, and a
 //! strong-Wolfe line search (`c2 = 0.9`).
 
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use std::collections::VecDeque;
 
 use super::linesearch::{strong_wolfe, WolfeParams};

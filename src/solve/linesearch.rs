@@ -3,8 +3,14 @@
 //! zoom), used by L-BFGS, CG and Newton (thesis eqs. 3.7–3.8 / 3.13–3.14, with
 //! the strong form `|φ'(α)| <= c2 |φ'(0)|`).
 //!
+//! Near the limit of floating-point precision the approximate Wolfe
+//! conditions of Hager & Zhang replace sufficient decrease.
+//!
 //! A trial point where the objective fails with [`Status::NonFinite`] (e.g. a
 //! step so long the energy overflows) is treated as `+inf` and the step shrinks.
+
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 use super::{dot, Counter};
 use crate::error::{Result, Status};
@@ -103,7 +109,13 @@ pub(crate) fn strong_wolfe(
     alpha_max: f64,
     par: &WolfeParams,
 ) -> Result<Option<LineSearchOutcome>> {
-    let armijo = |t: &Trial| t.f <= f0 + par.c1 * t.alpha * d0;
+    // Sufficient decrease, or Hager & Zhang's approximate form (SIAM J. Optim.
+    // 16 (2005) 170, eq. 4.1) once the decrease is below rounding of f0: the
+    // slope shows descent, `φ'(α) <= (2 c1 − 1) φ'(0)`, and `φ(α) <= φ(0) + ε |φ(0)|`.
+    let eps_f = 1e-12 * f0.abs();
+    let armijo = |t: &Trial| {
+        t.f <= f0 + par.c1 * t.alpha * d0 || (t.f <= f0 + eps_f && t.d <= (2.0 * par.c1 - 1.0) * d0)
+    };
     let curvature = |t: &Trial| t.d.abs() <= -par.c2 * d0;
     let mut prev = Trial {
         alpha: 0.0,
@@ -118,7 +130,8 @@ pub(crate) fn strong_wolfe(
     loop {
         let t = evaluate(c, x, p, alpha)?;
         evals += 1;
-        if !armijo(&t) || (evals > 1 && t.f >= prev.f) {
+        let noisy = (t.f - prev.f).abs() <= eps_f;
+        if !armijo(&t) || (evals > 1 && t.f >= prev.f && !noisy) {
             (lo, hi) = (prev, t);
             break;
         }
@@ -159,7 +172,9 @@ pub(crate) fn strong_wolfe(
         }
         let tr = evaluate(c, x, p, t)?;
         evals += 1;
-        if !armijo(&tr) || tr.f >= lo.f {
+        // below rounding of f, compare slopes instead of values
+        let noisy = (tr.f - lo.f).abs() <= eps_f;
+        if !armijo(&tr) || (tr.f >= lo.f && !noisy) {
             hi = tr;
         } else {
             if curvature(&tr) {
@@ -174,7 +189,7 @@ pub(crate) fn strong_wolfe(
             lo = tr;
         }
     }
-    if lo.alpha > 0.0 && lo.f < f0 {
+    if lo.alpha > 0.0 && lo.f <= f0 + eps_f {
         Ok(Some(LineSearchOutcome {
             trial: lo,
             wolfe: false,

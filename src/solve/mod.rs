@@ -14,6 +14,9 @@
 //! the FIRE loop on a non-gradient force and a stop reason per criterion. The
 //! algorithms here are short (≈100 lines each) and follow Nocedal & Wright.
 
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 pub mod cg;
 pub mod fire;
 pub mod lbfgs;

@@ -6,6 +6,9 @@
 //! `1e10 max|H_ii|` works, the step is steepest descent. A strong-Wolfe line
 //! search (`c2 = 0.9`, first trial `α = 1`) globalises it.
 
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use faer::linalg::solvers::Solve;
 use faer::sparse::SparseColMat;
 use faer::Side;

@@ -1,5 +1,8 @@
 //! The [`Objective`] trait solvers minimise, and [`FnObjective`] for plain closures.
 
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use faer::sparse::{SparseColMat, Triplet};
 
 use crate::error::{check_finite, DsmError, Result, Status};

@@ -1,0 +1,290 @@
+//! Minimizers on analytic functions whose minimisers are known by construction.
+
+use dsm::solve::{cg, fire, lbfgs, newton, FnObjective, MinResult, Objective, StopCriteria};
+use dsm::Status;
+
+/// Rosenbrock `f = (1 − x)² + 100 (y − x²)²`: unique minimum f = 0 at (1, 1)
+/// (Rosenbrock 1960; the value is exact by inspection).
+fn rosenbrock() -> FnObjective {
+    FnObjective::new(2, |x, g| {
+        let (a, b) = (x[0], x[1]);
+        g[0] = -2.0 * (1.0 - a) - 400.0 * a * (b - a * a);
+        g[1] = 200.0 * (b - a * a);
+        (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2)
+    })
+    .with_hessian(|x, h| {
+        let (a, b) = (x[0], x[1]);
+        h[0] = 2.0 - 400.0 * (b - a * a) + 800.0 * a * a;
+        h[1] = -400.0 * a;
+        h[2] = -400.0 * a;
+        h[3] = 200.0;
+    })
+}
+
+/// `f = ½ (x − x*)ᵀ A (x − x*)` with an SPD tridiagonal A (diagonally dominant)
+/// and a chosen `x*`: the minimiser is `x*` and the minimum 0 by construction.
+fn quadratic(n: usize) -> (FnObjective, Vec<f64>) {
+    let xs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin() + 0.5).collect();
+    let xs2 = xs.clone();
+    let diag: Vec<f64> = (0..n).map(|i| 3.0 + i as f64).collect();
+    let apply = move |d: &[f64], out: &mut [f64]| {
+        for i in 0..d.len() {
+            out[i] = diag[i] * d[i];
+            if i > 0 {
+                out[i] -= d[i - 1];
+            }
+            if i + 1 < d.len() {
+                out[i] -= d[i + 1];
+            }
+        }
+    };
+    let obj = FnObjective::new(n, move |x, g| {
+        let d: Vec<f64> = x.iter().zip(&xs2).map(|(a, b)| a - b).collect();
+        apply(&d, g);
+        0.5 * d.iter().zip(g.iter()).map(|(a, b)| a * b).sum::<f64>()
+    });
+    (obj, xs)
+}
+
+fn check(r: &MinResult, xs: &[f64], tol: f64, what: &str) {
+    assert!(
+        r.converged(),
+        "{what}: not converged, {:?} after {} iterations",
+        r.reason,
+        r.iterations
+    );
+    for (a, b) in r.x.iter().zip(xs) {
+        assert!(
+            (a - b).abs() < tol,
+            "{what}: x = {:?}, expected {xs:?}",
+            r.x
+        );
+    }
+}
+
+#[test]
+fn rosenbrock_all_minimizers() {
+    let f = rosenbrock();
+    let x0 = [-1.2, 1.0]; // the classical start point
+    let stop = StopCriteria::grad_max(1e-9);
+    let r = lbfgs::minimize(
+        &f,
+        &x0,
+        &lbfgs::LbfgsOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    check(&r, &[1.0, 1.0], 1e-7, "L-BFGS");
+    assert!(
+        r.iterations < 100,
+        "L-BFGS took {} iterations",
+        r.iterations
+    );
+    let r = cg::minimize(
+        &f,
+        &x0,
+        &cg::CgOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    check(&r, &[1.0, 1.0], 1e-7, "CG");
+    let r = newton::minimize(
+        &f,
+        &x0,
+        &newton::NewtonOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    check(&r, &[1.0, 1.0], 1e-7, "Newton");
+    assert!(r.iterations < 50, "Newton took {} iterations", r.iterations);
+    let opt = fire::FireOptions {
+        dt: 1e-3,
+        dt_max: 1e-2,
+        max_step: 0.05,
+        stop: StopCriteria {
+            grad_max: 1e-6,
+            max_iterations: 200_000,
+            max_evaluations: 1_000_000,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let r = fire::minimize(&f, &x0, &opt).unwrap();
+    check(&r, &[1.0, 1.0], 1e-5, "FIRE");
+}
+
+#[test]
+fn quadratic_all_minimizers() {
+    let n = 20;
+    let (f, xs) = quadratic(n);
+    let x0 = vec![0.0; n];
+    let stop = StopCriteria::grad_max(1e-10);
+    let r = lbfgs::minimize(
+        &f,
+        &x0,
+        &lbfgs::LbfgsOptions {
+            stop,
+            memory: 5,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    check(&r, &xs, 1e-9, "L-BFGS");
+    assert!(r.energy.abs() < 1e-18);
+    let r = cg::minimize(
+        &f,
+        &x0,
+        &cg::CgOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    check(&r, &xs, 1e-9, "CG");
+    // Newton (FD Hessian, exact for a quadratic up to rounding) needs very few steps
+    let r = newton::minimize(
+        &f,
+        &x0,
+        &newton::NewtonOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    check(&r, &xs, 1e-9, "Newton");
+    assert!(
+        r.iterations <= 3,
+        "Newton on a quadratic took {} iterations",
+        r.iterations
+    );
+    let opt = fire::FireOptions {
+        dt: 0.05,
+        dt_max: 0.2,
+        max_step: 1.0,
+        stop: StopCriteria {
+            grad_max: 1e-10,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let r = fire::minimize(&f, &x0, &opt).unwrap();
+    check(&r, &xs, 1e-9, "FIRE");
+}
+
+#[test]
+fn stop_reasons_are_reported() {
+    let f = rosenbrock();
+    let x0 = [-1.2, 1.0];
+    let stop = StopCriteria {
+        max_iterations: 3,
+        ..Default::default()
+    };
+    let r = lbfgs::minimize(
+        &f,
+        &x0,
+        &lbfgs::LbfgsOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.reason, dsm::solve::StopReason::MaxIterations);
+    assert!(!r.converged());
+    assert_eq!(r.iterations, 3);
+    let stop = StopCriteria {
+        grad_max: 0.0,
+        grad_norm: 1e-3,
+        ..Default::default()
+    };
+    let r = cg::minimize(
+        &f,
+        &x0,
+        &cg::CgOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.reason, dsm::solve::StopReason::GradientNorm);
+    assert!(r.grad_norm() <= 1e-3);
+    // the relative energy criterion needs a non-zero minimum: Rosenbrock + 10
+    let shifted = FnObjective::new(2, move |x, g| {
+        rosenbrock().value_gradient(x, g).unwrap() + 10.0
+    });
+    let stop = StopCriteria {
+        grad_max: 0.0,
+        energy_change: 1e-6,
+        ..Default::default()
+    };
+    let r = lbfgs::minimize(
+        &shifted,
+        &x0,
+        &lbfgs::LbfgsOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.reason, dsm::solve::StopReason::EnergyChange);
+    let stop = StopCriteria {
+        max_evaluations: 5,
+        ..Default::default()
+    };
+    let r = cg::minimize(
+        &f,
+        &x0,
+        &cg::CgOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.reason, dsm::solve::StopReason::MaxEvaluations);
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let f = rosenbrock();
+    let e = lbfgs::minimize(&f, &[f64::NAN, 1.0], &Default::default()).unwrap_err();
+    assert_eq!(e.status, Status::NonFinite);
+    let e = cg::minimize(&f, &[1.0, 1.0, 1.0], &Default::default()).unwrap_err();
+    assert_eq!(e.status, Status::ShapeMismatch);
+    let e = newton::minimize(&f, &[f64::INFINITY, 1.0], &Default::default()).unwrap_err();
+    assert_eq!(e.status, Status::NonFinite);
+    let e = fire::minimize(&f, &[0.0], &Default::default()).unwrap_err();
+    assert_eq!(e.status, Status::ShapeMismatch);
+    let opt = lbfgs::LbfgsOptions {
+        memory: 0,
+        ..Default::default()
+    };
+    assert_eq!(
+        lbfgs::minimize(&f, &[0.0, 0.0], &opt).unwrap_err().status,
+        Status::InvalidArgument
+    );
+    let opt = fire::FireOptions {
+        dt: -1.0,
+        ..Default::default()
+    };
+    assert_eq!(
+        fire::minimize(&f, &[0.0, 0.0], &opt).unwrap_err().status,
+        Status::InvalidArgument
+    );
+    // an objective returning NaN is reported, not propagated silently
+    let bad = FnObjective::new(1, |x, g| {
+        g[0] = 1.0;
+        if x[0] < 0.0 {
+            f64::NAN
+        } else {
+            x[0]
+        }
+    });
+    assert_eq!(bad.dim(), 1);
+    let e = lbfgs::minimize(&bad, &[-1.0], &Default::default()).unwrap_err();
+    assert_eq!(e.status, Status::NonFinite);
+}

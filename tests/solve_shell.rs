@@ -1,0 +1,118 @@
+//! All four minimizers on a small loaded shell reach the gradient tolerance and
+//! agree on the energy (the oracle is their mutual agreement plus the gradient
+//! norm each reports, recomputed here independently).
+
+use std::sync::Arc;
+
+use dsm::kernels::{bond, dihedral};
+use dsm::mesh::spherical_cap;
+use dsm::problem::{boundary_nodes, Problem};
+use dsm::solve::{cg, fire, lbfgs, newton, norms, Objective, StopCriteria};
+use dsm::topology::network_at_rest;
+
+#[test]
+fn four_minimizers_agree_on_a_loaded_cap() {
+    let mesh = spherical_cap(4, 10.0, 0.5);
+    let model = network_at_rest(
+        &mesh,
+        bond::spring_constant(100.0),
+        dihedral::bending_constant(2.0),
+    )
+    .unwrap();
+    let mut p = Problem::new(Arc::new(model), mesh.coordinates()).unwrap();
+    p.fix_components(&boundary_nodes(&mesh.triangles), &[2])
+        .unwrap();
+    let apex = (0..mesh.nnode())
+        .find(|&i| mesh.points[i][0] == 0.0 && mesh.points[i][1] == 0.0)
+        .unwrap();
+    p.fix_components(&[apex], &[0, 1]).unwrap();
+    p.add_point_force(apex, [0.0, 0.0, -20.0]).unwrap();
+    let y0 = p.reference_free();
+    let tol = 1e-7;
+    let stop = StopCriteria {
+        grad_max: tol,
+        max_iterations: 100_000,
+        max_evaluations: 1_000_000,
+        ..Default::default()
+    };
+    let runs = [
+        (
+            "L-BFGS",
+            lbfgs::minimize(
+                &p,
+                &y0,
+                &lbfgs::LbfgsOptions {
+                    stop,
+                    ..Default::default()
+                },
+            )
+            .unwrap(),
+        ),
+        (
+            "CG",
+            cg::minimize(
+                &p,
+                &y0,
+                &cg::CgOptions {
+                    stop,
+                    ..Default::default()
+                },
+            )
+            .unwrap(),
+        ),
+        (
+            "Newton",
+            newton::minimize(
+                &p,
+                &y0,
+                &newton::NewtonOptions {
+                    stop,
+                    ..Default::default()
+                },
+            )
+            .unwrap(),
+        ),
+        (
+            "FIRE",
+            fire::minimize(
+                &p,
+                &y0,
+                &fire::FireOptions {
+                    dt: 0.02,
+                    dt_max: 0.2,
+                    max_step: 0.1,
+                    stop,
+                    ..Default::default()
+                },
+            )
+            .unwrap(),
+        ),
+    ];
+    let e_ref = runs[0].1.energy;
+    for (name, r) in &runs {
+        assert!(
+            r.converged(),
+            "{name}: {:?} after {} iterations, gmax {}",
+            r.reason,
+            r.iterations,
+            r.grad_max()
+        );
+        let mut g = vec![0.0; p.dim()];
+        let e = p.value_gradient(&r.x, &mut g).unwrap();
+        assert!(norms(&g).0 <= tol, "{name}: gradient {}", norms(&g).0);
+        assert_eq!(e, r.energy);
+        assert!(
+            (r.energy - e_ref).abs() <= 1e-9 * e_ref.abs(),
+            "{name}: E = {} vs {e_ref}",
+            r.energy
+        );
+        eprintln!(
+            "{name}: E = {:.12e}, {} iterations, {} evaluations",
+            r.energy, r.iterations, r.evaluations
+        );
+    }
+    assert!(
+        e_ref < 0.0,
+        "the load does work, so the loaded minimum is below the rest energy 0"
+    );
+}
