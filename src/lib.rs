@@ -18,6 +18,7 @@
 
 pub mod error;
 pub mod ffi;
+pub mod io;
 pub mod kernels;
 pub mod mesh;
 pub mod model;
