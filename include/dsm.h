@@ -266,6 +266,55 @@ int32_t dsm_legacy_degenerate_count(
     size_t nx,
     size_t *count /* [1] */);
 
+/* ------------------------------------------------------------------------
+ * Topology builder (Fortran: build_topology): from a triangle mesh and a
+ * material to the legacy init arrays, without the MATLAB preprocessor.
+ * One bond per edge, one dihedral per interior edge (kernel node order),
+ * r0 and phi0 = phi_rest - pi measured on the mesh, so the mesh is the
+ * stress-free rest state. S = E t, B = E t^3 / (12 (1 - nu^2)).
+ * Rejected (DSM_INVALID_ARGUMENT, message names the 1-based triangle): node
+ * ids out of range, repeated nodes, degenerate triangles (area <= 1e-12 *
+ * longest edge^2), duplicates, non-manifold edges, and (reorient == 0)
+ * inconsistent orientation. r0_tol / phi0_tol >= 0 merge types whose values
+ * differ by at most that (length / radians); a negative value keeps one type
+ * per bond / dihedral. Call _sizes first, allocate, then build.
+ * ------------------------------------------------------------------------ */
+int32_t dsm_build_topology_sizes(
+    const int32_t *tri /* [ntri] ntriangle x 3 column-major, 1-based node ids, ntri == 3 * ntriangle */,
+    size_t ntri,
+    const double *x /* [nx] rest coordinates, node-major x[3*i + d], nx == 3 * nnode */,
+    size_t nx,
+    double r0_tol /* < 0: no merging */,
+    double phi0_tol /* < 0: no merging */,
+    int32_t reorient /* 0: reject inconsistent orientation, 1: re-orient by BFS */,
+    size_t *nbond /* [1] */,
+    size_t *nbond_type /* [1] */,
+    size_t *ndihedral /* [1] */,
+    size_t *ndihedral_type /* [1] */);
+int32_t dsm_build_topology(
+    const int32_t *tri /* [ntri] ntriangle x 3 column-major, 1-based, ntri == 3 * ntriangle */,
+    size_t ntri,
+    const double *x /* [nx] node-major, nx == 3 * nnode */,
+    size_t nx,
+    double young /* E > 0 */,
+    double poisson /* nu in (-1, 0.5) */,
+    double thickness /* t > 0 */,
+    double r0_tol,
+    double phi0_tol,
+    int32_t reorient,
+    int32_t *blist /* [nblist] nbond x 3 column-major, 1-based, nblist == 3 * nbond */,
+    size_t nblist,
+    int32_t *dlist /* [ndlist] ndihedral x 5 column-major, 1-based, ndlist == 5 * ndihedral */,
+    size_t ndlist,
+    double *s /* [ns] per bond type, ns == nbond_type */,
+    size_t ns,
+    double *r0 /* [nr0] per bond type, nr0 == nbond_type */,
+    size_t nr0,
+    double *b /* [nb] per dihedral type, nb == ndihedral_type */,
+    size_t nb,
+    double *phi0 /* [nphi0] radians, per dihedral type, nphi0 == ndihedral_type */,
+    size_t nphi0);
+
 #ifdef __cplusplus
 }
 #endif

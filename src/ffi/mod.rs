@@ -28,6 +28,7 @@ pub mod error;
 pub mod handle;
 pub mod legacy;
 pub mod model_api;
+pub mod topology;
 
 use std::panic::{self, AssertUnwindSafe};
 
