@@ -1,0 +1,327 @@
+! dsm.f90 -- drop-in replacement for the thesis's Fortran module `dsm`
+! (Appendix B), on top of the C ABI of the Rust library (include/dsm.h).
+!
+! Legacy procedures, with exactly the thesis's dummy arguments:
+!   init(blist, dlist, S, r0_, B, phi0_, nnode)   assumed-shape arrays, 1-based ids
+!   compev(x, e, v)                               energy and gradient
+!   comph(x, h)                                   exact Hessian
+!   comphdiff(x, h)                               central differences, eps0 = 1d-5
+! x(ndof), v(ndof), h(ndof,ndof) are explicit-shape with the module's ndof = 3*nnode,
+! so callers may pass x(3,nnode) by sequence association or the head of a longer array.
+!
+! Each takes optional trailing `stat` and `errmsg`. Without `stat`, bad input prints
+! "dsm: <entry>: <message>" to stderr and stops with `error stop <status>` (nonzero).
+! With `stat`, the status is returned (0 = success) and `errmsg` (if present) gets the
+! message (blank on success); on failure no output argument is touched.
+!
+! New entry points (new names, for new code): compe (energy only), comph_sparse_nnz,
+! comph_sparse (CSC, 1-based), hessvec (Hessian-vector product), count_degenerate,
+! dsm_ndof, dsm_finalize, dsm_last_error, and the DSM_* status constants.
+module dsm
+  use, intrinsic :: iso_c_binding, only: c_int32_t, c_int64_t, c_size_t, c_double, c_char
+  use, intrinsic :: iso_fortran_env, only: error_unit
+  implicit none
+  private
+
+  public :: init, compev, comph, comphdiff
+  public :: compe, comph_sparse_nnz, comph_sparse, hessvec, count_degenerate
+  public :: dsm_ndof, dsm_finalize, dsm_last_error
+
+  integer, parameter, public :: DSM_OK = 0, DSM_INVALID_ARGUMENT = 1, &
+    DSM_SHAPE_MISMATCH = 2, DSM_NON_FINITE = 3, DSM_NOT_INITIALIZED = 4, &
+    DSM_NULL_POINTER = 5, DSM_NUMERICAL_FAILURE = 6, DSM_BUFFER_TOO_SMALL = 7, &
+    DSM_INTERNAL = 99
+
+  !> Degrees of freedom of the current model (3*nnode); 0 before init.
+  integer :: ndof = 0
+
+  interface
+    integer(c_int32_t) function c_legacy_init(blist, blist_rows, blist_cols, dlist, &
+        dlist_rows, dlist_cols, s, ns, r0, nr0, b, nb, phi0, nphi0, nnode) &
+        bind(C, name='dsm_legacy_init')
+      import :: c_int32_t, c_int64_t, c_size_t, c_double
+      integer(c_int32_t), intent(in) :: blist(*), dlist(*)
+      integer(c_size_t), value :: blist_rows, blist_cols, dlist_rows, dlist_cols
+      real(c_double), intent(in) :: s(*), r0(*), b(*), phi0(*)
+      integer(c_size_t), value :: ns, nr0, nb, nphi0
+      integer(c_int64_t), value :: nnode
+    end function
+
+    integer(c_int32_t) function c_legacy_free() bind(C, name='dsm_legacy_free')
+      import :: c_int32_t
+    end function
+
+    integer(c_int32_t) function c_legacy_compe(x, nx, e) bind(C, name='dsm_legacy_compe')
+      import :: c_int32_t, c_size_t, c_double
+      real(c_double), intent(in) :: x(*)
+      integer(c_size_t), value :: nx
+      real(c_double), intent(inout) :: e
+    end function
+
+    integer(c_int32_t) function c_legacy_compev(x, nx, e, v, nv) &
+        bind(C, name='dsm_legacy_compev')
+      import :: c_int32_t, c_size_t, c_double
+      real(c_double), intent(in) :: x(*)
+      integer(c_size_t), value :: nx, nv
+      real(c_double), intent(inout) :: e, v(*)
+    end function
+
+    integer(c_int32_t) function c_legacy_comph(x, nx, h, nh) bind(C, name='dsm_legacy_comph')
+      import :: c_int32_t, c_size_t, c_double
+      real(c_double), intent(in) :: x(*)
+      integer(c_size_t), value :: nx, nh
+      real(c_double), intent(inout) :: h(*)
+    end function
+
+    integer(c_int32_t) function c_legacy_comphdiff(x, nx, h, nh) &
+        bind(C, name='dsm_legacy_comphdiff')
+      import :: c_int32_t, c_size_t, c_double
+      real(c_double), intent(in) :: x(*)
+      integer(c_size_t), value :: nx, nh
+      real(c_double), intent(inout) :: h(*)
+    end function
+
+    integer(c_int32_t) function c_legacy_sparse_nnz(nnz) bind(C, name='dsm_legacy_sparse_nnz')
+      import :: c_int32_t, c_size_t
+      integer(c_size_t), intent(inout) :: nnz
+    end function
+
+    integer(c_int32_t) function c_legacy_sparse_pattern(index_base, col_ptr, ncol_ptr, &
+        row_idx, nrow_idx) bind(C, name='dsm_legacy_sparse_pattern')
+      import :: c_int32_t, c_int64_t, c_size_t
+      integer(c_int32_t), value :: index_base
+      integer(c_int64_t), intent(inout) :: col_ptr(*), row_idx(*)
+      integer(c_size_t), value :: ncol_ptr, nrow_idx
+    end function
+
+    integer(c_int32_t) function c_legacy_sparse_values(x, nx, values, nvalues) &
+        bind(C, name='dsm_legacy_sparse_values')
+      import :: c_int32_t, c_size_t, c_double
+      real(c_double), intent(in) :: x(*)
+      integer(c_size_t), value :: nx, nvalues
+      real(c_double), intent(inout) :: values(*)
+    end function
+
+    integer(c_int32_t) function c_legacy_hvp(x, nx, v, nv, out, nout) &
+        bind(C, name='dsm_legacy_hvp')
+      import :: c_int32_t, c_size_t, c_double
+      real(c_double), intent(in) :: x(*), v(*)
+      integer(c_size_t), value :: nx, nv, nout
+      real(c_double), intent(inout) :: out(*)
+    end function
+
+    integer(c_int32_t) function c_legacy_degenerate_count(x, nx, count) &
+        bind(C, name='dsm_legacy_degenerate_count')
+      import :: c_int32_t, c_size_t, c_double
+      real(c_double), intent(in) :: x(*)
+      integer(c_size_t), value :: nx
+      integer(c_size_t), intent(inout) :: count
+    end function
+
+    integer(c_size_t) function c_last_error_message(buf, len) &
+        bind(C, name='dsm_last_error_message')
+      import :: c_size_t, c_char
+      character(kind=c_char), intent(inout) :: buf(*)
+      integer(c_size_t), value :: len
+    end function
+  end interface
+
+contains
+
+  ! ---------------------------------------------------------------------------
+  !> Module initialisation: bond list blist(nbond,3) = (node1, node2, type),
+  !> dihedral list dlist(ndihedral,5) = (n1, n2, n3, n4, type), 1-based; per bond
+  !> type S (2-D Young's modulus) and r0_ (rest length); per dihedral type B
+  !> (bending rigidity) and phi0_ (radians). Any array may be a non-contiguous
+  !> section; zero bonds or zero dihedrals are legal. A new init replaces the
+  !> previous model; a failed init keeps it.
+  subroutine init(blist, dlist, S, r0_, B, phi0_, nnode, stat, errmsg)
+    integer, intent(in) :: blist(:,:), dlist(:,:)
+    double precision, intent(in) :: S(:), r0_(:), B(:), phi0_(:)
+    integer, intent(in) :: nnode
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    ! Contiguous copies: the caller may pass strided sections.
+    integer(c_int32_t), allocatable :: bl(:,:), dl(:,:)
+    real(c_double), allocatable :: cs(:), cr0(:), cb(:), cphi0(:)
+    integer(c_int32_t) :: st
+    allocate(bl(size(blist,1), size(blist,2)), dl(size(dlist,1), size(dlist,2)))
+    allocate(cs(size(S)), cr0(size(r0_)), cb(size(B)), cphi0(size(phi0_)))
+    bl = int(blist, c_int32_t)
+    dl = int(dlist, c_int32_t)
+    cs = S
+    cr0 = r0_
+    cb = B
+    cphi0 = phi0_
+    st = c_legacy_init(bl, int(size(blist,1), c_size_t), int(size(blist,2), c_size_t), &
+                       dl, int(size(dlist,1), c_size_t), int(size(dlist,2), c_size_t), &
+                       cs, int(size(S), c_size_t), cr0, int(size(r0_), c_size_t), &
+                       cb, int(size(B), c_size_t), cphi0, int(size(phi0_), c_size_t), &
+                       int(nnode, c_int64_t))
+    if (st == DSM_OK) ndof = 3 * nnode
+    call finish('init', st, stat, errmsg)
+  end subroutine init
+
+  ! ---------------------------------------------------------------------------
+  !> Energy e and gradient v = de/dx at x; x(3*i-2:3*i) are node i's coordinates.
+  subroutine compev(x, e, v, stat, errmsg)
+    double precision, intent(in) :: x(ndof)
+    double precision, intent(out) :: e, v(ndof)
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer(c_int32_t) :: st
+    st = c_legacy_compev(x, int(ndof, c_size_t), e, v, int(ndof, c_size_t))
+    call finish('compev', st, stat, errmsg)
+  end subroutine compev
+
+  ! ---------------------------------------------------------------------------
+  !> Exact Hessian h(i,j) = d2e/dxi dxj at x (finite on degenerate elements).
+  subroutine comph(x, h, stat, errmsg)
+    double precision, intent(in) :: x(ndof)
+    double precision, intent(out) :: h(ndof, ndof)
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer(c_int32_t) :: st
+    st = c_legacy_comph(x, int(ndof, c_size_t), h, int(ndof, c_size_t)**2)
+    call finish('comph', st, stat, errmsg)
+  end subroutine comph
+
+  ! ---------------------------------------------------------------------------
+  !> Hessian by central differences of compev, eps0 = 1d-5: h(:,i) = (v(x+eps0 e_i) - v(x-eps0 e_i))/(2 eps0).
+  subroutine comphdiff(x, h, stat, errmsg)
+    double precision, intent(in) :: x(ndof)
+    double precision, intent(out) :: h(ndof, ndof)
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer(c_int32_t) :: st
+    st = c_legacy_comphdiff(x, int(ndof, c_size_t), h, int(ndof, c_size_t)**2)
+    call finish('comphdiff', st, stat, errmsg)
+  end subroutine comphdiff
+
+  ! ---------------------------------------------------------------------------
+  !> New: energy only.
+  subroutine compe(x, e, stat, errmsg)
+    double precision, intent(in) :: x(ndof)
+    double precision, intent(out) :: e
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer(c_int32_t) :: st
+    st = c_legacy_compe(x, int(ndof, c_size_t), e)
+    call finish('compe', st, stat, errmsg)
+  end subroutine compe
+
+  !> New: number of stored entries (both triangles) of the sparse Hessian; 0 on error.
+  function comph_sparse_nnz(stat, errmsg) result(nnz)
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer(c_int64_t) :: nnz
+    integer(c_size_t) :: n
+    integer(c_int32_t) :: st
+    n = 0
+    st = c_legacy_sparse_nnz(n)
+    nnz = int(n, c_int64_t)
+    call finish('comph_sparse_nnz', st, stat, errmsg)
+  end function comph_sparse_nnz
+
+  !> New: sparse exact Hessian in CSC form with 1-based indices: column j holds
+  !> rows rowidx(colptr(j):colptr(j+1)-1) with values val(...); nnz = comph_sparse_nnz().
+  subroutine comph_sparse(x, colptr, rowidx, val, stat, errmsg)
+    double precision, intent(in) :: x(ndof)
+    integer(c_int64_t), intent(inout) :: colptr(ndof+1), rowidx(:)
+    double precision, intent(inout) :: val(:)
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer(c_int32_t) :: st
+    integer(c_int64_t), allocatable :: cp(:), ri(:)
+    real(c_double), allocatable :: vv(:)
+    ! Work on contiguous temporaries so that nothing is written unless both calls succeed.
+    allocate(cp(ndof+1), ri(size(rowidx)), vv(size(val)))
+    st = c_legacy_sparse_pattern(1_c_int32_t, cp, int(ndof+1, c_size_t), ri, &
+                                 int(size(rowidx), c_size_t))
+    if (st == DSM_OK) st = c_legacy_sparse_values(x, int(ndof, c_size_t), vv, &
+                                                  int(size(val), c_size_t))
+    if (st == DSM_OK) then
+      colptr = cp
+      rowidx = ri
+      val = vv
+    end if
+    call finish('comph_sparse', st, stat, errmsg)
+  end subroutine comph_sparse
+
+  !> New: Hessian-vector product hp = H(x) p without forming H.
+  subroutine hessvec(x, p, hp, stat, errmsg)
+    double precision, intent(in) :: x(ndof), p(ndof)
+    double precision, intent(out) :: hp(ndof)
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer(c_int32_t) :: st
+    st = c_legacy_hvp(x, int(ndof, c_size_t), p, int(ndof, c_size_t), hp, int(ndof, c_size_t))
+    call finish('hessvec', st, stat, errmsg)
+  end subroutine hessvec
+
+  !> New: number of elements on their degenerate-geometry guard at x; -1 on error.
+  function count_degenerate(x, stat, errmsg) result(n)
+    double precision, intent(in) :: x(ndof)
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer :: n
+    integer(c_size_t) :: c
+    integer(c_int32_t) :: st
+    c = 0
+    st = c_legacy_degenerate_count(x, int(ndof, c_size_t), c)
+    n = -1
+    if (st == DSM_OK) n = int(c)
+    call finish('count_degenerate', st, stat, errmsg)
+  end function count_degenerate
+
+  !> New: the current ndof (3*nnode), 0 before init.
+  integer function dsm_ndof()
+    dsm_ndof = ndof
+  end function dsm_ndof
+
+  !> New: frees the model (calls then fail with DSM_NOT_INITIALIZED until the next init).
+  subroutine dsm_finalize()
+    integer(c_int32_t) :: st
+    st = c_legacy_free()
+    ndof = 0
+  end subroutine dsm_finalize
+
+  !> New: message of the last failed dsm call on this thread ('' after a success).
+  function dsm_last_error() result(msg)
+    character(len=:), allocatable :: msg
+    character(kind=c_char) :: probe(1)
+    character(kind=c_char), allocatable :: buf(:)
+    integer(c_size_t) :: n
+    integer :: i
+    n = c_last_error_message(probe, 1_c_size_t)
+    allocate(buf(n + 1))
+    n = c_last_error_message(buf, n + 1)
+    allocate(character(len=n) :: msg)
+    do i = 1, int(n)
+      msg(i:i) = buf(i)
+    end do
+  end function dsm_last_error
+
+  ! ---------------------------------------------------------------------------
+  subroutine finish(entry, st, stat, errmsg)
+    character(len=*), intent(in) :: entry
+    integer(c_int32_t), intent(in) :: st
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    if (present(errmsg)) then
+      if (st == DSM_OK) then
+        errmsg = ''
+      else
+        errmsg = 'dsm: ' // entry // ': ' // dsm_last_error()
+      end if
+    end if
+    if (present(stat)) then
+      stat = int(st)
+    else if (st /= DSM_OK) then
+      write(error_unit, '(a)') 'dsm: ' // entry // ': ' // dsm_last_error()
+      flush(error_unit)
+      error stop int(st)
+    end if
+  end subroutine finish
+
+end module dsm
