@@ -1,0 +1,177 @@
+//! Checks the Fortran link test's results against the Rust API.
+//!
+//! `tests/fortran/legacy_path.f90` (compiled against the installed tree via
+//! pkg-config and run by `make linktest`) writes every `init` argument it
+//! passed and, at several points, `x`, `e`, `v` and `h` as its `compev` /
+//! `comph` returned them (`es24.16`, so every double round-trips exactly).
+//! Here the same models are rebuilt with the Rust API ([`LegacyInput::build`],
+//! no C ABI involved) and the Fortran values are compared with Rust's.
+//!
+//! The test needs that file, so it is `#[ignore]`d in a plain `cargo test`;
+//! `make linktest` runs it with `DSM_LINK_OUT=<file> cargo test --release
+//! --test ffi_link -- --ignored`.
+
+use dsm::network::LegacyInput;
+
+struct Mesh {
+    nnode: i64,
+    blist: (Vec<i32>, usize, usize),
+    dlist: (Vec<i32>, usize, usize),
+    s: Vec<f64>,
+    r0: Vec<f64>,
+    b: Vec<f64>,
+    phi0: Vec<f64>,
+    points: Vec<Point>,
+}
+
+#[derive(Default)]
+struct Point {
+    label: String,
+    x: Vec<f64>,
+    e: f64,
+    v: Vec<f64>,
+    h: Option<Vec<f64>>,
+}
+
+struct Tokens<'a>(std::str::SplitWhitespace<'a>);
+
+impl<'a> Tokens<'a> {
+    fn word(&mut self) -> Option<&'a str> {
+        self.0.next()
+    }
+    fn num<T: std::str::FromStr>(&mut self) -> T
+    where
+        T::Err: std::fmt::Debug,
+    {
+        // Fortran may print exponents as 1.0E+00 or with a D; both parse after fixing D.
+        let w = self.0.next().expect("unexpected end of file");
+        w.replace(['D', 'd'], "E").parse().expect(w)
+    }
+    fn reals(&mut self) -> Vec<f64> {
+        let n: usize = self.num();
+        (0..n).map(|_| self.num()).collect()
+    }
+}
+
+fn parse(text: &str) -> Vec<Mesh> {
+    let mut t = Tokens(text.split_whitespace());
+    let mut meshes: Vec<Mesh> = Vec::new();
+    while let Some(w) = t.word() {
+        match w {
+            "mesh" => meshes.push(Mesh {
+                nnode: 0,
+                blist: (vec![], 0, 0),
+                dlist: (vec![], 0, 0),
+                s: vec![],
+                r0: vec![],
+                b: vec![],
+                phi0: vec![],
+                points: vec![],
+            }),
+            "nnode" => meshes.last_mut().unwrap().nnode = t.num(),
+            "blist" | "dlist" => {
+                let (r, c): (usize, usize) = (t.num(), t.num());
+                let list = ((0..r * c).map(|_| t.num()).collect(), r, c);
+                let m = meshes.last_mut().unwrap();
+                if w == "blist" {
+                    m.blist = list;
+                } else {
+                    m.dlist = list;
+                }
+            }
+            "S" => meshes.last_mut().unwrap().s = t.reals(),
+            "r0_" => meshes.last_mut().unwrap().r0 = t.reals(),
+            "B" => meshes.last_mut().unwrap().b = t.reals(),
+            "phi0_" => meshes.last_mut().unwrap().phi0 = t.reals(),
+            "point" => {
+                let label = t.word().unwrap().to_string();
+                meshes.last_mut().unwrap().points.push(Point {
+                    label,
+                    ..Point::default()
+                });
+            }
+            "x" | "e" | "v" | "h" => {
+                let vals = t.reals();
+                let p = meshes.last_mut().unwrap().points.last_mut().unwrap();
+                match w {
+                    "x" => p.x = vals,
+                    "e" => p.e = vals[0],
+                    "v" => p.v = vals,
+                    _ => p.h = Some(vals),
+                }
+            }
+            other => panic!("unexpected token {other:?}"),
+        }
+    }
+    meshes
+}
+
+fn max_rel(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+#[test]
+#[ignore = "needs the Fortran link test's output; run by `make linktest`"]
+fn fortran_results_match_the_rust_api() {
+    let path =
+        std::env::var("DSM_LINK_OUT").expect("set DSM_LINK_OUT to legacy_path's output file");
+    let meshes = parse(&std::fs::read_to_string(&path).unwrap());
+    assert_eq!(
+        meshes.len(),
+        2,
+        "legacy_path runs two meshes (init, then re-init)"
+    );
+    assert_ne!(
+        meshes[0].nnode, meshes[1].nnode,
+        "the re-init uses a different mesh"
+    );
+    let mut npoints = 0;
+    for (k, m) in meshes.iter().enumerate() {
+        let input = LegacyInput {
+            blist: &m.blist.0,
+            blist_rows: m.blist.1,
+            blist_cols: m.blist.2,
+            dlist: &m.dlist.0,
+            dlist_rows: m.dlist.1,
+            dlist_cols: m.dlist.2,
+            s: &m.s,
+            r0: &m.r0,
+            b: &m.b,
+            phi0: &m.phi0,
+            nnode: m.nnode,
+        };
+        let model = input.build().unwrap();
+        let n = model.ndof();
+        assert!(m.blist.1 > 0 && m.dlist.1 > 0);
+        for p in &m.points {
+            assert_eq!(p.x.len(), n);
+            let mut g = vec![0.0; n];
+            let e = model.energy_gradient(&p.x, &mut g).unwrap();
+            let de = (e - p.e).abs() / e.abs().max(1e-300);
+            let dv = max_rel(&p.v, &g);
+            println!(
+                "mesh {} ({} nodes), point {}: e = {:.16e}, |de|/e = {de:.2e}, max|dv|/max|v| = {dv:.2e}",
+                k + 1,
+                m.nnode,
+                p.label,
+                e
+            );
+            assert!(de <= 1e-14, "energy: Fortran {} vs Rust {e}", p.e);
+            assert!(dv <= 1e-14, "gradient differs: {dv:e}");
+            if let Some(hf) = &p.h {
+                let mut h = vec![0.0; n * n];
+                model.hessian_dense(&p.x, &mut h).unwrap();
+                let dh = max_rel(hf, &h);
+                println!("    max|dh|/max|h| = {dh:.2e} over {} entries", n * n);
+                assert!(dh <= 1e-14, "Hessian differs: {dh:e}");
+            }
+            npoints += 1;
+        }
+    }
+    assert!(npoints >= 4, "expected at least 4 points, got {npoints}");
+}
