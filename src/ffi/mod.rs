@@ -8,7 +8,7 @@
 //!   `fortran/dsm.f90` sits: `init` replaces the one global model.
 //!
 //! Rules every entry point follows:
-//! - it returns a stable [`Status`](crate::Status) code (`0` = success);
+//! - it returns a stable [`Status`] code (`0` = success);
 //! - on failure a message naming the argument and entry is kept per thread and
 //!   retrievable with [`error::dsm_last_error_message`]; a successful call clears it;
 //! - outputs are written only on success (no partial results);
