@@ -8,12 +8,17 @@
 //! - [`averaged`]: triangle-averaged bending;
 //! - [`quadfit`]: quadratic-fit bending;
 //! - [`stencil`]: triangle neighbours and the boundary rule of the 6-node models;
+//! - [`continuum`]: Koiter reference energies of smooth graphs (quadrature);
 //! - [`recommend`]: "model no more than a scene needs".
 
+pub mod averaged;
+pub mod continuum;
 pub mod geom;
 pub mod hinge;
 pub mod material;
 pub mod membrane;
+pub mod quadfit;
+pub mod stencil;
 
 pub use material::Koiter;
 
@@ -63,10 +68,16 @@ pub fn add_bending(
             &mesh.triangles,
             material,
         )?)),
-        _ => Err(crate::error::DsmError::invalid(format!(
-            "bending model {} is not available yet",
-            bending.name()
-        ))),
+        Bending::Averaged => model.add_term(Box::new(averaged::AveragedTerm::new(
+            &rest,
+            &mesh.triangles,
+            material,
+        )?)),
+        Bending::QuadFit => model.add_term(Box::new(quadfit::QuadFitTerm::new(
+            &rest,
+            &mesh.triangles,
+            material,
+        )?)),
     }
 }
 

@@ -1,0 +1,180 @@
+//! Quadratic-fit bending (thesis §2.3.2.3, eqs. 2.54–2.67), one element per
+//! 6-node stencil ([`super::stencil`]).
+//!
+//! In the rest frame of the central triangle (origin $c_0$,
+//! $E_u = (c_1 - c_0)/|c_1 - c_0|$, $N$ its normal, $E_v = N\times E_u$,
+//! eqs. 2.54–2.56) the six stencil nodes have in-plane coordinates
+//! $(U_k, V_k)$. The height field $w = a_1 + a_2u + a_3v + a_4u^2 + a_5uv + a_6v^2$
+//! interpolates the heights of the six nodes (eq. 2.60); with $M$ the $6\times6$
+//! matrix of rows $[1, U_k, V_k, U_k^2, U_kV_k, V_k^2]$ and the central heights
+//! zero, $(a_4, a_5, a_6) = C\,(w_{o_0}, w_{o_1}, w_{o_2})$ with $C$ rows 4–6,
+//! columns 4–6 of $M^{-1}$ (eqs. 2.62/2.65). The rest heights $W$ give
+//! $A_{4..6}$, the deformed heights $w_k = (x_{o_k} - x_{c_0})\cdot n$ above the
+//! deformed central plane give $a_{4..6}$, and
+//!
+//! $$\kappa = \begin{pmatrix}2(a_4 - A_4) & a_5 - A_5\\ a_5 - A_5 & 2(a_6-A_6)\end{pmatrix}\qquad(2.66)$$
+//! $$E_b = A_w\,[\alpha(\mathrm{tr}\,\kappa)^2 + \beta\,\mathrm{tr}(\kappa^2)] = 4\alpha A_w[(a_4-A_4)+(a_6-A_6)]^2 + \beta A_w[4(a_4-A_4)^2 + 2(a_5-A_5)^2 + 4(a_6-A_6)^2],$$
+//!
+//! eq. 2.67 **with the factor $A$ on its β term** (erratum, DESIGN §4).
+//! $C$ uses the rest $(U_k, V_k)$ (the thesis: "coefficients depending on
+//! $(U_i, V_i)$"), so only the heights are re-evaluated; this is exact for
+//! bending without in-plane strain and rigid-motion invariant. We use the
+//! exact heights, not the thesis's further approximation $w_j \approx D_j\theta_j$.
+//!
+//! **Erratum (found here):** eqs. 2.61/2.64 state $a_1 = a_2 = a_3 = 0$. That
+//! is false in general (a quadratic vanishing at three points need not have
+//! zero linear part, e.g. $u(u-1)$ at $(0,0), (1,0), (0,1)$), but those
+//! coefficients do not enter κ, so using rows 4–6 of $M^{-1}$ is still right.
+//!
+//! A stencil whose six rest points lie on a conic makes $M$ singular: that is
+//! a construction error naming the triangle. Degenerate deformed central
+//! triangles (zero normal) set $w = 0$: finite energy, never NaN.
+//!
+//! Local DOF order: `[c0, c1, c2, o0, o1, o2]`, 3 coordinates each (18).
+
+use nalgebra::{SMatrix, Vector3};
+use num_dual::DualNum;
+
+use super::geom::{bending_density, cross, dot, dual_gradient, dual_hessian, gather, sub};
+use super::material::Koiter;
+use super::stencil::{stencils, Stencil};
+use crate::error::{DsmError, Result};
+use crate::term::{HessianMethod, Term};
+
+#[derive(Clone, Debug)]
+struct Element {
+    stencil: Stencil,
+    /// `(a4, a5, a6) = C w`, C row-major 3 x 3.
+    c: [[f64; 3]; 3],
+    /// Rest `(A4, A5, A6)`.
+    rest: [f64; 3],
+}
+
+/// Quadratic-fit bending over every interior-triangle stencil of a mesh.
+#[derive(Clone, Debug)]
+pub struct QuadFitTerm {
+    elements: Vec<Element>,
+    alpha: f64,
+    beta: f64,
+}
+
+/// Heights of the three wing nodes above the central triangle's plane, generic.
+fn heights<T: DualNum<Primitive = f64>>(x: &[T; 18]) -> [T; 3] {
+    let n = cross(&sub(x, 1, 0), &sub(x, 2, 0));
+    let l = dot(&n, &n);
+    if l.re() <= 0.0 || !l.re().is_finite() {
+        return [T::from(0.0), T::from(0.0), T::from(0.0)];
+    }
+    let inv = l.sqrt().recip();
+    std::array::from_fn(|k| dot(&sub(x, 3 + k, 0), &n) * inv.clone())
+}
+
+impl QuadFitTerm {
+    /// Stencils of `triangles` with rest shape `rest` (node-major). Fails on a
+    /// zero-area rest triangle, a singular fit (naming the 1-based triangle),
+    /// an invalid material, or a mesh with no interior triangle.
+    pub fn new(rest: &[f64], triangles: &[[usize; 3]], material: Koiter) -> Result<Self> {
+        material.validate()?;
+        let mut elements = Vec::new();
+        for st in stencils(rest, triangles)? {
+            let xl: [f64; 18] = gather(rest, &st.nodes);
+            let p = |k: usize| Vector3::new(xl[3 * k], xl[3 * k + 1], xl[3 * k + 2]);
+            let eu = (p(1) - p(0)).normalize();
+            let n = (p(1) - p(0)).cross(&(p(2) - p(0))).normalize();
+            let ev = n.cross(&eu);
+            let scale = (p(1) - p(0)).norm();
+            // rows [1, U, V, U², UV, V²] in units of the first edge (conditioning)
+            let m = SMatrix::<f64, 6, 6>::from_fn(|r, col| {
+                let d = p(r) - p(0);
+                let (u, v) = (d.dot(&eu) / scale, d.dot(&ev) / scale);
+                [1.0, u, v, u * u, u * v, v * v][col]
+            });
+            let svd = m.svd(false, false);
+            let smin = svd.singular_values.min();
+            let smax = svd.singular_values.max();
+            let inv = m.try_inverse().filter(|_| smin > 1e-10 * smax).ok_or_else(|| {
+                DsmError::invalid(format!(
+                    "quadratic-fit stencil of triangle {} is singular (its 6 rest nodes lie on a conic)",
+                    st.triangle + 1
+                ))
+            })?;
+            // back to physical units: a_{4..6} carry 1/scale²
+            let c: [[f64; 3]; 3] = std::array::from_fn(|r| {
+                std::array::from_fn(|k| inv[(3 + r, 3 + k)] / (scale * scale))
+            });
+            let w = heights(&xl);
+            let rest_a = std::array::from_fn(|r| (0..3).map(|k| c[r][k] * w[k]).sum());
+            elements.push(Element {
+                stencil: st,
+                c,
+                rest: rest_a,
+            });
+        }
+        Ok(Self {
+            elements,
+            alpha: material.alpha(),
+            beta: material.beta(),
+        })
+    }
+
+    /// The stencil of element `e`.
+    pub fn stencil(&self, e: usize) -> &Stencil {
+        &self.elements[e].stencil
+    }
+
+    /// Curvature change `[k11, k12, k22]` (rest frame of the central triangle), generic.
+    pub fn curvature<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> [T; 3] {
+        let el = &self.elements[e];
+        let w = heights(x);
+        let a: [T; 3] = std::array::from_fn(|r| {
+            w[0].clone() * el.c[r][0] + w[1].clone() * el.c[r][1] + w[2].clone() * el.c[r][2]
+                - el.rest[r]
+        });
+        [a[0].clone() * 2.0, a[1].clone(), a[2].clone() * 2.0]
+    }
+
+    /// Element energy generic over dual numbers.
+    pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> T {
+        let k = self.curvature(e, x);
+        bending_density(&k, self.alpha, self.beta) * self.elements[e].stencil.weight
+    }
+}
+
+impl Term for QuadFitTerm {
+    fn name(&self) -> &'static str {
+        "quadfit"
+    }
+    fn len(&self) -> usize {
+        self.elements.len()
+    }
+    fn nodes_per_element(&self) -> usize {
+        6
+    }
+    fn nodes(&self, e: usize) -> &[usize] {
+        &self.elements[e].stencil.nodes
+    }
+    fn energy(&self, e: usize, x: &[f64]) -> f64 {
+        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
+        self.energy_generic(e, &xl)
+    }
+    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
+        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
+        dual_gradient(&xl, |v| self.energy_generic(e, v), g)
+    }
+    fn energy_gradient_hessian(
+        &self,
+        e: usize,
+        x: &[f64],
+        _method: HessianMethod,
+        g: &mut [f64],
+        h: &mut [f64],
+    ) -> f64 {
+        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
+        dual_hessian(&xl, |v| self.energy_generic(e, v), g, h)
+    }
+    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
+        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
+        let n = cross(&sub(&xl, 1, 0), &sub(&xl, 2, 0));
+        dot(&n, &n) <= 0.0
+    }
+}
