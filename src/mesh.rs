@@ -311,38 +311,73 @@ fn ring_mesh(radii: &[f64], counts: &[usize]) -> (Vec<[f64; 2]>, Vec<[usize; 3]>
 }
 
 /// A spherical cap with a **circular** outline: sphere radius `radius`,
-/// half-opening angle `alpha` (radians, `0 < alpha <= pi/2` recommended),
-/// `rings` rings of nodes around the apex (ring `k` at polar angle
-/// `alpha k / rings` with `6 k` nodes), near-equilateral triangles. The apex
-/// is node 0 at `(0, 0, radius (1 - cos alpha))` on the +z axis, the base
-/// circle lies in `z = 0`; triangles are CCW seen from outside the sphere.
-/// Returns the mesh and the 0-based ids of the boundary (outermost ring) nodes, in angular order.
+/// half-opening angle `alpha` (radians, `0 < alpha <= pi/2` recommended) and
+/// `rings` rings of nodes around the apex. It is the hexagonal lattice patch of
+/// [`hexagon`] (every interior node has valence 6) with hexagon ring `k`
+/// mapped to the circle of polar angle `alpha k / rings`, arc length along the
+/// hexagon's perimeter mapped to azimuth: near-equilateral triangles.
+/// Node 0 is the apex at `(0, 0, radius (1 - cos alpha))` on the +z axis;
+/// nodes are ordered by ring, then azimuth; the base circle lies in `z = 0`;
+/// triangles are CCW seen from outside the sphere. Returns the mesh and the
+/// 0-based ids of the boundary (outermost ring) nodes, in azimuthal order.
 pub fn spherical_cap_circular(rings: usize, radius: f64, alpha: f64) -> (TriMesh, Vec<usize>) {
     let rings = rings.max(1);
-    let radii: Vec<f64> = (0..=rings)
-        .map(|k| alpha * k as f64 / rings as f64)
-        .collect();
-    let counts: Vec<usize> = (0..=rings)
-        .map(|k| if k == 0 { 1 } else { 6 * k })
-        .collect();
-    let (polar, triangles) = ring_mesh(&radii, &counts);
-    let points = polar
+    let hex = hexagon(rings);
+    // (ring, azimuth) of each lattice node
+    let polar: Vec<(usize, f64)> = hex
+        .points
         .iter()
-        .map(|&[t, p]| {
+        .map(|&[x, y, _]| {
+            let ang = y.atan2(x).rem_euclid(2.0 * PI);
+            let kf = (x * x + y * y).sqrt();
+            if kf < 1e-9 {
+                return (0, 0.0);
+            }
+            // hex distance from the axial coordinates
+            let s = (y * 2.0 / 3f64.sqrt()).round();
+            let q = (x - 0.5 * s).round();
+            let k = q.abs().max(s.abs()).max((q + s).abs()) as usize;
+            let j = ((ang / (PI / 3.0)).floor() as usize).min(5);
+            let corner = |j: usize| {
+                let t = PI / 3.0 * j as f64;
+                [k as f64 * t.cos(), k as f64 * t.sin()]
+            };
+            let (c0, c1) = (corner(j), corner(j + 1));
+            let f = ((x - c0[0]).hypot(y - c0[1]) / (c1[0] - c0[0]).hypot(c1[1] - c0[1]))
+                .clamp(0.0, 1.0);
+            (k, PI / 3.0 * (j as f64 + f))
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..hex.nnode()).collect();
+    order.sort_by(|&a, &b| {
+        polar[a].0.cmp(&polar[b].0).then(
+            polar[a]
+                .1
+                .partial_cmp(&polar[b].1)
+                .unwrap_or(std::cmp::Ordering::Equal),
+        )
+    });
+    let mut new_id = vec![0usize; hex.nnode()];
+    for (n, &o) in order.iter().enumerate() {
+        new_id[o] = n;
+    }
+    let points = order
+        .iter()
+        .map(|&o| {
+            let (k, phi) = polar[o];
+            let t = alpha * k as f64 / rings as f64;
             let (st, ct) = t.sin_cos();
             [
-                radius * st * p.cos(),
-                radius * st * p.sin(),
+                radius * st * phi.cos(),
+                radius * st * phi.sin(),
                 radius * (ct - alpha.cos()),
             ]
         })
         .collect();
+    let triangles = hex.triangles.iter().map(|t| t.map(|n| new_id[n])).collect();
     let nb = 6 * rings;
-    let first = polar.len() - nb;
-    (
-        TriMesh { points, triangles },
-        (first..polar.len()).collect(),
-    )
+    let n = hex.nnode();
+    (TriMesh { points, triangles }, (n - nb..n).collect())
 }
 
 /// A flat annulus in `z = 0` with inner radius `r_inner`, outer radius
