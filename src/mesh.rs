@@ -196,8 +196,10 @@ impl XorShift {
 /// An unstructured flat `lx x ly` rectangle ("irregular" mesh, thesis Fig. 2.5c):
 /// an `nx x ny` lattice whose nodes are jittered by up to `jitter` (fraction of
 /// the spacing, clamped to `[0, 0.35]` so no triangle inverts; boundary nodes
-/// move only along their edge, corners not at all), each cell cut along a
-/// random diagonal. Deterministic for a given `seed`. Node ids and orientation
+/// move only along their edge, corners not at all), each cell cut along its
+/// shorter diagonal, then made Delaunay by Lawson edge flips
+/// ([`delaunay_flip`]), so angles stay reasonable while valences vary (4–8).
+/// Deterministic for a given `seed`. Node ids and orientation
 /// as [`rectangle_regular`].
 pub fn rectangle_irregular(
     nx: usize,
@@ -228,7 +230,11 @@ pub fn rectangle_irregular(
     for j in 0..ny {
         for i in 0..nx {
             let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-            if rng.next_f64() < 0.5 {
+            let d2 = |p: usize, q: usize| {
+                let (u, v) = (mesh.points[p], mesh.points[q]);
+                (u[0] - v[0]).powi(2) + (u[1] - v[1]).powi(2)
+            };
+            if d2(a, c) <= d2(b, d) {
                 mesh.triangles.push([a, b, c]);
                 mesh.triangles.push([a, c, d]);
             } else {
@@ -237,7 +243,80 @@ pub fn rectangle_irregular(
             }
         }
     }
+    delaunay_flip(&mut mesh);
     mesh
+}
+
+/// Lawson flips: makes a flat (z = 0), consistently CCW-oriented manifold
+/// triangulation Delaunay by flipping every interior edge whose opposite vertex
+/// lies inside the neighbouring circumcircle, until none does (at most 1000
+/// passes). Keeps nodes, the outline and the orientation. Returns the number of flips.
+pub fn delaunay_flip(mesh: &mut TriMesh) -> usize {
+    use std::collections::HashMap;
+    let p = |m: &TriMesh, i: usize| (m.points[i][0], m.points[i][1]);
+    // > 0 when d is strictly inside the circumcircle of CCW (a, b, c)
+    let incircle = |a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)| {
+        let (ax, ay, bx, by, cx, cy) = (
+            a.0 - d.0,
+            a.1 - d.1,
+            b.0 - d.0,
+            b.1 - d.1,
+            c.0 - d.0,
+            c.1 - d.1,
+        );
+        (ax * ax + ay * ay) * (bx * cy - cx * by) - (bx * bx + by * by) * (ax * cy - cx * ay)
+            + (cx * cx + cy * cy) * (ax * by - bx * ay)
+    };
+    let orient = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| {
+        (b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1)
+    };
+    let mut flips = 0;
+    for _ in 0..1000 {
+        let mut owner: HashMap<(usize, usize), usize> = HashMap::new();
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                owner.insert((tri[k], tri[(k + 1) % 3]), t);
+            }
+        }
+        let mut touched = vec![false; mesh.triangles.len()];
+        let mut changed = 0;
+        for t1 in 0..mesh.triangles.len() {
+            for k in 0..3 {
+                if touched[t1] {
+                    break;
+                }
+                let tri = mesh.triangles[t1];
+                let (i, j, w1) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                let Some(&t2) = owner.get(&(j, i)) else {
+                    continue;
+                };
+                if touched[t2] {
+                    continue;
+                }
+                let w2 = *mesh.triangles[t2]
+                    .iter()
+                    .find(|&&n| n != i && n != j)
+                    .unwrap();
+                let (pi, pj, pw1, pw2) = (p(mesh, i), p(mesh, j), p(mesh, w1), p(mesh, w2));
+                let scale = (pi.0 - pj.0).powi(2) + (pi.1 - pj.1).powi(2);
+                if incircle(pi, pj, pw1, pw2) > 1e-12 * scale * scale
+                    && orient(pi, pw2, pw1) > 0.0
+                    && orient(pw2, pj, pw1) > 0.0
+                {
+                    mesh.triangles[t1] = [i, w2, w1];
+                    mesh.triangles[t2] = [w2, j, w1];
+                    touched[t1] = true;
+                    touched[t2] = true;
+                    changed += 1;
+                }
+            }
+        }
+        flips += changed;
+        if changed == 0 {
+            break;
+        }
+    }
+    flips
 }
 
 /// Bends a flat mesh in the `z = 0` plane isometrically onto a cylinder of

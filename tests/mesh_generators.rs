@@ -37,7 +37,8 @@ fn irregular_is_deterministic_valid_and_irregular() {
         "outline must stay the rectangle"
     );
     let q = quality(&a);
-    assert!(q.min_angle > 10.0, "min angle {}", q.min_angle);
+    // Delaunay after jitter 0.3
+    assert!(q.min_angle > 15.0 && q.max_angle < 130.0, "{q:?}"); // measured 19.3°, 122.8°
     assert!(
         q.valence6_fraction() < 0.6,
         "valence spread {:?}",

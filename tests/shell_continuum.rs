@@ -94,7 +94,8 @@ fn quadfit_all_meshes_all_shapes() {
 }
 
 /// Triangle-averaged: within 1 % on equilateral and regular meshes (measured
-/// <= 0.5 %); on the irregular mesh it is off by > 10 % (non-convergent, thesis §2.5.1).
+/// <= 0.5 %); on the irregular (Delaunay) mesh it is off by > 3 % (measured 8-16 %;
+/// non-convergent, thesis §2.5.1, see the refinement study in docs/README-shells.md).
 #[test]
 fn averaged_structured_meshes_only() {
     for (mname, mesh) in meshes() {
@@ -102,7 +103,7 @@ fn averaged_structured_meshes_only() {
             for nu in [0.0, 0.3] {
                 let r = ratio(Bending::Averaged, &mesh, nu, &shape);
                 if mname == "irregular" {
-                    assert!((r - 1.0).abs() > 0.1, "{mname} {}: ratio {r}", shape.0);
+                    assert!((r - 1.0).abs() > 0.03, "{mname} {}: ratio {r}", shape.0);
                 } else {
                     assert!(
                         (r - 1.0).abs() < 1e-2,

@@ -7,6 +7,7 @@
 //! - [`hinge`]: hinge bending `k [1 - cos(theta - theta_rest)]`;
 //! - [`averaged`]: triangle-averaged bending;
 //! - [`quadfit`]: quadratic-fit bending;
+//! - [`linear`]: small-deflection statics `K u = f` by sparse Cholesky;
 //! - [`stencil`]: triangle neighbours and the boundary rule of the 6-node models;
 //! - [`continuum`]: Koiter reference energies of smooth graphs (quadrature);
 //! - [`recommend`]: "model no more than a scene needs".
@@ -15,9 +16,11 @@ pub mod averaged;
 pub mod continuum;
 pub mod geom;
 pub mod hinge;
+pub mod linear;
 pub mod material;
 pub mod membrane;
 pub mod quadfit;
+pub mod recommend;
 pub mod stencil;
 
 pub use material::Koiter;

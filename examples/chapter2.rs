@@ -1,0 +1,449 @@
+//! Thesis Chapter 2 benchmarks: bending energy of a flat plate under two
+//! prescribed modes (Figs. 2.6, 2.7) and a small-deflection cantilever under an
+//! end line load and an end twisting couple (Figs. 2.8, 2.9), for the hinge,
+//! triangle-averaged and quadratic-fit models on equilateral, regular and
+//! irregular meshes.
+//!
+//! Run: `cargo run --release --example chapter2` (add `-- --quick` for a short
+//! run). Writes `docs/chapter2.csv` and `docs/chapter2_*.png`.
+//!
+//! References. Plate modes: the exact Koiter energy of the displaced graph,
+//! integrated over the mesh's own footprint with a degree-5 rule
+//! ([`dsm::shell::continuum`]). Cantilever: Euler–Bernoulli tip deflection
+//! `P L³/(3 E I)`, `I = W t³/12`, and Saint-Venant/Kirchhoff twist
+//! `phi = T L/(G J)`, `J = W t³/3`, with the effective length `L` from the
+//! second clamped node row to the tip (the thesis's note on two clamped rows)
+//! and `nu = 0`, where plate and beam theory coincide.
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use dsm::mesh::{quality, rectangle_equilateral, rectangle_irregular, rectangle_regular, TriMesh};
+use dsm::shell::continuum::graph_bending_energy;
+use dsm::shell::linear::solve_linear_static;
+use dsm::shell::{bending_model, shell_model, Bending, Koiter};
+use plotters::prelude::*;
+
+const MESHES: [&str; 3] = ["equilateral", "regular", "irregular"];
+const PLATE: f64 = 1000.0;
+const WAVE: f64 = 500.0;
+
+#[derive(Clone, Debug)]
+struct Row {
+    test: &'static str,
+    model: &'static str,
+    mesh: &'static str,
+    n: usize,
+    ndof: usize,
+    value: f64,
+    reference: f64,
+    seconds: f64,
+}
+
+impl Row {
+    fn rel_error(&self) -> f64 {
+        (self.value - self.reference) / self.reference
+    }
+}
+
+/// A mesh of kind `kind` with `n` elements along an `lx`-long edge and about
+/// `lx/n`-sized elements across `ly`. Returns the mesh and, per lattice
+/// column, the node ids (for clamps and loads).
+fn make_mesh(kind: &str, n: usize, lx: f64, ly: f64) -> (TriMesh, Vec<Vec<usize>>) {
+    let a = lx / n as f64;
+    let (mesh, nx, ny) = match kind {
+        "equilateral" => {
+            let ny = ((ly / (a * 3f64.sqrt() / 2.0)).round() as usize).max(2);
+            (rectangle_equilateral(n, ny, a), n, ny)
+        }
+        _ => {
+            let ny = ((ly / a).round() as usize).max(2);
+            if kind == "regular" {
+                (rectangle_regular(n, ny, lx, ly), n, ny)
+            } else {
+                (
+                    rectangle_irregular(n, ny, lx, ly, 0.3, 1000 + n as u64),
+                    n,
+                    ny,
+                )
+            }
+        }
+    };
+    let cols = (0..=nx)
+        .map(|i| (0..=ny).map(|j| j * (nx + 1) + i).collect())
+        .collect();
+    (mesh, cols)
+}
+
+/// Wall time (s) of one energy + gradient evaluation (best of `reps`).
+fn time_gradient(model: &dsm::Model, x: &[f64], reps: usize) -> f64 {
+    let mut g = vec![0.0; model.ndof()];
+    (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            model.energy_gradient(x, &mut g).unwrap();
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn plate_tests(refine: &[usize], rows: &mut Vec<Row>) {
+    let mat = Koiter::new(71000.0, 0.3, 5.0).unwrap();
+    let k = 2.0 * std::f64::consts::PI / WAVE;
+    for kind in MESHES {
+        for &n in refine {
+            let (mesh, _) = make_mesh(kind, n, PLATE, PLATE);
+            let q = quality(&mesh);
+            eprintln!(
+                "plate {kind} n={n}: {} nodes, angles {:.1}..{:.1}°",
+                mesh.nnode(),
+                q.min_angle,
+                q.max_angle
+            );
+            type Mode = (
+                &'static str,
+                fn(f64, f64, f64) -> f64,
+                fn(f64, f64, f64) -> [f64; 5],
+            );
+            let modes: [Mode; 2] = [
+                (
+                    "bend_sin",
+                    |x, _, k| (k * x).sin(),
+                    |x, _, k| [k * (k * x).cos(), 0.0, -k * k * (k * x).sin(), 0.0, 0.0],
+                ),
+                (
+                    "bend_sincos",
+                    |x, y, k| (k * x).sin() * (k * y).cos(),
+                    |x, y, k| {
+                        let (sx, cx, sy, cy) =
+                            ((k * x).sin(), (k * x).cos(), (k * y).sin(), (k * y).cos());
+                        [
+                            k * cx * cy,
+                            -k * sx * sy,
+                            -k * k * sx * cy,
+                            -k * k * cx * sy,
+                            -k * k * sx * cy,
+                        ]
+                    },
+                ),
+            ];
+            for (test, f, df) in modes {
+                let reference = graph_bending_energy(&mesh, &mat, |x, y| df(x, y, k));
+                let x = mesh
+                    .clone()
+                    .map_points(|[x, y, _]| [x, y, f(x, y, k)])
+                    .coordinates();
+                for b in Bending::ALL {
+                    let model = bending_model(&mesh, mat, b).unwrap();
+                    let value = model.energy(&x).unwrap();
+                    let reps = if n >= 100 { 1 } else { 3 };
+                    rows.push(Row {
+                        test,
+                        model: b.name(),
+                        mesh: kind,
+                        n,
+                        ndof: model.ndof(),
+                        value,
+                        reference,
+                        seconds: time_gradient(&model, &x, reps),
+                    });
+                }
+            }
+        }
+    }
+}
+
+fn cantilever_tests(refine: &[usize], rows: &mut Vec<Row>) {
+    let (len, width, t) = (1000.0, 100.0, 5.0);
+    let mat = Koiter::new(71000.0, 0.0, t).unwrap();
+    let (p_total, torque) = (1.0, 100.0);
+    for kind in MESHES {
+        for &n in refine {
+            let (mesh, cols) = make_mesh(kind, n, len, width);
+            let x0 = mesh.coordinates();
+            let ndof = 3 * mesh.nnode();
+            let mut fixed = vec![false; ndof];
+            for c in &cols[..2] {
+                for &i in c {
+                    fixed[3 * i..3 * i + 3].iter_mut().for_each(|v| *v = true);
+                }
+            }
+            let mean_x =
+                |c: &[usize]| c.iter().map(|&i| mesh.points[i][0]).sum::<f64>() / c.len() as f64;
+            let tip = cols.last().unwrap();
+            let l_eff = mean_x(tip) - mean_x(&cols[1]);
+            let ys: Vec<f64> = tip.iter().map(|&i| mesh.points[i][1]).collect();
+            let w_act = ys.last().unwrap() - ys[0];
+            // line load: trapezoidal weights along y
+            let mut f_bend = vec![0.0; ndof];
+            for (k, &i) in tip.iter().enumerate() {
+                let lo = if k > 0 { ys[k] - ys[k - 1] } else { 0.0 };
+                let hi = if k + 1 < ys.len() {
+                    ys[k + 1] - ys[k]
+                } else {
+                    0.0
+                };
+                f_bend[3 * i + 2] = p_total * 0.5 * (lo + hi) / w_act;
+            }
+            // twisting couple: opposite forces at the tip corners A (y max) and B (y min)
+            let (a_node, b_node) = (*tip.last().unwrap(), tip[0]);
+            let mut f_twist = vec![0.0; ndof];
+            f_twist[3 * a_node + 2] = torque / w_act;
+            f_twist[3 * b_node + 2] = -torque / w_act;
+            let e = mat.young;
+            let i_beam = w_act * t.powi(3) / 12.0;
+            let g_mod = e / (2.0 * (1.0 + mat.poisson));
+            let j_tor = w_act * t.powi(3) / 3.0;
+            for b in Bending::ALL {
+                let model = shell_model(&mesh, mat, b).unwrap();
+                let t0 = Instant::now();
+                let u = solve_linear_static(&model, &x0, &fixed, &f_bend).unwrap();
+                let secs = t0.elapsed().as_secs_f64();
+                let tip_w = tip.iter().map(|&i| u[3 * i + 2]).sum::<f64>() / tip.len() as f64;
+                rows.push(Row {
+                    test: "cantilever_bend",
+                    model: b.name(),
+                    mesh: kind,
+                    n,
+                    ndof,
+                    value: tip_w,
+                    reference: p_total * l_eff.powi(3) / (3.0 * e * i_beam),
+                    seconds: secs,
+                });
+                let t0 = Instant::now();
+                let u = solve_linear_static(&model, &x0, &fixed, &f_twist).unwrap();
+                let secs = t0.elapsed().as_secs_f64();
+                let phi = (u[3 * a_node + 2] - u[3 * b_node + 2]) / w_act;
+                rows.push(Row {
+                    test: "cantilever_twist",
+                    model: b.name(),
+                    mesh: kind,
+                    n,
+                    ndof,
+                    value: phi,
+                    reference: torque * l_eff / (g_mod * j_tor),
+                    seconds: secs,
+                });
+            }
+            eprintln!("cantilever {kind} n={n}: {ndof} dof done");
+        }
+    }
+}
+
+fn write_csv(rows: &[Row], path: &str) {
+    let mut s =
+        String::from("test,model,mesh,n_long_edge,n_dof,value,reference,rel_error,seconds\n");
+    for r in rows {
+        writeln!(
+            s,
+            "{},{},{},{},{},{:.12e},{:.12e},{:.6e},{:.4e}",
+            r.test,
+            r.model,
+            r.mesh,
+            r.n,
+            r.ndof,
+            r.value,
+            r.reference,
+            r.rel_error(),
+            r.seconds
+        )
+        .unwrap();
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+const COLORS: [RGBColor; 3] = [
+    RGBColor(200, 30, 30),
+    RGBColor(30, 120, 200),
+    RGBColor(20, 150, 60),
+];
+
+fn plot_refinement(rows: &[Row], test: &str, path: &str) -> Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::new(path, (1500, 450)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((1, 3));
+    for (panel, mesh) in panels.iter().zip(MESHES) {
+        let sel: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.test == test && r.mesh == mesh)
+            .collect();
+        let nmax = sel.iter().map(|r| r.n).max().unwrap_or(10) as f64;
+        let nmin = sel.iter().map(|r| r.n).min().unwrap_or(10) as f64;
+        let emin = sel
+            .iter()
+            .map(|r| r.rel_error().abs())
+            .fold(f64::INFINITY, f64::min)
+            .max(1e-8);
+        let emax = sel
+            .iter()
+            .map(|r| r.rel_error().abs())
+            .fold(0.0, f64::max)
+            .max(emin * 10.0);
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("{test}: {mesh}"), ("sans-serif", 20))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(60)
+            .build_cartesian_2d(
+                (nmin * 0.8..nmax * 1.25).log_scale(),
+                (emin * 0.5..emax * 2.0).log_scale(),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("elements on the long edge")
+            .y_desc("|relative error|")
+            .draw()?;
+        for (b, color) in Bending::ALL.iter().zip(COLORS) {
+            let pts: Vec<(f64, f64)> = sel
+                .iter()
+                .filter(|r| r.model == b.name())
+                .map(|r| (r.n as f64, r.rel_error().abs().max(1e-8)))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
+                .label(b.name())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .border_style(BLACK)
+            .background_style(WHITE)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn plot_cost(rows: &[Row], path: &str) -> Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::new(path, (1100, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((1, 2));
+    for (panel, test) in panels.iter().zip(["bend_sin", "bend_sincos"]) {
+        let sel: Vec<&Row> = rows.iter().filter(|r| r.test == test).collect();
+        let smin = sel
+            .iter()
+            .map(|r| r.seconds)
+            .fold(f64::INFINITY, f64::min)
+            .max(1e-7);
+        let smax = sel
+            .iter()
+            .map(|r| r.seconds)
+            .fold(0.0, f64::max)
+            .max(smin * 10.0);
+        let emin = sel
+            .iter()
+            .map(|r| r.rel_error().abs())
+            .fold(f64::INFINITY, f64::min)
+            .max(1e-8);
+        let emax = sel
+            .iter()
+            .map(|r| r.rel_error().abs())
+            .fold(0.0, f64::max)
+            .max(emin * 10.0);
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("{test}: error vs cost"), ("sans-serif", 20))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(60)
+            .build_cartesian_2d(
+                (smin * 0.5..smax * 2.0).log_scale(),
+                (emin * 0.5..emax * 2.0).log_scale(),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("seconds per energy+gradient")
+            .y_desc("|relative error|")
+            .draw()?;
+        for (b, color) in Bending::ALL.iter().zip(COLORS) {
+            for (mi, mesh) in MESHES.iter().enumerate() {
+                let pts: Vec<(f64, f64)> = sel
+                    .iter()
+                    .filter(|r| r.model == b.name() && r.mesh == *mesh)
+                    .map(|r| (r.seconds.max(1e-7), r.rel_error().abs().max(1e-8)))
+                    .collect();
+                let style = color.stroke_width(if mi == 0 { 3 } else { 1 });
+                let s = chart.draw_series(LineSeries::new(pts.clone(), style))?;
+                if mi == 0 {
+                    s.label(b.name())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+                }
+                match mi {
+                    0 => {
+                        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))?
+                    }
+                    1 => chart.draw_series(
+                        pts.iter()
+                            .map(|&p| TriangleMarker::new(p, 5, color.filled())),
+                    )?,
+                    _ => chart.draw_series(
+                        pts.iter().map(|&p| Cross::new(p, 4, color.stroke_width(2))),
+                    )?,
+                };
+            }
+        }
+        chart
+            .configure_series_labels()
+            .border_style(BLACK)
+            .background_style(WHITE)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let plate_refine: &[usize] = if quick {
+        &[10, 20, 40]
+    } else {
+        &[10, 20, 50, 100, 200]
+    };
+    let cant_refine: &[usize] = if quick {
+        &[50, 100]
+    } else {
+        &[50, 100, 150, 200]
+    };
+    let t0 = Instant::now();
+    let mut rows = Vec::new();
+    plate_tests(plate_refine, &mut rows);
+    cantilever_tests(cant_refine, &mut rows);
+    let dir = if quick {
+        std::env::temp_dir()
+    } else {
+        std::path::PathBuf::from("docs")
+    };
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    write_csv(&rows, &p("chapter2.csv"));
+    for test in [
+        "bend_sin",
+        "bend_sincos",
+        "cantilever_bend",
+        "cantilever_twist",
+    ] {
+        plot_refinement(&rows, test, &p(&format!("chapter2_{test}.png"))).unwrap();
+    }
+    plot_cost(&rows, &p("chapter2_cost.png")).unwrap();
+    println!(
+        "{:<17} {:<9} {:<12} {:>5} {:>8} {:>12} {:>10}",
+        "test", "model", "mesh", "n", "n_dof", "rel_error", "seconds"
+    );
+    for r in &rows {
+        println!(
+            "{:<17} {:<9} {:<12} {:>5} {:>8} {:>12.3e} {:>10.3e}",
+            r.test,
+            r.model,
+            r.mesh,
+            r.n,
+            r.ndof,
+            r.rel_error(),
+            r.seconds
+        );
+    }
+    println!(
+        "wrote {} in {:.1} s",
+        p("chapter2.csv"),
+        t0.elapsed().as_secs_f64()
+    );
+}
