@@ -203,11 +203,36 @@ impl Model {
     /// Refills the values of a sparse Hessian built on this model's pattern
     /// ([`Model::sparse_pattern`]); values are overwritten only on success.
     pub fn hessian_sparse(&self, x: &[f64], out: &mut SparseHessian) -> Result<()> {
+        let expected: usize = self
+            .terms
+            .iter()
+            .map(|t| t.len() * t.nodes_per_element().pow(2))
+            .sum();
         let pattern = out.pattern();
-        let mut values = vec![0.0; pattern.nnz()];
+        if pattern.ndof() != self.ndof() || pattern.positions().len() != expected {
+            return Err(DsmError::invalid(
+                "sparse Hessian was built on a different model's pattern",
+            ));
+        }
+        let mut values = out.take_spare();
+        let result = self.fill_sparse(x, out.pattern(), &mut values);
+        match result {
+            Ok(()) => {
+                out.commit_values(values);
+                Ok(())
+            }
+            Err(e) => {
+                out.return_spare(values);
+                Err(e)
+            }
+        }
+    }
+
+    /// Assembles the Hessian values on `pattern` into `values` (zeroed, `nnz` long).
+    fn fill_sparse(&self, x: &[f64], pattern: &SparsePattern, values: &mut [f64]) -> Result<()> {
         let positions = pattern.positions();
         let mut cursor = 0usize;
-        let mut mismatch = pattern.ndof() != self.ndof();
+        let mut mismatch = false;
         self.for_each_element_hessian(x, |nodes, hl| {
             let k = nodes.len();
             if mismatch || cursor + k * k > positions.len() {
@@ -220,10 +245,12 @@ impl Model {
             for (b, &nb) in nodes.iter().enumerate() {
                 for db in 0..3 {
                     let col = &hl[m * (3 * b + db)..m * (3 * b + db + 1)];
-                    for a in 0..k {
-                        let base = pattern.value_index(nb, db, pos[b * k + a], 0);
+                    let base = pattern.column_base(nb, db);
+                    for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
+                        let dst = &mut values[base + 3 * p as usize..base + 3 * p as usize + 3];
+                        let src = &col[3 * a..3 * a + 3];
                         for da in 0..3 {
-                            values[base + da] += col[3 * a + da];
+                            dst[da] += src[da];
                         }
                     }
                 }
@@ -234,9 +261,7 @@ impl Model {
                 "sparse Hessian was built on a different model's pattern",
             ));
         }
-        self.check_output("hessian", &values)?;
-        out.values_mut().copy_from_slice(&values);
-        Ok(())
+        self.check_output("hessian", values)
     }
 
     /// `out = H(x) v` without forming `H` (O(elements) work, O(ndof) memory).

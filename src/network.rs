@@ -221,10 +221,10 @@ impl Term for DihedralTerm {
     ) -> f64 {
         let (kb, phi0) = self.params(e);
         let xs = self.gather(e, x);
-        let (en, gl, hl) = match method {
-            HessianMethod::Fastest => dihedral_hessian::energy_gradient_hessian(&xs, kb, phi0),
-            HessianMethod::HyperDual => dihedral::energy_gradient_hessian_dual(&xs, kb, phi0),
-        };
+        if method == HessianMethod::Fastest {
+            return dihedral_hessian::energy_gradient_hessian_into(&xs, kb, phi0, g, h);
+        }
+        let (en, gl, hl) = dihedral::energy_gradient_hessian_dual(&xs, kb, phi0);
         g.copy_from_slice(gl.as_slice());
         h.copy_from_slice(hl.as_slice());
         en

@@ -96,27 +96,54 @@ impl SparsePattern {
     pub(crate) fn positions(&self) -> &[u32] {
         &self.positions
     }
-    /// Index into the value array of entry `(3 a_node + da, 3 b_node + db)`, where
-    /// `pos` is `a_node`'s block position in `b_node`'s columns.
+    /// Index in the value array of the first entry of column `3 b_node + db`:
+    /// entry `(3 a + da, 3 b_node + db)` is at `column_base(b_node, db) + 3 pos + da`,
+    /// where `pos` is node `a`'s block position in `b_node`'s columns.
     #[inline]
-    pub(crate) fn value_index(&self, b_node: usize, db: usize, pos: u32, da: usize) -> usize {
+    pub(crate) fn column_base(&self, b_node: usize, db: usize) -> usize {
         let deg = self.nbr_ptr[b_node + 1] - self.nbr_ptr[b_node];
-        9 * self.nbr_ptr[b_node] + 3 * deg * db + 3 * pos as usize + da
+        9 * self.nbr_ptr[b_node] + 3 * deg * db
     }
 }
 
 /// A sparse Hessian: a pattern and its values (CSC, both triangles).
+///
+/// Memory: the pattern (`nnz` row indices plus `k²` `u32`s per element) and,
+/// once values have been refilled, two value arrays of `nnz` entries: the
+/// refill assembles into the spare one and swaps it in only on success.
 #[derive(Clone, Debug)]
 pub struct SparseHessian {
     pattern: SparsePattern,
     values: Vec<f64>,
+    /// Spare value array for refills (empty until the first refill).
+    spare: Vec<f64>,
 }
 
 impl SparseHessian {
     /// A zero matrix on `pattern`.
     pub fn new(pattern: SparsePattern) -> Self {
         let values = vec![0.0; pattern.nnz()];
-        Self { pattern, values }
+        Self {
+            pattern,
+            values,
+            spare: Vec::new(),
+        }
+    }
+    /// Takes the spare value array, zeroed, with `nnz` entries (for refills).
+    pub(crate) fn take_spare(&mut self) -> Vec<f64> {
+        let mut v = std::mem::take(&mut self.spare);
+        v.clear();
+        v.resize(self.pattern.nnz(), 0.0);
+        v
+    }
+    /// Makes `values` the current values; the old ones become the spare array.
+    pub(crate) fn commit_values(&mut self, values: Vec<f64>) {
+        debug_assert_eq!(values.len(), self.values.len());
+        self.spare = std::mem::replace(&mut self.values, values);
+    }
+    /// Returns an unused spare array (after a failed refill).
+    pub(crate) fn return_spare(&mut self, values: Vec<f64>) {
+        self.spare = values;
     }
     /// The pattern.
     pub fn pattern(&self) -> &SparsePattern {

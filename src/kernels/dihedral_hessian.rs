@@ -32,13 +32,14 @@
 //!
 //! mapped to nodes by `∂/∂x1 = ∂F`, `∂/∂x2 = -∂F + ∂G`, `∂/∂x3 = -∂G - ∂H`,
 //! `∂/∂x4 = ∂H`. Rows 2 and 3 of `∇²phi` follow from the product rule on
-//! `d2`, `d3`. The assembled matrix is symmetrised (it is symmetric in exact
-//! arithmetic), which makes it bit-for-bit symmetric.
+//! `d2`, `d3`. The matrix is symmetric in exact arithmetic; we compute the
+//! blocks on and above the block diagonal only, mirror them, and symmetrise
+//! the diagonal blocks, so the result is bit-for-bit symmetric.
 //!
 //! Degenerate guard: exactly the kernel's — when `|G|`, `|A|²` or `|B|²` is zero
 //! or its inverse overflows, the energy is `kb` and gradient and Hessian are zero.
 
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::Vector3;
 
 use super::dihedral::{HingeGradient, HingeHessian, HingeNodes};
 
@@ -54,10 +55,38 @@ fn guarded_inverse(v: f64) -> f64 {
     }
 }
 
-/// The skew matrix `[v]×` with `[v]× u = v × u`.
-#[inline]
-fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+/// A 3 x 3 matrix, row-major (`m[row][col]`).
+type M3 = [[f64; 3]; 3];
+
+/// `s [v]× + t u wᵀ`, where `[v]× u = v × u`.
+#[inline(always)]
+fn skew_rank(v: &Vector3<f64>, s: f64, u: &Vector3<f64>, w: &Vector3<f64>, t: f64) -> M3 {
+    let sk = [[0.0, -v.z, v.y], [v.z, 0.0, -v.x], [-v.y, v.x, 0.0]];
+    std::array::from_fn(|i| std::array::from_fn(|j| s * sk[i][j] + t * u[i] * w[j]))
+}
+
+/// `m + t u wᵀ`.
+#[inline(always)]
+fn add_rank(m: &M3, u: &Vector3<f64>, w: &Vector3<f64>, t: f64) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[i][j] + t * u[i] * w[j]))
+}
+
+/// The 3 x 3 zero matrix.
+#[inline(always)]
+fn z3() -> M3 {
+    [[0.0; 3]; 3]
+}
+
+/// `s m + t n + o`.
+#[inline(always)]
+fn lin3(m: &M3, s: f64, n: &M3, t: f64, o: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| s * m[i][j] + t * n[i][j] + o[i][j]))
+}
+
+/// `s m + t n`.
+#[inline(always)]
+fn lin(m: &M3, s: f64, n: &M3, t: f64) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| s * m[i][j] + t * n[i][j]))
 }
 
 /// Energy, gradient and exact Hessian of one hinge in closed form.
@@ -71,6 +100,30 @@ pub fn energy_gradient_hessian(
     kb: f64,
     phi0: f64,
 ) -> (f64, HingeGradient, HingeHessian) {
+    let mut g = HingeGradient::zeros();
+    let mut h = HingeHessian::zeros();
+    let e = energy_gradient_hessian_into(x, kb, phi0, g.as_mut_slice(), h.as_mut_slice());
+    (e, g, h)
+}
+
+/// As [`energy_gradient_hessian`], writing the gradient into `g` (12 entries)
+/// and the Hessian into `h` (144 entries, column-major) without temporaries.
+/// Every entry of `g` and `h` is overwritten.
+///
+/// # Panics
+/// If `g` or `h` has the wrong length.
+#[inline]
+pub fn energy_gradient_hessian_into(
+    x: &HingeNodes,
+    kb: f64,
+    phi0: f64,
+    g: &mut [f64],
+    h: &mut [f64],
+) -> f64 {
+    assert!(
+        g.len() == 12 && h.len() == 144,
+        "hinge gradient/Hessian slices must have 12/144 entries"
+    );
     let f = x[0] - x[1];
     let gv = x[1] - x[2];
     let hv = x[3] - x[2];
@@ -84,7 +137,9 @@ pub fn energy_gradient_hessian(
     let rb2inv = guarded_inverse(rbsq);
     let rginv = guarded_inverse(rg);
     if ra2inv == 0.0 || rb2inv == 0.0 || rginv == 0.0 {
-        return (kb, HingeGradient::zeros(), HingeHessian::zeros());
+        g.fill(0.0);
+        h.fill(0.0);
+        return kb;
     }
     let rabinv = (ra2inv * rb2inv).sqrt();
     let c = (a.dot(&b) * rabinv).clamp(-1.0, 1.0);
@@ -100,72 +155,97 @@ pub fn energy_gradient_hessian(
     let hg = hv.dot(&gv);
     let alpha = fg * g2inv;
     let beta = hg * g2inv;
-    let wa = a * ra2inv; // A/|A|^2
-    let wb = b * rb2inv; // B/|B|^2
-    let d1 = wa * (-rg);
-    let d4 = wb * rg;
+    let d1 = a * (-rg * ra2inv);
+    let d4 = b * (rg * rb2inv);
     let d2 = d1 * (-(1.0 + alpha)) - d4 * beta;
     let d3 = d1 * alpha + d4 * (beta - 1.0);
 
-    // M_A = (I - 2 A A^T/|A|^2)/|A|^2, likewise M_B.
-    let ma = (Matrix3::identity() - a * wa.transpose() * 2.0) * ra2inv;
-    let mb = (Matrix3::identity() - b * wb.transpose() * 2.0) * rb2inv;
-    let (sg, sf, sh) = (skew(&gv), skew(&f), skew(&hv));
-    let gt = gv.transpose() * rginv; // G^T / g
-                                     // Partial derivatives of d1 (w.r.t. F, G) and d4 (w.r.t. H, G).
-    let d1_f = ma * sg * rg;
-    let d1_g = -(wa * gt) - ma * sf * rg;
-    let d4_h = -(mb * sg * rg);
-    let d4_g = wb * gt + mb * sh * rg;
-    // Gradients of alpha and beta w.r.t. F, G, H.
+    // Partial derivatives of d1 (w.r.t. F, G) and d4 (w.r.t. H, G), using
+    // M_A [V]× = (|A|² [V]× - 2 A (A × V)ᵀ)/|A|⁴ (skew plus rank one):
+    let (ca, cb) = (rg * ra2inv, rg * rb2inv);
+    let (ca2, cb2) = (2.0 * ca * ra2inv, 2.0 * cb * rb2inv);
+    let p = skew_rank(&gv, ca, &a, &a.cross(&gv), -ca2); // ∂d1/∂F
+    let q = add_rank(
+        &skew_rank(&f, -ca, &a, &a.cross(&f), ca2),
+        &a,
+        &gv,
+        -ra2inv * rginv,
+    ); // ∂d1/∂G
+    let sm = skew_rank(&gv, -cb, &b, &b.cross(&gv), cb2); // ∂d4/∂H
+    let rm = add_rank(
+        &skew_rank(&hv, cb, &b, &b.cross(&hv), -cb2),
+        &b,
+        &gv,
+        rb2inv * rginv,
+    ); // ∂d4/∂G
+       // Gradients of alpha and beta w.r.t. F, G, H.
     let al_f = gv * g2inv;
     let al_g = f * g2inv - gv * (2.0 * fg * g2inv * g2inv);
     let be_h = gv * g2inv;
     let be_g = hv * g2inv - gv * (2.0 * hg * g2inv * g2inv);
 
-    // Node blocks (3 x 3) of ∂d1/∂x_k and ∂d4/∂x_k, and 3-vectors ∂α/∂x_k, ∂β/∂x_k.
-    let z = Matrix3::zeros();
-    let j1 = [d1_f, d1_g - d1_f, -d1_g, z];
-    let j4 = [z, d4_g, -d4_h - d4_g, d4_h];
-    let zv = Vector3::zeros();
-    let ga = [al_f, al_g - al_f, -al_g, zv];
-    let gb = [zv, be_g, -be_h - be_g, be_h];
+    // Blocks (r, k) of ∇²phi on and above the block diagonal. With
+    // J1 = ∂d1/∂x = [P, Q - P, -Q, 0], J4 = ∂d4/∂x = [0, R, -(S + R), S],
+    // ∇α = [α_F, α_G - α_F, -α_G, 0], ∇β = [0, β_G, -β_H - β_G, β_H] and
+    // d2 = -(1 + α) d1 - β d4, d3 = α d1 + (β - 1) d4:
+    let ga1 = al_g - al_f;
+    let gb2 = -be_h - be_g;
+    let (ap, bm) = (1.0 + alpha, beta - 1.0);
+    let outer2 = |u: &Vector3<f64>, w: &Vector3<f64>, sign: f64| -> M3 {
+        // sign (d1 uᵀ + d4 wᵀ)
+        std::array::from_fn(|i| std::array::from_fn(|j| sign * (d1[i] * u[j] + d4[i] * w[j])))
+    };
+    let b00 = p;
+    let b01 = lin(&q, 1.0, &p, -1.0);
+    let b02 = lin(&q, -1.0, &q, 0.0);
+    let b11 = lin3(&b01, -ap, &rm, -beta, &outer2(&ga1, &be_g, -1.0));
+    let spr = lin(&sm, 1.0, &rm, 1.0);
+    let b12 = lin3(&q, ap, &spr, beta, &outer2(&(-al_g), &gb2, -1.0));
+    let b13 = lin3(
+        &sm,
+        -beta,
+        &z3(),
+        0.0,
+        &outer2(&Vector3::zeros(), &be_h, -1.0),
+    );
+    let b22 = lin3(&q, -alpha, &spr, -bm, &outer2(&(-al_g), &gb2, 1.0));
+    let b23 = lin3(&sm, bm, &z3(), 0.0, &outer2(&Vector3::zeros(), &be_h, 1.0));
+    let b33 = sm;
 
     let grad_phi = [d1, d2, d3, d4];
-    let mut hess = HingeHessian::zeros();
-    for k in 0..4 {
-        // rows of node r, columns of node k
-        let blocks: [Matrix3<f64>; 4] = [
-            j1[k],
-            -(j1[k] * (1.0 + alpha))
-                - j4[k] * beta
-                - d1 * ga[k].transpose()
-                - d4 * gb[k].transpose(),
-            j1[k] * alpha + j4[k] * (beta - 1.0) + d1 * ga[k].transpose() + d4 * gb[k].transpose(),
-            j4[k],
-        ];
-        for (r, blk) in blocks.iter().enumerate() {
-            let full = blk * de + grad_phi[r] * grad_phi[k].transpose() * dde;
-            hess.fixed_view_mut::<3, 3>(3 * r, 3 * k).copy_from(&full);
+    let h: &mut [f64; 144] = h.try_into().expect("144 entries");
+    let mut put = |r: usize, k: usize, blk: &M3| {
+        let (gr, gk) = (&grad_phi[r], &grad_phi[k]);
+        let full: M3 =
+            std::array::from_fn(|i| std::array::from_fn(|j| blk[i][j] * de + gr[i] * gk[j] * dde));
+        for i in 0..3 {
+            for j in 0..3 {
+                let (row, col) = (3 * r + i, 3 * k + j);
+                let v = if r == k {
+                    0.5 * (full[i][j] + full[j][i])
+                } else {
+                    full[i][j]
+                };
+                h[row + 12 * col] = v;
+                h[col + 12 * row] = v;
+            }
         }
-    }
-    symmetrize(&mut hess);
+    };
+    put(0, 0, &b00);
+    put(0, 1, &b01);
+    put(0, 2, &b02);
+    put(0, 3, &z3());
+    put(1, 1, &b11);
+    put(1, 2, &b12);
+    put(1, 3, &b13);
+    put(2, 2, &b22);
+    put(2, 3, &b23);
+    put(3, 3, &b33);
 
-    let mut grad = HingeGradient::zeros();
     for (k, d) in grad_phi.iter().enumerate() {
-        grad.fixed_rows_mut::<3>(3 * k).copy_from(&(d * de));
-    }
-    (energy, grad, hess)
-}
-
-/// Replaces `h` by `(h + hᵀ)/2`.
-#[inline]
-fn symmetrize(h: &mut SMatrix<f64, 12, 12>) {
-    for c in 0..12 {
-        for r in 0..c {
-            let m = 0.5 * (h[(r, c)] + h[(c, r)]);
-            h[(r, c)] = m;
-            h[(c, r)] = m;
+        for c in 0..3 {
+            g[3 * k + c] = d[c] * de;
         }
     }
+    energy
 }
