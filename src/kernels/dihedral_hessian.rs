@@ -214,6 +214,7 @@ pub fn energy_gradient_hessian_into(
 
     let grad_phi = [d1, d2, d3, d4];
     let h: &mut [f64; 144] = h.try_into().expect("144 entries");
+    #[allow(clippy::needless_range_loop)] // (i, j) index two transposed entries
     let mut put = |r: usize, k: usize, blk: &M3| {
         let (gr, gk) = (&grad_phi[r], &grad_phi[k]);
         let full: M3 =
