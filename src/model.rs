@@ -12,6 +12,7 @@ use crate::term::{HessianMethod, Term};
 
 mod parallel;
 use parallel::Threads;
+
 pub use parallel::PARALLEL_MIN_ELEMENTS;
 
 /// An element that hit its kernel's degenerate-geometry guard.
@@ -228,52 +229,96 @@ impl Model {
         }
     }
 
-    /// Assembles the Hessian values on `pattern` into `values` (zeroed, `nnz` long).
+    /// Assembles the Hessian values on `pattern` into `values` (zeroed, `nnz`
+    /// long). With several threads, each owns the columns of a range of nodes
+    /// (elements on a range boundary are evaluated by both owners); every value
+    /// receives its contributions in element order, so the result is the same
+    /// bit for bit whatever the thread count.
     fn fill_sparse(&self, x: &[f64], pattern: &SparsePattern, values: &mut [f64]) -> Result<()> {
+        self.check_coordinates("x", x)?;
         let positions = pattern.positions();
-        let mut cursor = 0usize;
-        let mut mismatch = false;
-        self.for_each_element_hessian(x, |nodes, hl| {
-            let k = nodes.len();
-            if mismatch || cursor + k * k > positions.len() {
-                mismatch = true;
-                return;
-            }
-            let pos = &positions[cursor..cursor + k * k];
-            cursor += k * k;
-            let m = 3 * k;
-            for (b, &nb) in nodes.iter().enumerate() {
-                for db in 0..3 {
-                    let col = &hl[m * (3 * b + db)..m * (3 * b + db + 1)];
-                    let base = pattern.column_base(nb, db);
-                    for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
-                        let dst = &mut values[base + 3 * p as usize..base + 3 * p as usize + 3];
-                        let src = &col[3 * a..3 * a + 3];
-                        for da in 0..3 {
-                            dst[da] += src[da];
+        parallel::by_node_ranges(
+            &self.threads,
+            &self.terms,
+            self.nnode,
+            values,
+            |n| pattern.node_value_start(n),
+            |owned, piece, offset| {
+                let mut g = [0.0; 3 * MAX_NODES];
+                let mut h = vec![0.0; 9 * MAX_NODES * MAX_NODES];
+                let mut cursor = 0usize;
+                for t in &self.terms {
+                    let k = t.nodes_per_element();
+                    let (gl, hl) = (&mut g[..3 * k], &mut h[..9 * k * k]);
+                    let m = 3 * k;
+                    for e in 0..t.len() {
+                        let nodes = t.nodes(e);
+                        let pos = &positions[cursor..cursor + k * k];
+                        cursor += k * k;
+                        if !nodes.iter().any(|n| owned.contains(n)) {
+                            continue;
+                        }
+                        t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
+                        for (b, &nb) in nodes.iter().enumerate() {
+                            if !owned.contains(&nb) {
+                                continue;
+                            }
+                            for db in 0..3 {
+                                let col = &hl[m * (3 * b + db)..m * (3 * b + db + 1)];
+                                let base = pattern.column_base(nb, db) - offset;
+                                for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
+                                    let at = base + 3 * p as usize;
+                                    let dst = &mut piece[at..at + 3];
+                                    for da in 0..3 {
+                                        dst[da] += col[3 * a + da];
+                                    }
+                                }
+                            }
                         }
                     }
                 }
-            }
-        })?;
-        if mismatch || cursor != positions.len() {
-            return Err(DsmError::invalid(
-                "sparse Hessian was built on a different model's pattern",
-            ));
-        }
+            },
+        );
         self.check_output("hessian", values)
     }
 
     /// `out = H(x) v` without forming `H` (O(elements) work, O(ndof) memory).
+    /// Threaded like [`Model::hessian_sparse`] (each thread owns a range of
+    /// rows); the result does not depend on the thread count.
     pub fn hessian_vector_product(&self, x: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.ndof();
+        self.check_coordinates("x", x)?;
         self.check_len("v", v.len(), n)?;
         self.check_len("out", out.len(), n)?;
         check_finite("v", v)?;
         let mut hv = vec![0.0; n];
-        self.for_each_element_hessian(x, |nodes, hl| {
-            scatter_matrix(nodes, hl, |r, c, val| hv[r] += val * v[c])
-        })?;
+        parallel::by_node_ranges(
+            &self.threads,
+            &self.terms,
+            self.nnode,
+            &mut hv,
+            |node| 3 * node,
+            |owned, piece, offset| {
+                let mut g = [0.0; 3 * MAX_NODES];
+                let mut h = vec![0.0; 9 * MAX_NODES * MAX_NODES];
+                for t in &self.terms {
+                    let k = t.nodes_per_element();
+                    let (gl, hl) = (&mut g[..3 * k], &mut h[..9 * k * k]);
+                    for e in 0..t.len() {
+                        let nodes = t.nodes(e);
+                        if !nodes.iter().any(|nd| owned.contains(nd)) {
+                            continue;
+                        }
+                        t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
+                        scatter_matrix(nodes, hl, |r, c, val| {
+                            if owned.contains(&(r / 3)) {
+                                piece[r - offset] += val * v[c];
+                            }
+                        });
+                    }
+                }
+            },
+        );
         self.check_output("hessian-vector product", &hv)?;
         out.copy_from_slice(&hv);
         Ok(())

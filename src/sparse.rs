@@ -96,6 +96,11 @@ impl SparsePattern {
     pub(crate) fn positions(&self) -> &[u32] {
         &self.positions
     }
+    /// Index in the value array of node `n`'s first column (`n = nnode` gives `nnz`).
+    #[inline]
+    pub(crate) fn node_value_start(&self, n: usize) -> usize {
+        9 * self.nbr_ptr[n]
+    }
     /// Index in the value array of the first entry of column `3 b_node + db`:
     /// entry `(3 a + da, 3 b_node + db)` is at `column_base(b_node, db) + 3 pos + da`,
     /// where `pos` is node `a`'s block position in `b_node`'s columns.

@@ -259,3 +259,43 @@ fn closed_form_model_hessian_matches_hyper_dual_sparse_and_hvp() {
     sp.mul_vec(&v, &mut spv);
     assert!(rel_diff(&spv, &dense_hv) <= 1e-13);
 }
+
+#[test]
+fn threaded_sparse_hessian_and_hvp_equal_serial_bit_for_bit() {
+    let (bonds, dih, nnode, x) = scene(70, 60, 21);
+    let serial = model(&bonds, &dih, nnode, 1);
+    let mut sp1 = SparseHessian::new(serial.sparse_pattern());
+    serial.hessian_sparse(&x, &mut sp1).unwrap();
+    let v: Vec<f64> = (0..x.len()).map(|k| (0.11 * k as f64).cos()).collect();
+    let mut hv1 = vec![0.0; x.len()];
+    serial.hessian_vector_product(&x, &v, &mut hv1).unwrap();
+    // H v from the assembled sparse matrix (independent of the HVP code path)
+    let mut spv = vec![0.0; x.len()];
+    sp1.mul_vec(&v, &mut spv);
+    assert!(rel_diff(&hv1, &spv) <= 1e-13, "{:e}", rel_diff(&hv1, &spv));
+    for threads in [2, 3] {
+        let m = model(&bonds, &dih, nnode, threads);
+        let mut sp = SparseHessian::new(m.sparse_pattern());
+        m.hessian_sparse(&x, &mut sp).unwrap();
+        assert_eq!(sp.values(), sp1.values(), "threads {threads}");
+        let mut hv = vec![0.0; x.len()];
+        m.hessian_vector_product(&x, &v, &mut hv).unwrap();
+        assert_eq!(hv, hv1, "threads {threads}");
+    }
+}
+
+#[test]
+fn sparse_refill_rejects_a_foreign_pattern_and_keeps_values() {
+    let (bonds, dih, nnode, x) = scene(9, 7, 4);
+    let m = model(&bonds, &dih, nnode, 1);
+    let other = Model::new(nnode).with_term(bonds.clone()).unwrap();
+    let mut sp = SparseHessian::new(other.sparse_pattern());
+    other.hessian_sparse(&x, &mut sp).unwrap();
+    let before = sp.values().to_vec();
+    let err = m.hessian_sparse(&x, &mut sp).unwrap_err();
+    assert_eq!(err.status, dsm::Status::InvalidArgument);
+    assert_eq!(sp.values(), &before[..]);
+    // a refill after a successful one gives the same values again
+    other.hessian_sparse(&x, &mut sp).unwrap();
+    assert_eq!(sp.values(), &before[..]);
+}

@@ -134,3 +134,54 @@ pub(crate) fn energy_gradient(
     });
     parts.iter().sum()
 }
+
+/// Splits the nodes `0..nnode` into `parts` contiguous ranges of about equal
+/// `weight` (a non-decreasing prefix sum over nodes, `weight(0) = 0`): returns
+/// `parts + 1` node boundaries.
+fn node_boundaries(nnode: usize, parts: usize, weight: impl Fn(usize) -> usize) -> Vec<usize> {
+    let total = weight(nnode);
+    let mut bounds = vec![0usize; parts + 1];
+    let mut n = 0usize;
+    for (p, b) in bounds.iter_mut().enumerate().skip(1) {
+        let target = total * p / parts;
+        while n < nnode && weight(n) < target {
+            n += 1;
+        }
+        *b = if p == parts { nnode } else { n };
+    }
+    bounds
+}
+
+/// Owner-computes assembly over node ranges: `out` is cut at
+/// `start(node boundary)` into one piece per node range, and `work(nodes,
+/// piece, piece_start)` fills each piece (in parallel when the model is large
+/// enough). Each output entry belongs to one range, and every range visits
+/// the elements in model order, so the result is identical to the serial one.
+pub(crate) fn by_node_ranges(
+    threads: &Threads,
+    terms: &[Box<dyn Term>],
+    nnode: usize,
+    out: &mut [f64],
+    start: impl Fn(usize) -> usize + Sync,
+    work: impl Fn(Range<usize>, &mut [f64], usize) + Sync,
+) {
+    let Some(pool) = threads.pool_for(terms) else {
+        work(0..nnode, out, 0);
+        return;
+    };
+    let parts = pool.current_num_threads();
+    let bounds = node_boundaries(nnode, parts, &start);
+    let mut pieces: Vec<(Range<usize>, &mut [f64], usize)> = Vec::with_capacity(parts);
+    let mut rest = out;
+    for w in bounds.windows(2) {
+        let (lo, hi) = (start(w[0]), start(w[1]));
+        let (piece, tail) = rest.split_at_mut(hi - lo);
+        pieces.push((w[0]..w[1], piece, lo));
+        rest = tail;
+    }
+    pool.install(|| {
+        pieces
+            .into_par_iter()
+            .for_each(|(nodes, piece, lo)| work(nodes, piece, lo));
+    });
+}
