@@ -1,1 +1,198 @@
-//! placeholder
+//! Minimum energy paths between two minima (thesis §3.2.3): the nudged elastic
+//! band with the improved tangent and a climbing image ([`neb`], Box 3.3) and
+//! the string method with cubic-spline reparametrisation and a final climbing
+//! step ([`string`], Box 3.4), plus a first-order-saddle check ([`saddle`]).
+//!
+//! A path is a list of images, each a vector of the objective's length
+//! (`dim`, 0-based); images 0 and `m` are the fixed end states. Energies of the
+//! images are evaluated in parallel (rayon), one objective evaluation each.
+//! Both methods relax the images with [`crate::solve::fire`] on the projected
+//! forces (the NEB force is not a gradient, so line searches do not apply).
+
+// `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
+pub mod neb;
+pub mod saddle;
+pub mod spline;
+pub mod string;
+
+use std::io::IsTerminal;
+
+use rayon::prelude::*;
+
+use crate::error::{check_finite, DsmError, Result};
+use crate::solve::{dot, Objective};
+
+/// The outcome of a path calculation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathResult {
+    /// Images `0..=m`, each of length `dim`.
+    pub images: Vec<Vec<f64>>,
+    /// Energy of every image.
+    pub energies: Vec<f64>,
+    /// Cumulative Euclidean arc length along the images (0 at image 0).
+    pub arc_length: Vec<f64>,
+    /// The thesis's reaction coordinate `s = Σ_k |a_k − a_k⁰|` (L1 distance of
+    /// every image from image 0, summed over DOFs).
+    pub s_l1: Vec<f64>,
+    /// Index of the highest-energy image (the climbing image / transition state).
+    pub ts_index: usize,
+    /// Barrier `E[ts] − E[0]` (energy units).
+    pub barrier: f64,
+    /// Per iteration: the largest component of the perpendicular potential force
+    /// over the interior images, and the largest image energy.
+    pub history: Vec<(f64, f64)>,
+    /// Iterations performed.
+    pub iterations: usize,
+    /// True when the force tolerance was reached.
+    pub converged: bool,
+}
+
+/// Straight-line initial path with `m + 1` images from `a` to `b` (Box 3.3 step 1).
+pub fn linear_path(a: &[f64], b: &[f64], m: usize) -> Result<Vec<Vec<f64>>> {
+    if a.len() != b.len() {
+        return Err(DsmError::shape(format!(
+            "end states have {} and {} entries",
+            a.len(),
+            b.len()
+        )));
+    }
+    if m < 2 {
+        return Err(DsmError::invalid(format!(
+            "a path needs m >= 2 segments (at least one movable image), got m = {m}"
+        )));
+    }
+    Ok((0..=m)
+        .map(|i| {
+            let t = i as f64 / m as f64;
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (1.0 - t) * x + t * y)
+                .collect()
+        })
+        .collect())
+}
+
+/// Checks a band: at least 3 images, all of length `obj.dim()`, finite.
+pub fn check_images(obj: &dyn Objective, images: &[Vec<f64>]) -> Result<()> {
+    if images.len() < 3 {
+        return Err(DsmError::invalid(format!(
+            "a path needs at least 3 images (two end states and one movable), got {}",
+            images.len()
+        )));
+    }
+    for (i, im) in images.iter().enumerate() {
+        if im.len() != obj.dim() {
+            return Err(DsmError::shape(format!(
+                "image {i} has {} entries, the objective has dim = {} (all images must have the same size)",
+                im.len(),
+                obj.dim()
+            )));
+        }
+        check_finite(&format!("image {i}"), im)?;
+    }
+    Ok(())
+}
+
+/// Energies and gradients of `images` (in parallel). Returns `(energies, gradients)`.
+pub fn evaluate(obj: &dyn Objective, images: &[Vec<f64>]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let out: Result<Vec<(f64, Vec<f64>)>> = images
+        .par_iter()
+        .map(|im| {
+            let mut g = vec![0.0; im.len()];
+            let e = obj.value_gradient(im, &mut g)?;
+            Ok((e, g))
+        })
+        .collect();
+    Ok(out?.into_iter().unzip())
+}
+
+fn sub(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
+
+fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// The improved tangent of Henkelman & Jónsson, J. Chem. Phys. 113, 9978
+/// (2000), eqs. 8–11, at image `i` (interior), normalised; also returns the
+/// two segment lengths `(|R_{i+1} − R_i|, |R_i − R_{i−1}|)`.
+pub fn improved_tangent(images: &[Vec<f64>], e: &[f64], i: usize) -> (Vec<f64>, f64, f64) {
+    let tp = sub(&images[i + 1], &images[i]);
+    let tm = sub(&images[i], &images[i - 1]);
+    let (ep, e0, em) = (e[i + 1], e[i], e[i - 1]);
+    let mut t: Vec<f64> = if ep > e0 && e0 > em {
+        tp.clone()
+    } else if ep < e0 && e0 < em {
+        tm.clone()
+    } else {
+        let dmax = (ep - e0).abs().max((em - e0).abs());
+        let dmin = (ep - e0).abs().min((em - e0).abs());
+        let (wp, wm) = if ep > em { (dmax, dmin) } else { (dmin, dmax) };
+        tp.iter().zip(&tm).map(|(a, b)| wp * a + wm * b).collect()
+    };
+    let mut n = norm(&t);
+    if !(n > 0.0) {
+        // flat energies: plain bisector
+        t = tp.iter().zip(&tm).map(|(a, b)| a + b).collect();
+        n = norm(&t).max(1e-300);
+    }
+    t.iter_mut().for_each(|v| *v /= n);
+    (t, norm(&tp), norm(&tm))
+}
+
+/// `−g + (g·τ) τ`: the potential force perpendicular to the path.
+pub fn perpendicular_force(g: &[f64], tau: &[f64]) -> Vec<f64> {
+    let gt = dot(g, tau);
+    g.iter().zip(tau).map(|(gi, ti)| -gi + gt * ti).collect()
+}
+
+/// `−g + 2 (g·τ) τ`: the climbing-image force (thesis eq. 3.33).
+pub fn climbing_force(g: &[f64], tau: &[f64]) -> Vec<f64> {
+    let gt = dot(g, tau);
+    g.iter()
+        .zip(tau)
+        .map(|(gi, ti)| -gi + 2.0 * gt * ti)
+        .collect()
+}
+
+/// Assembles a [`PathResult`] from final images and energies.
+pub(crate) fn finish(
+    images: Vec<Vec<f64>>,
+    energies: Vec<f64>,
+    history: Vec<(f64, f64)>,
+    iterations: usize,
+    converged: bool,
+) -> PathResult {
+    let mut arc = vec![0.0];
+    for w in images.windows(2) {
+        arc.push(arc.last().unwrap() + norm(&sub(&w[1], &w[0])));
+    }
+    let s_l1 = images
+        .iter()
+        .map(|im| im.iter().zip(&images[0]).map(|(a, b)| (a - b).abs()).sum())
+        .collect();
+    let ts_index = (0..energies.len())
+        .max_by(|&a, &b| energies[a].total_cmp(&energies[b]))
+        .unwrap_or(0);
+    PathResult {
+        barrier: energies[ts_index] - energies[0],
+        images,
+        energies,
+        arc_length: arc,
+        s_l1,
+        ts_index,
+        history,
+        iterations,
+        converged,
+    }
+}
+
+/// Prints a progress line to stderr every `every` iterations, only when stderr is a terminal.
+pub(crate) fn progress(enabled: bool, method: &str, it: usize, every: usize, fmax: f64, emax: f64) {
+    if enabled && every > 0 && it % every == 0 && std::io::stderr().is_terminal() {
+        eprintln!("{method}: iteration {it:>6}  max perpendicular force {fmax:.3e}  max energy {emax:.6e}");
+    }
+}

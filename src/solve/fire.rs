@@ -74,6 +74,85 @@ impl FireOptions {
     }
 }
 
+/// The FIRE integrator state (velocities, time step, mixing), for drivers
+/// that interleave their own operations (e.g. string reparametrisation) with steps.
+#[derive(Clone, Debug)]
+pub struct Fire {
+    opt: FireOptions,
+    v: Vec<f64>,
+    dt: f64,
+    a: f64,
+    npos: usize,
+}
+
+impl Fire {
+    /// A state at rest for `n` variables.
+    pub fn new(n: usize, opt: &FireOptions) -> Result<Self> {
+        opt.validate()?;
+        Ok(Self {
+            opt: *opt,
+            v: vec![0.0; n],
+            dt: opt.dt,
+            a: opt.alpha_start,
+            npos: 0,
+        })
+    }
+
+    /// Current time step.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Zeroes the velocities (keeps the time step).
+    pub fn stop(&mut self) {
+        self.v.iter_mut().for_each(|v| *v = 0.0);
+        self.a = self.opt.alpha_start;
+        self.npos = 0;
+    }
+
+    /// One FIRE step: updates velocities from the force `f` at `x` and moves `x`.
+    pub fn step(&mut self, x: &mut [f64], f: &[f64]) {
+        let opt = &self.opt;
+        let v = &mut self.v;
+        let power: f64 = f.iter().zip(v.iter()).map(|(a, b)| a * b).sum();
+        if power > 0.0 {
+            let (vn, fnorm) = (norms(v).1, norms(f).1);
+            let s = if fnorm > 0.0 {
+                self.a * vn / fnorm
+            } else {
+                0.0
+            };
+            for (vi, fi) in v.iter_mut().zip(f) {
+                *vi = (1.0 - self.a) * *vi + s * fi;
+            }
+            if self.npos > opt.n_min {
+                self.dt = (self.dt * opt.f_inc).min(opt.dt_max);
+                self.a *= opt.f_alpha;
+            }
+            self.npos += 1;
+        } else {
+            v.iter_mut().for_each(|vi| *vi = 0.0);
+            self.a = opt.alpha_start;
+            self.dt *= opt.f_dec;
+            self.npos = 0;
+        }
+        let dt = self.dt;
+        let mut big = 0.0f64;
+        for (vi, fi) in v.iter_mut().zip(f) {
+            *vi += dt * fi;
+            big = big.max((dt * *vi).abs());
+        }
+        let scale = if big > opt.max_step {
+            opt.max_step / big
+        } else {
+            1.0
+        };
+        for (xi, vi) in x.iter_mut().zip(v.iter()) {
+            *xi += scale * dt * vi;
+        }
+    }
+}
+
 /// Result of [`relax`]: final point, its force and value, counts and stop reason.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RelaxResult {
@@ -98,13 +177,10 @@ pub fn relax(
     mut force: impl FnMut(&[f64], &mut [f64]) -> Result<f64>,
     mut done: impl FnMut(&[f64], &[f64], f64) -> Option<StopReason>,
 ) -> Result<RelaxResult> {
-    opt.validate()?;
+    let mut fire = Fire::new(x0.len(), opt)?;
     crate::error::check_finite("start point x0", x0)?;
-    let n = x0.len();
     let mut x = x0.to_vec();
-    let mut v = vec![0.0; n];
-    let mut f = vec![0.0; n];
-    let (mut dt, mut a, mut npos) = (opt.dt, opt.alpha_start, 0usize);
+    let mut f = vec![0.0; x.len()];
     let mut value = force(&x, &mut f)?;
     let mut iterations = 0;
     let mut prev_value = f64::NAN;
@@ -131,37 +207,7 @@ pub fn relax(
                 reason,
             });
         }
-        let power: f64 = f.iter().zip(&v).map(|(a, b)| a * b).sum();
-        if power > 0.0 {
-            let (vn, fnorm) = (norms(&v).1, norms(&f).1);
-            let s = if fnorm > 0.0 { a * vn / fnorm } else { 0.0 };
-            for (vi, fi) in v.iter_mut().zip(&f) {
-                *vi = (1.0 - a) * *vi + s * fi;
-            }
-            if npos > opt.n_min {
-                dt = (dt * opt.f_inc).min(opt.dt_max);
-                a *= opt.f_alpha;
-            }
-            npos += 1;
-        } else {
-            v.iter_mut().for_each(|vi| *vi = 0.0);
-            a = opt.alpha_start;
-            dt *= opt.f_dec;
-            npos = 0;
-        }
-        let mut big = 0.0f64;
-        for (vi, fi) in v.iter_mut().zip(&f) {
-            *vi += dt * fi;
-            big = big.max((dt * *vi).abs());
-        }
-        let scale = if big > opt.max_step {
-            opt.max_step / big
-        } else {
-            1.0
-        };
-        for (xi, vi) in x.iter_mut().zip(&v) {
-            *xi += scale * dt * vi;
-        }
+        fire.step(&mut x, &f);
         prev_value = value;
         value = force(&x, &mut f)?;
         iterations += 1;

@@ -1,0 +1,118 @@
+//! Nudged elastic band (thesis §3.2.3.1, Box 3.3) with the improved tangent
+//! (Henkelman & Jónsson, J. Chem. Phys. 113, 9978 (2000)) and the climbing
+//! image (Henkelman, Uberuaga & Jónsson, J. Chem. Phys. 113, 9901 (2000)).
+//!
+//! Force on interior image `i`: `F⊥ + k (|R_{i+1} − R_i| − |R_i − R_{i−1}|) τ̂`
+//! (eqs. 3.29–3.30 with the improved `τ̂`); once the band is roughly relaxed the
+//! highest image gets `−∇E + 2 (∇E·τ̂) τ̂` instead (eq. 3.33). The band is
+//! relaxed with FIRE on the concatenated interior images.
+
+use super::{
+    check_images, climbing_force, evaluate, finish, improved_tangent, perpendicular_force,
+    progress, PathResult,
+};
+use crate::error::{DsmError, Result};
+use crate::solve::fire::{Fire, FireOptions};
+use crate::solve::{norms, Objective};
+
+/// Options of [`run`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NebOptions {
+    /// Spring constant `k` (energy per length², > 0). Default 1.
+    pub spring: f64,
+    /// Use a climbing image. Default true.
+    pub climbing: bool,
+    /// The climbing image switches on once the largest NEB-force component is
+    /// below this (default `inf`: from the start).
+    pub climb_threshold: f64,
+    /// Converged when the largest component of the NEB force (with the climbing
+    /// image, when on) is `<= tol`. Default `1e-6`.
+    pub tol: f64,
+    /// Iteration limit. Default 20 000.
+    pub max_iterations: usize,
+    /// FIRE parameters (its own stop criteria are ignored).
+    pub fire: FireOptions,
+    /// Periodic progress line to stderr (only when stderr is a terminal). Default true.
+    pub progress: bool,
+    /// Iterations between progress lines. Default 100.
+    pub progress_every: usize,
+}
+
+impl Default for NebOptions {
+    fn default() -> Self {
+        Self {
+            spring: 1.0,
+            climbing: true,
+            climb_threshold: f64::INFINITY,
+            tol: 1e-6,
+            max_iterations: 20_000,
+            fire: FireOptions::default(),
+            progress: true,
+            progress_every: 100,
+        }
+    }
+}
+
+/// Relaxes the band `images` (endpoints fixed) to a minimum energy path.
+pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Result<PathResult> {
+    check_images(obj, &images)?;
+    if !(opt.spring > 0.0 && opt.spring.is_finite() && opt.tol > 0.0) {
+        return Err(DsmError::invalid(format!(
+            "NEB needs spring > 0 and tol > 0 (got {}, {})",
+            opt.spring, opt.tol
+        )));
+    }
+    let m = images.len() - 1;
+    let dim = obj.dim();
+    let mut images = images;
+    let (end_e, _) = evaluate(obj, &[images[0].clone(), images[m].clone()])?;
+    let mut x: Vec<f64> = images[1..m].concat();
+    let mut fire = Fire::new(x.len(), &opt.fire)?;
+    let mut climbing = opt.climbing && opt.climb_threshold.is_infinite();
+    let mut history = Vec::new();
+    let mut energies = vec![0.0; m + 1];
+    energies[0] = end_e[0];
+    energies[m] = end_e[1];
+    let mut force = vec![0.0; x.len()];
+    for it in 0..=opt.max_iterations {
+        for i in 1..m {
+            images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
+        }
+        let (e, g) = evaluate(obj, &images[1..m])?;
+        energies[1..m].copy_from_slice(&e);
+        let imax = (1..m)
+            .max_by(|&a, &b| energies[a].total_cmp(&energies[b]))
+            .unwrap();
+        let mut fperp_max = 0.0f64;
+        for i in 1..m {
+            let (tau, lp, lm) = improved_tangent(&images, &energies, i);
+            let gi = &g[i - 1];
+            let fp = perpendicular_force(gi, &tau);
+            fperp_max = fperp_max.max(norms(&fp).0);
+            let fi = if climbing && i == imax {
+                climbing_force(gi, &tau)
+            } else {
+                let ks = opt.spring * (lp - lm);
+                fp.iter().zip(&tau).map(|(a, t)| a + ks * t).collect()
+            };
+            force[(i - 1) * dim..i * dim].copy_from_slice(&fi);
+        }
+        let fmax = norms(&force).0;
+        let emax = energies.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        history.push((fperp_max, emax));
+        progress(opt.progress, "neb", it, opt.progress_every, fperp_max, emax);
+        if opt.climbing && !climbing && fmax <= opt.climb_threshold {
+            climbing = true;
+            fire.stop();
+            continue;
+        }
+        if fmax <= opt.tol && (climbing || !opt.climbing) {
+            return Ok(finish(images, energies, history, it, true));
+        }
+        if it == opt.max_iterations {
+            break;
+        }
+        fire.step(&mut x, &force);
+    }
+    Ok(finish(images, energies, history, opt.max_iterations, false))
+}

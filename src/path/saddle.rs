@@ -1,0 +1,123 @@
+//! First-order-saddle check: the number of negative eigenvalues of the Hessian
+//! on the free DOFs. Small systems (`dim <= dense_limit`) use a dense
+//! self-adjoint eigen-decomposition (`faer`) of the sparse Hessian; larger ones
+//! use Lanczos on Hessian-vector products with full reorthogonalisation
+//! (`lanczos_steps` steps), whose extreme Ritz values converge first.
+//!
+//! An eigenvalue counts as negative when `λ < −rel_tol · max|λ|`, so the zero
+//! modes left by incomplete constraints (rigid rotations) are not counted.
+
+use faer::Side;
+
+use crate::error::{DsmError, Result, Status};
+use crate::solve::{dot, Objective};
+
+/// Options of [`check`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SaddleOptions {
+    /// Relative threshold for "negative" (default `1e-8`).
+    pub rel_tol: f64,
+    /// Largest dimension for the dense path (default 3000).
+    pub dense_limit: usize,
+    /// Lanczos steps for larger systems (default 200).
+    pub lanczos_steps: usize,
+}
+
+impl Default for SaddleOptions {
+    fn default() -> Self {
+        Self {
+            rel_tol: 1e-8,
+            dense_limit: 3000,
+            lanczos_steps: 200,
+        }
+    }
+}
+
+/// The outcome of a saddle check.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SaddleCheck {
+    /// Number of negative eigenvalues.
+    pub negative: usize,
+    /// The lowest (up to 6) eigenvalues (or Ritz values), ascending.
+    pub lowest: Vec<f64>,
+    /// Largest |eigenvalue| found (the scale of `rel_tol`).
+    pub scale: f64,
+    /// `"dense"` or `"lanczos"`.
+    pub method: &'static str,
+}
+
+impl SaddleCheck {
+    /// True for exactly one negative eigenvalue.
+    pub fn is_first_order_saddle(&self) -> bool {
+        self.negative == 1
+    }
+}
+
+fn summarise(eigs: &[f64], rel_tol: f64, method: &'static str) -> SaddleCheck {
+    let scale = eigs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    SaddleCheck {
+        negative: eigs.iter().filter(|&&l| l < -rel_tol * scale).count(),
+        lowest: eigs.iter().take(6).copied().collect(),
+        scale,
+        method,
+    }
+}
+
+fn eig_error(e: impl std::fmt::Debug) -> DsmError {
+    DsmError::new(
+        Status::NumericalFailure,
+        format!("eigen-decomposition failed: {e:?}"),
+    )
+}
+
+/// Counts negative Hessian eigenvalues of `obj` at `x`.
+pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<SaddleCheck> {
+    crate::solve::check_start(obj, x)?;
+    let n = obj.dim();
+    if n <= opt.dense_limit {
+        let h = obj.hessian(x)?.to_dense();
+        let eigs = h.self_adjoint_eigenvalues(Side::Lower).map_err(eig_error)?;
+        return Ok(summarise(&eigs, opt.rel_tol, "dense"));
+    }
+    let k = opt.lanczos_steps.min(n).max(2);
+    let mut q: Vec<Vec<f64>> = Vec::with_capacity(k);
+    // deterministic, non-special start vector
+    let mut v: Vec<f64> = (0..n)
+        .map(|i| ((i as f64 + 1.0) * 0.618_033_988_7).fract() - 0.5)
+        .collect();
+    let nv = dot(&v, &v).sqrt();
+    v.iter_mut().for_each(|a| *a /= nv);
+    let (mut alpha, mut beta) = (Vec::new(), Vec::new());
+    let mut w = vec![0.0; n];
+    for j in 0..k {
+        q.push(v.clone());
+        obj.hvp(x, &v, &mut w)?;
+        let a = dot(&w, &v);
+        alpha.push(a);
+        // full reorthogonalisation (twice is enough)
+        for _ in 0..2 {
+            for qi in &q {
+                let c = dot(&w, qi);
+                w.iter_mut().zip(qi).for_each(|(wi, qv)| *wi -= c * qv);
+            }
+        }
+        let b = dot(&w, &w).sqrt();
+        if j + 1 == k || b <= 1e-14 * a.abs().max(1e-300) {
+            break;
+        }
+        beta.push(b);
+        v = w.iter().map(|a| a / b).collect();
+    }
+    let m = alpha.len();
+    let t = faer::Mat::<f64>::from_fn(m, m, |i, j| {
+        if i == j {
+            alpha[i]
+        } else if i == j + 1 || j == i + 1 {
+            beta[i.min(j)]
+        } else {
+            0.0
+        }
+    });
+    let eigs = t.self_adjoint_eigenvalues(Side::Lower).map_err(eig_error)?;
+    Ok(summarise(&eigs, opt.rel_tol, "lanczos"))
+}

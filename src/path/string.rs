@@ -1,0 +1,145 @@
+//! The string method (thesis §3.2.3.2, Box 3.4; E, Ren & Vanden-Eijnden,
+//! J. Chem. Phys. 126, 164103 (2007), "simplified string"): images move with
+//! the perpendicular potential force only, and every `reparam_every`
+//! iterations they are redistributed at equal arc length along a natural cubic
+//! spline. Once the string is relaxed, the highest image climbs with
+//! `−∇E + 2 (∇E·τ̂) τ̂` (eq. 3.33) between its fixed neighbours.
+
+use super::spline::reparametrise_equal_arc;
+use super::{
+    check_images, climbing_force, evaluate, finish, improved_tangent, perpendicular_force,
+    progress, PathResult,
+};
+use crate::error::{DsmError, Result};
+use crate::solve::fire::{Fire, FireOptions};
+use crate::solve::{norms, Objective};
+
+/// Options of [`run`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StringOptions {
+    /// Converged when the largest perpendicular-force component is `<= tol`
+    /// (and, for the climbing step, the largest climbing-force component). Default `1e-6`.
+    pub tol: f64,
+    /// Iterations between spline reparametrisations (`j_max` of Box 3.4). Default 10.
+    pub reparam_every: usize,
+    /// Run the final climbing step. Default true.
+    pub climbing: bool,
+    /// Iteration limit of the string relaxation and (separately) of the climbing step. Default 20 000.
+    pub max_iterations: usize,
+    /// FIRE parameters (its own stop criteria are ignored).
+    pub fire: FireOptions,
+    /// Periodic progress line to stderr (only when stderr is a terminal). Default true.
+    pub progress: bool,
+    /// Iterations between progress lines. Default 100.
+    pub progress_every: usize,
+}
+
+impl Default for StringOptions {
+    fn default() -> Self {
+        Self {
+            tol: 1e-6,
+            reparam_every: 10,
+            climbing: true,
+            max_iterations: 20_000,
+            fire: FireOptions::default(),
+            progress: true,
+            progress_every: 100,
+        }
+    }
+}
+
+/// Relaxes the string `images` (endpoints fixed) to a minimum energy path.
+pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> Result<PathResult> {
+    check_images(obj, &images)?;
+    if !(opt.tol > 0.0) || opt.reparam_every == 0 {
+        return Err(DsmError::invalid(format!(
+            "string method needs tol > 0 and reparam_every >= 1 (got {}, {})",
+            opt.tol, opt.reparam_every
+        )));
+    }
+    let m = images.len() - 1;
+    let dim = obj.dim();
+    let mut images = images;
+    reparametrise_equal_arc(&mut images)?;
+    let (end_e, _) = evaluate(obj, &[images[0].clone(), images[m].clone()])?;
+    let mut energies = vec![0.0; m + 1];
+    energies[0] = end_e[0];
+    energies[m] = end_e[1];
+    let mut x: Vec<f64> = images[1..m].concat();
+    let mut fire = Fire::new(x.len(), &opt.fire)?;
+    let mut history = Vec::new();
+    let mut force = vec![0.0; x.len()];
+    let mut string_converged = false;
+    let mut it = 0;
+    while it <= opt.max_iterations {
+        for i in 1..m {
+            images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
+        }
+        let (e, g) = evaluate(obj, &images[1..m])?;
+        energies[1..m].copy_from_slice(&e);
+        for i in 1..m {
+            let (tau, _, _) = improved_tangent(&images, &energies, i);
+            force[(i - 1) * dim..i * dim].copy_from_slice(&perpendicular_force(&g[i - 1], &tau));
+        }
+        let fmax = norms(&force).0;
+        let emax = energies.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        history.push((fmax, emax));
+        progress(opt.progress, "string", it, opt.progress_every, fmax, emax);
+        if fmax <= opt.tol {
+            string_converged = true;
+            break;
+        }
+        if it == opt.max_iterations {
+            break;
+        }
+        fire.step(&mut x, &force);
+        it += 1;
+        if it % opt.reparam_every == 0 {
+            for i in 1..m {
+                images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
+            }
+            reparametrise_equal_arc(&mut images)?;
+            x = images[1..m].concat();
+        }
+    }
+    if !opt.climbing {
+        return Ok(finish(images, energies, history, it, string_converged));
+    }
+    // climbing step on the highest image, neighbours fixed (Box 3.4 steps 7–8)
+    let imax = (1..m)
+        .max_by(|&a, &b| energies[a].total_cmp(&energies[b]))
+        .unwrap();
+    let mut y = images[imax].clone();
+    let mut fire = Fire::new(dim, &opt.fire)?;
+    let mut climbed = false;
+    for cit in 0..=opt.max_iterations {
+        images[imax].copy_from_slice(&y);
+        let mut g = vec![0.0; dim];
+        energies[imax] = obj.value_gradient(&y, &mut g)?;
+        let (tau, _, _) = improved_tangent(&images, &energies, imax);
+        let f = climbing_force(&g, &tau);
+        let fmax = norms(&f).0;
+        history.push((norms(&perpendicular_force(&g, &tau)).0, energies[imax]));
+        progress(
+            opt.progress,
+            "string climb",
+            cit,
+            opt.progress_every,
+            fmax,
+            energies[imax],
+        );
+        it += 1;
+        if fmax <= opt.tol {
+            climbed = true;
+            break;
+        }
+        fire.step(&mut y, &f);
+    }
+    Ok(finish(
+        images,
+        energies,
+        history,
+        it,
+        string_converged && climbed,
+    ))
+}
