@@ -7,13 +7,21 @@
 //! - [`hinge`]: hinge bending `k [1 - cos(theta - theta_rest)]`;
 //! - [`averaged`]: triangle-averaged bending;
 //! - [`quadfit`]: quadratic-fit bending;
+//! - [`linear`]: small-deflection statics `K u = f` by sparse Cholesky;
 //! - [`stencil`]: triangle neighbours and the boundary rule of the 6-node models;
+//! - [`continuum`]: Koiter reference energies of smooth graphs (quadrature);
 //! - [`recommend`]: "model no more than a scene needs".
 
+pub mod averaged;
+pub mod continuum;
 pub mod geom;
 pub mod hinge;
+pub mod linear;
 pub mod material;
 pub mod membrane;
+pub mod quadfit;
+pub mod recommend;
+pub mod stencil;
 
 pub use material::Koiter;
 
@@ -63,10 +71,16 @@ pub fn add_bending(
             &mesh.triangles,
             material,
         )?)),
-        _ => Err(crate::error::DsmError::invalid(format!(
-            "bending model {} is not available yet",
-            bending.name()
-        ))),
+        Bending::Averaged => model.add_term(Box::new(averaged::AveragedTerm::new(
+            &rest,
+            &mesh.triangles,
+            material,
+        )?)),
+        Bending::QuadFit => model.add_term(Box::new(quadfit::QuadFitTerm::new(
+            &rest,
+            &mesh.triangles,
+            material,
+        )?)),
     }
 }
 
