@@ -26,6 +26,7 @@ module dsm
   public :: init, compev, comph, comphdiff
   public :: compe, comph_sparse_nnz, comph_sparse, hessvec, count_degenerate
   public :: dsm_ndof, dsm_finalize, dsm_last_error
+  public :: build_topology
 
   integer, parameter, public :: DSM_OK = 0, DSM_INVALID_ARGUMENT = 1, &
     DSM_SHAPE_MISMATCH = 2, DSM_NON_FINITE = 3, DSM_NOT_INITIALIZED = 4, &
@@ -323,5 +324,113 @@ contains
       error stop int(st)
     end if
   end subroutine finish
+
+  ! ---------------------------------------------------------------------------
+  !> New (interop): the legacy init arrays from a triangle mesh, without MATLAB.
+  !> tri(ntriangle,3): 1-based node ids; x(3,nnode): rest coordinates; E, nu, t:
+  !> Young's modulus, Poisson's ratio, thickness (S = E t, B = E t**3/(12(1-nu**2))).
+  !> Allocates blist(nbond,3), dlist(ndihedral,5), S, r0_ (per bond type), B,
+  !> phi0_ (per dihedral type, radians) for `call init(blist, dlist, S, r0_, B,
+  !> phi0_, size(x,2))`: one bond per edge, one dihedral per interior edge, r0 and
+  !> phi0 measured on x so that x is the stress-free rest state. Optional:
+  !> r0_tol / phi0_tol merge types within that tolerance; reorient = .true.
+  !> re-orients inconsistently oriented triangles instead of rejecting the mesh.
+  !> On failure the outputs are left unallocated.
+  subroutine build_topology(tri, x, E, nu, t, blist, dlist, S, r0_, B, phi0_, &
+                            r0_tol, phi0_tol, reorient, stat, errmsg)
+    integer, intent(in) :: tri(:,:)
+    double precision, intent(in) :: x(:,:)
+    double precision, intent(in) :: E, nu, t
+    integer, allocatable, intent(out) :: blist(:,:), dlist(:,:)
+    double precision, allocatable, intent(out) :: S(:), r0_(:), B(:), phi0_(:)
+    double precision, intent(in), optional :: r0_tol, phi0_tol
+    logical, intent(in), optional :: reorient
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    interface
+      integer(c_int32_t) function c_build_topology_sizes(tri, ntri, x, nx, r0_tol, &
+          phi0_tol, reorient, nbond, nbond_type, ndihedral, ndihedral_type) &
+          bind(C, name='dsm_build_topology_sizes')
+        import :: c_int32_t, c_size_t, c_double
+        integer(c_int32_t), intent(in) :: tri(*)
+        real(c_double), intent(in) :: x(*)
+        integer(c_size_t), value :: ntri, nx
+        real(c_double), value :: r0_tol, phi0_tol
+        integer(c_int32_t), value :: reorient
+        integer(c_size_t), intent(inout) :: nbond, nbond_type, ndihedral, ndihedral_type
+      end function
+      integer(c_int32_t) function c_build_topology(tri, ntri, x, nx, young, poisson, &
+          thickness, r0_tol, phi0_tol, reorient, blist, nblist, dlist, ndlist, s, ns, &
+          r0, nr0, b, nb, phi0, nphi0) bind(C, name='dsm_build_topology')
+        import :: c_int32_t, c_size_t, c_double
+        integer(c_int32_t), intent(in) :: tri(*)
+        real(c_double), intent(in) :: x(*)
+        integer(c_size_t), value :: ntri, nx, nblist, ndlist, ns, nr0, nb, nphi0
+        real(c_double), value :: young, poisson, thickness, r0_tol, phi0_tol
+        integer(c_int32_t), value :: reorient
+        integer(c_int32_t), intent(inout) :: blist(*), dlist(*)
+        real(c_double), intent(inout) :: s(*), r0(*), b(*), phi0(*)
+      end function
+    end interface
+    integer(c_int32_t), allocatable :: ct(:,:), bl(:,:), dl(:,:)
+    real(c_double), allocatable :: cx(:,:), cs(:), cr0(:), cb(:), cphi0(:)
+    integer(c_size_t) :: nbond, nbt, ndih, ndt
+    real(c_double) :: rt, pt
+    integer(c_int32_t) :: ro, st
+    if (size(tri, 2) /= 3 .or. size(x, 1) /= 3) then
+      call fail_shape('build_topology', 'tri must be (ntriangle, 3) and x (3, nnode)', stat, errmsg)
+      return
+    end if
+    rt = -1d0
+    pt = -1d0
+    ro = 0
+    if (present(r0_tol)) rt = r0_tol
+    if (present(phi0_tol)) pt = phi0_tol
+    if (present(reorient)) then
+      if (reorient) ro = 1
+    end if
+    ! Contiguous copies: the caller may pass strided sections.
+    allocate(ct(size(tri,1), 3), cx(3, size(x,2)))
+    ct = int(tri, c_int32_t)
+    cx = x
+    nbond = 0
+    nbt = 0
+    ndih = 0
+    ndt = 0
+    st = c_build_topology_sizes(ct, int(size(ct), c_size_t), cx, int(size(cx), c_size_t), &
+                                rt, pt, ro, nbond, nbt, ndih, ndt)
+    if (st == DSM_OK) then
+      allocate(bl(nbond, 3), dl(ndih, 5), cs(nbt), cr0(nbt), cb(ndt), cphi0(ndt))
+      st = c_build_topology(ct, int(size(ct), c_size_t), cx, int(size(cx), c_size_t), &
+                            real(E, c_double), real(nu, c_double), real(t, c_double), rt, pt, ro, &
+                            bl, int(size(bl), c_size_t), dl, int(size(dl), c_size_t), &
+                            cs, nbt, cr0, nbt, cb, ndt, cphi0, ndt)
+    end if
+    if (st == DSM_OK) then
+      allocate(blist(nbond, 3), dlist(ndih, 5), S(nbt), r0_(nbt), B(ndt), phi0_(ndt))
+      blist = int(bl)
+      dlist = int(dl)
+      S = cs
+      r0_ = cr0
+      B = cb
+      phi0_ = cphi0
+    end if
+    call finish('build_topology', st, stat, errmsg)
+  end subroutine build_topology
+
+  !> A shape error found on the Fortran side (no C call made): same reporting as `finish`.
+  subroutine fail_shape(entry, msg, stat, errmsg)
+    character(len=*), intent(in) :: entry, msg
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    if (present(errmsg)) errmsg = 'dsm: ' // entry // ': ' // msg
+    if (present(stat)) then
+      stat = DSM_SHAPE_MISMATCH
+    else
+      write(error_unit, '(a)') 'dsm: ' // entry // ': ' // msg
+      flush(error_unit)
+      error stop DSM_SHAPE_MISMATCH
+    end if
+  end subroutine fail_shape
 
 end module dsm
