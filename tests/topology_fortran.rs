@@ -80,7 +80,15 @@ fn compare(tag: &str, lines: &[&str], m: &LegacyModel) {
     for (a, b) in g_f.iter().zip(&g) {
         assert!((a - b).abs() <= 1e-12 * gmax, "{tag}: gradient {a} vs {b}");
     }
-    eprintln!("{tag}: Fortran compev matches the Rust model: E = {e:.6e}");
+    let dg = g_f
+        .iter()
+        .zip(&g)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+        / gmax;
+    eprintln!(
+        "{tag}: Fortran compev matches the Rust model: E = {e:.6e}, |dE|/E = {:.1e}, max|dg|/max|g| = {dg:.1e}",
+        (e_f - e).abs() / e
+    );
 }
 
 #[test]
