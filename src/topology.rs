@@ -303,8 +303,9 @@ pub fn check_mesh(
         "node coordinates",
         &points.iter().flatten().copied().collect::<Vec<_>>(),
     )?;
-    let mut seen: HashMap<[usize; 3], usize> = HashMap::new();
-    let mut edge_use: HashMap<[usize; 2], Vec<usize>> = HashMap::new();
+    let mut seen: HashMap<[usize; 3], usize> = HashMap::with_capacity(triangles.len());
+    // the (at most two) triangles on each edge; NONE marks a free slot
+    let mut edge_use: HashMap<[usize; 2], [usize; 2]> = HashMap::with_capacity(2 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         if let Some(&n) = tri.iter().find(|&&n| n >= nnode) {
             return Err(DsmError::invalid(format!(
@@ -348,9 +349,12 @@ pub fn check_mesh(
         seen.insert(key, t);
         for k in 0..3 {
             let (i, j) = (tri[k], tri[(k + 1) % 3]);
-            let users = edge_use.entry([i.min(j), i.max(j)]).or_default();
-            users.push(t);
-            if users.len() > 2 {
+            let users = edge_use.entry([i.min(j), i.max(j)]).or_insert([NONE; 2]);
+            if users[0] == NONE {
+                users[0] = t;
+            } else if users[1] == NONE {
+                users[1] = t;
+            } else {
                 return Err(DsmError::invalid(format!(
                     "triangle {} makes edge {}-{} non-manifold: triangles {}, {} and {} share it",
                     t + 1,
@@ -363,8 +367,27 @@ pub fn check_mesh(
             }
         }
     }
-    orient(triangles, &edge_use, options.orientation)
+    // neighbour across edge k -> k+1 of every triangle (NONE on the boundary)
+    let nbr: Vec<[usize; 3]> = triangles
+        .iter()
+        .enumerate()
+        .map(|(t, tri)| {
+            std::array::from_fn(|k| {
+                let (i, j) = (tri[k], tri[(k + 1) % 3]);
+                let [a, b] = edge_use[&[i.min(j), i.max(j)]];
+                if a == t {
+                    b
+                } else {
+                    a
+                }
+            })
+        })
+        .collect();
+    orient(triangles, &nbr, options.orientation)
 }
+
+/// Sentinel for "no triangle".
+const NONE: usize = usize::MAX;
 
 /// True when triangle `tri` traverses the edge `i -> j` (in that direction).
 fn has_directed(tri: &[usize; 3], i: usize, j: usize) -> bool {
@@ -373,18 +396,24 @@ fn has_directed(tri: &[usize; 3], i: usize, j: usize) -> bool {
 
 fn orient(
     triangles: &[[usize; 3]],
-    edge_use: &HashMap<[usize; 2], Vec<usize>>,
+    nbr: &[[usize; 3]],
     policy: Orientation,
 ) -> Result<(Vec<[usize; 3]>, usize)> {
     let mut tris = triangles.to_vec();
-    let neighbours = |tri: &[usize; 3], t: usize| -> Vec<(usize, usize, usize)> {
-        (0..3)
-            .filter_map(|k| {
-                let (i, j) = (tri[k], tri[(k + 1) % 3]);
-                let users = &edge_use[&[i.min(j), i.max(j)]];
-                users.iter().find(|&&u| u != t).map(|&u| (u, i, j))
-            })
-            .collect()
+    // (neighbour, i, j) across each edge i -> j of triangle t as currently oriented
+    let neighbours = |tri: &[usize; 3], t: usize| {
+        let row = nbr[t];
+        let tri = *tri;
+        (0..3).filter_map(move |k| {
+            // edge k of the input triangle; a flip (swap of nodes 1, 2) keeps the edge set
+            let (i, j) = (triangles[t][k], triangles[t][(k + 1) % 3]);
+            let (i, j) = if has_directed(&tri, i, j) {
+                (i, j)
+            } else {
+                (j, i)
+            };
+            (row[k] != NONE).then_some((row[k], i, j))
+        })
     };
     if policy == Orientation::Reject {
         for (t, tri) in tris.iter().enumerate() {
