@@ -28,9 +28,12 @@ DSM_AR ?= gcc-ar
 
 all: lib fortran
 
-# Cargo decides itself whether anything needs rebuilding.
+# Cargo decides itself whether anything needs rebuilding. `--tests` makes Cargo
+# resolve features as `cargo test` does (dev-dependencies unified); without it the
+# two commands build different variants of libdsm.{so,a} under the same file name
+# and each rebuilds the library the other one just built.
 lib:
-	$(CARGO) build --release --lib
+	$(CARGO) build --release --lib --tests
 
 $(RUSTLIB)/libdsm.so $(RUSTLIB)/libdsm.a: lib
 
