@@ -6,6 +6,7 @@
 #   make test                 cargo test --release, then the C and Fortran link tests
 #                             (against a staged install, shared and static, and under valgrind)
 #   make demo                 cargo run --release --example demo
+#   make bench-ffi            timing table of the C ABI at ~1k, 10k, 100k nodes
 CARGO ?= cargo
 ifeq ($(origin FC),default)
 FC := gfortran
@@ -24,7 +25,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all lib fortran install test linktest demo clean-build FORCE
+.PHONY: all lib fortran install test linktest demo bench-ffi clean-build
 
 all: lib fortran
 
@@ -76,6 +77,14 @@ linktest: all
 
 demo:
 	$(CARGO) run --release --example demo
+
+# Timing table of the C ABI (not a test), linked like a user program.
+bench-ffi: all
+	rm -rf $(STAGE) && $(MAKE) install PREFIX=$(STAGE)
+	@mkdir -p $(BUILD)/bench
+	$(CC) -O2 tests/c/bench.c -o $(BUILD)/bench/bench_ffi \
+	  $$(PKG_CONFIG_PATH=$(STAGE)/lib/pkgconfig pkg-config --cflags --libs dsm) -lm
+	$(BUILD)/bench/bench_ffi
 
 clean-build:
 	rm -rf $(BUILD)
