@@ -54,14 +54,17 @@ $(BUILD)/libdsm.a: $(BUILD)/dsm.o lib
 	$(DSM_AR) rs $@.tmp $(BUILD)/dsm.o
 	mv $@.tmp $@
 
+# Absolute, so that dsm.pc and the rpath stay valid from any directory.
+install: IPREFIX = $(abspath $(PREFIX))
 install: all
-	install -d $(PREFIX)/lib/pkgconfig $(PREFIX)/include
-	install -m 755 $(RUSTLIB)/libdsm.so $(BUILD)/libdsm_fortran.so $(PREFIX)/lib/
-	install -m 644 $(BUILD)/libdsm.a $(PREFIX)/lib/
-	install -m 644 include/dsm.h $(BUILD)/dsm.mod $(PREFIX)/include/
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' dsm.pc.in > $(PREFIX)/lib/pkgconfig/dsm.pc
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@NATIVE_LIBS@|$(NATIVE_LIBS)|' \
-	  dsm-static.pc.in > $(PREFIX)/lib/pkgconfig/dsm-static.pc
+	@test -n "$(PREFIX)"
+	install -d $(IPREFIX)/lib/pkgconfig $(IPREFIX)/include
+	install -m 755 $(RUSTLIB)/libdsm.so $(BUILD)/libdsm_fortran.so $(IPREFIX)/lib/
+	install -m 644 $(BUILD)/libdsm.a $(IPREFIX)/lib/
+	install -m 644 include/dsm.h $(BUILD)/dsm.mod $(IPREFIX)/include/
+	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' dsm.pc.in > $(IPREFIX)/lib/pkgconfig/dsm.pc
+	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@NATIVE_LIBS@|$(NATIVE_LIBS)|' \
+	  dsm-static.pc.in > $(IPREFIX)/lib/pkgconfig/dsm-static.pc
 
 test: all
 	$(CARGO) test --release
