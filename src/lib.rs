@@ -18,10 +18,15 @@
 
 pub mod error;
 pub mod ffi;
+pub mod io;
 pub mod kernels;
 pub mod mesh;
 pub mod model;
 pub mod network;
+pub mod path;
+pub mod problem;
+pub mod shell;
+pub mod solve;
 pub mod sparse;
 pub mod term;
 pub mod topology;

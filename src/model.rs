@@ -10,6 +10,11 @@ use crate::error::{check_finite, DsmError, Result, Status};
 use crate::sparse::{SparseHessian, SparsePattern};
 use crate::term::{HessianMethod, Term};
 
+mod parallel;
+use parallel::Threads;
+
+pub use parallel::PARALLEL_MIN_ELEMENTS;
+
 /// An element that hit its kernel's degenerate-geometry guard.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DegenerateElement {
@@ -22,11 +27,14 @@ pub struct DegenerateElement {
 }
 
 /// A set of energy terms over `nnode` nodes (3 degrees of freedom each).
+///
+/// Evaluation runs on one thread unless [`Model::set_threads`] asks for more.
 #[derive(Debug)]
 pub struct Model {
     nnode: usize,
     terms: Vec<Box<dyn Term>>,
     hessian_method: HessianMethod,
+    threads: Threads,
 }
 
 impl Model {
@@ -36,7 +44,29 @@ impl Model {
             nnode,
             terms: Vec::new(),
             hessian_method: HessianMethod::default(),
+            threads: Threads::default(),
         }
+    }
+
+    /// Sets the number of threads that energy and energy+gradient evaluation use
+    /// (`0` = all available cores). The default is 1: results are then summed in
+    /// element order, term by term, exactly as a serial loop would.
+    ///
+    /// With `n > 1` threads and at least [`PARALLEL_MIN_ELEMENTS`] elements, the
+    /// elements of every term are split into `n` contiguous ranges; range `t`
+    /// of every term is accumulated (in element order) into its own gradient
+    /// buffer and energy, and the buffers are then added in order `0, 1, …, n-1`.
+    /// The result is deterministic for a given `n`, and differs from the
+    /// one-thread result only by rounding (≤ 1e-12 relative in our tests).
+    /// Fails with [`Status::InvalidArgument`] if the thread pool cannot be built.
+    pub fn set_threads(&mut self, n: usize) -> Result<()> {
+        self.threads = Threads::new(n)?;
+        Ok(())
+    }
+
+    /// Number of threads evaluation uses (see [`Model::set_threads`]).
+    pub fn threads(&self) -> usize {
+        self.threads.count()
     }
 
     /// Adds a term; fails when an element names a node `>= nnode`.
@@ -114,11 +144,7 @@ impl Model {
     /// Total energy at `x` (length `ndof`).
     pub fn energy(&self, x: &[f64]) -> Result<f64> {
         self.check_coordinates("x", x)?;
-        let e: f64 = self
-            .terms
-            .iter()
-            .map(|t| (0..t.len()).map(|e| t.energy(e, x)).sum::<f64>())
-            .sum();
+        let e = parallel::energy(&self.threads, &self.terms, x);
         self.check_output("energy", &[e])?;
         Ok(e)
     }
@@ -128,15 +154,7 @@ impl Model {
         self.check_coordinates("x", x)?;
         self.check_len("gradient", g.len(), self.ndof())?;
         let mut grad = vec![0.0; self.ndof()];
-        let mut energy = 0.0;
-        let mut local = [0.0; 3 * MAX_NODES];
-        for t in &self.terms {
-            let k = t.nodes_per_element();
-            for e in 0..t.len() {
-                energy += t.energy_gradient(e, x, &mut local[..3 * k]);
-                scatter_vector(t.nodes(e), &local[..3 * k], &mut grad);
-            }
-        }
+        let energy = parallel::energy_gradient(&self.threads, &self.terms, x, &mut grad);
         self.check_output("energy", &[energy])?;
         self.check_output("gradient", &grad)?;
         g.copy_from_slice(&grad);
@@ -186,52 +204,121 @@ impl Model {
     /// Refills the values of a sparse Hessian built on this model's pattern
     /// ([`Model::sparse_pattern`]); values are overwritten only on success.
     pub fn hessian_sparse(&self, x: &[f64], out: &mut SparseHessian) -> Result<()> {
+        let expected: usize = self
+            .terms
+            .iter()
+            .map(|t| t.len() * t.nodes_per_element().pow(2))
+            .sum();
         let pattern = out.pattern();
-        let mut values = vec![0.0; pattern.nnz()];
-        let positions = pattern.positions();
-        let mut cursor = 0usize;
-        let mut mismatch = pattern.ndof() != self.ndof();
-        self.for_each_element_hessian(x, |nodes, hl| {
-            let k = nodes.len();
-            if mismatch || cursor + k * k > positions.len() {
-                mismatch = true;
-                return;
-            }
-            let pos = &positions[cursor..cursor + k * k];
-            cursor += k * k;
-            let m = 3 * k;
-            for (b, &nb) in nodes.iter().enumerate() {
-                for db in 0..3 {
-                    let col = &hl[m * (3 * b + db)..m * (3 * b + db + 1)];
-                    for a in 0..k {
-                        let base = pattern.value_index(nb, db, pos[b * k + a], 0);
-                        for da in 0..3 {
-                            values[base + da] += col[3 * a + da];
-                        }
-                    }
-                }
-            }
-        })?;
-        if mismatch || cursor != positions.len() {
+        if pattern.ndof() != self.ndof() || pattern.positions().len() != expected {
             return Err(DsmError::invalid(
                 "sparse Hessian was built on a different model's pattern",
             ));
         }
-        self.check_output("hessian", &values)?;
-        out.values_mut().copy_from_slice(&values);
-        Ok(())
+        let mut values = out.take_spare();
+        let result = self.fill_sparse(x, out.pattern(), &mut values);
+        match result {
+            Ok(()) => {
+                out.commit_values(values);
+                Ok(())
+            }
+            Err(e) => {
+                out.return_spare(values);
+                Err(e)
+            }
+        }
+    }
+
+    /// Assembles the Hessian values on `pattern` into `values` (zeroed, `nnz`
+    /// long). With several threads, each owns the columns of a range of nodes
+    /// (elements on a range boundary are evaluated by both owners); every value
+    /// receives its contributions in element order, so the result is the same
+    /// bit for bit whatever the thread count.
+    fn fill_sparse(&self, x: &[f64], pattern: &SparsePattern, values: &mut [f64]) -> Result<()> {
+        self.check_coordinates("x", x)?;
+        let positions = pattern.positions();
+        parallel::by_node_ranges(
+            &self.threads,
+            &self.terms,
+            self.nnode,
+            values,
+            |n| pattern.node_value_start(n),
+            |owned, piece, offset| {
+                let mut g = [0.0; 3 * MAX_NODES];
+                let mut h = vec![0.0; 9 * MAX_NODES * MAX_NODES];
+                let mut cursor = 0usize;
+                for t in &self.terms {
+                    let k = t.nodes_per_element();
+                    let (gl, hl) = (&mut g[..3 * k], &mut h[..9 * k * k]);
+                    let m = 3 * k;
+                    for e in 0..t.len() {
+                        let nodes = t.nodes(e);
+                        let pos = &positions[cursor..cursor + k * k];
+                        cursor += k * k;
+                        if !nodes.iter().any(|n| owned.contains(n)) {
+                            continue;
+                        }
+                        t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
+                        for (b, &nb) in nodes.iter().enumerate() {
+                            if !owned.contains(&nb) {
+                                continue;
+                            }
+                            for db in 0..3 {
+                                let col = &hl[m * (3 * b + db)..m * (3 * b + db + 1)];
+                                let base = pattern.column_base(nb, db) - offset;
+                                for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
+                                    let at = base + 3 * p as usize;
+                                    let dst = &mut piece[at..at + 3];
+                                    for da in 0..3 {
+                                        dst[da] += col[3 * a + da];
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            },
+        );
+        self.check_output("hessian", values)
     }
 
     /// `out = H(x) v` without forming `H` (O(elements) work, O(ndof) memory).
+    /// Threaded like [`Model::hessian_sparse`] (each thread owns a range of
+    /// rows); the result does not depend on the thread count.
     pub fn hessian_vector_product(&self, x: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.ndof();
+        self.check_coordinates("x", x)?;
         self.check_len("v", v.len(), n)?;
         self.check_len("out", out.len(), n)?;
         check_finite("v", v)?;
         let mut hv = vec![0.0; n];
-        self.for_each_element_hessian(x, |nodes, hl| {
-            scatter_matrix(nodes, hl, |r, c, val| hv[r] += val * v[c])
-        })?;
+        parallel::by_node_ranges(
+            &self.threads,
+            &self.terms,
+            self.nnode,
+            &mut hv,
+            |node| 3 * node,
+            |owned, piece, offset| {
+                let mut g = [0.0; 3 * MAX_NODES];
+                let mut h = vec![0.0; 9 * MAX_NODES * MAX_NODES];
+                for t in &self.terms {
+                    let k = t.nodes_per_element();
+                    let (gl, hl) = (&mut g[..3 * k], &mut h[..9 * k * k]);
+                    for e in 0..t.len() {
+                        let nodes = t.nodes(e);
+                        if !nodes.iter().any(|nd| owned.contains(nd)) {
+                            continue;
+                        }
+                        t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
+                        scatter_matrix(nodes, hl, |r, c, val| {
+                            if owned.contains(&(r / 3)) {
+                                piece[r - offset] += val * v[c];
+                            }
+                        });
+                    }
+                }
+            },
+        );
         self.check_output("hessian-vector product", &hv)?;
         out.copy_from_slice(&hv);
         Ok(())
