@@ -3,8 +3,9 @@
 #   make                      Rust library (release) + Fortran module into build/
 #   make install PREFIX=DIR   DIR/lib/{libdsm.so,libdsm.a,libdsm_fortran.so,pkgconfig/dsm.pc,
 #                             pkgconfig/dsm-static.pc}, DIR/include/{dsm.h,dsm.mod}
-#   make test                 cargo test --release, then the C and Fortran link tests
-#                             (against a staged install, shared and static, and under valgrind)
+#   make test                 the C and Fortran link tests (against a staged install, shared
+#                             and static, and under valgrind), then cargo test --release
+#   make linktest             the link tests alone
 #   make demo                 cargo run --release --example demo
 #   make bench-ffi            timing table of the C ABI at ~1k, 10k, 100k nodes
 CARGO ?= cargo
@@ -25,7 +26,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all lib fortran install test linktest demo bench-ffi clean-build
+.PHONY: all lib fortran install test linktest linktest-programs demo bench-ffi clean-build
 
 all: lib fortran
 
@@ -66,17 +67,24 @@ install: all
 	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@NATIVE_LIBS@|$(NATIVE_LIBS)|' \
 	  dsm-static.pc.in > $(IPREFIX)/lib/pkgconfig/dsm-static.pc
 
+# The link programs first: the Fortran one writes the file that the Rust test
+# tests/ffi_link.rs compares with the Rust API inside the one `cargo test` run.
+LINK_OUT := $(abspath $(BUILD)/linktest/fortran/legacy_shared.txt)
 test: all
-	$(CARGO) test --release
-	$(MAKE) linktest
+	$(MAKE) linktest-programs
+	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release
 
 # Install into a staging prefix and build/run the C and Fortran programs
 # exactly as a user would, through pkg-config.
-linktest: all
+linktest-programs: all
 	rm -rf $(STAGE)
 	$(MAKE) install PREFIX=$(STAGE)
 	CC="$(CC)" FC="$(FC)" tests/c/run.sh $(STAGE) $(abspath $(BUILD)/linktest/c)
-	CC="$(CC)" FC="$(FC)" CARGO="$(CARGO)" tests/fortran/run.sh $(STAGE) $(abspath $(BUILD)/linktest/fortran)
+	CC="$(CC)" FC="$(FC)" tests/fortran/run.sh $(STAGE) $(abspath $(BUILD)/linktest/fortran)
+
+# The link tests alone (programs + the Rust comparison of the Fortran results).
+linktest: linktest-programs
+	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release --test ffi_link -- --nocapture
 
 demo:
 	$(CARGO) run --release --example demo

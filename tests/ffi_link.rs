@@ -7,9 +7,10 @@
 //! Here the same models are rebuilt with the Rust API ([`LegacyInput::build`],
 //! no C ABI involved) and the Fortran values are compared with Rust's.
 //!
-//! The test needs that file, so it is `#[ignore]`d in a plain `cargo test`;
-//! `make linktest` runs it with `DSM_LINK_OUT=<file> cargo test --release
-//! --test ffi_link -- --ignored`.
+//! `make test` (and `make linktest`) run the programs first and then this test
+//! with `DSM_LINK_OUT=<file>`; with the variable set, a missing or incomplete
+//! file fails. In a plain `cargo test` without the variable the test says it
+//! is skipped (there is nothing to compare) and passes.
 
 use dsm::network::LegacyInput;
 
@@ -116,11 +117,13 @@ fn max_rel(a: &[f64], b: &[f64]) -> f64 {
 }
 
 #[test]
-#[ignore = "needs the Fortran link test's output; run by `make linktest`"]
 fn fortran_results_match_the_rust_api() {
-    let path =
-        std::env::var("DSM_LINK_OUT").expect("set DSM_LINK_OUT to legacy_path's output file");
-    let meshes = parse(&std::fs::read_to_string(&path).unwrap());
+    let Ok(path) = std::env::var("DSM_LINK_OUT") else {
+        eprintln!("SKIPPED: DSM_LINK_OUT is not set (`make test` sets it after running the Fortran program)");
+        return;
+    };
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let meshes = parse(&text);
     assert_eq!(
         meshes.len(),
         2,

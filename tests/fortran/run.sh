@@ -1,15 +1,13 @@
 #!/usr/bin/env bash
 # Fortran link tests against an installed dsm tree (usage: run.sh PREFIX OUTDIR):
-# the legacy-style program through pkg-config (shared and static), its results
-# checked against the Rust API (tests/ffi_link.rs), the bad-input programs with
+# the legacy-style program through pkg-config (shared and static; its output file
+# is checked against the Rust API by tests/ffi_link.rs), the bad-input programs with
 # and without stat=, and one run under valgrind memcheck.
 set -euo pipefail
 prefix=$1
 out=$2
 here=$(cd "$(dirname "$0")" && pwd)
-root=$(cd "$here/../.." && pwd)
 FC=${FC:-gfortran}
-CARGO=${CARGO:-cargo}
 mkdir -p "$out"
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig${PKG_CONFIG_PATH:+:$PKG_CONFIG_PATH}"
 export OPENBLAS_NUM_THREADS=1
@@ -28,9 +26,6 @@ if ldd "$out/legacy_path_static" | grep -q libdsm; then
 fi
 "$out/legacy_path_static" "$out/legacy_static.txt"
 cmp "$out/legacy_shared.txt" "$out/legacy_static.txt"
-
-echo "== Fortran results vs the Rust API"
-(cd "$root" && DSM_LINK_OUT="$out/legacy_shared.txt" $CARGO test --release --test ffi_link -- --ignored --nocapture)
 
 echo "== Fortran: bad input with stat= / errmsg="
 # shellcheck disable=SC2046
