@@ -16,7 +16,8 @@ CC ?= cc
 FFLAGS ?= -O2
 PREFIX ?= /usr/local
 BUILD := build
-RUSTLIB := target/release
+# Cargo's output directory (honours CARGO_TARGET_DIR).
+RUSTLIB := $(or $(CARGO_TARGET_DIR),target)/release
 VERSION := $(shell sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n 1)
 # What `rustc --print native-static-libs` reports for the staticlib on Linux.
 NATIVE_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
