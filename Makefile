@@ -3,9 +3,11 @@
 #   make                      Rust library (release) + Fortran module into build/
 #   make install PREFIX=DIR   DIR/lib/{libdsm.so,libdsm.a,libdsm_fortran.so,pkgconfig/dsm.pc,
 #                             pkgconfig/dsm-static.pc}, DIR/include/{dsm.h,dsm.mod}
-#   make test                 cargo test --release, then the C and Fortran link tests
-#                             (against a staged install, shared and static, and under valgrind)
+#   make test                 the C and Fortran link tests (against a staged install, shared
+#                             and static, and under valgrind), then cargo test --release
+#   make linktest             the link tests alone
 #   make demo                 cargo run --release --example demo
+#   make bench-ffi            timing table of the C ABI at ~1k, 10k, 100k nodes
 CARGO ?= cargo
 ifeq ($(origin FC),default)
 FC := gfortran
@@ -14,7 +16,8 @@ CC ?= cc
 FFLAGS ?= -O2
 PREFIX ?= /usr/local
 BUILD := build
-RUSTLIB := target/release
+# Cargo's output directory (honours CARGO_TARGET_DIR).
+RUSTLIB := $(or $(CARGO_TARGET_DIR),target)/release
 VERSION := $(shell sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n 1)
 # What `rustc --print native-static-libs` reports for the staticlib on Linux.
 NATIVE_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
@@ -24,13 +27,16 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all lib fortran install test linktest demo clean-build FORCE
+.PHONY: all lib fortran install test linktest linktest-programs demo bench-ffi clean-build
 
 all: lib fortran
 
-# Cargo decides itself whether anything needs rebuilding.
+# Cargo decides itself whether anything needs rebuilding. `--tests` makes Cargo
+# resolve features as `cargo test` does (dev-dependencies unified); without it the
+# two commands build different variants of libdsm.{so,a} under the same file name
+# and each rebuilds the library the other one just built.
 lib:
-	$(CARGO) build --release --lib
+	$(CARGO) build --release --lib --tests
 
 $(RUSTLIB)/libdsm.so $(RUSTLIB)/libdsm.a: lib
 
@@ -50,29 +56,47 @@ $(BUILD)/libdsm.a: $(BUILD)/dsm.o lib
 	$(DSM_AR) rs $@.tmp $(BUILD)/dsm.o
 	mv $@.tmp $@
 
+# Absolute, so that dsm.pc and the rpath stay valid from any directory.
+install: IPREFIX = $(abspath $(PREFIX))
 install: all
-	install -d $(PREFIX)/lib/pkgconfig $(PREFIX)/include
-	install -m 755 $(RUSTLIB)/libdsm.so $(BUILD)/libdsm_fortran.so $(PREFIX)/lib/
-	install -m 644 $(BUILD)/libdsm.a $(PREFIX)/lib/
-	install -m 644 include/dsm.h $(BUILD)/dsm.mod $(PREFIX)/include/
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' dsm.pc.in > $(PREFIX)/lib/pkgconfig/dsm.pc
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@NATIVE_LIBS@|$(NATIVE_LIBS)|' \
-	  dsm-static.pc.in > $(PREFIX)/lib/pkgconfig/dsm-static.pc
+	@test -n "$(PREFIX)"
+	install -d $(IPREFIX)/lib/pkgconfig $(IPREFIX)/include
+	install -m 755 $(RUSTLIB)/libdsm.so $(BUILD)/libdsm_fortran.so $(IPREFIX)/lib/
+	install -m 644 $(BUILD)/libdsm.a $(IPREFIX)/lib/
+	install -m 644 include/dsm.h $(BUILD)/dsm.mod $(IPREFIX)/include/
+	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' dsm.pc.in > $(IPREFIX)/lib/pkgconfig/dsm.pc
+	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@NATIVE_LIBS@|$(NATIVE_LIBS)|' \
+	  dsm-static.pc.in > $(IPREFIX)/lib/pkgconfig/dsm-static.pc
 
+# The link programs first: the Fortran one writes the file that the Rust test
+# tests/ffi_link.rs compares with the Rust API inside the one `cargo test` run.
+LINK_OUT := $(abspath $(BUILD)/linktest/fortran/legacy_shared.txt)
 test: all
-	$(CARGO) test --release
-	$(MAKE) linktest
+	$(MAKE) linktest-programs
+	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release
 
 # Install into a staging prefix and build/run the C and Fortran programs
 # exactly as a user would, through pkg-config.
-linktest: all
+linktest-programs: all
 	rm -rf $(STAGE)
 	$(MAKE) install PREFIX=$(STAGE)
 	CC="$(CC)" FC="$(FC)" tests/c/run.sh $(STAGE) $(abspath $(BUILD)/linktest/c)
-	CC="$(CC)" FC="$(FC)" CARGO="$(CARGO)" tests/fortran/run.sh $(STAGE) $(abspath $(BUILD)/linktest/fortran)
+	CC="$(CC)" FC="$(FC)" tests/fortran/run.sh $(STAGE) $(abspath $(BUILD)/linktest/fortran)
+
+# The link tests alone (programs + the Rust comparison of the Fortran results).
+linktest: linktest-programs
+	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release --test ffi_link -- --nocapture
 
 demo:
 	$(CARGO) run --release --example demo
+
+# Timing table of the C ABI (not a test), linked like a user program.
+bench-ffi: all
+	rm -rf $(STAGE) && $(MAKE) install PREFIX=$(STAGE)
+	@mkdir -p $(BUILD)/bench
+	$(CC) -O2 tests/c/bench.c -o $(BUILD)/bench/bench_ffi \
+	  $$(PKG_CONFIG_PATH=$(STAGE)/lib/pkgconfig pkg-config --cflags --libs dsm) -lm
+	$(BUILD)/bench/bench_ffi
 
 clean-build:
 	rm -rf $(BUILD)
