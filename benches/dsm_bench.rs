@@ -405,6 +405,17 @@ fn dense_table(baseline: Option<&Baseline>, scenes: &[Scene]) {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let quick = args.iter().any(|a| a == "--quick");
+    let value = |key: &str| {
+        args.iter()
+            .position(|a| a == key)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    // --only eg|sparse|dense, --sizes 1000,100000 (energy+gradient / sparse sizes)
+    let only = value("--only");
+    let run = |section: &str| only.as_deref().is_none_or(|o| o == section);
+    let custom_sizes: Option<Vec<usize>> =
+        value("--sizes").map(|s| s.split(',').map(|v| v.parse().expect("size")).collect());
     let baseline = Baseline::build();
     if baseline.is_none() {
         eprintln!("gfortran not found or baseline failed to build: baseline columns are n/a");
@@ -413,29 +424,29 @@ fn main() {
         "# dsm benchmarks ({} cores available; baseline: gfortran -O2 thesis-style module)",
         std::thread::available_parallelism().map_or(1, |c| c.get())
     );
-    let eg_sizes: &[usize] = if quick {
-        &[1_000, 10_000]
+    let eg_sizes: Vec<usize> = custom_sizes.clone().unwrap_or(if quick {
+        vec![1_000, 10_000]
     } else {
-        &[1_000, 10_000, 100_000, 1_000_000]
-    };
-    let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
-    scenes.extend(eg_sizes.iter().map(|&n| sheet(n)));
-    energy_gradient_table(baseline.as_ref(), &scenes);
-    let sparse_scenes: Vec<&Scene> = scenes
-        .iter()
-        .filter(|s| s.name.starts_with("cyl"))
-        .collect();
-    let owned: Vec<Scene> = sparse_scenes.iter().map(|s| cylinder(s.nnode)).collect();
-    drop(scenes);
-    sparse_table(&owned, 100_000);
-    drop(owned);
-    let dense_sizes: &[usize] = if quick {
-        &[100, 400]
-    } else {
-        &[100, 400, 1_000, 2_000]
-    };
-    let dense: Vec<Scene> = dense_sizes.iter().map(|&n| cylinder(n)).collect();
-    dense_table(baseline.as_ref(), &dense);
+        vec![1_000, 10_000, 100_000, 1_000_000]
+    });
+    if run("eg") {
+        let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
+        scenes.extend(eg_sizes.iter().map(|&n| sheet(n)));
+        energy_gradient_table(baseline.as_ref(), &scenes);
+    }
+    if run("sparse") {
+        let scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
+        sparse_table(&scenes, 100_000);
+    }
+    if run("dense") {
+        let dense_sizes: &[usize] = if quick {
+            &[100, 400]
+        } else {
+            &[100, 400, 1_000, 2_000]
+        };
+        let dense: Vec<Scene> = dense_sizes.iter().map(|&n| cylinder(n)).collect();
+        dense_table(baseline.as_ref(), &dense);
+    }
     println!(
         "\n(c) dsm through the legacy Fortran module: not measured here (the C ABI / fortran/dsm.f90 are not in this branch)."
     );
