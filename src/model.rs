@@ -184,15 +184,23 @@ impl Model {
     }
 
     /// Dense Hessian at `x`: `h` is `ndof x ndof` column-major, overwritten only on success.
+    ///
+    /// Assembled through the sparse pattern (O(nnz) work memory; threaded like
+    /// [`Model::hessian_sparse`]), then written into `h` in one pass, so the
+    /// `ndof²` matrix is touched once.
     pub fn hessian_dense(&self, x: &[f64], h: &mut [f64]) -> Result<()> {
         let n = self.ndof();
         self.check_len("hessian", h.len(), n * n)?;
-        let mut dense = vec![0.0; n * n];
-        self.for_each_element_hessian(x, |nodes, hl| {
-            scatter_matrix(nodes, hl, |r, c, v| dense[r + n * c] += v)
-        })?;
-        self.check_output("hessian", &dense)?;
-        h.copy_from_slice(&dense);
+        let mut sparse = SparseHessian::new(self.sparse_pattern());
+        self.hessian_sparse(x, &mut sparse)?;
+        let pattern = sparse.pattern();
+        let (col_ptr, row_idx, values) = (pattern.col_ptr(), pattern.row_idx(), sparse.values());
+        for (c, col) in h.chunks_exact_mut(n.max(1)).enumerate().take(n) {
+            col.fill(0.0);
+            for k in col_ptr[c]..col_ptr[c + 1] {
+                col[row_idx[k]] = values[k];
+            }
+        }
         Ok(())
     }
 

@@ -299,3 +299,24 @@ fn sparse_refill_rejects_a_foreign_pattern_and_keeps_values() {
     other.hessian_sparse(&x, &mut sp).unwrap();
     assert_eq!(sp.values(), &before[..]);
 }
+
+#[test]
+fn dense_hessian_equals_direct_element_scatter() {
+    // Reference: element Hessians scattered straight into a dense matrix
+    // (independent of the sparse pattern that `hessian_dense` goes through).
+    let (bonds, dih, nnode, x) = scene(9, 7, 8);
+    let m = model(&bonds, &dih, nnode, 1);
+    let n = m.ndof();
+    let mut direct = vec![0.0; n * n];
+    m.for_each_element_hessian(&x, |nodes, hl| {
+        dsm::model::scatter_matrix(nodes, hl, |r, c, v| direct[r + n * c] += v)
+    })
+    .unwrap();
+    let mut h = vec![f64::NAN; n * n];
+    m.hessian_dense(&x, &mut h).unwrap();
+    assert!(
+        rel_diff(&h, &direct) <= 1e-15,
+        "{:e}",
+        rel_diff(&h, &direct)
+    );
+}
