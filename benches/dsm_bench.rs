@@ -209,7 +209,11 @@ fn time_min(min_reps: usize, budget: f64, mut f: impl FnMut()) -> f64 {
     best
 }
 
-/// The Fortran baseline driver, compiled once per run; `None` without gfortran.
+/// A Fortran driver (`benches/baseline/driver.f90`), compiled once per run:
+/// against the thesis-style baseline module, or against dsm's legacy Fortran
+/// module (`fortran/dsm.f90` over the C ABI of `target/release/libdsm.a`).
+/// `None` without gfortran (or, for the latter, without the static library:
+/// run `make` or `cargo build --release --lib` first).
 struct Baseline {
     exe: PathBuf,
     dir: PathBuf,
@@ -232,6 +236,56 @@ impl Baseline {
             .status()
             .ok()?;
         status.success().then_some(Baseline { exe, dir })
+    }
+
+    fn build_legacy_module() -> Option<Baseline> {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let tmp = Path::new(env!("CARGO_TARGET_TMPDIR"));
+        let lib = tmp.parent()?.join("release/libdsm.a");
+        if !lib.exists() {
+            eprintln!(
+                "{} missing: run `make` for the legacy-module column",
+                lib.display()
+            );
+            return None;
+        }
+        let dir = tmp.join("dsm-module");
+        std::fs::create_dir_all(&dir).ok()?;
+        let driver = std::fs::read_to_string(root.join("benches/baseline/driver.f90")).ok()?;
+        let driver_src = dir.join("driver_dsm.f90");
+        std::fs::write(&driver_src, driver.replace("use thesis_dsm", "use dsm")).ok()?;
+        let ok = Command::new("gfortran")
+            .args(["-O2", "-c", "-J"])
+            .arg(&dir)
+            .arg(root.join("fortran/dsm.f90"))
+            .arg("-o")
+            .arg(dir.join("dsm.o"))
+            .status()
+            .ok()?
+            .success();
+        let exe = dir.join("driver");
+        let linked = ok
+            && Command::new("gfortran")
+                .args(["-O2", "-I"])
+                .arg(&dir)
+                .arg(&driver_src)
+                .arg(dir.join("dsm.o"))
+                .arg(&lib)
+                .args([
+                    "-lgcc_s",
+                    "-lutil",
+                    "-lrt",
+                    "-lpthread",
+                    "-lm",
+                    "-ldl",
+                    "-lc",
+                    "-o",
+                ])
+                .arg(&exe)
+                .status()
+                .ok()?
+                .success();
+        linked.then_some(Baseline { exe, dir })
     }
 
     /// Runs `mode` (`ev`, `h`, `hdiff`) `reps` times; returns (seconds, check value).
@@ -265,12 +319,12 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("n/a".into(), |v| format!("{v:.digits$}"))
 }
 
-fn energy_gradient_table(baseline: Option<&Baseline>, scenes: &[Scene]) {
+fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>, scenes: &[Scene]) {
     println!("\n## Energy + gradient (compev), ns per element (bonds + hinges)\n");
     println!(
-        "| mesh | nodes | elements | parts | Fortran baseline | dsm 1 thread | ratio | dsm 2 threads | ratio | rel. energy diff |"
+        "| mesh | nodes | elements | parts | Fortran baseline | dsm 1 thread | ratio | dsm 2 threads | ratio | dsm via Fortran module | ratio | rel. energy diff |"
     );
-    println!("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for scene in scenes {
         let part_list: &[Parts] = if scene.nnode >= 50_000 && scene.nnode <= 200_000 {
             &[Parts::All, Parts::Bonds, Parts::Hinges]
@@ -296,23 +350,32 @@ fn energy_gradient_table(baseline: Option<&Baseline>, scenes: &[Scene]) {
             let nrep = ((budget / (t1 * 2.0).max(1e-6)) as usize).clamp(3, 50);
             let base = baseline.and_then(|b| b.run(scene, parts, "ev", nrep));
             let tb = base.map(|(t, _)| t);
+            let tm = module
+                .and_then(|b| b.run(scene, parts, "ev", nrep))
+                .map(|(t, _)| t);
             let ediff = base.map(|(_, eb)| (eb - e).abs() / e.abs().max(1e-300));
             let label = match parts {
                 Parts::All => "all",
                 Parts::Bonds => "bonds only",
                 Parts::Hinges => "hinges only",
             };
+            let ratio = |t: Option<f64>| match (t, tb) {
+                (Some(t), Some(b)) => Some(t / b),
+                _ => None,
+            };
             println!(
-                "| {} | {} | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} | {} | {} |",
                 scene.name,
                 scene.nnode,
                 count,
                 label,
                 fmt_opt(tb.map(|t| ns(t, count)), 2),
                 ns(t1, count),
-                fmt_opt(tb.map(|t| t1 / t), 3),
+                fmt_opt(ratio(Some(t1)), 3),
                 ns(t2, count),
-                fmt_opt(tb.map(|t| t2 / t), 3),
+                fmt_opt(ratio(Some(t2)), 3),
+                fmt_opt(tm.map(|t| ns(t, count)), 2),
+                fmt_opt(ratio(tm), 3),
                 ediff.map_or("n/a".into(), |d| format!("{d:.1e}")),
             );
         }
@@ -365,12 +428,12 @@ fn sparse_table(scenes: &[Scene], hyper_dual_max_nodes: usize) {
     }
 }
 
-fn dense_table(baseline: Option<&Baseline>, scenes: &[Scene]) {
+fn dense_table(baseline: Option<&Baseline>, module: Option<&Baseline>, scenes: &[Scene]) {
     println!("\n## Dense Hessian (legacy comph / comphdiff), ms per call\n");
     println!(
-        "| mesh | nodes | ndof | Fortran comph (hyper-dual per entry) | dsm comph (closed form) | speed-up | Fortran comphdiff | dsm comphdiff | speed-up | rel. diff sum(h^2) |"
+        "| mesh | nodes | ndof | Fortran comph (hyper-dual per entry) | dsm comph (closed form) | speed-up | dsm comph via Fortran module | speed-up | Fortran comphdiff | dsm comphdiff | speed-up | rel. diff sum(h^2) |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for scene in scenes {
         let model = scene.model(Parts::All);
         let n = model.ndof();
@@ -385,15 +448,22 @@ fn dense_table(baseline: Option<&Baseline>, scenes: &[Scene]) {
         drop(h);
         let base_h = baseline.and_then(|b| b.run(scene, Parts::All, "h", 2));
         let base_fd = baseline.and_then(|b| b.run(scene, Parts::All, "hdiff", 1));
+        let mod_h = module.and_then(|b| b.run(scene, Parts::All, "h", 3));
+        let speedup = |t: Option<f64>| match (base_h, t) {
+            (Some((b, _)), Some(t)) => Some(b / t),
+            _ => None,
+        };
         let diff = base_h.map(|(_, s)| (s - sumsq).abs() / sumsq);
         println!(
-            "| {} | {} | {} | {} | {:.2} | {} | {} | {:.1} | {} | {} |",
+            "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {:.1} | {} | {} |",
             scene.name,
             scene.nnode,
             n,
             fmt_opt(base_h.map(|(t, _)| t * 1e3), 1),
             t_dsm * 1e3,
-            fmt_opt(base_h.map(|(t, _)| t / t_dsm), 1),
+            fmt_opt(speedup(Some(t_dsm)), 1),
+            fmt_opt(mod_h.map(|(t, _)| t * 1e3), 2),
+            fmt_opt(speedup(mod_h.map(|(t, _)| t)), 1),
             fmt_opt(base_fd.map(|(t, _)| t * 1e3), 1),
             t_fd * 1e3,
             fmt_opt(base_fd.map(|(t, _)| t / t_fd), 2),
@@ -417,6 +487,7 @@ fn main() {
     let custom_sizes: Option<Vec<usize>> =
         value("--sizes").map(|s| s.split(',').map(|v| v.parse().expect("size")).collect());
     let baseline = Baseline::build();
+    let module = Baseline::build_legacy_module();
     if baseline.is_none() {
         eprintln!("gfortran not found or baseline failed to build: baseline columns are n/a");
     }
@@ -432,7 +503,7 @@ fn main() {
     if run("eg") {
         let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
         scenes.extend(eg_sizes.iter().map(|&n| sheet(n)));
-        energy_gradient_table(baseline.as_ref(), &scenes);
+        energy_gradient_table(baseline.as_ref(), module.as_ref(), &scenes);
     }
     if run("sparse") {
         let scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
@@ -445,9 +516,6 @@ fn main() {
             &[100, 400, 1_000, 2_000]
         };
         let dense: Vec<Scene> = dense_sizes.iter().map(|&n| cylinder(n)).collect();
-        dense_table(baseline.as_ref(), &dense);
+        dense_table(baseline.as_ref(), module.as_ref(), &dense);
     }
-    println!(
-        "\n(c) dsm through the legacy Fortran module: not measured here (the C ABI / fortran/dsm.f90 are not in this branch)."
-    );
 }
