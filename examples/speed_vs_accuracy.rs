@@ -204,7 +204,7 @@ fn ad_gradient(scene: &Scene, x: &[f64]) -> Vec<f64> {
         f: impl Fn(&[DualSVec64<M>; M]) -> DualSVec64<M>,
     ) -> SVector<f64, M> {
         num_dual::gradient(
-            |v: SVector<DualSVec64<M>, M>| f(&std::array::from_fn(|i| v[i].clone())),
+            |v: SVector<DualSVec64<M>, M>| f(&std::array::from_fn(|i| v[i])),
             &xl,
         )
         .1

@@ -58,6 +58,11 @@ impl Model {
     /// buffer and energy, and the buffers are then added in order `0, 1, …, n-1`.
     /// The result is deterministic for a given `n`, and differs from the
     /// one-thread result only by rounding (≤ 1e-12 relative in our tests).
+    /// Memory: one extra `ndof`-sized gradient buffer per extra thread, per call.
+    ///
+    /// Hessians (dense, sparse) and Hessian-vector products use the same
+    /// threads by owner-computes (each thread owns the columns/rows of a range
+    /// of nodes); their results are identical whatever `n`.
     /// Fails with [`Status::InvalidArgument`] if the thread pool cannot be built.
     pub fn set_threads(&mut self, n: usize) -> Result<()> {
         self.threads = Threads::new(n)?;
