@@ -9,7 +9,7 @@
 //! hence the 2e-3 tolerances below; the
 //! literature point is checked to be (nearly) stationary.
 
-use dsm::path::{linear_path, neb, saddle, string, PathResult};
+use dsm::path::{linear_path, neb, saddle, string, PathOptimizer, PathResult};
 use dsm::solve::fire::FireOptions;
 use dsm::solve::{lbfgs, FnObjective, Objective, StopCriteria};
 use dsm::Status;
@@ -119,7 +119,7 @@ fn neb_finds_the_muller_brown_saddle() {
         spring: 100.0,
         tol: 1e-4,
         climb_threshold: 5.0,
-        fire: fire(),
+        optimizer: PathOptimizer::Fire(fire()),
         max_iterations: 100_000,
         ..Default::default()
     };
@@ -134,7 +134,7 @@ fn string_finds_the_muller_brown_saddle() {
     let band = linear_path(&a, &b, 24).unwrap();
     let opt = string::StringOptions {
         tol: 1e-4,
-        fire: fire(),
+        optimizer: PathOptimizer::Fire(fire()),
         max_iterations: 100_000,
         ..Default::default()
     };

@@ -6,8 +6,9 @@
 //! A path is a list of images, each a vector of the objective's length
 //! (`dim`, 0-based); images 0 and `m` are the fixed end states. Energies of the
 //! images are evaluated in parallel (rayon), one objective evaluation each.
-//! Both methods relax the images with [`crate::solve::fire`] on the projected
-//! forces (the NEB force is not a gradient, so line searches do not apply).
+//! Both methods move the images with FIRE or a force-based L-BFGS
+//! ([`PathOptimizer`]) on the projected forces (the NEB force is not a
+//! gradient, so line searches do not apply).
 
 // `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
@@ -22,7 +23,60 @@ use std::io::IsTerminal;
 use rayon::prelude::*;
 
 use crate::error::{check_finite, DsmError, Result};
+use crate::solve::fire::{Fire, FireOptions};
+use crate::solve::lbfgs::ForceLbfgs;
 use crate::solve::{dot, Objective};
+
+/// How the images are moved by their (projected) forces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PathOptimizer {
+    /// FIRE damped dynamics (robust; the thesis's LAMMPS runs use damped dynamics too).
+    Fire(FireOptions),
+    /// L-BFGS on the force without line search (ASE-style; much faster on stiff
+    /// shells): `memory` pairs, steps capped at `max_step` per component.
+    Lbfgs {
+        /// Number of stored pairs.
+        memory: usize,
+        /// Largest change of any variable in one step (length units).
+        max_step: f64,
+    },
+}
+
+impl Default for PathOptimizer {
+    fn default() -> Self {
+        Self::Fire(FireOptions::default())
+    }
+}
+
+/// A stepping state for a [`PathOptimizer`].
+pub(crate) enum Stepper {
+    Fire(Fire),
+    Lbfgs(ForceLbfgs),
+}
+
+impl Stepper {
+    pub(crate) fn new(opt: &PathOptimizer, n: usize) -> Result<Self> {
+        Ok(match opt {
+            PathOptimizer::Fire(f) => Self::Fire(Fire::new(n, f)?),
+            PathOptimizer::Lbfgs { memory, max_step } => {
+                Self::Lbfgs(ForceLbfgs::new(*memory, *max_step)?)
+            }
+        })
+    }
+    pub(crate) fn step(&mut self, x: &mut [f64], f: &[f64]) {
+        match self {
+            Self::Fire(s) => s.step(x, f),
+            Self::Lbfgs(s) => s.step(x, f),
+        }
+    }
+    /// Forget velocities / curvature (after the force law or the variables changed).
+    pub(crate) fn reset(&mut self) {
+        match self {
+            Self::Fire(s) => s.stop(),
+            Self::Lbfgs(s) => s.reset(),
+        }
+    }
+}
 
 /// The outcome of a path calculation.
 #[derive(Clone, Debug, PartialEq)]
@@ -192,7 +246,7 @@ pub(crate) fn finish(
 
 /// Prints a progress line to stderr every `every` iterations, only when stderr is a terminal.
 pub(crate) fn progress(enabled: bool, method: &str, it: usize, every: usize, fmax: f64, emax: f64) {
-    if enabled && every > 0 && it % every == 0 && std::io::stderr().is_terminal() {
+    if enabled && every > 0 && it.is_multiple_of(every) && std::io::stderr().is_terminal() {
         eprintln!("{method}: iteration {it:>6}  max perpendicular force {fmax:.3e}  max energy {emax:.6e}");
     }
 }

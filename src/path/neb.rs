@@ -11,8 +11,8 @@ use super::{
     check_images, climbing_force, evaluate, finish, improved_tangent, perpendicular_force,
     progress, PathResult,
 };
+use super::{PathOptimizer, Stepper};
 use crate::error::{DsmError, Result};
-use crate::solve::fire::{Fire, FireOptions};
 use crate::solve::{norms, Objective};
 
 /// Options of [`run`].
@@ -30,8 +30,8 @@ pub struct NebOptions {
     pub tol: f64,
     /// Iteration limit. Default 20 000.
     pub max_iterations: usize,
-    /// FIRE parameters (its own stop criteria are ignored).
-    pub fire: FireOptions,
+    /// How images move (default FIRE with default parameters; its stop criteria are ignored).
+    pub optimizer: PathOptimizer,
     /// Periodic progress line to stderr (only when stderr is a terminal). Default true.
     pub progress: bool,
     /// Iterations between progress lines. Default 100.
@@ -46,7 +46,7 @@ impl Default for NebOptions {
             climb_threshold: f64::INFINITY,
             tol: 1e-6,
             max_iterations: 20_000,
-            fire: FireOptions::default(),
+            optimizer: PathOptimizer::default(),
             progress: true,
             progress_every: 100,
         }
@@ -67,7 +67,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
     let mut images = images;
     let (end_e, _) = evaluate(obj, &[images[0].clone(), images[m].clone()])?;
     let mut x: Vec<f64> = images[1..m].concat();
-    let mut fire = Fire::new(x.len(), &opt.fire)?;
+    let mut fire = Stepper::new(&opt.optimizer, x.len())?;
     let mut climbing = opt.climbing && opt.climb_threshold.is_infinite();
     let mut history = Vec::new();
     let mut energies = vec![0.0; m + 1];
@@ -103,7 +103,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
         progress(opt.progress, "neb", it, opt.progress_every, fperp_max, emax);
         if opt.climbing && !climbing && fmax <= opt.climb_threshold {
             climbing = true;
-            fire.stop();
+            fire.reset();
             continue;
         }
         if fmax <= opt.tol && (climbing || !opt.climbing) {

@@ -10,8 +10,8 @@ use super::{
     check_images, climbing_force, evaluate, finish, improved_tangent, perpendicular_force,
     progress, PathResult,
 };
+use super::{PathOptimizer, Stepper};
 use crate::error::{DsmError, Result};
-use crate::solve::fire::{Fire, FireOptions};
 use crate::solve::{norms, Objective};
 
 /// Options of [`run`].
@@ -26,8 +26,8 @@ pub struct StringOptions {
     pub climbing: bool,
     /// Iteration limit of the string relaxation and (separately) of the climbing step. Default 20 000.
     pub max_iterations: usize,
-    /// FIRE parameters (its own stop criteria are ignored).
-    pub fire: FireOptions,
+    /// How images move (default FIRE with default parameters; its stop criteria are ignored).
+    pub optimizer: PathOptimizer,
     /// Periodic progress line to stderr (only when stderr is a terminal). Default true.
     pub progress: bool,
     /// Iterations between progress lines. Default 100.
@@ -41,7 +41,7 @@ impl Default for StringOptions {
             reparam_every: 10,
             climbing: true,
             max_iterations: 20_000,
-            fire: FireOptions::default(),
+            optimizer: PathOptimizer::default(),
             progress: true,
             progress_every: 100,
         }
@@ -66,7 +66,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
     energies[0] = end_e[0];
     energies[m] = end_e[1];
     let mut x: Vec<f64> = images[1..m].concat();
-    let mut fire = Fire::new(x.len(), &opt.fire)?;
+    let mut fire = Stepper::new(&opt.optimizer, x.len())?;
     let mut history = Vec::new();
     let mut force = vec![0.0; x.len()];
     let mut string_converged = false;
@@ -94,12 +94,15 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
         }
         fire.step(&mut x, &force);
         it += 1;
-        if it % opt.reparam_every == 0 {
+        if it.is_multiple_of(opt.reparam_every) {
             for i in 1..m {
                 images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
             }
             reparametrise_equal_arc(&mut images)?;
             x = images[1..m].concat();
+            if matches!(opt.optimizer, PathOptimizer::Lbfgs { .. }) {
+                fire.reset();
+            }
         }
     }
     if !opt.climbing {
@@ -110,7 +113,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
         .max_by(|&a, &b| energies[a].total_cmp(&energies[b]))
         .unwrap();
     let mut y = images[imax].clone();
-    let mut fire = Fire::new(dim, &opt.fire)?;
+    let mut fire = Stepper::new(&opt.optimizer, dim)?;
     let mut climbed = false;
     for cit in 0..=opt.max_iterations {
         images[imax].copy_from_slice(&y);

@@ -157,3 +157,93 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &LbfgsOptions) -> Result<M
         }
     }
 }
+
+/// L-BFGS on a force field without a line search (the scheme of ASE's `LBFGS`
+/// optimizer, used for NEB and string relaxations where the force is not a
+/// gradient): the two-loop recursion on `g = −F` with `H_0 = (s·y / y·y) I`,
+/// pairs with `s·y <= 0` skipped, memory cleared when the step would go against
+/// the force, and every step scaled so its largest component is `<= max_step`.
+#[derive(Clone, Debug)]
+pub struct ForceLbfgs {
+    memory: usize,
+    max_step: f64,
+    pairs: VecDeque<(Vec<f64>, Vec<f64>, f64)>,
+    prev: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl ForceLbfgs {
+    /// A fresh optimizer with `memory >= 1` pairs and step cap `max_step > 0`.
+    pub fn new(memory: usize, max_step: f64) -> Result<Self> {
+        if memory == 0 || !(max_step > 0.0 && max_step.is_finite()) {
+            return Err(DsmError::invalid(format!(
+                "force L-BFGS needs memory >= 1 and finite max_step > 0 (got {memory}, {max_step})"
+            )));
+        }
+        Ok(Self {
+            memory,
+            max_step,
+            pairs: VecDeque::new(),
+            prev: None,
+        })
+    }
+
+    /// Forgets the curvature pairs (e.g. after the variables were remapped).
+    pub fn reset(&mut self) {
+        self.pairs.clear();
+        self.prev = None;
+    }
+
+    /// One step: updates the memory from the previous `(x, f)` and moves `x` along `H F`.
+    pub fn step(&mut self, x: &mut [f64], f: &[f64]) {
+        if let Some((xp, fp)) = self.prev.take() {
+            let s: Vec<f64> = x.iter().zip(&xp).map(|(a, b)| a - b).collect();
+            let y: Vec<f64> = fp.iter().zip(f).map(|(a, b)| a - b).collect();
+            let sy = dot(&s, &y);
+            if sy > 0.0 {
+                if self.pairs.len() == self.memory {
+                    self.pairs.pop_front();
+                }
+                self.pairs.push_back((s, y, 1.0 / sy));
+            }
+        }
+        let mut q: Vec<f64> = f.iter().map(|v| -v).collect();
+        let mut alphas = Vec::with_capacity(self.pairs.len());
+        for (s, y, rho) in self.pairs.iter().rev() {
+            let a = rho * dot(s, &q);
+            q.iter_mut().zip(y).for_each(|(qi, yi)| *qi -= a * yi);
+            alphas.push(a);
+        }
+        let gamma = match self.pairs.back() {
+            Some((s, y, _)) => dot(s, y) / dot(y, y),
+            None => {
+                let fmax = super::norms(f).0;
+                if fmax > 0.0 {
+                    self.max_step / fmax
+                } else {
+                    0.0
+                }
+            }
+        };
+        q.iter_mut().for_each(|v| *v *= gamma);
+        for ((s, y, rho), a) in self.pairs.iter().zip(alphas.iter().rev()) {
+            let b = rho * dot(y, &q);
+            q.iter_mut().zip(s).for_each(|(qi, si)| *qi += (a - b) * si);
+        }
+        let mut p: Vec<f64> = q.iter().map(|v| -v).collect();
+        if !(dot(&p, f) > 0.0) {
+            self.pairs.clear();
+            let fmax = super::norms(f).0.max(1e-300);
+            p = f.iter().map(|v| v * self.max_step / fmax).collect();
+        }
+        let pmax = super::norms(&p).0;
+        let scale = if pmax > self.max_step {
+            self.max_step / pmax
+        } else {
+            1.0
+        };
+        self.prev = Some((x.to_vec(), f.to_vec()));
+        for (xi, pi) in x.iter_mut().zip(&p) {
+            *xi += scale * pi;
+        }
+    }
+}

@@ -1,0 +1,584 @@
+//! Snap-through of a spherical cap (thesis §3.3, Table 3.1, Figs. 3.6–3.9).
+//!
+//! A cap of sphere radius R = 151, E = 71000, ν = −0.3, half-angle α, thickness
+//! t from λ_d = [12(1 − ν²)]^{1/4} √(R/t) α (eq. 3.40); Koiter membrane + hinge
+//! bending on a near-equilateral circular-outline mesh. Edge nodes keep
+//! u_z = 0 (free to rotate and slide radially), the apex keeps u_x = u_y = 0;
+//! one edge node on the +x axis also keeps u_y = 0, which only removes the
+//! rigid rotation about z (no torque about z acts in this problem).
+//!
+//! Steps (§3.3.3): a spherical indenter (K = 10000, r0 = 0.1 R sin α) pushes
+//! the apex down to twice the cap height, recording force vs displacement;
+//! the indenter is removed and the shell minimised; the cap is bistable when
+//! it stays inverted (apex below the base plane). For bistable caps, the MEP
+//! between the natural and the inverted state is computed with NEB and with
+//! the string method, starting from the probing (indentation) states, and
+//! the climbing image is checked for exactly one negative Hessian eigenvalue.
+//!
+//! `cargo run --release --example snap_through` runs α = 0.2, λ_d = 5 end to end.
+//! `-- --scan` runs all 8 caps of Table 3.1, prints CSV to stdout and writes
+//! PNG plots to `--out` (default `docs`) and VTK files to `--vtk-dir`.
+//! `-- --convergence` runs α = 0.2, λ_d = 5 at several mesh resolutions.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use clap::Parser;
+use dsm::mesh::{spherical_cap_circular, TriMesh};
+use dsm::path::{neb, saddle, spline::reparametrise_equal_arc, string, PathOptimizer, PathResult};
+use dsm::problem::{Indenter, Problem};
+use dsm::shell::{shell_model, Bending, Koiter};
+use dsm::solve::{newton, MinResult, Objective, StopCriteria};
+use dsm::Result;
+use plotters::prelude::*;
+
+const R: f64 = 151.0;
+const YOUNG: f64 = 71000.0;
+const NU: f64 = -0.3;
+const K_INDENT: f64 = 10000.0;
+
+#[derive(Parser, Debug)]
+#[command(about = "Spherical-cap snap-through (thesis §3.3)")]
+struct Args {
+    /// Run all 8 caps of Table 3.1 and print CSV.
+    #[arg(long)]
+    scan: bool,
+    /// Mesh-convergence check for α = 0.2, λ_d = 5.
+    #[arg(long)]
+    convergence: bool,
+    /// Rings of nodes around the apex (element size R α / rings).
+    #[arg(long, default_value_t = 14)]
+    rings: usize,
+    /// Indentation steps to twice the cap height.
+    #[arg(long, default_value_t = 40)]
+    steps: usize,
+    /// Intervals of the band/string (images − 1).
+    #[arg(long, default_value_t = 12)]
+    images: usize,
+    /// Directory for PNG plots.
+    #[arg(long, default_value = "docs")]
+    out: PathBuf,
+    /// Directory for VTK files.
+    #[arg(long, default_value = "target/snap_through")]
+    vtk_dir: PathBuf,
+}
+
+/// Thickness from eq. 3.40: t = R α² √(12 (1 − ν²)) / λ_d².
+fn thickness(alpha: f64, lambda: f64) -> f64 {
+    R * alpha * alpha * (12.0 * (1.0 - NU * NU)).sqrt() / (lambda * lambda)
+}
+
+struct Cap {
+    alpha: f64,
+    lambda: f64,
+    t: f64,
+    height: f64,
+    mesh: TriMesh,
+    apex: usize,
+    problem: Problem,
+}
+
+fn build_cap(alpha: f64, lambda: f64, rings: usize) -> Result<Cap> {
+    let t = thickness(alpha, lambda);
+    let (mesh, boundary) = spherical_cap_circular(rings, R, alpha);
+    let model = shell_model(&mesh, Koiter::new(YOUNG, NU, t)?, Bending::Hinge)?;
+    let mut problem = Problem::new(Arc::new(model), mesh.coordinates())?;
+    problem.fix_components(&boundary, &[2])?;
+    let apex = 0; // spherical_cap_circular puts the apex first
+    problem.fix_components(&[apex], &[0, 1])?;
+    let xaxis = *boundary
+        .iter()
+        .max_by(|&&a, &&b| mesh.points[a][0].total_cmp(&mesh.points[b][0]))
+        .unwrap();
+    problem.fix_dof(xaxis, 1)?;
+    let height = R * (1.0 - alpha.cos());
+    Ok(Cap {
+        alpha,
+        lambda,
+        t,
+        height,
+        mesh,
+        apex,
+        problem,
+    })
+}
+
+/// Force scale for stopping: E t h² / R (a membrane force of a strain h/R on one element).
+fn gtol(cap: &Cap) -> f64 {
+    let h = R * cap.alpha / 14.0;
+    1e-8 * YOUNG * cap.t * h
+}
+
+fn minimise(p: &Problem, y0: &[f64], tol: f64, max_step: f64) -> Result<MinResult> {
+    let opt = newton::NewtonOptions {
+        max_step,
+        stop: StopCriteria {
+            grad_max: tol,
+            max_iterations: 400,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    newton::minimize(p, y0, &opt)
+}
+
+struct Sample {
+    travel: f64,
+    apex_z: f64,
+    force: f64,
+    energy: f64,
+    y: Vec<f64>,
+}
+
+fn apex_z(cap: &Cap, y: &[f64]) -> Result<f64> {
+    Ok(cap.problem.expand(y)?[3 * cap.apex + 2])
+}
+
+/// Indents to twice the cap height; returns the samples (force = downward force on the shell).
+fn indent(cap: &mut Cap, steps: usize) -> Result<Vec<Sample>> {
+    let r0 = 0.1 * R * cap.alpha.sin();
+    let z0 = cap.height + r0;
+    cap.problem
+        .set_indenter(Some(Indenter::new([0.0, 0.0, z0], r0, K_INDENT)?));
+    let mut y = cap.problem.reference_free();
+    let tol = gtol(cap);
+    let mut out = vec![Sample {
+        travel: 0.0,
+        apex_z: cap.height,
+        force: 0.0,
+        energy: 0.0,
+        y: y.clone(),
+    }];
+    for s in 1..=steps {
+        let travel = 2.0 * cap.height * s as f64 / steps as f64;
+        cap.problem
+            .indenter_mut()
+            .unwrap()
+            .move_to([0.0, 0.0, z0 - travel]);
+        let r = minimise(&cap.problem, &y, tol, cap.height / 10.0)?;
+        if !r.converged() {
+            eprintln!(
+                "  indentation step {s}: {:?} (|g|max {:.2e})",
+                r.reason,
+                r.grad_max()
+            );
+        }
+        y = r.x;
+        out.push(Sample {
+            travel,
+            apex_z: apex_z(cap, &y)?,
+            force: -cap.problem.indenter_force(&y)?[2],
+            energy: cap.problem.elastic_energy(&y)?,
+            y: y.clone(),
+        });
+    }
+    cap.problem.set_indenter(None);
+    Ok(out)
+}
+
+struct Outcome {
+    bistable: bool,
+    max_force: f64,
+    samples: Vec<Sample>,
+    neb: Option<PathResult>,
+    string: Option<PathResult>,
+    ts_negative: Option<usize>,
+    inverted: Option<Vec<f64>>,
+    seconds: f64,
+}
+
+fn optimizer_for(cap: &Cap) -> PathOptimizer {
+    PathOptimizer::Lbfgs {
+        memory: 20,
+        max_step: 0.05 * cap.t,
+    }
+}
+
+fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
+    let start = Instant::now();
+    let samples = indent(cap, args.steps)?;
+    let max_force = samples.iter().map(|s| s.force).fold(0.0, f64::max);
+    let last = samples.last().unwrap().y.clone();
+    let released = minimise(&cap.problem, &last, gtol(cap), cap.height / 10.0)?;
+    let z = apex_z(cap, &released.x)?;
+    let bistable = z < 0.0;
+    eprintln!(
+        "α = {}, λ_d = {}: t = {:.4}, h = {:.3}, max force {:.4e}, released apex z = {:.4} ({}; {:?})",
+        cap.alpha, cap.lambda, cap.t, cap.height, max_force, z,
+        if bistable { "inverted: bistable" } else { "natural: monostable" }, released.reason
+    );
+    let mut out = Outcome {
+        bistable,
+        max_force,
+        samples,
+        neb: None,
+        string: None,
+        ts_negative: None,
+        inverted: None,
+        seconds: 0.0,
+    };
+    if bistable {
+        let natural = cap.problem.reference_free();
+        let inverted = released.x.clone();
+        // initial band: natural, the probing states, inverted; equal arc length
+        let mut band: Vec<Vec<f64>> = vec![natural.clone()];
+        // probing states while the indenter still pushes (before the snap)
+        band.extend(
+            out.samples
+                .iter()
+                .skip(1)
+                .take_while(|s| s.force > 0.0)
+                .map(|s| s.y.clone()),
+        );
+        band.push(inverted.clone());
+        reparametrise_equal_arc(&mut band)?;
+        let band = resample(&band, args.images)?;
+        let tol = 20.0 * gtol(cap);
+        let nopt = neb::NebOptions {
+            spring: spring_for(cap, &band),
+            tol,
+            climb_threshold: 20.0 * tol,
+            optimizer: optimizer_for(cap),
+            max_iterations: 30_000,
+            ..Default::default()
+        };
+        let nr = neb::run(&cap.problem, band.clone(), &nopt)?;
+        eprintln!(
+            "  NEB: barrier {:.6e}, {} iterations, converged {}",
+            nr.barrier, nr.iterations, nr.converged
+        );
+        let sopt = string::StringOptions {
+            tol,
+            optimizer: optimizer_for(cap),
+            max_iterations: 30_000,
+            ..Default::default()
+        };
+        let sr = string::run(&cap.problem, band, &sopt)?;
+        eprintln!(
+            "  string: barrier {:.6e}, {} iterations, converged {}",
+            sr.barrier, sr.iterations, sr.converged
+        );
+        let sc = saddle::check(
+            &cap.problem,
+            &nr.images[nr.ts_index],
+            &saddle::SaddleOptions {
+                dense_limit: 6000,
+                ..Default::default()
+            },
+        )?;
+        eprintln!(
+            "  climbing image: {} negative eigenvalue(s), lowest {:?}",
+            sc.negative,
+            &sc.lowest[..3.min(sc.lowest.len())]
+        );
+        out.ts_negative = Some(sc.negative);
+        out.neb = Some(nr);
+        out.string = Some(sr);
+        out.inverted = Some(inverted);
+    }
+    out.seconds = start.elapsed().as_secs_f64();
+    Ok(out)
+}
+
+/// `m + 1` images at equal arc length along the spline through `band`.
+fn resample(band: &[Vec<f64>], m: usize) -> Result<Vec<Vec<f64>>> {
+    // densify by linear interpolation of the (already spline-spaced) band, then respace
+    let n = band.len() - 1;
+    let mut out: Vec<Vec<f64>> = (0..=m)
+        .map(|i| {
+            let u = i as f64 * n as f64 / m as f64;
+            let k = (u.floor() as usize).min(n - 1);
+            let f = u - k as f64;
+            band[k]
+                .iter()
+                .zip(&band[k + 1])
+                .map(|(a, b)| (1.0 - f) * a + f * b)
+                .collect()
+        })
+        .collect();
+    reparametrise_equal_arc(&mut out)?;
+    Ok(out)
+}
+
+/// Spring constant: comparable to the largest gradient along the band divided by the spacing.
+fn spring_for(cap: &Cap, band: &[Vec<f64>]) -> f64 {
+    let d: f64 = band[1]
+        .iter()
+        .zip(&band[0])
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
+    let mut g = vec![0.0; cap.problem.dim()];
+    let gmax = band
+        .iter()
+        .map(|im| {
+            cap.problem.value_gradient(im, &mut g).unwrap_or(0.0);
+            g.iter().map(|v| v * v).sum::<f64>().sqrt()
+        })
+        .fold(0.0, f64::max);
+    (gmax / d).max(1e-12)
+}
+
+fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let args = Args::parse();
+    if args.convergence {
+        return convergence(&args);
+    }
+    std::fs::create_dir_all(&args.out)?;
+    std::fs::create_dir_all(&args.vtk_dir)?;
+    let cases: Vec<(f64, f64)> = if args.scan {
+        [0.2, 0.6]
+            .iter()
+            .flat_map(|&a| [4.0, 4.5, 5.0, 6.0].map(|l| (a, l)))
+            .collect()
+    } else {
+        vec![(0.2, 5.0)]
+    };
+    println!("alpha,lambda_d,regime,max_indent_force,barrier,neb_barrier,string_barrier,ts_negative_eigenvalues,seconds");
+    let mut results = Vec::new();
+    for &(alpha, lambda) in &cases {
+        let mut cap = build_cap(alpha, lambda, args.rings)?;
+        let o = run_cap(&mut cap, &args)?;
+        let (b, nb, sb, neg) = match (&o.neb, &o.string, o.ts_negative) {
+            (Some(n), Some(s), Some(k)) => (
+                format!("{:.6e}", n.barrier.min(s.barrier)),
+                format!("{:.6e}", n.barrier),
+                format!("{:.6e}", s.barrier),
+                k.to_string(),
+            ),
+            _ => Default::default(),
+        };
+        println!(
+            "{alpha},{lambda},{},{:.6e},{b},{nb},{sb},{neg},{:.2}",
+            if o.bistable { "bistable" } else { "monostable" },
+            o.max_force,
+            o.seconds
+        );
+        if let Some(n) = &o.neb {
+            let tag = format!("a{alpha}_l{lambda}");
+            write_vtu(
+                &args.vtk_dir.join(format!("snap_{tag}_natural.vtu")),
+                &cap,
+                &cap.problem.reference_free(),
+            )?;
+            write_vtu(
+                &args.vtk_dir.join(format!("snap_{tag}_transition.vtu")),
+                &cap,
+                &n.images[n.ts_index],
+            )?;
+            write_vtu(
+                &args.vtk_dir.join(format!("snap_{tag}_inverted.vtu")),
+                &cap,
+                o.inverted.as_ref().unwrap(),
+            )?;
+            if alpha == 0.2 && lambda == 5.0 {
+                plot_energy_apex(&args.out.join("snap_fig3_8.png"), &cap, &o)?;
+            }
+        }
+        results.push((alpha, lambda, o));
+    }
+    if args.scan {
+        plot_force(&args.out.join("snap_fig3_6.png"), &results)?;
+        plot_regimes(&args.out.join("snap_fig3_7.png"), &results)?;
+    }
+    Ok(())
+}
+
+fn convergence(args: &Args) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    println!("rings,nodes,element_size,max_indent_force,released_apex_z,seconds");
+    for rings in [8, 11, 14, 18] {
+        let start = Instant::now();
+        let mut cap = build_cap(0.2, 5.0, rings)?;
+        let samples = indent(&mut cap, args.steps)?;
+        let maxf = samples.iter().map(|s| s.force).fold(0.0, f64::max);
+        let last = samples.last().unwrap().y.clone();
+        let rel = minimise(&cap.problem, &last, gtol(&cap), cap.height / 10.0)?;
+        println!(
+            "{rings},{},{:.4},{maxf:.6e},{:.6},{:.2}",
+            cap.mesh.nnode(),
+            R * 0.2 / rings as f64,
+            apex_z(&cap, &rel.x)?,
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+/// Minimal ASCII VTK XML UnstructuredGrid: triangles, point data "radial_displacement"
+/// (distance from the sphere centre minus R) and the displacement vector.
+fn write_vtu(path: &Path, cap: &Cap, y: &[f64]) -> Result<()> {
+    let x = cap.problem.expand(y)?;
+    let x0 = cap.problem.reference();
+    let zc = -R * cap.alpha.cos();
+    let n = cap.mesh.nnode();
+    let nt = cap.mesh.triangles.len();
+    let mut s = String::new();
+    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    s.push_str(&format!("<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{nt}\">\n<PointData Scalars=\"radial_displacement\">\n"));
+    s.push_str("<DataArray type=\"Float64\" Name=\"radial_displacement\" format=\"ascii\">\n");
+    for i in 0..n {
+        let r = (x[3 * i].powi(2) + x[3 * i + 1].powi(2) + (x[3 * i + 2] - zc).powi(2)).sqrt();
+        s.push_str(&format!("{:.10e}\n", r - R));
+    }
+    s.push_str("</DataArray>\n<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for i in 0..n {
+        s.push_str(&format!(
+            "{:.10e} {:.10e} {:.10e}\n",
+            x[3 * i] - x0[3 * i],
+            x[3 * i + 1] - x0[3 * i + 1],
+            x[3 * i + 2] - x0[3 * i + 2]
+        ));
+    }
+    s.push_str("</DataArray>\n</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for i in 0..n {
+        s.push_str(&format!(
+            "{:.10e} {:.10e} {:.10e}\n",
+            x[3 * i],
+            x[3 * i + 1],
+            x[3 * i + 2]
+        ));
+    }
+    s.push_str("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    for t in &cap.mesh.triangles {
+        s.push_str(&format!("{} {} {}\n", t[0], t[1], t[2]));
+    }
+    s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    for k in 1..=nt {
+        s.push_str(&format!("{}\n", 3 * k));
+    }
+    s.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for _ in 0..nt {
+        s.push_str("5\n");
+    }
+    s.push_str("</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    std::fs::write(path, s)
+        .map_err(|e| dsm::DsmError::invalid(format!("cannot write {}: {e}", path.display())))
+}
+
+type PlotResult = std::result::Result<(), Box<dyn std::error::Error>>;
+
+/// Fig. 3.8: elastic energy vs apex position, probing (integrated force) and MEPs.
+fn plot_energy_apex(path: &Path, cap: &Cap, o: &Outcome) -> PlotResult {
+    // probing energy: trapezoidal integral of force dz over indenter travel
+    let mut probe = vec![(cap.height, 0.0)];
+    let mut w = 0.0;
+    for s in o.samples.windows(2) {
+        w += 0.5 * (s[0].force + s[1].force) * (s[1].travel - s[0].travel);
+        probe.push((s[1].apex_z, w));
+    }
+    let mep = |p: &PathResult| -> Vec<(f64, f64)> {
+        p.images
+            .iter()
+            .zip(&p.energies)
+            .map(|(y, e)| (apex_z(cap, y).unwrap(), *e))
+            .collect()
+    };
+    let neb = mep(o.neb.as_ref().unwrap());
+    let st = mep(o.string.as_ref().unwrap());
+    let emax = probe.iter().chain(&neb).map(|p| p.1).fold(0.0, f64::max) * 1.1;
+    let root = BitMapBackend::new(path, (800, 560)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut ch = ChartBuilder::on(&root)
+        .caption(
+            "Spherical cap α = 0.2, λ_d = 5: energy vs apex position",
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-1.1 * cap.height..1.1 * cap.height, 0.0..emax)?;
+    ch.configure_mesh()
+        .x_desc("apex z")
+        .y_desc("energy")
+        .draw()?;
+    ch.draw_series(LineSeries::new(probe.clone(), &BLUE))?
+        .label("probing (∫F dz)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    ch.draw_series(LineSeries::new(neb.clone(), &RED))?
+        .label("MEP (NEB)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+    ch.draw_series(neb.iter().map(|&p| Circle::new(p, 3, RED.filled())))?;
+    ch.draw_series(st.iter().map(|&p| Cross::new(p, 4, BLACK)))?
+        .label("MEP (string)")
+        .legend(|(x, y)| Cross::new((x + 10, y), 4, BLACK));
+    ch.configure_series_labels()
+        .background_style(WHITE)
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Fig. 3.6: indenter force vs displacement, one panel per α.
+fn plot_force(path: &Path, results: &[(f64, f64, Outcome)]) -> PlotResult {
+    let root = BitMapBackend::new(path, (1200, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((1, 2));
+    for (panel, alpha) in panels.iter().zip([0.2, 0.6]) {
+        let sel: Vec<&(f64, f64, Outcome)> = results.iter().filter(|r| r.0 == alpha).collect();
+        let fmax = sel.iter().map(|r| r.2.max_force).fold(0.0, f64::max) * 1.1;
+        let dmax = sel
+            .iter()
+            .flat_map(|r| r.2.samples.iter().map(|s| s.travel))
+            .fold(0.0, f64::max);
+        let mut ch = ChartBuilder::on(panel)
+            .caption(format!("α = {alpha}"), ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..dmax, 0.0..fmax.max(1e-12))?;
+        ch.configure_mesh()
+            .x_desc("indenter displacement")
+            .y_desc("indenter force")
+            .draw()?;
+        for (k, r) in sel.iter().enumerate() {
+            let c = Palette99::pick(k).to_rgba();
+            ch.draw_series(LineSeries::new(
+                r.2.samples.iter().map(|s| (s.travel, s.force)),
+                c,
+            ))?
+            .label(format!("λ_d = {}", r.1))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+        }
+        ch.configure_series_labels()
+            .background_style(WHITE)
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Fig. 3.7: regime diagram in (α, λ_d), with the experimental threshold λ_d ≈ 4.6.
+fn plot_regimes(path: &Path, results: &[(f64, f64, Outcome)]) -> PlotResult {
+    let root = BitMapBackend::new(path, (640, 480)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut ch = ChartBuilder::on(&root)
+        .caption("Monostable (o) / bistable (x)", ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..0.8, 3.5..6.5)?;
+    ch.configure_mesh().x_desc("α").y_desc("λ_d").draw()?;
+    ch.draw_series(
+        results
+            .iter()
+            .filter(|r| !r.2.bistable)
+            .map(|r| Circle::new((r.0, r.1), 6, BLUE)),
+    )?;
+    ch.draw_series(
+        results
+            .iter()
+            .filter(|r| r.2.bistable)
+            .map(|r| Cross::new((r.0, r.1), 6, RED.stroke_width(2))),
+    )?;
+    ch.draw_series(DashedLineSeries::new(
+        vec![(0.0, 4.6), (0.8, 4.6)],
+        5,
+        5,
+        BLACK.into(),
+    ))?;
+    root.present()?;
+    Ok(())
+}
