@@ -191,7 +191,7 @@ struct Outcome {
 fn optimizer_for(cap: &Cap) -> PathOptimizer {
     PathOptimizer::Lbfgs {
         memory: 20,
-        max_step: 0.05 * cap.t,
+        max_step: 0.2 * cap.t,
     }
 }
 

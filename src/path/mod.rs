@@ -69,6 +69,13 @@ impl Stepper {
             Self::Lbfgs(s) => s.step(x, f),
         }
     }
+    /// The variables were moved externally (string reparametrisation): FIRE keeps
+    /// its velocities, L-BFGS its pairs but not the one spanning the move.
+    pub(crate) fn remapped(&mut self) {
+        if let Self::Lbfgs(s) = self {
+            s.forget_last()
+        }
+    }
     /// Forget velocities / curvature (after the force law or the variables changed).
     pub(crate) fn reset(&mut self) {
         match self {

@@ -11,6 +11,7 @@ use super::{
     progress, PathResult,
 };
 use super::{PathOptimizer, Stepper};
+
 use crate::error::{DsmError, Result};
 use crate::solve::{norms, Objective};
 
@@ -100,9 +101,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
             }
             reparametrise_equal_arc(&mut images)?;
             x = images[1..m].concat();
-            if matches!(opt.optimizer, PathOptimizer::Lbfgs { .. }) {
-                fire.reset();
-            }
+            fire.remapped();
         }
     }
     if !opt.climbing {

@@ -193,6 +193,12 @@ impl ForceLbfgs {
         self.prev = None;
     }
 
+    /// Keeps the stored pairs but skips the pair spanning the next step (call
+    /// after the variables were moved by something other than [`ForceLbfgs::step`]).
+    pub fn forget_last(&mut self) {
+        self.prev = None;
+    }
+
     /// One step: updates the memory from the previous `(x, f)` and moves `x` along `H F`.
     pub fn step(&mut self, x: &mut [f64], f: &[f64]) {
         if let Some((xp, fp)) = self.prev.take() {

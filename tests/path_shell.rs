@@ -1,0 +1,132 @@
+//! NEB and the string method on a small bistable shell: a shallow spherical cap
+//! (Koiter membrane + hinge bending, α = 0.2, λ_d = 6: bistable in the thesis,
+//! §3.3.4) between its natural state and its mirror-inverted state.
+//! Oracles: the two methods are independent (springs vs spline
+//! reparametrisation) and must agree on the barrier; the climbing image must
+//! have exactly one negative Hessian eigenvalue (dense, on the free DOFs).
+
+use std::sync::Arc;
+
+use dsm::mesh::spherical_cap_circular;
+use dsm::path::{linear_path, neb, saddle, string, PathOptimizer};
+use dsm::problem::Problem;
+use dsm::shell::{shell_model, Bending, Koiter};
+use dsm::solve::{newton, norms, Objective, StopCriteria};
+
+#[test]
+fn neb_and_string_agree_on_a_bistable_cap() {
+    let (r, alpha, lambda, nu) = (151.0f64, 0.2f64, 6.0f64, -0.3f64);
+    let t = r * alpha * alpha * (12.0 * (1.0 - nu * nu)).sqrt() / (lambda * lambda); // eq. 3.40
+    let (mesh, boundary) = spherical_cap_circular(6, r, alpha);
+    let model = shell_model(&mesh, Koiter::new(71000.0, nu, t).unwrap(), Bending::Hinge).unwrap();
+    let mut p = Problem::new(Arc::new(model), mesh.coordinates()).unwrap();
+    p.fix_components(&boundary, &[2]).unwrap();
+    p.fix_components(&[0], &[0, 1]).unwrap();
+    let xaxis = *boundary
+        .iter()
+        .max_by(|&&a, &&b| mesh.points[a][0].total_cmp(&mesh.points[b][0]))
+        .unwrap();
+    p.fix_dof(xaxis, 1).unwrap();
+    let natural = p.reference_free();
+    // mirror image through the base plane, then relax: stays inverted when bistable
+    let mirrored: Vec<f64> = p
+        .free_dofs()
+        .iter()
+        .zip(&natural)
+        .map(|(&i, &v)| if i % 3 == 2 { -v } else { v })
+        .collect();
+    let gtol = 1e-6 * 71000.0 * t;
+    let stop = StopCriteria {
+        grad_max: gtol,
+        max_iterations: 200,
+        ..Default::default()
+    };
+    let inv = newton::minimize(
+        &p,
+        &mirrored,
+        &newton::NewtonOptions {
+            stop,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(inv.converged(), "{:?}", inv.reason);
+    let apex_z = p.expand(&inv.x).unwrap()[2];
+    assert!(
+        apex_z < 0.0,
+        "λ_d = 6 should be bistable (apex z = {apex_z})"
+    );
+    assert!(inv.energy > 0.0);
+    let band = linear_path(&natural, &inv.x, 10).unwrap();
+    let tol = 10.0 * gtol;
+    let optimizer = PathOptimizer::Lbfgs {
+        memory: 20,
+        max_step: 0.2 * t,
+    };
+    let nopt = neb::NebOptions {
+        spring: 1e3,
+        tol,
+        climb_threshold: 20.0 * tol,
+        optimizer,
+        max_iterations: 50_000,
+        ..Default::default()
+    };
+    let nr = neb::run(&p, band.clone(), &nopt).unwrap();
+    assert!(
+        nr.converged,
+        "NEB: {} iterations, history tail {:?}",
+        nr.iterations,
+        nr.history.last()
+    );
+    let sopt = string::StringOptions {
+        tol,
+        optimizer,
+        max_iterations: 50_000,
+        ..Default::default()
+    };
+    let sr = string::run(&p, band, &sopt).unwrap();
+    assert!(
+        sr.converged,
+        "string: {} iterations, tail {:?}",
+        sr.iterations,
+        &sr.history[sr.history.len() - 3..]
+    );
+    eprintln!(
+        "barriers: NEB {:.6e}, string {:.6e}; inverted-state energy {:.6e}",
+        nr.barrier, sr.barrier, inv.energy
+    );
+    assert!(nr.barrier > inv.energy && nr.barrier > 0.0);
+    assert!(
+        (nr.barrier - sr.barrier).abs() <= 1e-2 * nr.barrier,
+        "NEB {} vs string {}",
+        nr.barrier,
+        sr.barrier
+    );
+    // the climbing images are stationary points ...
+    for (what, r) in [("NEB", &nr), ("string", &sr)] {
+        let mut g = vec![0.0; p.dim()];
+        p.value_gradient(&r.images[r.ts_index], &mut g).unwrap();
+        assert!(
+            norms(&g).0 <= tol,
+            "{what}: |g| at the climbing image {}",
+            norms(&g).0
+        );
+        // ... with exactly one negative eigenvalue
+        let s = saddle::check(&p, &r.images[r.ts_index], &Default::default()).unwrap();
+        assert_eq!(s.method, "dense");
+        assert_eq!(s.negative, 1, "{what}: lowest eigenvalues {:?}", s.lowest);
+    }
+    // the end states are minima: no negative eigenvalue
+    assert_eq!(
+        saddle::check(&p, &inv.x, &Default::default())
+            .unwrap()
+            .negative,
+        0
+    );
+    assert_eq!(
+        saddle::check(&p, &natural, &Default::default())
+            .unwrap()
+            .negative,
+        0
+    );
+}
