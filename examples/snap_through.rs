@@ -474,6 +474,12 @@ fn plot_energy_apex(path: &Path, cap: &Cap, o: &Outcome) -> PlotResult {
             .map(|(y, e)| (apex_z(cap, y).unwrap(), *e))
             .collect()
     };
+    let elastic: Vec<(f64, f64)> = o
+        .samples
+        .iter()
+        .take_while(|s| s.force > 0.0 || s.travel == 0.0)
+        .map(|s| (s.apex_z, s.energy))
+        .collect();
     let neb = mep(o.neb.as_ref().unwrap());
     let st = mep(o.string.as_ref().unwrap());
     let emax = probe.iter().chain(&neb).map(|p| p.1).fold(0.0, f64::max) * 1.1;
@@ -495,6 +501,9 @@ fn plot_energy_apex(path: &Path, cap: &Cap, o: &Outcome) -> PlotResult {
     ch.draw_series(LineSeries::new(probe.clone(), &BLUE))?
         .label("probing (∫F dz)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    ch.draw_series(elastic.iter().map(|&p| TriangleMarker::new(p, 4, BLUE)))?
+        .label("probing (elastic energy)")
+        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 4, BLUE));
     ch.draw_series(LineSeries::new(neb.clone(), &RED))?
         .label("MEP (NEB)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));

@@ -115,6 +115,22 @@ fn neb_and_string_agree_on_a_bistable_cap() {
         let s = saddle::check(&p, &r.images[r.ts_index], &Default::default()).unwrap();
         assert_eq!(s.method, "dense");
         assert_eq!(s.negative, 1, "{what}: lowest eigenvalues {:?}", s.lowest);
+        // Lanczos on HVPs (fewer steps than the dimension) finds the same negative eigenvalue
+        let lopt = saddle::SaddleOptions {
+            dense_limit: 0,
+            lanczos_steps: 150,
+            ..Default::default()
+        };
+        let l = saddle::check(&p, &r.images[r.ts_index], &lopt).unwrap();
+        assert_eq!(l.method, "lanczos");
+        assert!(p.dim() > 300);
+        assert_eq!(l.negative, 1, "{what}: Lanczos lowest {:?}", l.lowest);
+        assert!(
+            (l.lowest[0] - s.lowest[0]).abs() <= 1e-6 * s.scale,
+            "{what}: {} vs {}",
+            l.lowest[0],
+            s.lowest[0]
+        );
     }
     // the end states are minima: no negative eigenvalue
     assert_eq!(

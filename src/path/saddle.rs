@@ -1,12 +1,15 @@
 //! First-order-saddle check: the number of negative eigenvalues of the Hessian
 //! on the free DOFs. Small systems (`dim <= dense_limit`) use a dense
 //! self-adjoint eigen-decomposition (`faer`) of the sparse Hessian; larger ones
-//! use Lanczos on Hessian-vector products with full reorthogonalisation
-//! (`lanczos_steps` steps), whose extreme Ritz values converge first.
+//! use shift-invert Lanczos: a sparse Cholesky of `H + σI` (σ raised until it
+//! succeeds, which bounds `λ_min > −σ`) and `lanczos_steps` Lanczos steps with
+//! full reorthogonalisation on `(H + σI)⁻¹`, whose largest Ritz values give the
+//! lowest eigenvalues of `H`.
 //!
 //! An eigenvalue counts as negative when `λ < −rel_tol · max|λ|`, so the zero
 //! modes left by incomplete constraints (rigid rotations) are not counted.
 
+use faer::linalg::solvers::Solve;
 use faer::Side;
 
 use crate::error::{DsmError, Result, Status};
@@ -19,7 +22,7 @@ pub struct SaddleOptions {
     pub rel_tol: f64,
     /// Largest dimension for the dense path (default 3000).
     pub dense_limit: usize,
-    /// Lanczos steps for larger systems (default 200).
+    /// Lanczos steps for larger systems (default 60).
     pub lanczos_steps: usize,
 }
 
@@ -28,7 +31,7 @@ impl Default for SaddleOptions {
         Self {
             rel_tol: 1e-8,
             dense_limit: 3000,
-            lanczos_steps: 200,
+            lanczos_steps: 60,
         }
     }
 }
@@ -79,7 +82,82 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
         let eigs = h.self_adjoint_eigenvalues(Side::Lower).map_err(eig_error)?;
         return Ok(summarise(&eigs, opt.rel_tol, "dense"));
     }
-    let k = opt.lanczos_steps.min(n).max(2);
+    // shift-invert Lanczos: factor H + σ I (σ raised until positive definite, which
+    // proves λ_min > −σ), then Lanczos on (H + σ I)⁻¹, whose largest eigenvalues
+    // μ = 1 / (λ + σ) belong to the lowest λ and converge in a few steps.
+    let h = obj.hessian(x)?;
+    let dmax = diag_max(&h);
+    let mut sigma = 1e-6 * dmax.max(1e-300);
+    let llt = loop {
+        if let Some(f) = factor_shifted(&h, sigma) {
+            break f;
+        }
+        sigma *= 10.0;
+        if sigma > 1e12 * dmax.max(1e-300) {
+            return Err(DsmError::new(
+                Status::NumericalFailure,
+                "no positive-definite shift of the Hessian found",
+            ));
+        }
+    };
+    let apply = |v: &[f64], out: &mut [f64]| {
+        let mut m = faer::Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
+        llt.solve_in_place(m.as_mut());
+        for i in 0..n {
+            out[i] = m[(i, 0)];
+        }
+    };
+    let ritz = lanczos_largest(n, opt.lanczos_steps.min(n).max(2), apply)?;
+    let mut eigs: Vec<f64> = ritz
+        .iter()
+        .filter(|&&mu| mu > 0.0)
+        .map(|&mu| 1.0 / mu - sigma)
+        .collect();
+    eigs.sort_by(|a, b| a.total_cmp(b));
+    let scale = dmax;
+    Ok(SaddleCheck {
+        negative: eigs.iter().filter(|&&l| l < -opt.rel_tol * scale).count(),
+        lowest: eigs.iter().take(6).copied().collect(),
+        scale,
+        method: "lanczos",
+    })
+}
+
+fn diag_max(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
+    let sym = h.symbolic();
+    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
+    let mut m = 0.0f64;
+    for j in 0..h.ncols() {
+        for k in cp[j]..cp[j + 1] {
+            if ri[k] == j {
+                m = m.max(h.val()[k].abs());
+            }
+        }
+    }
+    m
+}
+
+fn factor_shifted(
+    h: &faer::sparse::SparseColMat<usize, f64>,
+    sigma: f64,
+) -> Option<faer::sparse::linalg::solvers::Llt<usize, f64>> {
+    let mut m = h.clone();
+    let sym = h.symbolic().clone();
+    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
+    let vals = m.val_mut();
+    for j in 0..cp.len() - 1 {
+        for k in cp[j]..cp[j + 1] {
+            if ri[k] == j {
+                vals[k] += sigma;
+            }
+        }
+    }
+    m.sp_cholesky(Side::Lower).ok()
+}
+
+/// Ritz values of a symmetric operator after `k` Lanczos steps with full
+/// reorthogonalisation (its extreme eigenvalues converge first).
+fn lanczos_largest(n: usize, k: usize, apply: impl Fn(&[f64], &mut [f64])) -> Result<Vec<f64>> {
     let mut q: Vec<Vec<f64>> = Vec::with_capacity(k);
     // deterministic, non-special start vector
     let mut v: Vec<f64> = (0..n)
@@ -91,10 +169,9 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
     let mut w = vec![0.0; n];
     for j in 0..k {
         q.push(v.clone());
-        obj.hvp(x, &v, &mut w)?;
+        apply(&v, &mut w);
         let a = dot(&w, &v);
         alpha.push(a);
-        // full reorthogonalisation (twice is enough)
         for _ in 0..2 {
             for qi in &q {
                 let c = dot(&w, qi);
@@ -118,6 +195,5 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
             0.0
         }
     });
-    let eigs = t.self_adjoint_eigenvalues(Side::Lower).map_err(eig_error)?;
-    Ok(summarise(&eigs, opt.rel_tol, "lanczos"))
+    t.self_adjoint_eigenvalues(Side::Lower).map_err(eig_error)
 }
