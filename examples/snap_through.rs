@@ -56,6 +56,15 @@ struct Args {
     /// Intervals of the band/string (images − 1).
     #[arg(long, default_value_t = 12)]
     images: usize,
+    /// Single run: half-opening angle α (radians).
+    #[arg(long, default_value_t = 0.2)]
+    alpha: f64,
+    /// Single run: λ_d (eq. 3.40).
+    #[arg(long, default_value_t = 5.0)]
+    lambda: f64,
+    /// Use the thicknesses printed in Table 3.1 instead of eq. 3.40 (they differ for α = 0.6).
+    #[arg(long)]
+    table_t: bool,
     /// Directory for PNG plots.
     #[arg(long, default_value = "docs")]
     out: PathBuf,
@@ -79,8 +88,30 @@ struct Cap {
     problem: Problem,
 }
 
-fn build_cap(alpha: f64, lambda: f64, rings: usize) -> Result<Cap> {
-    let t = thickness(alpha, lambda);
+/// Thickness printed in Table 3.1 (for α = 0.6 it is ≈ 0.35 × eq. 3.40).
+fn table_thickness(alpha: f64, lambda: f64) -> Option<f64> {
+    let rows = [
+        (0.2, 4.0, 1.2475),
+        (0.2, 4.5, 0.9857),
+        (0.2, 5.0, 0.7984),
+        (0.2, 6.0, 0.5544),
+        (0.6, 4.0, 3.9504),
+        (0.6, 4.5, 3.1213),
+        (0.6, 5.0, 2.5283),
+        (0.6, 6.0, 1.7557),
+    ];
+    rows.iter()
+        .find(|r| r.0 == alpha && r.1 == lambda)
+        .map(|r| r.2)
+}
+
+fn build_cap(alpha: f64, lambda: f64, rings: usize, table_t: bool) -> Result<Cap> {
+    let t = if table_t {
+        table_thickness(alpha, lambda)
+            .ok_or_else(|| dsm::DsmError::invalid("no Table 3.1 row for this (α, λ_d)"))?
+    } else {
+        thickness(alpha, lambda)
+    };
     let (mesh, boundary) = spherical_cap_circular(rings, R, alpha);
     let model = shell_model(&mesh, Koiter::new(YOUNG, NU, t)?, Bending::Hinge)?;
     let mut problem = Problem::new(Arc::new(model), mesh.coordinates())?;
@@ -191,7 +222,7 @@ struct Outcome {
 fn optimizer_for(cap: &Cap) -> PathOptimizer {
     PathOptimizer::Lbfgs {
         memory: 20,
-        max_step: 0.2 * cap.t,
+        max_step: 0.1 * cap.t,
     }
 }
 
@@ -333,12 +364,12 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
             .flat_map(|&a| [4.0, 4.5, 5.0, 6.0].map(|l| (a, l)))
             .collect()
     } else {
-        vec![(0.2, 5.0)]
+        vec![(args.alpha, args.lambda)]
     };
     println!("alpha,lambda_d,regime,max_indent_force,barrier,neb_barrier,string_barrier,ts_negative_eigenvalues,seconds");
     let mut results = Vec::new();
     for &(alpha, lambda) in &cases {
-        let mut cap = build_cap(alpha, lambda, args.rings)?;
+        let mut cap = build_cap(alpha, lambda, args.rings, args.table_t)?;
         let o = run_cap(&mut cap, &args)?;
         let (b, nb, sb, neg) = match (&o.neb, &o.string, o.ts_negative) {
             (Some(n), Some(s), Some(k)) => (
@@ -389,7 +420,7 @@ fn convergence(args: &Args) -> std::result::Result<(), Box<dyn std::error::Error
     println!("rings,nodes,element_size,max_indent_force,released_apex_z,seconds");
     for rings in [8, 11, 14, 18] {
         let start = Instant::now();
-        let mut cap = build_cap(0.2, 5.0, rings)?;
+        let mut cap = build_cap(0.2, 5.0, rings, false)?;
         let samples = indent(&mut cap, args.steps)?;
         let maxf = samples.iter().map(|s| s.force).fold(0.0, f64::max);
         let last = samples.last().unwrap().y.clone();

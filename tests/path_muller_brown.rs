@@ -210,3 +210,34 @@ fn bad_paths_are_clear_errors() {
         Status::InvalidArgument
     );
 }
+
+#[test]
+fn force_lbfgs_optimizer_finds_the_same_saddle() {
+    let f = muller_brown();
+    let (a, b) = (minimum(&f, [-0.5, 1.4]), minimum(&f, [0.6, 0.0]));
+    let band = linear_path(&a, &b, 24).unwrap();
+    let optimizer = PathOptimizer::Lbfgs {
+        memory: 10,
+        max_step: 0.01,
+    };
+    let opt = neb::NebOptions {
+        spring: 100.0,
+        tol: 1e-4,
+        climb_threshold: 5.0,
+        optimizer,
+        max_iterations: 100_000,
+        ..Default::default()
+    };
+    check_ts(
+        &f,
+        &neb::run(&f, band.clone(), &opt).unwrap(),
+        "NEB (L-BFGS)",
+    );
+    let opt = string::StringOptions {
+        tol: 1e-4,
+        optimizer,
+        max_iterations: 100_000,
+        ..Default::default()
+    };
+    check_ts(&f, &string::run(&f, band, &opt).unwrap(), "string (L-BFGS)");
+}

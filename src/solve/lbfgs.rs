@@ -162,7 +162,7 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &LbfgsOptions) -> Result<M
 /// optimizer, used for NEB and string relaxations where the force is not a
 /// gradient): the two-loop recursion on `g = −F` with `H_0 = (s·y / y·y) I`,
 /// pairs with `s·y <= 0` skipped, memory cleared when the step would go against
-/// the force, and every step scaled so its largest component is `<= max_step`.
+/// the force or the largest force component grew more than fourfold, and every step scaled so its largest component is `<= max_step`.
 #[derive(Clone, Debug)]
 pub struct ForceLbfgs {
     memory: usize,
@@ -201,6 +201,13 @@ impl ForceLbfgs {
 
     /// One step: updates the memory from the previous `(x, f)` and moves `x` along `H F`.
     pub fn step(&mut self, x: &mut [f64], f: &[f64]) {
+        if let Some((_, fp)) = &self.prev {
+            // the last step overshot badly: forget the curvature model
+            if super::norms(f).0 > 4.0 * super::norms(fp).0 {
+                self.pairs.clear();
+                self.prev = None;
+            }
+        }
         if let Some((xp, fp)) = self.prev.take() {
             let s: Vec<f64> = x.iter().zip(&xp).map(|(a, b)| a - b).collect();
             let y: Vec<f64> = fp.iter().zip(f).map(|(a, b)| a - b).collect();
