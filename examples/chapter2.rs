@@ -5,7 +5,10 @@
 //! irregular meshes.
 //!
 //! Run: `cargo run --release --example chapter2` (add `-- --quick` for a short
-//! run). Writes `docs/chapter2.csv` and `docs/chapter2_*.png`.
+//! run). Writes `docs/chapter2.csv`, `docs/chapter2_cost.csv` and
+//! `docs/chapter2_*.png`. `-- --recommend` prints the model recommendation for
+//! the three mesh types from the table compiled into the library (rebuild
+//! after regenerating the table).
 //!
 //! References. Plate modes: the exact Koiter energy of the displaced graph,
 //! integrated over the mesh's own footprint with a degree-5 rule
@@ -87,7 +90,22 @@ fn time_gradient(model: &dsm::Model, x: &[f64], reps: usize) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-fn plate_tests(refine: &[usize], rows: &mut Vec<Row>) {
+/// Wall time (s) of one sparse-Hessian assembly (pattern built beforehand; best of `reps`).
+fn time_hessian(model: &dsm::Model, x: &[f64], reps: usize) -> f64 {
+    let mut h = dsm::sparse::SparseHessian::new(model.sparse_pattern());
+    (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            model.hessian_sparse(x, &mut h).unwrap();
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Cost rows: (model, mesh, n, n_dof, gradient seconds, Hessian seconds).
+type CostRow = (&'static str, &'static str, usize, usize, f64, f64);
+
+fn plate_tests(refine: &[usize], rows: &mut Vec<Row>, costs: &mut Vec<CostRow>) {
     let mat = Koiter::new(71000.0, 0.3, 5.0).unwrap();
     let k = 2.0 * std::f64::consts::PI / WAVE;
     for kind in MESHES {
@@ -136,7 +154,17 @@ fn plate_tests(refine: &[usize], rows: &mut Vec<Row>) {
                 for b in Bending::ALL {
                     let model = bending_model(&mesh, mat, b).unwrap();
                     let value = model.energy(&x).unwrap();
-                    let reps = if n >= 100 { 1 } else { 3 };
+                    let reps = if n >= 100 && b == Bending::Averaged {
+                        1
+                    } else {
+                        3
+                    };
+                    let grad_secs = time_gradient(&model, &x, reps);
+                    // Hessian timing up to 100 elements per edge (keeps the run short)
+                    if test == "bend_sin" && n <= 100 {
+                        let hess_secs = time_hessian(&model, &x, if n >= 100 { 1 } else { 2 });
+                        costs.push((b.name(), kind, n, model.ndof(), grad_secs, hess_secs));
+                    }
                     rows.push(Row {
                         test,
                         model: b.name(),
@@ -145,7 +173,7 @@ fn plate_tests(refine: &[usize], rows: &mut Vec<Row>) {
                         ndof: model.ndof(),
                         value,
                         reference,
-                        seconds: time_gradient(&model, &x, reps),
+                        seconds: grad_secs,
                     });
                 }
             }
@@ -290,6 +318,10 @@ fn plot_refinement(rows: &[Row], test: &str, path: &str) -> Result<(), Box<dyn s
             )?;
         chart
             .configure_mesh()
+            .light_line_style(WHITE)
+            .x_labels(6)
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
             .x_desc("elements on the long edge")
             .y_desc("|relative error|")
             .draw()?;
@@ -352,6 +384,9 @@ fn plot_cost(rows: &[Row], path: &str) -> Result<(), Box<dyn std::error::Error>>
             )?;
         chart
             .configure_mesh()
+            .light_line_style(WHITE)
+            .x_label_formatter(&|v| format!("{v:.0e}"))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
             .x_desc("seconds per energy+gradient")
             .y_desc("|relative error|")
             .draw()?;
@@ -393,6 +428,10 @@ fn plot_cost(rows: &[Row], path: &str) -> Result<(), Box<dyn std::error::Error>>
 }
 
 fn main() {
+    if std::env::args().any(|a| a == "--recommend") {
+        print_recommendations();
+        return;
+    }
     let quick = std::env::args().any(|a| a == "--quick");
     let plate_refine: &[usize] = if quick {
         &[10, 20, 40]
@@ -406,7 +445,8 @@ fn main() {
     };
     let t0 = Instant::now();
     let mut rows = Vec::new();
-    plate_tests(plate_refine, &mut rows);
+    let mut costs = Vec::new();
+    plate_tests(plate_refine, &mut rows, &mut costs);
     cantilever_tests(cant_refine, &mut rows);
     let dir = if quick {
         std::env::temp_dir()
@@ -416,6 +456,11 @@ fn main() {
     std::fs::create_dir_all(&dir).unwrap();
     let p = |name: &str| dir.join(name).to_string_lossy().into_owned();
     write_csv(&rows, &p("chapter2.csv"));
+    let mut c = String::from("model,mesh,n_long_edge,n_dof,gradient_seconds,hessian_seconds\n");
+    for (m, k, n, d, g, h) in &costs {
+        writeln!(c, "{m},{k},{n},{d},{g:.4e},{h:.4e}").unwrap();
+    }
+    std::fs::write(p("chapter2_cost.csv"), c).unwrap();
     for test in [
         "bend_sin",
         "bend_sincos",
@@ -446,4 +491,31 @@ fn main() {
         p("chapter2.csv"),
         t0.elapsed().as_secs_f64()
     );
+}
+
+/// "Model no more than a scene needs" for the three mesh types at 50 elements
+/// per wavelength (uses the table compiled into the library, i.e. the
+/// `docs/chapter2*.csv` present at build time).
+fn print_recommendations() {
+    use dsm::shell::recommend::recommend;
+    let meshes = [
+        ("equilateral", rectangle_equilateral(40, 46, 1.0)),
+        ("regular", rectangle_regular(40, 40, 40.0, 40.0)),
+        ("irregular", rectangle_irregular(40, 40, 40.0, 40.0, 0.3, 7)),
+    ];
+    println!("recommendation at 50 elements per wavelength:");
+    for target in [0.05, 0.005] {
+        for (name, mesh) in &meshes {
+            let r = recommend(mesh, target, 50.0).unwrap();
+            println!(
+                "  target {target:<6} {name:<12} -> {:<9} expected error {:.2e}, cost {:.2e} s/dof, meets target: {} (min angle {:.1}°, valence-6 {:.0} %)",
+                r.model.name(),
+                r.expected_error,
+                r.cost_per_dof,
+                r.meets_target,
+                r.quality.min_angle,
+                100.0 * r.quality.valence6_fraction()
+            );
+        }
+    }
 }

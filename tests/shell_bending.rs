@@ -136,3 +136,23 @@ fn singular_quadfit_stencil_is_an_error() {
     let model = bending_model(&mesh, mat(), Bending::Averaged).unwrap();
     assert_eq!(model.terms()[0].len(), 1);
 }
+
+/// Closed-form quadratic-fit gradient vs the dual-number gradient (a second
+/// derivation), on a perturbed irregular mesh: agreement to 1e-12 relative.
+#[test]
+fn quadfit_closed_gradient_matches_dual() {
+    use dsm::shell::quadfit::QuadFitTerm;
+    let mesh = rectangle_irregular(5, 5, 5.0, 5.0, 0.3, 4);
+    let term = QuadFitTerm::new(&mesh.coordinates(), &mesh.triangles, mat()).unwrap();
+    let x = perturb(&mesh.coordinates(), 0.4, 31);
+    for e in 0..dsm::Term::len(&term) {
+        let nodes = dsm::Term::nodes(&term, e);
+        let xl: [f64; 18] = std::array::from_fn(|k| x[3 * nodes[k / 3] + k % 3]);
+        let (mut g1, mut g2) = ([0.0; 18], [0.0; 18]);
+        let e1 = term.energy_gradient_closed(e, &xl, &mut g1);
+        let e2 = term.energy_gradient_dual(e, &xl, &mut g2);
+        assert!((e1 - e2).abs() <= 1e-13 * e2.abs().max(1e-300));
+        let d = rel_diff(&g2, &g1);
+        assert!(d < 1e-12, "element {e}: rel diff {d}");
+    }
+}

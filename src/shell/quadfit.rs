@@ -133,6 +133,66 @@ impl QuadFitTerm {
         [a[0].clone() * 2.0, a[1].clone(), a[2].clone() * 2.0]
     }
 
+    /// Energy and closed-form gradient of element `e` at local coordinates `xl`
+    /// (checked against [`Self::energy_gradient_dual`] and finite differences).
+    ///
+    /// With $n = (c_1 - c_0)\times(c_2 - c_0)$, $\hat n = n/|n|$ and
+    /// $w_k = (o_k - c_0)\cdot\hat n$: $\partial w_k/\partial o_k = \hat n$,
+    /// $\partial w_k/\partial n = (I - \hat n\hat n^T)(o_k - c_0)/|n|$, and
+    /// $q\cdot\delta n = \delta c_1\cdot(e_2\times q) + \delta c_2\cdot(q\times e_1)$ with
+    /// $\delta c_0$ taking minus both; $\partial E/\partial w_k$ follows from
+    /// $E = A_w W(\kappa)$ and the linear map $w \mapsto \kappa$.
+    pub fn energy_gradient_closed(&self, e: usize, xl: &[f64; 18], g: &mut [f64]) -> f64 {
+        let el = &self.elements[e];
+        let p = |k: usize| Vector3::new(xl[3 * k], xl[3 * k + 1], xl[3 * k + 2]);
+        let (e1, e2) = (p(1) - p(0), p(2) - p(0));
+        let n = e1.cross(&e2);
+        let l = n.norm();
+        let ok = l > 0.0 && l.is_finite();
+        let nh = if ok { n / l } else { Vector3::zeros() };
+        let d: [Vector3<f64>; 3] = std::array::from_fn(|k| p(3 + k) - p(0));
+        let w: [f64; 3] = std::array::from_fn(|k| d[k].dot(&nh));
+        let a: [f64; 3] =
+            std::array::from_fn(|r| (0..3).map(|k| el.c[r][k] * w[k]).sum::<f64>() - el.rest[r]);
+        let kap = [2.0 * a[0], a[1], 2.0 * a[2]];
+        let tr = kap[0] + kap[2];
+        let wgt = el.stencil.weight;
+        let energy = wgt * bending_density(&kap, self.alpha, self.beta);
+        g.iter_mut().for_each(|v| *v = 0.0);
+        if !ok {
+            return energy;
+        }
+        let dk = [
+            2.0 * self.alpha * tr + 2.0 * self.beta * kap[0],
+            4.0 * self.beta * kap[1],
+            2.0 * self.alpha * tr + 2.0 * self.beta * kap[2],
+        ];
+        let gw: [f64; 3] = std::array::from_fn(|k| {
+            wgt * (dk[0] * 2.0 * el.c[0][k] + dk[1] * el.c[1][k] + dk[2] * 2.0 * el.c[2][k])
+        });
+        let mut q = Vector3::zeros();
+        let mut sum_gw = 0.0;
+        for k in 0..3 {
+            q += gw[k] * (d[k] - nh * nh.dot(&d[k])) / l;
+            sum_gw += gw[k];
+            for c in 0..3 {
+                g[3 * (3 + k) + c] += gw[k] * nh[c];
+            }
+        }
+        let (g1, g2) = (e2.cross(&q), q.cross(&e1));
+        for c in 0..3 {
+            g[3 + c] += g1[c];
+            g[6 + c] += g2[c];
+            g[c] += -g1[c] - g2[c] - sum_gw * nh[c];
+        }
+        energy
+    }
+
+    /// Energy and gradient of element `e` by dual numbers (the reference path).
+    pub fn energy_gradient_dual(&self, e: usize, xl: &[f64; 18], g: &mut [f64]) -> f64 {
+        dual_gradient(xl, |v| self.energy_generic(e, v), g)
+    }
+
     /// Element energy generic over dual numbers.
     pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> T {
         let k = self.curvature(e, x);
@@ -159,7 +219,7 @@ impl Term for QuadFitTerm {
     }
     fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
         let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        dual_gradient(&xl, |v| self.energy_generic(e, v), g)
+        self.energy_gradient_closed(e, &xl, g)
     }
     fn energy_gradient_hessian(
         &self,

@@ -13,13 +13,17 @@
 //! is measured as elements per deformation wavelength, `lambda / h` with
 //! `h = sqrt(2 × mean triangle area)` (the table's plates have `lambda = 500`,
 //! `h = 1000/n`). Cost is the measured wall time of one energy + gradient
-//! evaluation per degree of freedom, at the finest resolution of the table.
+//! evaluation plus one sparse-Hessian assembly (one Newton step's assembly),
+//! per degree of freedom, at the finest resolution timed (100 elements per
+//! edge, `docs/chapter2_cost.csv`, written by the same example; wall times on a
+//! shared machine are noisy, so treat costs as ratios within one run).
 
 use super::Bending;
 use crate::error::{DsmError, Result};
 use crate::mesh::{quality, MeshQuality, TriMesh};
 
 const TABLE: &str = include_str!("../../docs/chapter2.csv");
+const COSTS: &str = include_str!("../../docs/chapter2_cost.csv");
 /// Wavelength / plate side of the table's plate tests.
 const TABLE_EPW_PER_N: f64 = 500.0 / 1000.0;
 
@@ -78,7 +82,7 @@ pub struct Candidate {
     pub model: Bending,
     /// Expected |relative error| of the bending energy (dimensionless).
     pub expected_error: f64,
-    /// Measured seconds per energy+gradient evaluation per degree of freedom.
+    /// Measured seconds per (energy+gradient evaluation + sparse-Hessian assembly) per degree of freedom.
     pub cost_per_dof: f64,
 }
 
@@ -96,7 +100,7 @@ pub struct Recommendation {
     pub model: Bending,
     /// Its expected |relative error|.
     pub expected_error: f64,
-    /// Its cost (seconds per evaluation per DOF).
+    /// Its cost (seconds per gradient + Hessian assembly per DOF).
     pub cost_per_dof: f64,
     /// Whether `expected_error <= target`.
     pub meets_target: bool,
@@ -109,9 +113,7 @@ struct Entry {
     model: String,
     mesh: String,
     n: f64,
-    ndof: f64,
     err: f64,
-    secs: f64,
 }
 
 fn table() -> Vec<Entry> {
@@ -128,9 +130,7 @@ fn table() -> Vec<Entry> {
                 model: f[1].to_string(),
                 mesh: f[2].to_string(),
                 n: f[3].parse().ok()?,
-                ndof: f[4].parse().ok()?,
                 err: f[7].parse::<f64>().ok()?.abs(),
-                secs: f[8].parse().ok()?,
             })
         })
         .collect()
@@ -166,7 +166,24 @@ fn interp(pts: &[(f64, f64)], x: f64) -> f64 {
 pub fn expected(model: Bending, kind: MeshKind, epw: f64) -> Option<Candidate> {
     let t = table();
     let mut worst: Vec<(f64, f64)> = Vec::new();
-    let mut cost = (0.0, 0.0);
+    let mut cost = (0.0, f64::NAN);
+    for l in COSTS.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        if f.len() < 6 || f[0] != model.name() || f[1] != kind.name() {
+            continue;
+        }
+        let parsed = (
+            f[2].parse::<f64>(),
+            f[3].parse::<f64>(),
+            f[4].parse::<f64>(),
+            f[5].parse::<f64>(),
+        );
+        if let (Ok(n), Ok(ndof), Ok(g), Ok(h)) = parsed {
+            if n >= cost.0 {
+                cost = (n, (g + h) / ndof);
+            }
+        }
+    }
     for e in t
         .iter()
         .filter(|e| e.model == model.name() && e.mesh == kind.name())
@@ -179,11 +196,8 @@ pub fn expected(model: Bending, kind: MeshKind, epw: f64) -> Option<Candidate> {
             Some(p) => p.1 = p.1.max(e.err),
             None => worst.push((x, e.err)),
         }
-        if e.n >= cost.0 {
-            cost = (e.n, e.secs / e.ndof);
-        }
     }
-    if worst.is_empty() {
+    if worst.is_empty() || cost.1.is_nan() {
         return None;
     }
     worst.sort_by(|a, b| a.0.total_cmp(&b.0));
