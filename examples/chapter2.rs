@@ -6,7 +6,8 @@
 //!
 //! Run: `cargo run --release --example chapter2` (add `-- --quick` for a short
 //! run). Writes `docs/chapter2.csv`, `docs/chapter2_cost.csv` and
-//! `docs/chapter2_*.png`. `-- --recommend` prints the model recommendation for
+//! `docs/chapter2_*.png` (cost chart: colour = model, marker = mesh: circle
+//! equilateral, triangle regular, cross irregular). `-- --recommend` prints the model recommendation for
 //! the three mesh types from the table compiled into the library (rebuild
 //! after regenerating the table).
 //!
