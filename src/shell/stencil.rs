@@ -14,7 +14,8 @@
 //! well-posed fit, and adds no ghost node whose position would have to be
 //! invented (a reflected ghost makes the boundary edge artificially flat and
 //! biases free edges; dropping the triangle loses O(h) of the energy).
-//! A mesh without any interior triangle is an error.
+//! A mesh without any interior triangle is an error; a connected component
+//! without one (e.g. a detached sliver) carries no bending energy.
 
 use std::collections::{HashMap, VecDeque};
 
