@@ -405,6 +405,12 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
             )?;
             if alpha == 0.2 && lambda == 5.0 {
                 plot_energy_apex(&args.out.join("snap_fig3_8.png"), &cap, &o)?;
+                let states = [
+                    ("A: natural", cap.problem.reference_free()),
+                    ("B: transition", n.images[n.ts_index].clone()),
+                    ("C: inverted", o.inverted.clone().unwrap()),
+                ];
+                plot_states(&args.out.join("snap_fig3_9.png"), &cap, &states)?;
             }
         }
         results.push((alpha, lambda, o));
@@ -619,6 +625,80 @@ fn plot_regimes(path: &Path, results: &[(f64, f64, Outcome)]) -> PlotResult {
         5,
         BLACK.into(),
     ))?;
+    root.present()?;
+    Ok(())
+}
+
+/// Fig. 3.9: top views of states coloured by radial displacement, with their
+/// x–z profiles (nodes near y = 0), rendered from the same data as the `.vtu` files.
+fn plot_states(path: &Path, cap: &Cap, states: &[(&str, Vec<f64>)]) -> PlotResult {
+    let zc = -R * cap.alpha.cos();
+    let xs: Vec<Vec<f64>> = states
+        .iter()
+        .map(|(_, y)| cap.problem.expand(y).unwrap())
+        .collect();
+    let radial = |x: &[f64], i: usize| {
+        (x[3 * i].powi(2) + x[3 * i + 1].powi(2) + (x[3 * i + 2] - zc).powi(2)).sqrt() - R
+    };
+    let n = cap.mesh.nnode();
+    let umin = xs
+        .iter()
+        .flat_map(|x| (0..n).map(move |i| radial(x, i)))
+        .fold(0.0, f64::min);
+    let umax = xs
+        .iter()
+        .flat_map(|x| (0..n).map(move |i| radial(x, i)))
+        .fold(0.0, f64::max);
+    let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (top, bottom) = root.split_vertically(420);
+    let a = R * cap.alpha.sin() * 1.05;
+    for ((panel, (name, _)), x) in top.split_evenly((1, 3)).iter().zip(states).zip(&xs) {
+        let mut ch = ChartBuilder::on(panel)
+            .caption(
+                format!("{name}: radial displacement [{umin:.2}, {umax:.2}]"),
+                ("sans-serif", 15),
+            )
+            .margin(8)
+            .build_cartesian_2d(-a..a, -a..a)?;
+        ch.draw_series(cap.mesh.triangles.iter().map(|t| {
+            let u = t.iter().map(|&i| radial(x, i)).sum::<f64>() / 3.0;
+            let c = ViridisRGB::get_color_normalized(u, umin, umax.max(umin + 1e-12));
+            Polygon::new(
+                t.iter()
+                    .map(|&i| (x[3 * i], x[3 * i + 1]))
+                    .collect::<Vec<_>>(),
+                c.filled(),
+            )
+        }))?;
+    }
+    let h = cap.height * 1.2;
+    let mut ch = ChartBuilder::on(&bottom)
+        .caption(
+            "profiles (nodes with |y| < element size)",
+            ("sans-serif", 15),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(-a..a, -h..h)?;
+    ch.configure_mesh().x_desc("x").y_desc("z").draw()?;
+    let hy = R * cap.alpha / 14.0;
+    for (k, ((name, _), x)) in states.iter().zip(&xs).enumerate() {
+        let c = Palette99::pick(k).to_rgba();
+        let mut pts: Vec<(f64, f64)> = (0..n)
+            .filter(|&i| x[3 * i + 1].abs() < 0.5 * hy)
+            .map(|i| (x[3 * i], x[3 * i + 2]))
+            .collect();
+        pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+        ch.draw_series(LineSeries::new(pts, c))?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    ch.configure_series_labels()
+        .background_style(WHITE)
+        .border_style(BLACK)
+        .draw()?;
     root.present()?;
     Ok(())
 }
