@@ -6,6 +6,7 @@
 #   make test                 the C and Fortran link tests (against a staged install, shared
 #                             and static, and under valgrind), then cargo test --release
 #   make linktest             the link tests alone
+#   make setup                install missing Debian packages (scripts/setup.sh)
 #   make demo                 cargo run --release --example demo
 #   make bench-ffi            timing table of the C ABI at ~1k, 10k, 100k nodes
 CARGO ?= cargo
@@ -27,7 +28,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all lib fortran install test linktest linktest-programs demo bench-ffi clean-build
+.PHONY: all setup lib fortran install test linktest linktest-programs demo bench-ffi clean-build
 
 all: lib fortran
 
@@ -86,6 +87,10 @@ linktest-programs: all
 # The link tests alone (programs + the Rust comparison of the Fortran results).
 linktest: linktest-programs
 	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release --test ffi_link -- --nocapture
+
+# Install the Debian packages the build and tests need, when missing.
+setup:
+	scripts/setup.sh
 
 demo:
 	$(CARGO) run --release --example demo

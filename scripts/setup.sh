@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs what dsm's build, examples and tests need on a fresh Debian machine,
+# and only what is missing (one `apt-get update` at most). Needs root for apt.
+set -euo pipefail
+need=()
+command -v make >/dev/null 2>&1 || need+=(make)
+command -v cc >/dev/null 2>&1 || need+=(gcc)
+command -v gcc-ar >/dev/null 2>&1 || need+=(gcc)        # archive tool for libdsm.a (see Makefile)
+command -v gfortran >/dev/null 2>&1 || need+=(gfortran)
+command -v pkg-config >/dev/null 2>&1 || need+=(pkg-config)
+command -v valgrind >/dev/null 2>&1 || need+=(valgrind)
+# LAPACK dsyev for the Fortran link test
+dpkg -s libopenblas-dev >/dev/null 2>&1 || need+=(libopenblas-dev)
+# plotters (examples that draw PNG charts) links fontconfig/freetype and needs a font
+dpkg -s libfontconfig1-dev >/dev/null 2>&1 || need+=(libfontconfig1-dev)
+dpkg -s libfreetype-dev >/dev/null 2>&1 || dpkg -s libfreetype6-dev >/dev/null 2>&1 || need+=(libfreetype-dev)
+dpkg -s fonts-dejavu-core >/dev/null 2>&1 || need+=(fonts-dejavu-core)
+if [ ${#need[@]} -gt 0 ]; then
+  echo "setup: installing ${need[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${need[@]}"
+fi
+command -v cargo >/dev/null 2>&1 || { echo "setup: cargo (Rust toolchain) is required" >&2; exit 1; }
+echo "setup: ok"
