@@ -395,12 +395,12 @@ fn sparse_table(scenes: &[Scene], hyper_dual_max_nodes: usize) {
         });
         let mut sp = SparseHessian::new(model.sparse_pattern());
         let nnz = sp.values().len();
-        let t_all = time_min(2, 0.5, || model.hessian_sparse(&scene.x, &mut sp).unwrap());
+        let t_all = time_min(4, 0.5, || model.hessian_sparse(&scene.x, &mut sp).unwrap());
         let per = |parts: Parts, method: HessianMethod| {
             let mut m = scene.model(parts);
             m.set_hessian_method(method);
             let mut h = SparseHessian::new(m.sparse_pattern());
-            let t = time_min(2, 0.5, || m.hessian_sparse(&scene.x, &mut h).unwrap());
+            let t = time_min(4, 0.5, || m.hessian_sparse(&scene.x, &mut h).unwrap());
             ns(t, scene.elements(parts))
         };
         let bond_ns = per(Parts::Bonds, HessianMethod::Fastest);
@@ -424,6 +424,56 @@ fn sparse_table(scenes: &[Scene], hyper_dual_max_nodes: usize) {
             fmt_opt(hd, 0),
             t_hvp * 1e3,
             ns(t_hvp, scene.elements(Parts::All)),
+        );
+    }
+}
+
+/// Where the sparse refill spends its time: element kernels alone (no
+/// scatter), zeroing an `nnz` array, the finiteness scan, and the whole refill.
+fn sparse_breakdown(scenes: &[Scene]) {
+    println!("\n## Sparse refill breakdown (1 thread), ms\n");
+    println!("| mesh | nodes | kernels only | zero nnz values | finiteness scan | full refill |");
+    println!("|---|---:|---:|---:|---:|---:|");
+    for scene in scenes {
+        let model = scene.model(Parts::All);
+        let mut sp = SparseHessian::new(model.sparse_pattern());
+        let nnz = sp.values().len();
+        let t_kernel = time_min(2, 0.5, || {
+            let mut g = [0.0; 12];
+            let mut h = [0.0; 144];
+            let mut acc = 0.0;
+            for t in model.terms() {
+                let k = t.nodes_per_element();
+                for e in 0..t.len() {
+                    acc += t.energy_gradient_hessian(
+                        e,
+                        &scene.x,
+                        HessianMethod::Fastest,
+                        &mut g[..3 * k],
+                        &mut h[..9 * k * k],
+                    );
+                    acc += h[0];
+                }
+            }
+            std::hint::black_box(acc);
+        });
+        let mut buf = vec![1.0f64; nnz];
+        let t_zero = time_min(2, 0.5, || {
+            buf.fill(0.0);
+            std::hint::black_box(&buf);
+        });
+        let t_scan = time_min(2, 0.5, || {
+            std::hint::black_box(buf.iter().all(|v| v.is_finite()));
+        });
+        let t_all = time_min(4, 0.5, || model.hessian_sparse(&scene.x, &mut sp).unwrap());
+        println!(
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            scene.name,
+            scene.nnode,
+            t_kernel * 1e3,
+            t_zero * 1e3,
+            t_scan * 1e3,
+            t_all * 1e3
         );
     }
 }
@@ -481,7 +531,8 @@ fn main() {
             .and_then(|i| args.get(i + 1))
             .cloned()
     };
-    // --only eg|sparse|dense, --sizes 1000,100000 (energy+gradient / sparse sizes)
+    // --only eg|sparse|dense, --sizes 1000,100000 (energy+gradient / sparse sizes),
+    // --hd-max N (largest mesh for the hyper-dual sparse column; default 100000)
     let only = value("--only");
     let run = |section: &str| only.as_deref().is_none_or(|o| o == section);
     let custom_sizes: Option<Vec<usize>> =
@@ -507,7 +558,12 @@ fn main() {
     }
     if run("sparse") {
         let scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
-        sparse_table(&scenes, 100_000);
+        let hd_max = value("--hd-max").map_or(100_000, |v| v.parse().expect("--hd-max"));
+        sparse_table(&scenes, hd_max);
+    }
+    if run("breakdown") {
+        let scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
+        sparse_breakdown(&scenes);
     }
     if run("dense") {
         let dense_sizes: &[usize] = if quick {

@@ -276,16 +276,12 @@ impl Model {
                             if !owned.contains(&nb) {
                                 continue;
                             }
-                            for db in 0..3 {
-                                let col = &hl[m * (3 * b + db)..m * (3 * b + db + 1)];
-                                let base = pattern.column_base(nb, db) - offset;
-                                for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
-                                    let at = base + 3 * p as usize;
-                                    let dst = &mut piece[at..at + 3];
-                                    for da in 0..3 {
-                                        dst[da] += col[3 * a + da];
-                                    }
-                                }
+                            // node nb's three columns start at base, base + stride, base + 2 stride
+                            let (base, stride) = pattern.node_columns(nb);
+                            let base = base - offset;
+                            let cols = &hl[3 * m * b..3 * m * (b + 1)];
+                            for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
+                                add_block(piece, base + 3 * p as usize, stride, cols, m, 3 * a);
                             }
                         }
                     }
@@ -388,6 +384,21 @@ impl Model {
                 "{what} has {got} entries, expected {want}"
             )))
         }
+    }
+}
+
+/// Adds the 3 x 3 block at rows `r..r + 3` of the three `m`-long columns
+/// `cols` into `dst[at..at + 3]`, `dst[at + stride..]`, `dst[at + 2 stride..]`.
+#[inline(always)]
+fn add_block(dst: &mut [f64], at: usize, stride: usize, cols: &[f64], m: usize, r: usize) {
+    for db in 0..3 {
+        let src: &[f64; 3] = cols[m * db + r..m * db + r + 3].try_into().expect("3 rows");
+        let out: &mut [f64; 3] = (&mut dst[at + db * stride..at + db * stride + 3])
+            .try_into()
+            .expect("3 rows");
+        out[0] += src[0];
+        out[1] += src[1];
+        out[2] += src[2];
     }
 }
 

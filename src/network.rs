@@ -8,7 +8,7 @@
 use std::ops::Range;
 
 use crate::error::{check_finite, DsmError, Result};
-use crate::kernels::{bond, dihedral, dihedral_fast, dihedral_hessian};
+use crate::kernels::{bond, bond_fast, dihedral, dihedral_fast, dihedral_hessian};
 use crate::model::Model;
 use crate::term::{node, HessianMethod, Term};
 
@@ -82,11 +82,11 @@ impl Term for BondTerm {
     ) -> f64 {
         let [i, j] = self.nodes[e];
         let (ks, r0) = self.params(e);
+        if method == HessianMethod::Fastest {
+            return bond_fast::energy_gradient_hessian_into(xyz(x, i), xyz(x, j), ks, r0, g, h);
+        }
         let (xi, xj) = (node(x, i), node(x, j));
-        let (en, gl, hl) = match method {
-            HessianMethod::Fastest => bond::energy_gradient_hessian(&xi, &xj, ks, r0),
-            HessianMethod::HyperDual => bond::energy_gradient_hessian_dual(&xi, &xj, ks, r0),
-        };
+        let (en, gl, hl) = bond::energy_gradient_hessian_dual(&xi, &xj, ks, r0);
         g.copy_from_slice(gl.as_slice());
         h.copy_from_slice(hl.as_slice());
         en
@@ -219,11 +219,15 @@ impl Term for DihedralTerm {
         g: &mut [f64],
         h: &mut [f64],
     ) -> f64 {
-        let (kb, phi0) = self.params(e);
         let xs = self.gather(e, x);
         if method == HessianMethod::Fastest {
-            return dihedral_hessian::energy_gradient_hessian_into(&xs, kb, phi0, g, h);
+            let t = self.types[e];
+            let (sin0, cos0) = self.sin_cos_phi0[t];
+            return dihedral_hessian::energy_gradient_hessian_into_sc(
+                &xs, self.kb[t], sin0, cos0, g, h,
+            );
         }
+        let (kb, phi0) = self.params(e);
         let (en, gl, hl) = dihedral::energy_gradient_hessian_dual(&xs, kb, phi0);
         g.copy_from_slice(gl.as_slice());
         h.copy_from_slice(hl.as_slice());

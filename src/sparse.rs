@@ -10,6 +10,10 @@
 
 use crate::term::Term;
 
+/// Local node indices are packed below this factor (elements have at most
+/// [`crate::model::MAX_NODES`] nodes).
+const MAX_LOCAL: usize = crate::model::MAX_NODES;
+
 /// The CSC pattern of a model's Hessian and the scatter table of its elements.
 #[derive(Clone, Debug)]
 pub struct SparsePattern {
@@ -24,47 +28,88 @@ pub struct SparsePattern {
 
 impl SparsePattern {
     /// Builds the pattern for `ndof = 3 nnode` degrees of freedom from the model's terms.
+    ///
+    /// O(total element-node incidences) time, no per-node allocation: a CSR
+    /// node → (element, local node) incidence is built by counting sort; each
+    /// node's neighbour list is then collected with a marker array (sorted, it
+    /// is short) and each element's block positions are read from a slot array.
     pub fn new(ndof: usize, terms: &[Box<dyn Term>]) -> Self {
         let nnode = ndof / 3;
-        let mut nbrs: Vec<Vec<usize>> = (0..nnode).map(|n| vec![n]).collect();
+        // First position-table entry of each term, and its nodes per element.
+        let mut term_start = Vec::with_capacity(terms.len());
+        let mut total = 0usize;
+        for t in terms {
+            term_start.push(total);
+            total += t.len() * t.nodes_per_element().pow(2);
+        }
+        // Incidence CSR: for node n, entries inc[inc_ptr[n]..inc_ptr[n + 1]]
+        // are (term, element, local index) packed as (term, element * 8 + local).
+        let mut inc_ptr = vec![0usize; nnode + 1];
         for t in terms {
             for e in 0..t.len() {
-                let nodes = t.nodes(e);
-                for &b in nodes {
-                    nbrs[b].extend_from_slice(nodes);
+                for &n in t.nodes(e) {
+                    inc_ptr[n + 1] += 1;
                 }
             }
         }
-        for list in &mut nbrs {
-            list.sort_unstable();
-            list.dedup();
+        for n in 0..nnode {
+            inc_ptr[n + 1] += inc_ptr[n];
         }
+        let mut fill = inc_ptr.clone();
+        let mut inc: Vec<(u32, usize)> = vec![(0, 0); inc_ptr[nnode]];
+        for (ti, t) in terms.iter().enumerate() {
+            for e in 0..t.len() {
+                for (b, &n) in t.nodes(e).iter().enumerate() {
+                    inc[fill[n]] = (ti as u32, e * MAX_LOCAL + b);
+                    fill[n] += 1;
+                }
+            }
+        }
+        drop(fill);
         let mut nbr_ptr = Vec::with_capacity(nnode + 1);
-        nbr_ptr.push(0);
-        for list in &nbrs {
-            nbr_ptr.push(nbr_ptr.last().unwrap() + list.len());
+        nbr_ptr.push(0usize);
+        let mut nbr: Vec<usize> = Vec::with_capacity(8 * nnode);
+        let mut positions = vec![0u32; total];
+        let mut mark = vec![usize::MAX; nnode];
+        let mut slot = vec![0u32; nnode];
+        for n in 0..nnode {
+            let start = nbr.len();
+            mark[n] = n;
+            nbr.push(n);
+            for &(ti, code) in &inc[inc_ptr[n]..inc_ptr[n + 1]] {
+                for &a in terms[ti as usize].nodes(code / MAX_LOCAL) {
+                    if mark[a] != n {
+                        mark[a] = n;
+                        nbr.push(a);
+                    }
+                }
+            }
+            nbr[start..].sort_unstable();
+            for (p, &a) in nbr[start..].iter().enumerate() {
+                slot[a] = p as u32;
+            }
+            for &(ti, code) in &inc[inc_ptr[n]..inc_ptr[n + 1]] {
+                let t = &terms[ti as usize];
+                let k = t.nodes_per_element();
+                let (e, b) = (code / MAX_LOCAL, code % MAX_LOCAL);
+                let at = term_start[ti as usize] + e * k * k + b * k;
+                for (a, &na) in t.nodes(e).iter().enumerate() {
+                    positions[at + a] = slot[na];
+                }
+            }
+            nbr_ptr.push(nbr.len());
         }
+        drop((inc, mark, slot));
         let mut col_ptr = Vec::with_capacity(ndof + 1);
-        let mut row_idx = Vec::with_capacity(9 * nbr_ptr[nnode]);
+        let mut row_idx = Vec::with_capacity(9 * nbr.len());
         col_ptr.push(0);
-        for list in &nbrs {
+        for n in 0..nnode {
+            let list = &nbr[nbr_ptr[n]..nbr_ptr[n + 1]];
             for _ in 0..3 {
                 for &m in list {
                     row_idx.extend_from_slice(&[3 * m, 3 * m + 1, 3 * m + 2]);
                 }
                 col_ptr.push(row_idx.len());
-            }
-        }
-        let mut positions = Vec::new();
-        for t in terms {
-            for e in 0..t.len() {
-                let nodes = t.nodes(e);
-                for &b in nodes {
-                    for &a in nodes {
-                        let pos = nbrs[b].binary_search(&a).expect("node in its own pattern");
-                        positions.push(pos as u32);
-                    }
-                }
             }
         }
         Self {
@@ -101,13 +146,13 @@ impl SparsePattern {
     pub(crate) fn node_value_start(&self, n: usize) -> usize {
         9 * self.nbr_ptr[n]
     }
-    /// Index in the value array of the first entry of column `3 b_node + db`:
-    /// entry `(3 a + da, 3 b_node + db)` is at `column_base(b_node, db) + 3 pos + da`,
-    /// where `pos` is node `a`'s block position in `b_node`'s columns.
+    /// Index in the value array of node `n`'s first column and the distance
+    /// between its columns (`3 deg(n)`): entry `(3 a + da, 3 n + db)` is at
+    /// `start + db * stride + 3 pos + da`, `pos` = node `a`'s block position.
     #[inline]
-    pub(crate) fn column_base(&self, b_node: usize, db: usize) -> usize {
-        let deg = self.nbr_ptr[b_node + 1] - self.nbr_ptr[b_node];
-        9 * self.nbr_ptr[b_node] + 3 * deg * db
+    pub(crate) fn node_columns(&self, n: usize) -> (usize, usize) {
+        let (lo, hi) = (self.nbr_ptr[n], self.nbr_ptr[n + 1]);
+        (9 * lo, 3 * (hi - lo))
     }
 }
 

@@ -120,6 +120,22 @@ pub fn energy_gradient_hessian_into(
     g: &mut [f64],
     h: &mut [f64],
 ) -> f64 {
+    let (sin0, cos0) = phi0.sin_cos();
+    energy_gradient_hessian_into_sc(x, kb, sin0, cos0, g, h)
+}
+
+/// As [`energy_gradient_hessian_into`], given `sin0 = sin(phi0)` and
+/// `cos0 = cos(phi0)` (precomputed per type by the assembly's fast path).
+/// Same results bit for bit as passing `phi0`.
+#[inline]
+pub fn energy_gradient_hessian_into_sc(
+    x: &HingeNodes,
+    kb: f64,
+    sin0: f64,
+    cos0: f64,
+    g: &mut [f64],
+    h: &mut [f64],
+) -> f64 {
     assert!(
         g.len() == 12 && h.len() == 144,
         "hinge gradient/Hessian slices must have 12/144 entries"
@@ -144,7 +160,6 @@ pub fn energy_gradient_hessian_into(
     let rabinv = (ra2inv * rb2inv).sqrt();
     let c = (a.dot(&b) * rabinv).clamp(-1.0, 1.0);
     let s = rg * rabinv * a.dot(&hv);
-    let (sin0, cos0) = phi0.sin_cos();
     let energy = kb * (1.0 + c * cos0 + s * sin0);
     // E'(phi) = -kb sin(phi - phi0), E''(phi) = -kb cos(phi - phi0)
     let de = -kb * (s * cos0 - c * sin0);

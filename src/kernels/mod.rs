@@ -11,6 +11,7 @@
 //! hyper-dual arithmetic; closed forms are checked against it in tests.
 
 pub mod bond;
+pub mod bond_fast;
 pub mod dihedral;
 pub mod dihedral_fast;
 pub mod dihedral_hessian;
