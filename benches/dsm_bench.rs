@@ -532,7 +532,8 @@ fn main() {
             .cloned()
     };
     // --only eg|sparse|dense, --sizes 1000,100000 (energy+gradient / sparse sizes),
-    // --hd-max N (largest mesh for the hyper-dual sparse column; default 100000)
+    // --hd-max N (largest mesh for the hyper-dual sparse column; default 100000),
+    // --dense-sizes 100,400 (dense Hessian sizes), --only breakdown (sparse refill parts)
     let only = value("--only");
     let run = |section: &str| only.as_deref().is_none_or(|o| o == section);
     let custom_sizes: Option<Vec<usize>> =
@@ -566,11 +567,16 @@ fn main() {
         sparse_breakdown(&scenes);
     }
     if run("dense") {
-        let dense_sizes: &[usize] = if quick {
-            &[100, 400]
-        } else {
-            &[100, 400, 1_000, 2_000]
-        };
+        let dense_sizes: Vec<usize> = value("--dense-sizes").map_or_else(
+            || {
+                if quick {
+                    vec![100, 400]
+                } else {
+                    vec![100, 400, 1_000, 2_000]
+                }
+            },
+            |s| s.split(',').map(|v| v.parse().expect("size")).collect(),
+        );
         let dense: Vec<Scene> = dense_sizes.iter().map(|&n| cylinder(n)).collect();
         dense_table(baseline.as_ref(), module.as_ref(), &dense);
     }

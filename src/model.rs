@@ -6,6 +6,8 @@
 //! component `d` — the same memory as the legacy `x(3*i-2:3*i)` for 1-based `i`.
 //! Dense Hessians are `ndof x ndof`, column-major (symmetric).
 
+use std::sync::Mutex;
+
 use crate::error::{check_finite, DsmError, Result, Status};
 use crate::sparse::{SparseHessian, SparsePattern};
 use crate::term::{HessianMethod, Term};
@@ -35,6 +37,10 @@ pub struct Model {
     terms: Vec<Box<dyn Term>>,
     hessian_method: HessianMethod,
     threads: Threads,
+    /// Reused `ndof` work array of [`Model::energy_gradient`] (a fresh
+    /// multi-megabyte allocation per call costs page faults at 100k nodes).
+    /// Taken with `try_lock`: concurrent callers fall back to a new array.
+    scratch: Mutex<Vec<f64>>,
 }
 
 impl Model {
@@ -45,6 +51,7 @@ impl Model {
             terms: Vec::new(),
             hessian_method: HessianMethod::default(),
             threads: Threads::default(),
+            scratch: Mutex::new(Vec::new()),
         }
     }
 
@@ -158,11 +165,15 @@ impl Model {
     pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> Result<f64> {
         self.check_coordinates("x", x)?;
         self.check_len("gradient", g.len(), self.ndof())?;
-        let mut grad = vec![0.0; self.ndof()];
-        let energy = parallel::energy_gradient(&self.threads, &self.terms, x, &mut grad);
+        let mut guard = self.scratch.try_lock().ok();
+        let mut own = Vec::new();
+        let grad: &mut Vec<f64> = guard.as_deref_mut().unwrap_or(&mut own);
+        grad.clear();
+        grad.resize(self.ndof(), 0.0);
+        let energy = parallel::energy_gradient(&self.threads, &self.terms, x, grad);
         self.check_output("energy", &[energy])?;
-        self.check_output("gradient", &grad)?;
-        g.copy_from_slice(&grad);
+        self.check_output("gradient", grad)?;
+        g.copy_from_slice(grad);
         Ok(energy)
     }
 
