@@ -6,6 +6,8 @@
 //! component `d` — the same memory as the legacy `x(3*i-2:3*i)` for 1-based `i`.
 //! Dense Hessians are `ndof x ndof`, column-major (symmetric).
 
+use std::sync::Mutex;
+
 use crate::error::{check_finite, DsmError, Result, Status};
 use crate::sparse::{SparseHessian, SparsePattern};
 use crate::term::{HessianMethod, Term};
@@ -35,6 +37,10 @@ pub struct Model {
     terms: Vec<Box<dyn Term>>,
     hessian_method: HessianMethod,
     threads: Threads,
+    /// Reused `ndof` work array of [`Model::energy_gradient`] (a fresh
+    /// multi-megabyte allocation per call costs page faults at 100k nodes).
+    /// Taken with `try_lock`: concurrent callers fall back to a new array.
+    scratch: Mutex<Vec<f64>>,
 }
 
 impl Model {
@@ -45,6 +51,7 @@ impl Model {
             terms: Vec::new(),
             hessian_method: HessianMethod::default(),
             threads: Threads::default(),
+            scratch: Mutex::new(Vec::new()),
         }
     }
 
@@ -158,11 +165,15 @@ impl Model {
     pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> Result<f64> {
         self.check_coordinates("x", x)?;
         self.check_len("gradient", g.len(), self.ndof())?;
-        let mut grad = vec![0.0; self.ndof()];
-        let energy = parallel::energy_gradient(&self.threads, &self.terms, x, &mut grad);
+        let mut guard = self.scratch.try_lock().ok();
+        let mut own = Vec::new();
+        let grad: &mut Vec<f64> = guard.as_deref_mut().unwrap_or(&mut own);
+        grad.clear();
+        grad.resize(self.ndof(), 0.0);
+        let energy = parallel::energy_gradient(&self.threads, &self.terms, x, grad);
         self.check_output("energy", &[energy])?;
-        self.check_output("gradient", &grad)?;
-        g.copy_from_slice(&grad);
+        self.check_output("gradient", grad)?;
+        g.copy_from_slice(grad);
         Ok(energy)
     }
 
@@ -276,16 +287,12 @@ impl Model {
                             if !owned.contains(&nb) {
                                 continue;
                             }
-                            for db in 0..3 {
-                                let col = &hl[m * (3 * b + db)..m * (3 * b + db + 1)];
-                                let base = pattern.column_base(nb, db) - offset;
-                                for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
-                                    let at = base + 3 * p as usize;
-                                    let dst = &mut piece[at..at + 3];
-                                    for da in 0..3 {
-                                        dst[da] += col[3 * a + da];
-                                    }
-                                }
+                            // node nb's three columns start at base, base + stride, base + 2 stride
+                            let (base, stride) = pattern.node_columns(nb);
+                            let base = base - offset;
+                            let cols = &hl[3 * m * b..3 * m * (b + 1)];
+                            for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
+                                add_block(piece, base + 3 * p as usize, stride, cols, m, 3 * a);
                             }
                         }
                     }
@@ -388,6 +395,21 @@ impl Model {
                 "{what} has {got} entries, expected {want}"
             )))
         }
+    }
+}
+
+/// Adds the 3 x 3 block at rows `r..r + 3` of the three `m`-long columns
+/// `cols` into `dst[at..at + 3]`, `dst[at + stride..]`, `dst[at + 2 stride..]`.
+#[inline(always)]
+fn add_block(dst: &mut [f64], at: usize, stride: usize, cols: &[f64], m: usize, r: usize) {
+    for db in 0..3 {
+        let src: &[f64; 3] = cols[m * db + r..m * db + r + 3].try_into().expect("3 rows");
+        let out: &mut [f64; 3] = (&mut dst[at + db * stride..at + db * stride + 3])
+            .try_into()
+            .expect("3 rows");
+        out[0] += src[0];
+        out[1] += src[1];
+        out[2] += src[2];
     }
 }
 
