@@ -142,7 +142,7 @@ fn factor_shifted(
     sigma: f64,
 ) -> Option<faer::sparse::linalg::solvers::Llt<usize, f64>> {
     let mut m = h.clone();
-    let sym = h.symbolic().clone();
+    let sym = h.symbolic();
     let (cp, ri) = (sym.col_ptr(), sym.row_idx());
     let vals = m.val_mut();
     for j in 0..cp.len() - 1 {
