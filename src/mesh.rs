@@ -196,8 +196,10 @@ impl XorShift {
 /// An unstructured flat `lx x ly` rectangle ("irregular" mesh, thesis Fig. 2.5c):
 /// an `nx x ny` lattice whose nodes are jittered by up to `jitter` (fraction of
 /// the spacing, clamped to `[0, 0.35]` so no triangle inverts; boundary nodes
-/// move only along their edge, corners not at all), each cell cut along a
-/// random diagonal. Deterministic for a given `seed`. Node ids and orientation
+/// move only along their edge, corners not at all), each cell cut along its
+/// shorter diagonal, then made Delaunay by Lawson edge flips
+/// ([`delaunay_flip`]), so angles stay reasonable while valences vary (4–8).
+/// Deterministic for a given `seed`. Node ids and orientation
 /// as [`rectangle_regular`].
 pub fn rectangle_irregular(
     nx: usize,
@@ -228,7 +230,11 @@ pub fn rectangle_irregular(
     for j in 0..ny {
         for i in 0..nx {
             let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-            if rng.next_f64() < 0.5 {
+            let d2 = |p: usize, q: usize| {
+                let (u, v) = (mesh.points[p], mesh.points[q]);
+                (u[0] - v[0]).powi(2) + (u[1] - v[1]).powi(2)
+            };
+            if d2(a, c) <= d2(b, d) {
                 mesh.triangles.push([a, b, c]);
                 mesh.triangles.push([a, c, d]);
             } else {
@@ -237,7 +243,80 @@ pub fn rectangle_irregular(
             }
         }
     }
+    delaunay_flip(&mut mesh);
     mesh
+}
+
+/// Lawson flips: makes a flat (z = 0), consistently CCW-oriented manifold
+/// triangulation Delaunay by flipping every interior edge whose opposite vertex
+/// lies inside the neighbouring circumcircle, until none does (at most 1000
+/// passes). Keeps nodes, the outline and the orientation. Returns the number of flips.
+pub fn delaunay_flip(mesh: &mut TriMesh) -> usize {
+    use std::collections::HashMap;
+    let p = |m: &TriMesh, i: usize| (m.points[i][0], m.points[i][1]);
+    // > 0 when d is strictly inside the circumcircle of CCW (a, b, c)
+    let incircle = |a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)| {
+        let (ax, ay, bx, by, cx, cy) = (
+            a.0 - d.0,
+            a.1 - d.1,
+            b.0 - d.0,
+            b.1 - d.1,
+            c.0 - d.0,
+            c.1 - d.1,
+        );
+        (ax * ax + ay * ay) * (bx * cy - cx * by) - (bx * bx + by * by) * (ax * cy - cx * ay)
+            + (cx * cx + cy * cy) * (ax * by - bx * ay)
+    };
+    let orient = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| {
+        (b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1)
+    };
+    let mut flips = 0;
+    for _ in 0..1000 {
+        let mut owner: HashMap<(usize, usize), usize> = HashMap::new();
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                owner.insert((tri[k], tri[(k + 1) % 3]), t);
+            }
+        }
+        let mut touched = vec![false; mesh.triangles.len()];
+        let mut changed = 0;
+        for t1 in 0..mesh.triangles.len() {
+            for k in 0..3 {
+                if touched[t1] {
+                    break;
+                }
+                let tri = mesh.triangles[t1];
+                let (i, j, w1) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                let Some(&t2) = owner.get(&(j, i)) else {
+                    continue;
+                };
+                if touched[t2] {
+                    continue;
+                }
+                let w2 = *mesh.triangles[t2]
+                    .iter()
+                    .find(|&&n| n != i && n != j)
+                    .unwrap();
+                let (pi, pj, pw1, pw2) = (p(mesh, i), p(mesh, j), p(mesh, w1), p(mesh, w2));
+                let scale = (pi.0 - pj.0).powi(2) + (pi.1 - pj.1).powi(2);
+                if incircle(pi, pj, pw1, pw2) > 1e-12 * scale * scale
+                    && orient(pi, pw2, pw1) > 0.0
+                    && orient(pw2, pj, pw1) > 0.0
+                {
+                    mesh.triangles[t1] = [i, w2, w1];
+                    mesh.triangles[t2] = [w2, j, w1];
+                    touched[t1] = true;
+                    touched[t2] = true;
+                    changed += 1;
+                }
+            }
+        }
+        flips += changed;
+        if changed == 0 {
+            break;
+        }
+    }
+    flips
 }
 
 /// Bends a flat mesh in the `z = 0` plane isometrically onto a cylinder of
@@ -311,38 +390,73 @@ fn ring_mesh(radii: &[f64], counts: &[usize]) -> (Vec<[f64; 2]>, Vec<[usize; 3]>
 }
 
 /// A spherical cap with a **circular** outline: sphere radius `radius`,
-/// half-opening angle `alpha` (radians, `0 < alpha <= pi/2` recommended),
-/// `rings` rings of nodes around the apex (ring `k` at polar angle
-/// `alpha k / rings` with `6 k` nodes), near-equilateral triangles. The apex
-/// is node 0 at `(0, 0, radius (1 - cos alpha))` on the +z axis, the base
-/// circle lies in `z = 0`; triangles are CCW seen from outside the sphere.
-/// Returns the mesh and the 0-based ids of the boundary (outermost ring) nodes, in angular order.
+/// half-opening angle `alpha` (radians, `0 < alpha <= pi/2` recommended) and
+/// `rings` rings of nodes around the apex. It is the hexagonal lattice patch of
+/// [`hexagon`] (every interior node has valence 6) with hexagon ring `k`
+/// mapped to the circle of polar angle `alpha k / rings`, arc length along the
+/// hexagon's perimeter mapped to azimuth: near-equilateral triangles.
+/// Node 0 is the apex at `(0, 0, radius (1 - cos alpha))` on the +z axis;
+/// nodes are ordered by ring, then azimuth; the base circle lies in `z = 0`;
+/// triangles are CCW seen from outside the sphere. Returns the mesh and the
+/// 0-based ids of the boundary (outermost ring) nodes, in azimuthal order.
 pub fn spherical_cap_circular(rings: usize, radius: f64, alpha: f64) -> (TriMesh, Vec<usize>) {
     let rings = rings.max(1);
-    let radii: Vec<f64> = (0..=rings)
-        .map(|k| alpha * k as f64 / rings as f64)
-        .collect();
-    let counts: Vec<usize> = (0..=rings)
-        .map(|k| if k == 0 { 1 } else { 6 * k })
-        .collect();
-    let (polar, triangles) = ring_mesh(&radii, &counts);
-    let points = polar
+    let hex = hexagon(rings);
+    // (ring, azimuth) of each lattice node
+    let polar: Vec<(usize, f64)> = hex
+        .points
         .iter()
-        .map(|&[t, p]| {
+        .map(|&[x, y, _]| {
+            let ang = y.atan2(x).rem_euclid(2.0 * PI);
+            let kf = (x * x + y * y).sqrt();
+            if kf < 1e-9 {
+                return (0, 0.0);
+            }
+            // hex distance from the axial coordinates
+            let s = (y * 2.0 / 3f64.sqrt()).round();
+            let q = (x - 0.5 * s).round();
+            let k = q.abs().max(s.abs()).max((q + s).abs()) as usize;
+            let j = ((ang / (PI / 3.0)).floor() as usize).min(5);
+            let corner = |j: usize| {
+                let t = PI / 3.0 * j as f64;
+                [k as f64 * t.cos(), k as f64 * t.sin()]
+            };
+            let (c0, c1) = (corner(j), corner(j + 1));
+            let f = ((x - c0[0]).hypot(y - c0[1]) / (c1[0] - c0[0]).hypot(c1[1] - c0[1]))
+                .clamp(0.0, 1.0);
+            (k, PI / 3.0 * (j as f64 + f))
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..hex.nnode()).collect();
+    order.sort_by(|&a, &b| {
+        polar[a].0.cmp(&polar[b].0).then(
+            polar[a]
+                .1
+                .partial_cmp(&polar[b].1)
+                .unwrap_or(std::cmp::Ordering::Equal),
+        )
+    });
+    let mut new_id = vec![0usize; hex.nnode()];
+    for (n, &o) in order.iter().enumerate() {
+        new_id[o] = n;
+    }
+    let points = order
+        .iter()
+        .map(|&o| {
+            let (k, phi) = polar[o];
+            let t = alpha * k as f64 / rings as f64;
             let (st, ct) = t.sin_cos();
             [
-                radius * st * p.cos(),
-                radius * st * p.sin(),
+                radius * st * phi.cos(),
+                radius * st * phi.sin(),
                 radius * (ct - alpha.cos()),
             ]
         })
         .collect();
+    let triangles = hex.triangles.iter().map(|t| t.map(|n| new_id[n])).collect();
     let nb = 6 * rings;
-    let first = polar.len() - nb;
-    (
-        TriMesh { points, triangles },
-        (first..polar.len()).collect(),
-    )
+    let n = hex.nnode();
+    (TriMesh { points, triangles }, (n - nb..n).collect())
 }
 
 /// A flat annulus in `z = 0` with inner radius `r_inner`, outer radius
