@@ -290,9 +290,31 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
             "  string: barrier {:.6e}, {} iterations, converged {}",
             sr.barrier, sr.iterations, sr.converged
         );
+        let mut nr = nr;
+        if !nr.converged {
+            // L-BFGS on the NEB force can run away (seen for α = 0.6, λ_d = 6):
+            // restart NEB from the string's path with FIRE (not independent of the string)
+            eprintln!("  NEB did not converge: restarting it from the string path with FIRE");
+            let fopt = neb::NebOptions {
+                optimizer: PathOptimizer::Fire(dsm::solve::fire::FireOptions {
+                    dt: 0.002,
+                    dt_max: 0.02,
+                    max_step: 0.01 * cap.t,
+                    ..Default::default()
+                }),
+                max_iterations: 20_000,
+                ..nopt
+            };
+            nr = neb::run(&cap.problem, sr.images.clone(), &fopt)?;
+            eprintln!(
+                "  NEB (restart): barrier {:.6e}, {} iterations, converged {}",
+                nr.barrier, nr.iterations, nr.converged
+            );
+        }
+        let ts = if nr.converged { &nr } else { &sr };
         let sc = saddle::check(
             &cap.problem,
-            &nr.images[nr.ts_index],
+            &ts.images[ts.ts_index],
             &saddle::SaddleOptions {
                 dense_limit: 6000,
                 ..Default::default()
@@ -372,12 +394,31 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
         let mut cap = build_cap(alpha, lambda, args.rings, args.table_t)?;
         let o = run_cap(&mut cap, &args)?;
         let (b, nb, sb, neg) = match (&o.neb, &o.string, o.ts_negative) {
-            (Some(n), Some(s), Some(k)) => (
-                format!("{:.6e}", n.barrier.min(s.barrier)),
-                format!("{:.6e}", n.barrier),
-                format!("{:.6e}", s.barrier),
-                k.to_string(),
-            ),
+            (Some(n), Some(s), Some(k)) => {
+                // a field stays empty when its method did not converge
+                let f = |p: &PathResult| {
+                    if p.converged {
+                        format!("{:.6e}", p.barrier)
+                    } else {
+                        String::new()
+                    }
+                };
+                let best = [n, s]
+                    .iter()
+                    .filter(|p| p.converged)
+                    .map(|p| p.barrier)
+                    .fold(f64::NAN, f64::min);
+                (
+                    if best.is_nan() {
+                        String::new()
+                    } else {
+                        format!("{best:.6e}")
+                    },
+                    f(n),
+                    f(s),
+                    k.to_string(),
+                )
+            }
             _ => Default::default(),
         };
         println!(
