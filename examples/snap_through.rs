@@ -222,7 +222,7 @@ struct Outcome {
 fn optimizer_for(cap: &Cap) -> PathOptimizer {
     PathOptimizer::Lbfgs {
         memory: 20,
-        max_step: 0.1 * cap.t,
+        max_step: 0.05 * cap.t,
     }
 }
 
@@ -427,7 +427,9 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
             o.max_force,
             o.seconds
         );
-        if let Some(n) = &o.neb {
+        if let (Some(nr), Some(sr)) = (&o.neb, &o.string) {
+            // transition state from a converged method (NEB first)
+            let n = if nr.converged { nr } else { sr };
             let tag = format!("a{alpha}_l{lambda}");
             write_vtu(
                 &args.vtk_dir.join(format!("snap_{tag}_natural.vtu")),
