@@ -57,7 +57,21 @@ fn neb_and_string_agree_on_a_bistable_cap() {
         "λ_d = 6 should be bistable (apex z = {apex_z})"
     );
     assert!(inv.energy > 0.0);
-    let band = linear_path(&natural, &inv.x, 10).unwrap();
+    let mut band = linear_path(&natural, &inv.x, 10).unwrap();
+    // break the axial symmetry of the straight path (a symmetric band stays
+    // symmetric and may converge to an axisymmetric higher-order saddle): a small
+    // cos θ and cos 2θ perturbation of z on the interior images
+    let a = r * alpha.sin();
+    let free = p.free_dofs().to_vec();
+    for (k, im) in band.iter_mut().enumerate().take(10).skip(1) {
+        let w = (std::f64::consts::PI * k as f64 / 10.0).sin();
+        for (j, &i) in free.iter().enumerate() {
+            if i % 3 == 2 {
+                let (x, y) = (mesh.points[i / 3][0] / a, mesh.points[i / 3][1] / a);
+                im[j] += 0.2 * t * w * (x + x * x - y * y) * (1.0 - x * x - y * y);
+            }
+        }
+    }
     let tol = 10.0 * gtol;
     let optimizer = PathOptimizer::Lbfgs {
         memory: 20,
