@@ -264,7 +264,8 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
         );
         band.push(inverted.clone());
         reparametrise_equal_arc(&mut band)?;
-        let band = resample(&band, args.images)?;
+        let mut band = resample(&band, args.images)?;
+        break_symmetry(cap, &mut band);
         let tol = 20.0 * gtol(cap);
         let nopt = neb::NebOptions {
             spring: spring_for(cap, &band),
@@ -332,6 +333,24 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
     }
     out.seconds = start.elapsed().as_secs_f64();
     Ok(out)
+}
+
+/// Adds a small non-axisymmetric z perturbation (cos θ and cos 2θ shapes,
+/// amplitude 0.2 t, vanishing at the edge and at the end images): a symmetric
+/// band stays symmetric and can converge to an axisymmetric higher-order saddle.
+fn break_symmetry(cap: &Cap, band: &mut [Vec<f64>]) {
+    let m = band.len() - 1;
+    let a = R * cap.alpha.sin();
+    let free = cap.problem.free_dofs().to_vec();
+    for (k, im) in band.iter_mut().enumerate().take(m).skip(1) {
+        let w = (std::f64::consts::PI * k as f64 / m as f64).sin();
+        for (j, &i) in free.iter().enumerate() {
+            if i % 3 == 2 {
+                let (x, y) = (cap.mesh.points[i / 3][0] / a, cap.mesh.points[i / 3][1] / a);
+                im[j] += 0.2 * cap.t * w * (x + x * x - y * y) * (1.0 - x * x - y * y);
+            }
+        }
+    }
 }
 
 /// `m + 1` images at equal arc length along the spline through `band`.
