@@ -222,7 +222,7 @@ struct Outcome {
 fn optimizer_for(cap: &Cap) -> PathOptimizer {
     PathOptimizer::Lbfgs {
         memory: 20,
-        max_step: 0.1 * cap.t,
+        max_step: 0.05 * cap.t,
     }
 }
 
@@ -264,7 +264,8 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
         );
         band.push(inverted.clone());
         reparametrise_equal_arc(&mut band)?;
-        let band = resample(&band, args.images)?;
+        let mut band = resample(&band, args.images)?;
+        break_symmetry(cap, &mut band);
         let tol = 20.0 * gtol(cap);
         let nopt = neb::NebOptions {
             spring: spring_for(cap, &band),
@@ -290,9 +291,31 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
             "  string: barrier {:.6e}, {} iterations, converged {}",
             sr.barrier, sr.iterations, sr.converged
         );
+        let mut nr = nr;
+        if !nr.converged {
+            // L-BFGS on the NEB force can run away (seen for α = 0.6, λ_d = 6):
+            // restart NEB from the string's path with FIRE (not independent of the string)
+            eprintln!("  NEB did not converge: restarting it from the string path with FIRE");
+            let fopt = neb::NebOptions {
+                optimizer: PathOptimizer::Fire(dsm::solve::fire::FireOptions {
+                    dt: 0.002,
+                    dt_max: 0.02,
+                    max_step: 0.01 * cap.t,
+                    ..Default::default()
+                }),
+                max_iterations: 20_000,
+                ..nopt
+            };
+            nr = neb::run(&cap.problem, sr.images.clone(), &fopt)?;
+            eprintln!(
+                "  NEB (restart): barrier {:.6e}, {} iterations, converged {}",
+                nr.barrier, nr.iterations, nr.converged
+            );
+        }
+        let ts = if nr.converged { &nr } else { &sr };
         let sc = saddle::check(
             &cap.problem,
-            &nr.images[nr.ts_index],
+            &ts.images[ts.ts_index],
             &saddle::SaddleOptions {
                 dense_limit: 6000,
                 ..Default::default()
@@ -310,6 +333,24 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
     }
     out.seconds = start.elapsed().as_secs_f64();
     Ok(out)
+}
+
+/// Adds a small non-axisymmetric z perturbation (cos θ and cos 2θ shapes,
+/// amplitude 0.2 t, vanishing at the edge and at the end images): a symmetric
+/// band stays symmetric and can converge to an axisymmetric higher-order saddle.
+fn break_symmetry(cap: &Cap, band: &mut [Vec<f64>]) {
+    let m = band.len() - 1;
+    let a = R * cap.alpha.sin();
+    let free = cap.problem.free_dofs().to_vec();
+    for (k, im) in band.iter_mut().enumerate().take(m).skip(1) {
+        let w = (std::f64::consts::PI * k as f64 / m as f64).sin();
+        for (j, &i) in free.iter().enumerate() {
+            if i % 3 == 2 {
+                let (x, y) = (cap.mesh.points[i / 3][0] / a, cap.mesh.points[i / 3][1] / a);
+                im[j] += 0.2 * cap.t * w * (x + x * x - y * y) * (1.0 - x * x - y * y);
+            }
+        }
+    }
 }
 
 /// `m + 1` images at equal arc length along the spline through `band`.
@@ -372,12 +413,31 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
         let mut cap = build_cap(alpha, lambda, args.rings, args.table_t)?;
         let o = run_cap(&mut cap, &args)?;
         let (b, nb, sb, neg) = match (&o.neb, &o.string, o.ts_negative) {
-            (Some(n), Some(s), Some(k)) => (
-                format!("{:.6e}", n.barrier.min(s.barrier)),
-                format!("{:.6e}", n.barrier),
-                format!("{:.6e}", s.barrier),
-                k.to_string(),
-            ),
+            (Some(n), Some(s), Some(k)) => {
+                // a field stays empty when its method did not converge
+                let f = |p: &PathResult| {
+                    if p.converged {
+                        format!("{:.6e}", p.barrier)
+                    } else {
+                        String::new()
+                    }
+                };
+                let best = [n, s]
+                    .iter()
+                    .filter(|p| p.converged)
+                    .map(|p| p.barrier)
+                    .fold(f64::NAN, f64::min);
+                (
+                    if best.is_nan() {
+                        String::new()
+                    } else {
+                        format!("{best:.6e}")
+                    },
+                    f(n),
+                    f(s),
+                    k.to_string(),
+                )
+            }
             _ => Default::default(),
         };
         println!(
@@ -386,7 +446,9 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
             o.max_force,
             o.seconds
         );
-        if let Some(n) = &o.neb {
+        if let (Some(nr), Some(sr)) = (&o.neb, &o.string) {
+            // transition state from a converged method (NEB first)
+            let n = if nr.converged { nr } else { sr };
             let tag = format!("a{alpha}_l{lambda}");
             write_vtu(
                 &args.vtk_dir.join(format!("snap_{tag}_natural.vtu")),
