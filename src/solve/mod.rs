@@ -93,6 +93,19 @@ impl StopCriteria {
         }
     }
 
+    /// The criterion that stops a minimizer before its next step, if any: the
+    /// gradient criteria first, then the iteration and evaluation limits.
+    pub fn before_step(
+        &self,
+        g: &[f64],
+        iterations: usize,
+        evaluations: usize,
+    ) -> Option<StopReason> {
+        self.gradient_met(g)
+            .or_else(|| (iterations >= self.max_iterations).then_some(StopReason::MaxIterations))
+            .or_else(|| (evaluations >= self.max_evaluations).then_some(StopReason::MaxEvaluations))
+    }
+
     /// True when the energy change from `e0` to `e1` meets the criterion.
     pub fn energy_met(&self, e0: f64, e1: f64) -> bool {
         self.energy_change > 0.0

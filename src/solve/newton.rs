@@ -139,28 +139,8 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &NewtonOptions) -> Result<
         reason,
     };
     loop {
-        if let Some(r) = opt.stop.gradient_met(&g) {
+        if let Some(r) = opt.stop.before_step(&g, iterations, c.evaluations) {
             return Ok(finish(x, f, g, iterations, c.evaluations, r));
-        }
-        if iterations >= opt.stop.max_iterations {
-            return Ok(finish(
-                x,
-                f,
-                g,
-                iterations,
-                c.evaluations,
-                StopReason::MaxIterations,
-            ));
-        }
-        if c.evaluations >= opt.stop.max_evaluations {
-            return Ok(finish(
-                x,
-                f,
-                g,
-                iterations,
-                c.evaluations,
-                StopReason::MaxEvaluations,
-            ));
         }
         let h = obj.hessian(&x)?;
         let p = direction(&h, &g);
