@@ -504,55 +504,21 @@ fn convergence(args: &Args) -> std::result::Result<(), Box<dyn std::error::Error
     Ok(())
 }
 
-/// Minimal ASCII VTK XML UnstructuredGrid: triangles, point data "radial_displacement"
+/// ParaView file of one state (`dsm::io::vtk`): point data "radial_displacement"
 /// (distance from the sphere centre minus R) and the displacement vector.
 fn write_vtu(path: &Path, cap: &Cap, y: &[f64]) -> Result<()> {
     let x = cap.problem.expand(y)?;
     let x0 = cap.problem.reference();
     let zc = -R * cap.alpha.cos();
-    let n = cap.mesh.nnode();
-    let nt = cap.mesh.triangles.len();
-    let mut s = String::new();
-    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
-    s.push_str(&format!("<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{nt}\">\n<PointData Scalars=\"radial_displacement\">\n"));
-    s.push_str("<DataArray type=\"Float64\" Name=\"radial_displacement\" format=\"ascii\">\n");
-    for i in 0..n {
-        let r = (x[3 * i].powi(2) + x[3 * i + 1].powi(2) + (x[3 * i + 2] - zc).powi(2)).sqrt();
-        s.push_str(&format!("{:.10e}\n", r - R));
-    }
-    s.push_str("</DataArray>\n<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for i in 0..n {
-        s.push_str(&format!(
-            "{:.10e} {:.10e} {:.10e}\n",
-            x[3 * i] - x0[3 * i],
-            x[3 * i + 1] - x0[3 * i + 1],
-            x[3 * i + 2] - x0[3 * i + 2]
-        ));
-    }
-    s.push_str("</DataArray>\n</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for i in 0..n {
-        s.push_str(&format!(
-            "{:.10e} {:.10e} {:.10e}\n",
-            x[3 * i],
-            x[3 * i + 1],
-            x[3 * i + 2]
-        ));
-    }
-    s.push_str("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
-    for t in &cap.mesh.triangles {
-        s.push_str(&format!("{} {} {}\n", t[0], t[1], t[2]));
-    }
-    s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
-    for k in 1..=nt {
-        s.push_str(&format!("{}\n", 3 * k));
-    }
-    s.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
-    for _ in 0..nt {
-        s.push_str("5\n");
-    }
-    s.push_str("</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
-    std::fs::write(path, s)
-        .map_err(|e| dsm::DsmError::invalid(format!("cannot write {}: {e}", path.display())))
+    let radial: Vec<f64> = x
+        .chunks_exact(3)
+        .map(|p| (p[0] * p[0] + p[1] * p[1] + (p[2] - zc).powi(2)).sqrt() - R)
+        .collect();
+    let displacement: Vec<f64> = x.iter().zip(x0).map(|(a, b)| a - b).collect();
+    dsm::io::vtk::VtuWriter::from_coordinates(&x, &cap.mesh.triangles)
+        .point_scalar("radial_displacement", &radial)
+        .point_vector("displacement", &displacement)
+        .write(path)
 }
 
 type PlotResult = std::result::Result<(), Box<dyn std::error::Error>>;
