@@ -26,7 +26,9 @@ use std::time::Instant;
 
 use clap::Parser;
 use dsm::mesh::{spherical_cap_circular, TriMesh};
-use dsm::path::{neb, saddle, spline::reparametrise_equal_arc, string, PathOptimizer, PathResult};
+use dsm::path::{
+    neb, order, saddle, spline::reparametrise_equal_arc, string, PathOptimizer, PathResult,
+};
 use dsm::problem::{Indenter, Problem};
 use dsm::shell::{shell_model, Bending, Koiter};
 use dsm::solve::{newton, MinResult, Objective, StopCriteria};
@@ -68,6 +70,10 @@ struct Args {
     /// Directory for PNG plots.
     #[arg(long, default_value = "docs")]
     out: PathBuf,
+    /// How NEB and string images move: `newton` (Hessian-preconditioned),
+    /// `lbfgs` (force L-BFGS) or `fire`.
+    #[arg(long, default_value = "newton")]
+    path_optimizer: String,
     /// Directory for VTK files.
     #[arg(long, default_value = "target/snap_through")]
     vtk_dir: PathBuf,
@@ -219,11 +225,25 @@ struct Outcome {
     seconds: f64,
 }
 
-fn optimizer_for(cap: &Cap) -> PathOptimizer {
-    PathOptimizer::Lbfgs {
-        memory: 20,
-        max_step: 0.05 * cap.t,
-    }
+fn optimizer_for(cap: &Cap, name: &str) -> Result<PathOptimizer> {
+    Ok(match name {
+        "newton" => PathOptimizer::Newton { max_step: cap.t },
+        "lbfgs" => PathOptimizer::Lbfgs {
+            memory: 20,
+            max_step: 0.05 * cap.t,
+        },
+        "fire" => PathOptimizer::Fire(dsm::solve::fire::FireOptions {
+            dt: 0.002,
+            dt_max: 0.02,
+            max_step: 0.01 * cap.t,
+            ..Default::default()
+        }),
+        other => {
+            return Err(dsm::DsmError::invalid(format!(
+                "--path-optimizer must be newton, lbfgs or fire (got {other:?})"
+            )))
+        }
+    })
 }
 
 fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
@@ -267,60 +287,37 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
         let mut band = resample(&band, args.images)?;
         break_symmetry(cap, &mut band);
         let tol = 20.0 * gtol(cap);
+        // Newton steps cost a Hessian and a factorisation per image but converge
+        // in hundreds instead of tens of thousands of iterations
+        let newton = args.path_optimizer == "newton";
+        let max_iterations = if newton { 3_000 } else { 30_000 };
+        let rollback = dsm::path::RollbackOptions {
+            patience: if newton { 300 } else { 3000 },
+            ..Default::default()
+        };
         let nopt = neb::NebOptions {
             spring: spring_for(cap, &band),
             tol,
             climb_threshold: 20.0 * tol,
-            optimizer: optimizer_for(cap),
-            max_iterations: 30_000,
+            optimizer: optimizer_for(cap, &args.path_optimizer)?,
+            max_iterations,
+            rollback,
             ..Default::default()
         };
-        let nr = neb::run(&cap.problem, band.clone(), &nopt)?;
-        eprintln!(
-            "  NEB: barrier {:.6e}, {} iterations, converged {}",
-            nr.barrier, nr.iterations, nr.converged
-        );
+        let nr = relax_off_higher_saddles(cap, "NEB", band.clone(), |b| {
+            neb::run(&cap.problem, b, &nopt)
+        })?;
         let sopt = string::StringOptions {
             tol,
-            optimizer: optimizer_for(cap),
-            max_iterations: 30_000,
+            optimizer: optimizer_for(cap, &args.path_optimizer)?,
+            max_iterations,
+            rollback,
             ..Default::default()
         };
-        let sr = string::run(&cap.problem, band, &sopt)?;
-        eprintln!(
-            "  string: barrier {:.6e}, {} iterations, converged {}",
-            sr.barrier, sr.iterations, sr.converged
-        );
-        let mut nr = nr;
-        if !nr.converged {
-            // L-BFGS on the NEB force can run away (seen for α = 0.6, λ_d = 6):
-            // restart NEB from the string's path with FIRE (not independent of the string)
-            eprintln!("  NEB did not converge: restarting it from the string path with FIRE");
-            let fopt = neb::NebOptions {
-                optimizer: PathOptimizer::Fire(dsm::solve::fire::FireOptions {
-                    dt: 0.002,
-                    dt_max: 0.02,
-                    max_step: 0.01 * cap.t,
-                    ..Default::default()
-                }),
-                max_iterations: 20_000,
-                ..nopt
-            };
-            nr = neb::run(&cap.problem, sr.images.clone(), &fopt)?;
-            eprintln!(
-                "  NEB (restart): barrier {:.6e}, {} iterations, converged {}",
-                nr.barrier, nr.iterations, nr.converged
-            );
-        }
+        let sr =
+            relax_off_higher_saddles(cap, "string", band, |b| string::run(&cap.problem, b, &sopt))?;
         let ts = if nr.converged { &nr } else { &sr };
-        let sc = saddle::check(
-            &cap.problem,
-            &ts.images[ts.ts_index],
-            &saddle::SaddleOptions {
-                dense_limit: 6000,
-                ..Default::default()
-            },
-        )?;
+        let sc = saddle::check(&cap.problem, &ts.images[ts.ts_index], &saddle_options())?;
         eprintln!(
             "  climbing image: {} negative eigenvalue(s), lowest {:?}",
             sc.negative,
@@ -333,6 +330,51 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
     }
     out.seconds = start.elapsed().as_secs_f64();
     Ok(out)
+}
+
+/// Rounds of "relax the path, then push it off a higher-order saddle" (at most).
+const SADDLE_ROUNDS: usize = 3;
+
+/// Relaxes `band` with `run`; while the top image is a saddle with more than
+/// one negative Hessian eigenvalue, moves the band along the extra unstable
+/// modes (amplitude one shell thickness at mid-path) and relaxes again.
+fn relax_off_higher_saddles(
+    cap: &Cap,
+    what: &str,
+    band: Vec<Vec<f64>>,
+    run: impl Fn(Vec<Vec<f64>>) -> Result<PathResult>,
+) -> Result<PathResult> {
+    let mut band = band;
+    for round in 0.. {
+        let r = run(band)?;
+        eprintln!(
+            "  {what} (round {round}): barrier {:.6e}, {} iterations, {} rollbacks, converged {}",
+            r.barrier, r.iterations, r.rollbacks, r.converged
+        );
+        if round == SADDLE_ROUNDS || r.ts_index == 0 || r.ts_index + 1 >= r.images.len() {
+            return Ok(r);
+        }
+        let extra =
+            order::extra_unstable_modes(&cap.problem, &r.images, r.ts_index, 6, &saddle_options())?;
+        if extra.is_empty() {
+            return Ok(r);
+        }
+        eprintln!(
+            "  {what}: top image has {} extra unstable mode(s) (eigenvalues {:?}): displacing the band",
+            extra.len(),
+            extra.iter().map(|m| m.value).collect::<Vec<_>>()
+        );
+        band = r.images;
+        order::displace_band(&mut band, &extra, cap.t)?;
+    }
+    unreachable!("the loop returns")
+}
+
+fn saddle_options() -> saddle::SaddleOptions {
+    saddle::SaddleOptions {
+        dense_limit: 6000,
+        ..Default::default()
+    }
 }
 
 /// Adds a small non-axisymmetric z perturbation (cos θ and cos 2θ shapes,

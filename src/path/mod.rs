@@ -14,6 +14,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 pub mod neb;
+pub mod newton_step;
+pub mod order;
+pub mod rollback;
 pub mod saddle;
 pub mod spline;
 pub mod string;
@@ -22,10 +25,11 @@ use std::io::IsTerminal;
 
 use rayon::prelude::*;
 
-use crate::error::{check_finite, DsmError, Result};
+use crate::error::{check_finite, DsmError, Result, Status};
 use crate::solve::fire::{Fire, FireOptions};
 use crate::solve::lbfgs::ForceLbfgs;
 use crate::solve::{dot, Objective};
+pub use rollback::RollbackOptions;
 
 /// How the images are moved by their (projected) forces.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,6 +41,14 @@ pub enum PathOptimizer {
     Lbfgs {
         /// Number of stored pairs.
         memory: usize,
+        /// Largest change of any variable in one step (length units).
+        max_step: f64,
+    },
+    /// Hessian-preconditioned steps: each image solves a shifted Newton system
+    /// with its exact sparse Hessian perpendicular to its tangent
+    /// ([`newton_step`]); one Hessian and one sparse Cholesky per image and
+    /// iteration, but tens instead of thousands of iterations on stiff shells.
+    Newton {
         /// Largest change of any variable in one step (length units).
         max_step: f64,
     },
@@ -52,6 +64,7 @@ impl Default for PathOptimizer {
 pub(crate) enum Stepper {
     Fire(Fire),
     Lbfgs(ForceLbfgs),
+    Newton(newton_step::NewtonStepper),
 }
 
 impl Stepper {
@@ -61,12 +74,29 @@ impl Stepper {
             PathOptimizer::Lbfgs { memory, max_step } => {
                 Self::Lbfgs(ForceLbfgs::new(*memory, *max_step)?)
             }
+            PathOptimizer::Newton { max_step } => {
+                Self::Newton(newton_step::NewtonStepper::new(*max_step)?)
+            }
         })
     }
+    /// True for the Hessian-preconditioned stepper (the driver computes its
+    /// step with [`newton_step::image_steps`] and calls [`Stepper::apply`]).
+    pub(crate) fn is_newton(&self) -> bool {
+        matches!(self, Self::Newton(_))
+    }
+    /// A force step (FIRE, L-BFGS); for Newton, `f` is taken as the step itself.
     pub(crate) fn step(&mut self, x: &mut [f64], f: &[f64]) {
         match self {
             Self::Fire(s) => s.step(x, f),
             Self::Lbfgs(s) => s.step(x, f),
+            Self::Newton(s) => s.apply(x, f, f64::INFINITY),
+        }
+    }
+    /// Applies a precomputed Newton step `d` (`fmax`: current largest force component).
+    pub(crate) fn apply(&mut self, x: &mut [f64], d: &[f64], fmax: f64) {
+        match self {
+            Self::Newton(s) => s.apply(x, d, fmax),
+            other => other.step(x, d),
         }
     }
     /// The variables were moved externally (string reparametrisation): FIRE keeps
@@ -76,11 +106,20 @@ impl Stepper {
             s.forget_last()
         }
     }
+    /// Multiplies the step cap by `factor` (after a rollback).
+    pub(crate) fn scale_max_step(&mut self, factor: f64) {
+        match self {
+            Self::Fire(s) => s.scale_max_step(factor),
+            Self::Lbfgs(s) => s.scale_max_step(factor),
+            Self::Newton(s) => s.scale_max_step(factor),
+        }
+    }
     /// Forget velocities / curvature (after the force law or the variables changed).
     pub(crate) fn reset(&mut self) {
         match self {
             Self::Fire(s) => s.stop(),
             Self::Lbfgs(s) => s.reset(),
+            Self::Newton(s) => s.reset(),
         }
     }
 }
@@ -108,6 +147,8 @@ pub struct PathResult {
     pub iterations: usize,
     /// True when the force tolerance was reached.
     pub converged: bool,
+    /// Rollbacks of the divergence guard ([`RollbackOptions`]) during the run.
+    pub rollbacks: usize,
 }
 
 /// Straight-line initial path with `m + 1` images from `a` to `b` (Box 3.3 step 1).
@@ -167,6 +208,27 @@ pub fn evaluate(obj: &dyn Objective, images: &[Vec<f64>]) -> Result<(Vec<f64>, V
         })
         .collect();
     Ok(out?.into_iter().unzip())
+}
+
+/// Energies and gradients of a set of images.
+pub(crate) type Evaluation = (Vec<f64>, Vec<Vec<f64>>);
+
+/// Like [`evaluate`], but a non-finite energy or gradient (an image crushed
+/// by a runaway step) gives `Ok(None)` instead of an error, so the driver can
+/// roll back; other errors pass through.
+pub(crate) fn evaluate_or_diverged(
+    obj: &dyn Objective,
+    images: &[Vec<f64>],
+) -> Result<Option<Evaluation>> {
+    match evaluate(obj, images) {
+        Ok((e, g)) => {
+            let finite = e.iter().all(|v| v.is_finite())
+                && g.iter().all(|gi| gi.iter().all(|v| v.is_finite()));
+            Ok(finite.then_some((e, g)))
+        }
+        Err(err) if err.status == Status::NonFinite => Ok(None),
+        Err(err) => Err(err),
+    }
 }
 
 fn sub(a: &[f64], b: &[f64]) -> Vec<f64> {
@@ -248,6 +310,7 @@ pub(crate) fn finish(
         history,
         iterations,
         converged,
+        rollbacks: 0,
     }
 }
 

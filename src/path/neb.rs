@@ -7,9 +7,11 @@
 //! highest image gets `−∇E + 2 (∇E·τ̂) τ̂` instead (eq. 3.33). The band is
 //! relaxed with FIRE on the concatenated interior images.
 
+use super::newton_step::{image_steps, AlongTangent, ImageData};
+use super::rollback::{Rollback, RollbackOptions, Verdict};
 use super::{
-    check_images, climbing_force, evaluate, finish, improved_tangent, perpendicular_force,
-    progress, PathResult,
+    check_images, climbing_force, evaluate, evaluate_or_diverged, finish, improved_tangent,
+    perpendicular_force, progress, PathResult,
 };
 use super::{PathOptimizer, Stepper};
 use crate::error::{DsmError, Result};
@@ -36,6 +38,9 @@ pub struct NebOptions {
     pub progress: bool,
     /// Iterations between progress lines. Default 100.
     pub progress_every: usize,
+    /// Divergence guard: roll back to the best band and halve the step cap
+    /// when the force blows up or stagnates (see [`RollbackOptions`]).
+    pub rollback: RollbackOptions,
 }
 
 impl Default for NebOptions {
@@ -49,6 +54,7 @@ impl Default for NebOptions {
             optimizer: PathOptimizer::default(),
             progress: true,
             progress_every: 100,
+            rollback: RollbackOptions::default(),
         }
     }
 }
@@ -60,6 +66,12 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
         return Err(DsmError::invalid(format!(
             "NEB needs spring > 0 and tol > 0 (got {}, {})",
             opt.spring, opt.tol
+        )));
+    }
+    if !opt.rollback.is_valid() {
+        return Err(DsmError::invalid(format!(
+            "NEB rollback options need growth > 1 and shrink in (0, 1] (got {:?})",
+            opt.rollback
         )));
     }
     let m = images.len() - 1;
@@ -74,16 +86,27 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
     energies[0] = end_e[0];
     energies[m] = end_e[1];
     let mut force = vec![0.0; x.len()];
+    let mut guard = Rollback::new(&x, opt.rollback);
+    let mut gave_up = false;
     for it in 0..=opt.max_iterations {
         for i in 1..m {
             images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
         }
-        let (e, g) = evaluate(obj, &images[1..m])?;
+        let Some((e, g)) = evaluate_or_diverged(obj, &images[1..m])? else {
+            match guard.check(&mut x, None, &mut fire) {
+                Verdict::GiveUp => {
+                    gave_up = true;
+                    break;
+                }
+                _ => continue,
+            }
+        };
         energies[1..m].copy_from_slice(&e);
         let imax = (1..m)
             .max_by(|&a, &b| energies[a].total_cmp(&energies[b]))
             .unwrap();
         let mut fperp_max = 0.0f64;
+        let mut tangents = Vec::with_capacity(m - 1);
         for i in 1..m {
             let (tau, lp, lm) = improved_tangent(&images, &energies, i);
             let gi = &g[i - 1];
@@ -96,6 +119,12 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
                 fp.iter().zip(&tau).map(|(a, t)| a + ks * t).collect()
             };
             force[(i - 1) * dim..i * dim].copy_from_slice(&fi);
+            let along = if climbing && i == imax {
+                AlongTangent::Climb
+            } else {
+                AlongTangent::Move(0.25 * (lp - lm))
+            };
+            tangents.push((tau, along));
         }
         let fmax = norms(&force).0;
         let emax = energies.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -104,15 +133,52 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
         if opt.climbing && !climbing && fmax <= opt.climb_threshold {
             climbing = true;
             fire.reset();
+            guard.restart(&x);
             continue;
         }
         if fmax <= opt.tol && (climbing || !opt.climbing) {
-            return Ok(finish(images, energies, history, it, true));
+            let mut r = finish(images, energies, history, it, true);
+            r.rollbacks = guard.rollbacks();
+            return Ok(r);
         }
         if it == opt.max_iterations {
             break;
         }
-        fire.step(&mut x, &force);
+        if !guard.has_ceiling() {
+            guard.set_ceiling(emax, energies[0].min(energies[m]));
+        }
+        match guard.check(&mut x, Some((fmax, emax)), &mut fire) {
+            Verdict::Continue if fire.is_newton() => {
+                let data: Vec<ImageData> = (1..m)
+                    .map(|i| ImageData {
+                        x: &images[i],
+                        g: &g[i - 1],
+                        tau: &tangents[i - 1].0,
+                        along: tangents[i - 1].1,
+                    })
+                    .collect();
+                let d = image_steps(obj, &data)?;
+                fire.apply(&mut x, &d, fmax);
+            }
+            Verdict::Continue => fire.step(&mut x, &force),
+            Verdict::RolledBack => continue,
+            Verdict::GiveUp => {
+                gave_up = true;
+                break;
+            }
+        }
     }
-    Ok(finish(images, energies, history, opt.max_iterations, false))
+    if gave_up {
+        // the band as last evaluated diverged: report the best one
+        guard.restore_best(&mut x);
+        for i in 1..m {
+            images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
+        }
+        let (e, _) = evaluate(obj, &images[1..m])?;
+        energies[1..m].copy_from_slice(&e);
+    }
+    let iterations = history.len().saturating_sub(1);
+    let mut r = finish(images, energies, history, iterations, false);
+    r.rollbacks = guard.rollbacks();
+    Ok(r)
 }

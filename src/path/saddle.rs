@@ -86,20 +86,7 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
     // proves λ_min > −σ), then Lanczos on (H + σ I)⁻¹, whose largest eigenvalues
     // μ = 1 / (λ + σ) belong to the lowest λ and converge in a few steps.
     let h = obj.hessian(x)?;
-    let dmax = diag_max(&h);
-    let mut sigma = 1e-6 * dmax.max(1e-300);
-    let llt = loop {
-        if let Some(f) = factor_shifted(&h, sigma) {
-            break f;
-        }
-        sigma *= 10.0;
-        if sigma > 1e12 * dmax.max(1e-300) {
-            return Err(DsmError::new(
-                Status::NumericalFailure,
-                "no positive-definite shift of the Hessian found",
-            ));
-        }
-    };
+    let (llt, sigma, dmax) = shift_invert(&h)?;
     let apply = |v: &[f64], out: &mut [f64]| {
         let mut m = faer::Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
         llt.solve_in_place(m.as_mut());
@@ -123,6 +110,27 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
     })
 }
 
+type Llt = faer::sparse::linalg::solvers::Llt<usize, f64>;
+
+/// Cholesky factor of `H + σI` with σ raised (from 1e-6 of the largest
+/// diagonal entry, ×10) until it succeeds; returns `(factor, σ, max diagonal)`.
+fn shift_invert(h: &faer::sparse::SparseColMat<usize, f64>) -> Result<(Llt, f64, f64)> {
+    let dmax = diag_max(h);
+    let mut sigma = 1e-6 * dmax.max(1e-300);
+    loop {
+        if let Some(f) = factor_shifted(h, sigma) {
+            return Ok((f, sigma, dmax));
+        }
+        sigma *= 10.0;
+        if sigma > 1e12 * dmax.max(1e-300) {
+            return Err(DsmError::new(
+                Status::NumericalFailure,
+                "no positive-definite shift of the Hessian found",
+            ));
+        }
+    }
+}
+
 fn diag_max(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
     let sym = h.symbolic();
     let (cp, ri) = (sym.col_ptr(), sym.row_idx());
@@ -137,10 +145,7 @@ fn diag_max(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
     m
 }
 
-fn factor_shifted(
-    h: &faer::sparse::SparseColMat<usize, f64>,
-    sigma: f64,
-) -> Option<faer::sparse::linalg::solvers::Llt<usize, f64>> {
+fn factor_shifted(h: &faer::sparse::SparseColMat<usize, f64>, sigma: f64) -> Option<Llt> {
     let mut m = h.clone();
     let sym = h.symbolic();
     let (cp, ri) = (sym.col_ptr(), sym.row_idx());
@@ -158,6 +163,16 @@ fn factor_shifted(
 /// Ritz values of a symmetric operator after `k` Lanczos steps with full
 /// reorthogonalisation (its extreme eigenvalues converge first).
 fn lanczos_largest(n: usize, k: usize, apply: impl Fn(&[f64], &mut [f64])) -> Result<Vec<f64>> {
+    Ok(lanczos_pairs(n, k, apply, false)?.0)
+}
+
+/// Ritz pairs (values ascending; vectors of length `n` when `vectors`).
+fn lanczos_pairs(
+    n: usize,
+    k: usize,
+    apply: impl Fn(&[f64], &mut [f64]),
+    vectors: bool,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     let mut q: Vec<Vec<f64>> = Vec::with_capacity(k);
     // deterministic, non-special start vector
     let mut v: Vec<f64> = (0..n)
@@ -195,5 +210,84 @@ fn lanczos_largest(n: usize, k: usize, apply: impl Fn(&[f64], &mut [f64])) -> Re
             0.0
         }
     });
-    t.self_adjoint_eigenvalues(Side::Lower).map_err(eig_error)
+    if !vectors {
+        return Ok((
+            t.self_adjoint_eigenvalues(Side::Lower).map_err(eig_error)?,
+            Vec::new(),
+        ));
+    }
+    let evd = t.self_adjoint_eigen(Side::Lower).map_err(eig_error)?;
+    let (vals, u) = (evd.S().column_vector(), evd.U());
+    let values: Vec<f64> = (0..m).map(|i| vals[i]).collect();
+    let vecs = (0..m)
+        .map(|c| {
+            let mut y = vec![0.0; n];
+            for (j, qj) in q.iter().enumerate().take(m) {
+                let w = u[(j, c)];
+                y.iter_mut().zip(qj).for_each(|(yi, qv)| *yi += w * qv);
+            }
+            y
+        })
+        .collect();
+    Ok((values, vecs))
+}
+
+/// One Hessian eigenpair on the free DOFs: `value` (energy per length²) and a
+/// unit `vector` of length `obj.dim()`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mode {
+    /// Eigenvalue.
+    pub value: f64,
+    /// Unit eigenvector.
+    pub vector: Vec<f64>,
+}
+
+/// The `count` lowest Hessian eigenpairs of `obj` at `x`, ascending: dense
+/// decomposition up to `opt.dense_limit`, shift-invert Lanczos (Ritz pairs,
+/// `opt.lanczos_steps` steps) beyond.
+pub fn lowest_modes(
+    obj: &dyn Objective,
+    x: &[f64],
+    count: usize,
+    opt: &SaddleOptions,
+) -> Result<Vec<Mode>> {
+    crate::solve::check_start(obj, x)?;
+    let n = obj.dim();
+    let count = count.min(n);
+    if n <= opt.dense_limit {
+        let h = obj.hessian(x)?.to_dense();
+        let evd = h.self_adjoint_eigen(Side::Lower).map_err(eig_error)?;
+        let (vals, u) = (evd.S().column_vector(), evd.U());
+        return Ok((0..count)
+            .map(|c| Mode {
+                value: vals[c],
+                vector: (0..n).map(|i| u[(i, c)]).collect(),
+            })
+            .collect());
+    }
+    let h = obj.hessian(x)?;
+    let (llt, sigma, _) = shift_invert(&h)?;
+    let apply = |v: &[f64], out: &mut [f64]| {
+        let mut m = faer::Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
+        llt.solve_in_place(m.as_mut());
+        for i in 0..n {
+            out[i] = m[(i, 0)];
+        }
+    };
+    let (mu, vecs) = lanczos_pairs(n, opt.lanczos_steps.min(n).max(2), apply, true)?;
+    let mut modes: Vec<Mode> = mu
+        .iter()
+        .zip(vecs)
+        .filter(|(&m, _)| m > 0.0)
+        .map(|(&m, v)| {
+            let nv = dot(&v, &v).sqrt().max(1e-300);
+            Mode {
+                value: 1.0 / m - sigma,
+                vector: v.iter().map(|a| a / nv).collect(),
+            }
+        })
+        .collect();
+    modes.sort_by(|a, b| a.value.total_cmp(&b.value));
+    modes.truncate(count);
+    Ok(modes)
 }

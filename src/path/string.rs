@@ -5,10 +5,12 @@
 //! spline. Once the string is relaxed, the highest image climbs with
 //! `−∇E + 2 (∇E·τ̂) τ̂` (eq. 3.33) between its fixed neighbours.
 
+use super::newton_step::{image_steps, AlongTangent, ImageData};
+use super::rollback::{Rollback, RollbackOptions, Verdict};
 use super::spline::reparametrise_equal_arc;
 use super::{
-    check_images, climbing_force, evaluate, finish, improved_tangent, perpendicular_force,
-    progress, PathResult,
+    check_images, climbing_force, evaluate, evaluate_or_diverged, finish, improved_tangent,
+    perpendicular_force, progress, PathResult,
 };
 use super::{PathOptimizer, Stepper};
 
@@ -33,6 +35,9 @@ pub struct StringOptions {
     pub progress: bool,
     /// Iterations between progress lines. Default 100.
     pub progress_every: usize,
+    /// Divergence guard of the string relaxation and of the climbing step
+    /// (see [`RollbackOptions`]).
+    pub rollback: RollbackOptions,
 }
 
 impl Default for StringOptions {
@@ -45,6 +50,7 @@ impl Default for StringOptions {
             optimizer: PathOptimizer::default(),
             progress: true,
             progress_every: 100,
+            rollback: RollbackOptions::default(),
         }
     }
 }
@@ -56,6 +62,12 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
         return Err(DsmError::invalid(format!(
             "string method needs tol > 0 and reparam_every >= 1 (got {}, {})",
             opt.tol, opt.reparam_every
+        )));
+    }
+    if !opt.rollback.is_valid() {
+        return Err(DsmError::invalid(format!(
+            "string rollback options need growth > 1 and shrink in (0, 1] (got {:?})",
+            opt.rollback
         )));
     }
     let m = images.len() - 1;
@@ -72,15 +84,27 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
     let mut force = vec![0.0; x.len()];
     let mut string_converged = false;
     let mut it = 0;
+    let mut guard = Rollback::new(&x, opt.rollback);
+    let mut gave_up = false;
     while it <= opt.max_iterations {
         for i in 1..m {
             images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
         }
-        let (e, g) = evaluate(obj, &images[1..m])?;
+        let Some((e, g)) = evaluate_or_diverged(obj, &images[1..m])? else {
+            if guard.check(&mut x, None, &mut fire) == Verdict::GiveUp {
+                gave_up = true;
+                break;
+            }
+            fire.remapped();
+            it += 1;
+            continue;
+        };
         energies[1..m].copy_from_slice(&e);
+        let mut tangents = Vec::with_capacity(m - 1);
         for i in 1..m {
             let (tau, _, _) = improved_tangent(&images, &energies, i);
             force[(i - 1) * dim..i * dim].copy_from_slice(&perpendicular_force(&g[i - 1], &tau));
+            tangents.push(tau);
         }
         let fmax = norms(&force).0;
         let emax = energies.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -93,7 +117,32 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
         if it == opt.max_iterations {
             break;
         }
-        fire.step(&mut x, &force);
+        if !guard.has_ceiling() {
+            guard.set_ceiling(emax, energies[0].min(energies[m]));
+        }
+        match guard.check(&mut x, Some((fmax, emax)), &mut fire) {
+            Verdict::Continue if fire.is_newton() => {
+                let data: Vec<ImageData> = (1..m)
+                    .map(|i| ImageData {
+                        x: &images[i],
+                        g: &g[i - 1],
+                        tau: &tangents[i - 1],
+                        along: AlongTangent::Move(0.0),
+                    })
+                    .collect();
+                let d = image_steps(obj, &data)?;
+                fire.apply(&mut x, &d, fmax);
+            }
+            Verdict::Continue => fire.step(&mut x, &force),
+            Verdict::RolledBack => {
+                it += 1;
+                continue;
+            }
+            Verdict::GiveUp => {
+                gave_up = true;
+                break;
+            }
+        }
         it += 1;
         if it.is_multiple_of(opt.reparam_every) {
             for i in 1..m {
@@ -104,8 +153,20 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
             fire.remapped();
         }
     }
+    if gave_up {
+        // the last string diverged: continue from the best
+        guard.restore_best(&mut x);
+        for i in 1..m {
+            images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
+        }
+        let (e, _) = evaluate(obj, &images[1..m])?;
+        energies[1..m].copy_from_slice(&e);
+    }
+    let mut rollbacks = guard.rollbacks();
     if !opt.climbing {
-        return Ok(finish(images, energies, history, it, string_converged));
+        let mut r = finish(images, energies, history, it, string_converged);
+        r.rollbacks = rollbacks;
+        return Ok(r);
     }
     // climbing step on the highest image, neighbours fixed (Box 3.4 steps 7–8)
     let imax = (1..m)
@@ -114,10 +175,20 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
     let mut y = images[imax].clone();
     let mut fire = Stepper::new(&opt.optimizer, dim)?;
     let mut climbed = false;
+    let mut climb_gave_up = false;
+    let mut guard = Rollback::new(&y, opt.rollback);
+    let e_before = energies[imax];
     for cit in 0..=opt.max_iterations {
         images[imax].copy_from_slice(&y);
-        let mut g = vec![0.0; dim];
-        energies[imax] = obj.value_gradient(&y, &mut g)?;
+        let Some((e, g)) = evaluate_or_diverged(obj, std::slice::from_ref(&y))? else {
+            if guard.check(&mut y, None, &mut fire) == Verdict::GiveUp {
+                climb_gave_up = true;
+                break;
+            }
+            continue;
+        };
+        let g = g.into_iter().next().unwrap_or_default();
+        energies[imax] = e[0];
         let (tau, _, _) = improved_tangent(&images, &energies, imax);
         let f = climbing_force(&g, &tau);
         let fmax = norms(&f).0;
@@ -135,13 +206,39 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
             climbed = true;
             break;
         }
-        fire.step(&mut y, &f);
+        if !guard.has_ceiling() {
+            guard.set_ceiling(energies[imax], energies[0].min(energies[m]));
+        }
+        match guard.check(&mut y, Some((fmax, energies[imax])), &mut fire) {
+            Verdict::Continue if fire.is_newton() => {
+                let data = [ImageData {
+                    x: &y,
+                    g: &g,
+                    tau: &tau,
+                    along: AlongTangent::Climb,
+                }];
+                let d = image_steps(obj, &data)?;
+                fire.apply(&mut y, &d, fmax);
+            }
+            Verdict::Continue => fire.step(&mut y, &f),
+            Verdict::RolledBack => {}
+            Verdict::GiveUp => {
+                climb_gave_up = true;
+                break;
+            }
+        }
     }
-    Ok(finish(
-        images,
-        energies,
-        history,
-        it,
-        string_converged && climbed,
-    ))
+    if climb_gave_up {
+        // report the best climbing state, not a diverged one
+        guard.restore_best(&mut y);
+        images[imax].copy_from_slice(&y);
+        energies[imax] = match evaluate_or_diverged(obj, std::slice::from_ref(&y))? {
+            Some((e, _)) => e[0],
+            None => e_before,
+        };
+    }
+    rollbacks += guard.rollbacks();
+    let mut r = finish(images, energies, history, it, string_converged && climbed);
+    r.rollbacks = rollbacks;
+    Ok(r)
 }

@@ -103,6 +103,16 @@ impl Fire {
         self.dt
     }
 
+    /// Multiplies the step cap and the time step (and its ceiling) by `factor`
+    /// (> 0), e.g. 0.5 after a rollback.
+    pub fn scale_max_step(&mut self, factor: f64) {
+        if factor > 0.0 && factor.is_finite() {
+            self.opt.max_step *= factor;
+            self.opt.dt_max *= factor;
+            self.dt = (self.dt * factor).min(self.opt.dt_max);
+        }
+    }
+
     /// Zeroes the velocities (keeps the time step).
     pub fn stop(&mut self) {
         self.v.iter_mut().for_each(|v| *v = 0.0);

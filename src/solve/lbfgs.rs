@@ -142,13 +142,19 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &LbfgsOptions) -> Result<M
 /// optimizer, used for NEB and string relaxations where the force is not a
 /// gradient): the two-loop recursion on `g = −F` with `H_0 = (s·y / y·y) I`,
 /// pairs with `s·y <= 0` skipped, memory cleared when the step would go against
-/// the force or the largest force component grew more than fourfold, and every step scaled so its largest component is `<= max_step`.
+/// the force or the largest force component grew more than fourfold, and every
+/// step scaled so its largest component is `<= max_step`. After a memory clear
+/// the last curvature scale `s·y / y·y` sets the first step (a full `max_step`
+/// steepest-descent step near convergence would undo it).
 #[derive(Clone, Debug)]
 pub struct ForceLbfgs {
     memory: usize,
     max_step: f64,
     pairs: VecDeque<(Vec<f64>, Vec<f64>, f64)>,
     prev: Option<(Vec<f64>, Vec<f64>)>,
+    /// Last curvature scale `s·y / y·y`, kept across memory resets so a restart
+    /// takes a step of the right size instead of a full `max_step`.
+    gamma0: Option<f64>,
 }
 
 impl ForceLbfgs {
@@ -164,6 +170,7 @@ impl ForceLbfgs {
             max_step,
             pairs: VecDeque::new(),
             prev: None,
+            gamma0: None,
         })
     }
 
@@ -171,6 +178,22 @@ impl ForceLbfgs {
     pub fn reset(&mut self) {
         self.pairs.clear();
         self.prev = None;
+    }
+
+    /// Multiplies the step cap and the remembered curvature scale by `factor`
+    /// (> 0), e.g. 0.5 after a rollback.
+    pub fn scale_max_step(&mut self, factor: f64) {
+        if factor > 0.0 && factor.is_finite() {
+            self.max_step *= factor;
+            if let Some(g) = self.gamma0.as_mut() {
+                *g *= factor;
+            }
+        }
+    }
+
+    /// Current step cap (length units).
+    pub fn max_step(&self) -> f64 {
+        self.max_step
     }
 
     /// Keeps the stored pairs but skips the pair spanning the next step (call
@@ -206,9 +229,14 @@ impl ForceLbfgs {
             q.iter_mut().zip(y).for_each(|(qi, yi)| *qi -= a * yi);
             alphas.push(a);
         }
-        let gamma = match self.pairs.back() {
-            Some((s, y, _)) => dot(s, y) / dot(y, y),
-            None => {
+        let gamma = match (self.pairs.back(), self.gamma0) {
+            (Some((s, y, _)), _) => {
+                let g = dot(s, y) / dot(y, y);
+                self.gamma0 = Some(g);
+                g
+            }
+            (None, Some(g)) => g,
+            (None, None) => {
                 let fmax = super::norms(f).0;
                 if fmax > 0.0 {
                     self.max_step / fmax
