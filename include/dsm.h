@@ -50,8 +50,77 @@ extern "C" {
 #define DSM_HESSIAN_FASTEST 0    /* closed form where a term has one */
 #define DSM_HESSIAN_HYPER_DUAL 1 /* hyper-dual numbers on each element energy */
 
+/* Minimizers (argument `method` of dsm_minimize / dsm_model_minimize). */
+#define DSM_MIN_LBFGS 0  /* L-BFGS, strong-Wolfe line search */
+#define DSM_MIN_CG 1     /* Polak-Ribiere+ conjugate gradients with restarts */
+#define DSM_MIN_FIRE 2   /* FIRE damped dynamics */
+#define DSM_MIN_NEWTON 3 /* Newton, exact sparse Hessian (shifted Cholesky) */
+
+/* Why a minimizer stopped (DsmMinResult.reason); never renumbered. */
+#define DSM_STOP_GRAD_MAX 1           /* max |g_i| <= grad_max (converged) */
+#define DSM_STOP_GRAD_NORM 2          /* |g|_2 <= grad_norm (converged) */
+#define DSM_STOP_ENERGY_CHANGE 3      /* relative energy change <= energy_change (converged) */
+#define DSM_STOP_MAX_ITERATIONS 4     /* iteration limit (not converged) */
+#define DSM_STOP_MAX_EVALUATIONS 5    /* evaluation limit (not converged) */
+#define DSM_STOP_LINE_SEARCH_FAILED 6 /* no acceptable step, often at rounding level (not converged) */
+
+/* How NEB / string images move (DsmPathOptions.optimizer). */
+#define DSM_PATH_FIRE 0  /* FIRE on the projected forces */
+#define DSM_PATH_LBFGS 1 /* force-based L-BFGS (no line search) */
+
 /* Opaque model handle. */
 typedef struct DsmModel DsmModel;
+
+/* Opaque scene: a model plus fixed DOFs, prescribed values, point forces and
+ * an optional indenter. Shares the model: it stays valid after dsm_model_free. */
+typedef struct DsmProblem DsmProblem;
+
+/* Options of dsm_minimize; fill with dsm_min_options_default, then change fields.
+ * Tolerances are on the free DOFs; a tolerance of 0 is off. */
+typedef struct DsmMinOptions {
+    double grad_max;        /* stop when max |g_i| <= grad_max (energy / length); default 1e-8 */
+    double grad_norm;       /* stop when |g|_2 <= grad_norm; default 0 (off) */
+    double energy_change;   /* stop on a relative energy change <= this; default 0 (off) */
+    size_t max_iterations;  /* default 10000 */
+    size_t max_evaluations; /* default 100000 */
+    size_t memory;          /* L-BFGS pairs, >= 1 (checked for every method); default 10 */
+    double max_step;        /* largest change of a variable per step (length); 0 = solver default
+                               (unbounded for L-BFGS, CG, Newton; 0.1 for FIRE); default 0 */
+} DsmMinOptions;
+
+/* Outcome of dsm_minimize. */
+typedef struct DsmMinResult {
+    double energy;      /* total energy (elastic + loads + indenter) at x_out */
+    double grad_max;    /* max |g_i| over the free DOFs at x_out */
+    double grad_norm;   /* |g|_2 over the free DOFs at x_out */
+    size_t iterations;  /* iterations performed */
+    size_t evaluations; /* energy + gradient evaluations */
+    int32_t reason;     /* DSM_STOP_* */
+    int32_t converged;  /* 1 if a convergence criterion stopped the run, else 0 */
+} DsmMinResult;
+
+/* Options of dsm_neb / dsm_string; fill with dsm_path_options_default. */
+typedef struct DsmPathOptions {
+    double tol;             /* converged when the largest force component <= tol (> 0); default 1e-6 */
+    size_t max_iterations;  /* string: for the relaxation and, separately, the climbing step; default 20000 */
+    double spring;          /* NEB spring constant (energy / length^2, > 0); default 1 */
+    double climb_threshold; /* NEB: climbing starts when the largest force component < this
+                               (>= 0; INFINITY = from the start); default INFINITY */
+    size_t reparam_every;   /* string: iterations between spline reparametrisations (>= 1); default 10 */
+    int32_t climbing;       /* 1: climbing image / final climbing step, 0: none; default 1 */
+    int32_t optimizer;      /* DSM_PATH_FIRE or DSM_PATH_LBFGS; default DSM_PATH_FIRE */
+    size_t memory;          /* L-BFGS pairs of the path optimizer (>= 1); default 10 */
+    double max_step;        /* largest change of a variable per step (length); 0 = 0.1; default 0 */
+} DsmPathOptions;
+
+/* Outcome of dsm_neb / dsm_string. */
+typedef struct DsmPathResult {
+    double barrier;    /* E[ts_index] - E[0] */
+    double max_force;  /* largest perpendicular-force component at the last iteration */
+    size_t ts_index;   /* 0-based index of the highest-energy (climbing) image */
+    size_t iterations; /* iterations performed */
+    int32_t converged; /* 1 if the force tolerance was reached, else 0 */
+} DsmPathResult;
 
 /* ---- errors -------------------------------------------------------------- */
 
@@ -314,6 +383,153 @@ int32_t dsm_build_topology(
     size_t nb,
     double *phi0 /* [nphi0] radians, per dihedral type, nphi0 == ndihedral_type */,
     size_t nphi0);
+
+/* ------------------------------------------------------------------------
+ * Scenes, minimizers, paths (thesis Chapter 3)
+ *
+ * Every coordinate array here is a FULL vector x[3*i + d] of ndof = 3 * nnode
+ * values (the model's ndof; a different ndof is DSM_SHAPE_MISMATCH). On input
+ * the entries of fixed DOFs are ignored: the problem's reference (or
+ * prescribed) values are used, and outputs carry those values, bit for bit.
+ * NaN / Inf anywhere in an input vector is DSM_NON_FINITE. Gradients are full
+ * vectors with zeros at fixed DOFs. Node and component arguments follow
+ * index_base (0 or 1), like every index in this header: with index_base 1,
+ * node is 1..nnode and comp 1..3 (x, y, z); with 0, 0..nnode-1 and 0..2.
+ * Calls taking `const DsmProblem *` may run concurrently on one problem;
+ * the others (fix, prescribe, forces, indenter, free) need exclusive use.
+ * Not converging within the limits is not an error: status DSM_OK with
+ * converged == 0. Nothing is printed (no progress output).
+ * ------------------------------------------------------------------------ */
+
+/* Writes the default options (so C callers never guess them). */
+int32_t dsm_min_options_default(DsmMinOptions *opt /* [1] */);
+int32_t dsm_path_options_default(DsmPathOptions *opt /* [1] */);
+
+/* A scene on model m with every DOF free. *out set only on success; free it
+ * with dsm_problem_free (in any order relative to dsm_model_free). */
+int32_t dsm_problem_new(
+    const DsmModel *m,
+    const double *x_ref /* [ndof] reference (initial) full coordinates, node-major */,
+    size_t ndof,
+    DsmProblem **out /* [1] receives the new problem */);
+
+/* Frees a problem (NULL is a no-op). No other thread may be using it. */
+void dsm_problem_free(DsmProblem *p /* problem or NULL */);
+
+/* Number of free DOFs (the dimension the solvers see). */
+int32_t dsm_problem_nfree(const DsmProblem *p, size_t *nfree /* [1] */);
+
+/* The full reference coordinates, with prescribed values at prescribed DOFs. */
+int32_t dsm_problem_reference(
+    const DsmProblem *p,
+    double *x /* [ndof] full, node-major */,
+    size_t ndof);
+
+/* Fixes component comp of node at its reference value (node, comp in index_base). */
+int32_t dsm_problem_fix_dof(DsmProblem *p, int64_t node, int32_t comp, int32_t index_base /* 0 or 1 */);
+
+/* Fixes all three components of node (in index_base). */
+int32_t dsm_problem_fix_node(DsmProblem *p, int64_t node, int32_t index_base /* 0 or 1 */);
+
+/* Fixes component comp of node at value (rigid loading; may be called again to move it). */
+int32_t dsm_problem_prescribe(
+    DsmProblem *p,
+    int64_t node,
+    int32_t comp,
+    double value /* position, length units */,
+    int32_t index_base /* 0 or 1 */);
+
+/* Adds a constant force on node (energy -f . x_node); forces on one node add up. */
+int32_t dsm_problem_add_point_force(
+    DsmProblem *p,
+    int64_t node,
+    const double *f /* [3] force (fx, fy, fz) */,
+    int32_t index_base /* 0 or 1 */);
+
+/* Removes all point forces. */
+int32_t dsm_problem_clear_forces(DsmProblem *p);
+
+/* Sets or moves the spherical indenter (LAMMPS fix indent): every node at
+ * distance r < radius from centre gets energy k (radius - r)^3 / 3. */
+int32_t dsm_problem_set_indenter(
+    DsmProblem *p,
+    const double *centre /* [3] */,
+    double radius /* > 0 */,
+    double k /* > 0, energy / length^3 */);
+
+/* Removes the indenter. */
+int32_t dsm_problem_clear_indenter(DsmProblem *p);
+
+/* Total force the indenter exerts on the nodes at x (zeros without an indenter). */
+int32_t dsm_problem_indenter_force(
+    const DsmProblem *p,
+    const double *x /* [ndof] full */,
+    size_t ndof,
+    double *f /* [3] */);
+
+/* Total energy (elastic + forces + indenter) and gradient at x. */
+int32_t dsm_problem_energy_gradient(
+    const DsmProblem *p,
+    const double *x /* [ndof] full */,
+    size_t ndof,
+    double *e /* [1] */,
+    double *g /* [ndof] full gradient, 0 at fixed DOFs */);
+
+/* Minimises the scene from x0 with method DSM_MIN_* (opt NULL = defaults).
+ * x_out and *res are written only on success. */
+int32_t dsm_minimize(
+    const DsmProblem *p,
+    int32_t method,
+    const DsmMinOptions *opt /* [1] or NULL */,
+    const double *x0 /* [ndof] full start */,
+    size_t ndof,
+    double *x_out /* [ndof] full minimiser */,
+    DsmMinResult *res /* [1] */);
+
+/* As dsm_minimize on the model alone: every DOF free, no loads. */
+int32_t dsm_model_minimize(
+    const DsmModel *m,
+    int32_t method,
+    const DsmMinOptions *opt /* [1] or NULL */,
+    const double *x0 /* [ndof] */,
+    size_t ndof,
+    double *x_out /* [ndof] */,
+    DsmMinResult *res /* [1] */);
+
+/* Nudged elastic band (improved tangent, climbing image) on the scene.
+ * images[k * ndof + j]: entry j of image k (image-major); images 0 and
+ * nimages - 1 are the fixed end states; nimages >= 3. */
+int32_t dsm_neb(
+    const DsmProblem *p,
+    const DsmPathOptions *opt /* [1] or NULL */,
+    const double *images /* [nimages * ndof] image-major, full coordinates */,
+    size_t nimages,
+    size_t ndof,
+    double *images_out /* [nimages * ndof] the relaxed path, same layout */,
+    double *energies_out /* [nimages] total energy of every image */,
+    DsmPathResult *res /* [1] */);
+
+/* The string method (cubic-spline reparametrisation, final climbing step); as dsm_neb. */
+int32_t dsm_string(
+    const DsmProblem *p,
+    const DsmPathOptions *opt /* [1] or NULL */,
+    const double *images /* [nimages * ndof] image-major, full coordinates */,
+    size_t nimages,
+    size_t ndof,
+    double *images_out /* [nimages * ndof] */,
+    double *energies_out /* [nimages] */,
+    DsmPathResult *res /* [1] */);
+
+/* Number of negative Hessian eigenvalues on the free DOFs at x (lambda <
+ * -1e-8 max |lambda|; dense up to 3000 free DOFs, shift-invert Lanczos above):
+ * 1 at a first-order saddle. Optionally the nlowest lowest eigenvalues. */
+int32_t dsm_saddle_check(
+    const DsmProblem *p,
+    const double *x /* [ndof] full */,
+    size_t ndof,
+    size_t *negative /* [1] */,
+    double *lowest /* [nlowest] ascending, or NULL with nlowest == 0; nlowest <= 6 and <= nfree */,
+    size_t nlowest);
 
 #ifdef __cplusplus
 }

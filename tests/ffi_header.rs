@@ -5,7 +5,11 @@
 //! and compares, function by function, the name, the return type and the
 //! argument names and types (Rust types mapped to their C spelling). It also
 //! checks that the `DSM_*` status macros equal `dsm::Status` and that
-//! `dsm_status_name` spells them. Any drift fails here, in `cargo test`.
+//! `dsm_status_name` spells them, that every `typedef struct {...}` of the
+//! header has the fields (names, types, order) of the `#[repr(C)]` Rust struct
+//! of the same name (same fields in the same order under `repr(C)` means the
+//! same layout), and that the `DSM_MIN_*`, `DSM_PATH_*` and `DSM_STOP_*` codes
+//! equal the Rust constants. Any drift fails here, in `cargo test`.
 
 use std::collections::BTreeMap;
 use std::ffi::CStr;
@@ -93,6 +97,11 @@ fn rust_to_c(t: &str) -> String {
         "f64" => "double",
         "c_char" => "char",
         "DsmModel" => "DsmModel",
+        "DsmProblem" => "DsmProblem",
+        "DsmMinOptions" => "DsmMinOptions",
+        "DsmMinResult" => "DsmMinResult",
+        "DsmPathOptions" => "DsmPathOptions",
+        "DsmPathResult" => "DsmPathResult",
         other => panic!("no C spelling for Rust type `{other}`"),
     }
     .to_string()
@@ -212,5 +221,129 @@ fn status_macros_match_the_rust_enum() {
         // SAFETY: dsm_status_name returns a static NUL-terminated string.
         let spelled = unsafe { CStr::from_ptr(dsm::ffi::error::dsm_status_name(value)) };
         assert_eq!(spelled.to_str().unwrap(), name);
+    }
+}
+
+/// Field lists `(name, C type)` of every `typedef struct NAME { ... } NAME;` in the header.
+fn parse_header_structs(text: &str) -> BTreeMap<String, Vec<(String, String)>> {
+    let code = strip_c_comments(text);
+    let mut out = BTreeMap::new();
+    let mut rest = code.as_str();
+    while let Some(i) = rest.find("typedef struct ") {
+        let after = &rest[i + "typedef struct ".len()..];
+        let (Some(open), Some(semi)) = (after.find('{'), after.find(';')) else {
+            break;
+        };
+        if semi < open {
+            // an opaque `typedef struct X X;`
+            rest = &after[semi..];
+            continue;
+        }
+        let name = after[..open].trim().to_string();
+        let close = after.find('}').expect("struct without '}'");
+        let fields = after[open + 1..close]
+            .split(';')
+            .map(str::trim)
+            .filter(|f| !f.is_empty())
+            .map(|f| {
+                let (t, n) = split_last_ident(f);
+                (n, t)
+            })
+            .collect();
+        let tail = &after[close + 1..];
+        let end = tail.find(';').unwrap();
+        assert_eq!(tail[..end].trim(), name, "typedef name of struct {name}");
+        out.insert(name, fields);
+        rest = &tail[end..];
+    }
+    out
+}
+
+/// Field lists of every `#[repr(C)]` `pub struct NAME { pub f: T, ... }` in Rust source.
+fn parse_rust_structs(text: &str) -> BTreeMap<String, Vec<(String, String)>> {
+    let mut out = BTreeMap::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("#[repr(C)]") {
+        let after = &rest[i..];
+        let s = after.find("pub struct ").unwrap() + "pub struct ".len();
+        let open = after[s..].find('{').unwrap() + s;
+        let name = after[s..open].trim().to_string();
+        let close = after[open..].find('}').unwrap() + open;
+        let fields = after[open + 1..close]
+            .lines()
+            .map(str::trim)
+            .filter(|l| l.starts_with("pub "))
+            .map(|l| {
+                let l = l.trim_start_matches("pub ").trim_end_matches(',');
+                let (n, t) = l.split_once(':').unwrap();
+                (n.trim().to_string(), rust_to_c(t))
+            })
+            .collect();
+        out.insert(name, fields);
+        rest = &after[close..];
+    }
+    out
+}
+
+#[test]
+fn c_structs_match_repr_c_rust_structs() {
+    let header = parse_header_structs(&fs::read_to_string(root().join("include/dsm.h")).unwrap());
+    let rust =
+        parse_rust_structs(&fs::read_to_string(root().join("src/ffi/solve_api.rs")).unwrap());
+    let names: Vec<_> = header.keys().cloned().collect();
+    assert_eq!(
+        names,
+        [
+            "DsmMinOptions",
+            "DsmMinResult",
+            "DsmPathOptions",
+            "DsmPathResult"
+        ],
+        "structs of dsm.h"
+    );
+    assert_eq!(
+        header, rust,
+        "struct fields differ between dsm.h and src/ffi/solve_api.rs"
+    );
+    // the parsers notice a difference
+    let h = parse_header_structs("typedef struct A { double x; size_t n; } A;");
+    let r = parse_rust_structs("#[repr(C)]\npub struct A {\n    pub x: f64,\n    pub n: usize,\n}");
+    assert_eq!(h, r);
+    let r2 =
+        parse_rust_structs("#[repr(C)]\npub struct A {\n    pub n: usize,\n    pub x: f64,\n}");
+    assert_ne!(h, r2);
+}
+
+fn macro_value(text: &str, name: &str) -> i32 {
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&format!("#define {name} ")))
+        .unwrap_or_else(|| panic!("{name} not defined in dsm.h"));
+    line.split_whitespace().nth(2).unwrap().parse().unwrap()
+}
+
+#[test]
+fn solver_codes_match_the_rust_constants() {
+    use dsm::ffi::solve_api::*;
+    use dsm::solve::StopReason::*;
+    let text = fs::read_to_string(root().join("include/dsm.h")).unwrap();
+    for (name, v) in [
+        ("DSM_MIN_LBFGS", MIN_LBFGS),
+        ("DSM_MIN_CG", MIN_CG),
+        ("DSM_MIN_FIRE", MIN_FIRE),
+        ("DSM_MIN_NEWTON", MIN_NEWTON),
+        ("DSM_PATH_FIRE", PATH_FIRE),
+        ("DSM_PATH_LBFGS", PATH_LBFGS),
+        ("DSM_STOP_GRAD_MAX", stop_reason_code(GradientMaxNorm)),
+        ("DSM_STOP_GRAD_NORM", stop_reason_code(GradientNorm)),
+        ("DSM_STOP_ENERGY_CHANGE", stop_reason_code(EnergyChange)),
+        ("DSM_STOP_MAX_ITERATIONS", stop_reason_code(MaxIterations)),
+        ("DSM_STOP_MAX_EVALUATIONS", stop_reason_code(MaxEvaluations)),
+        (
+            "DSM_STOP_LINE_SEARCH_FAILED",
+            stop_reason_code(LineSearchFailed),
+        ),
+    ] {
+        assert_eq!(macro_value(&text, name), v, "{name}");
     }
 }

@@ -1,7 +1,7 @@
 //! The model handle behind `DsmModel *`, and the safe operations both the
 //! handle calls and the legacy global-state calls share.
 
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::error::{DsmError, Result, Status};
 use crate::model::Model;
@@ -60,7 +60,9 @@ impl LegacyArrays {
 #[derive(Debug)]
 pub struct DsmModel {
     arrays: LegacyArrays,
-    fastest: Model,
+    /// Shared with every `DsmProblem` made from this handle, so a problem keeps
+    /// the model alive after `dsm_model_free`.
+    fastest: Arc<Model>,
     hyper_dual: OnceLock<Model>,
     pattern: OnceLock<SparsePattern>,
     /// Reusable sparse Hessians (one per concurrent caller at most).
@@ -78,7 +80,7 @@ pub fn hessian_method(method: i32) -> Result<HessianMethod> {
     }
 }
 
-fn check_base(index_base: i32) -> Result<usize> {
+pub(crate) fn check_base(index_base: i32) -> Result<usize> {
     match index_base {
         0 | 1 => Ok(index_base as usize),
         b => Err(DsmError::invalid(format!(
@@ -100,7 +102,7 @@ fn check_len(what: &str, got: usize, want: usize, how: &str) -> Result<()> {
 impl DsmModel {
     /// Validates the legacy arrays and builds the model (messages name the Fortran argument).
     pub fn new(arrays: LegacyArrays) -> Result<Self> {
-        let fastest = arrays.input().build()?;
+        let fastest = Arc::new(arrays.input().build()?);
         Ok(Self {
             arrays,
             fastest,
@@ -113,7 +115,7 @@ impl DsmModel {
     /// The model evaluated with `method` (the hyper-dual one is built on first use).
     pub fn model(&self, method: HessianMethod) -> Result<&Model> {
         match method {
-            HessianMethod::Fastest => Ok(&self.fastest),
+            HessianMethod::Fastest => Ok(&*self.fastest),
             HessianMethod::HyperDual => {
                 if let Some(m) = self.hyper_dual.get() {
                     return Ok(m);
@@ -123,6 +125,11 @@ impl DsmModel {
                 Ok(self.hyper_dual.get_or_init(|| m))
             }
         }
+    }
+
+    /// The fastest-method model as a shared pointer (what a `DsmProblem` holds).
+    pub fn shared_model(&self) -> Arc<Model> {
+        Arc::clone(&self.fastest)
     }
 
     /// Degrees of freedom, `3 nnode`.

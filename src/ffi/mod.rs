@@ -4,6 +4,8 @@
 //! - [`handle`]-based calls (`dsm_model_*`): an opaque [`DsmModel`] built from
 //!   the legacy arrays; many may coexist and be used from different threads at
 //!   once (evaluation is read-only, the handle is `Send + Sync`).
+//! - [`solve_api`] scene calls (`dsm_problem_*` on a [`DsmProblem`] made from a
+//!   model handle) and the minimizers, NEB, string and saddle check on them.
 //! - [`legacy`] global-state calls (`dsm_legacy_*`) on which the Fortran module
 //!   `fortran/dsm.f90` sits: `init` replaces the one global model.
 //!
@@ -28,12 +30,14 @@ pub mod error;
 pub mod handle;
 pub mod legacy;
 pub mod model_api;
+pub mod solve_api;
 pub mod topology;
 
 use std::panic::{self, AssertUnwindSafe};
 
 use crate::error::{DsmError, Result, Status};
 pub use handle::DsmModel;
+pub use solve_api::DsmProblem;
 
 /// Runs `f`, converts its result (or a panic) to a status code and records
 /// the message of a failure in the thread's last-error slot.
