@@ -26,6 +26,14 @@ if ldd "$out/test_api_static" | grep -q libdsm; then
 fi
 "$out/test_api_static"
 
+echo "== C: solvers, shared and static: test_solve.c"
+# shellcheck disable=SC2046
+$CC $cflags "$here/test_solve.c" -o "$out/test_solve_shared" $(pkg-config --cflags --libs dsm) -lm
+"$out/test_solve_shared"
+# shellcheck disable=SC2046
+$CC $cflags "$here/test_solve.c" -o "$out/test_solve_static" $(pkg-config --cflags --libs dsm-static) -lm
+"$out/test_solve_static"
+
 echo "== C: C++ compiler accepts dsm.h"
 if command -v c++ >/dev/null 2>&1; then
   printf '#include <dsm.h>\nint main() { return dsm_status_name(0) == nullptr; }\n' > "$out/hdr.cpp"
@@ -37,4 +45,8 @@ fi
 echo "== C: valgrind memcheck"
 valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
   "$out/test_api_shared"
+# NEB/string evaluate images on rayon's global pool, whose threads live until
+# exit: their TLS blocks show as "possibly lost", which is not a leak.
+valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+  --show-possibly-lost=no "$out/test_solve_shared"
 echo "C link tests passed"
