@@ -347,3 +347,29 @@ fn solver_codes_match_the_rust_constants() {
         assert_eq!(macro_value(&text, name), v, "{name}");
     }
 }
+
+#[test]
+fn readme_c_example_is_an_excerpt_of_the_c_test() {
+    // The "Solvers through the C ABI" example in docs/README-ffi.md must be the
+    // region between the README EXAMPLE markers of tests/c/test_solve.c (which
+    // `make linktest` compiles and runs), up to indentation.
+    let src = fs::read_to_string(root().join("tests/c/test_solve.c")).unwrap();
+    let a = src
+        .find("/* BEGIN README EXAMPLE */")
+        .expect("BEGIN marker");
+    let a = a + src[a..].find('\n').unwrap() + 1;
+    let b = src.find("/* END README EXAMPLE */").expect("END marker");
+    let excerpt: Vec<&str> = src[a..b].lines().map(str::trim).collect();
+    let readme = fs::read_to_string(root().join("docs/README-ffi.md")).unwrap();
+    let sec = readme
+        .find("## Solvers through the C ABI")
+        .expect("README section");
+    let start = sec + readme[sec..].find("```c\n").expect("C block") + 5;
+    let end = start + readme[start..].find("```").unwrap();
+    let block: Vec<&str> = readme[start..end].lines().map(str::trim).collect();
+    assert_eq!(
+        block,
+        excerpt[..excerpt.len() - 1],
+        "README example differs from tests/c/test_solve.c"
+    );
+}

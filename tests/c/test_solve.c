@@ -122,25 +122,34 @@ static void test_layout(void) {
 
 static void test_minimizers(void) {
     DsmModel *m = truss_model();
-    DsmProblem *p = truss_problem(m);
-    /* the problem shares the model: free the handle first (valgrind checks this) */
-    dsm_model_free(m);
     const double F = 0.01;
-    /* BEGIN README EXAMPLE: minimise a loaded scene */
+    /* BEGIN README EXAMPLE */
+    /* A scene on model m (3 nodes): supports fixed, the apex (node 2) kept in the
+     * x-z plane and pushed down by a force F. Indices 1-based (index_base = 1). */
+    DsmProblem *p = NULL;
+    int32_t st = dsm_problem_new(m, X_UP, NDOF, &p); /* reference = rest coordinates */
+    dsm_model_free(m);                              /* p keeps the model alive */
+    st |= dsm_problem_fix_node(p, 1, 1);            /* node 1: all of x, y, z */
+    st |= dsm_problem_fix_node(p, 3, 1);
+    st |= dsm_problem_fix_dof(p, 2, 2, 1);          /* node 2, component 2 (y) */
     double f[3] = {0.0, 0.0, -F};
-    dsm_problem_add_point_force(p, 2, f, 1); /* node 2 (1-based) */
+    st |= dsm_problem_add_point_force(p, 2, f, 1);
+
     DsmMinOptions opt;
-    dsm_min_options_default(&opt);
+    dsm_min_options_default(&opt);                  /* never guess the defaults */
     opt.grad_max = 1e-11;
     double x0[NDOF], x[NDOF];
     memcpy(x0, X_UP, sizeof x0);
-    x0[3] = 0.02; /* apex x */
-    x0[5] = 0.28; /* apex z */
+    x0[3] = 0.02;                                   /* start: apex x and z moved */
+    x0[5] = 0.28;
     DsmMinResult res;
-    int32_t st = dsm_minimize(p, DSM_MIN_LBFGS, &opt, x0, NDOF, x, &res);
-    if (st != DSM_OK) fprintf(stderr, "dsm_minimize: %s\n", last_msg());
-    /* res.converged == 1, res.reason == DSM_STOP_GRAD_MAX, x[5] = apex z */
+    if (st == DSM_OK) st = dsm_minimize(p, DSM_MIN_LBFGS, &opt, x0, NDOF, x, &res);
+    if (st != DSM_OK) fprintf(stderr, "dsm: %s\n", last_msg());
+    /* res.converged == 1, res.reason == DSM_STOP_GRAD_MAX; x: full coordinates,
+     * fixed DOFs exactly as in X_UP; x[5] = apex z at equilibrium */
     /* END README EXAMPLE */
+    size_t nfree = 0;
+    CHECK(dsm_problem_nfree(p, &nfree) == DSM_OK && nfree == 2, "nfree = %zu", nfree);
     CHECK(st == DSM_OK, "lbfgs: %s", last_msg());
     /* oracle: bisection of dE/dz on the stable upper branch */
     double lo = 0.2, hi = 0.3;
