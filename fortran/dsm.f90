@@ -16,7 +16,9 @@
 !
 ! New entry points (new names, for new code): compe (energy only), comph_sparse_nnz,
 ! comph_sparse (CSC, 1-based), hessvec (Hessian-vector product), count_degenerate,
-! dsm_ndof, dsm_finalize, dsm_last_error, and the DSM_* status constants.
+! dsm_ndof, dsm_finalize, dsm_last_error, the DSM_* status constants, and
+! minimize (L-BFGS / CG / FIRE / Newton on the current model, all DOFs free;
+! methods DSM_MIN_LBFGS = 0, DSM_MIN_CG = 1, DSM_MIN_FIRE = 2, DSM_MIN_NEWTON = 3).
 module dsm
   use, intrinsic :: iso_c_binding, only: c_int32_t, c_int64_t, c_size_t, c_double, c_char
   use, intrinsic :: iso_fortran_env, only: error_unit
@@ -27,11 +29,27 @@ module dsm
   public :: compe, comph_sparse_nnz, comph_sparse, hessvec, count_degenerate
   public :: dsm_ndof, dsm_finalize, dsm_last_error
   public :: build_topology
+  public :: minimize
 
   integer, parameter, public :: DSM_OK = 0, DSM_INVALID_ARGUMENT = 1, &
     DSM_SHAPE_MISMATCH = 2, DSM_NON_FINITE = 3, DSM_NOT_INITIALIZED = 4, &
     DSM_NULL_POINTER = 5, DSM_NUMERICAL_FAILURE = 6, DSM_BUFFER_TOO_SMALL = 7, &
     DSM_INTERNAL = 99
+  !> Minimizers of `minimize` (dsm.h DSM_MIN_*).
+  integer, parameter, public :: DSM_MIN_LBFGS = 0, DSM_MIN_CG = 1, DSM_MIN_FIRE = 2, &
+    DSM_MIN_NEWTON = 3
+
+  !> C layout of DsmMinOptions / DsmMinResult (include/dsm.h).
+  type, bind(C) :: dsm_min_options
+    real(c_double) :: grad_max, grad_norm, energy_change
+    integer(c_size_t) :: max_iterations, max_evaluations, memory
+    real(c_double) :: max_step
+  end type
+  type, bind(C) :: dsm_min_result
+    real(c_double) :: energy, grad_max, grad_norm
+    integer(c_size_t) :: iterations, evaluations
+    integer(c_int32_t) :: reason, converged
+  end type
 
   !> Degrees of freedom of the current model (3*nnode); 0 before init.
   integer :: ndof = 0
@@ -117,6 +135,23 @@ module dsm
       real(c_double), intent(in) :: x(*)
       integer(c_size_t), value :: nx
       integer(c_size_t), intent(inout) :: count
+    end function
+
+    integer(c_int32_t) function c_min_options_default(opt) &
+        bind(C, name='dsm_min_options_default')
+      import :: c_int32_t, dsm_min_options
+      type(dsm_min_options), intent(inout) :: opt
+    end function
+
+    integer(c_int32_t) function c_legacy_minimize(method, opt, x0, ndof, x_out, res) &
+        bind(C, name='dsm_legacy_minimize')
+      import :: c_int32_t, c_size_t, c_double, dsm_min_options, dsm_min_result
+      integer(c_int32_t), value :: method
+      type(dsm_min_options), intent(in) :: opt
+      real(c_double), intent(in) :: x0(*)
+      integer(c_size_t), value :: ndof
+      real(c_double), intent(inout) :: x_out(*)
+      type(dsm_min_result), intent(inout) :: res
     end function
 
     integer(c_size_t) function c_last_error_message(buf, len) &
@@ -304,6 +339,47 @@ contains
   end function dsm_last_error
 
   ! ---------------------------------------------------------------------------
+  !> New: minimises the energy of the current model from x (all DOFs free, no
+  !> loads) with method DSM_MIN_LBFGS, DSM_MIN_CG, DSM_MIN_FIRE or DSM_MIN_NEWTON
+  !> until max |de/dx| <= gtol or maxit iterations. On success x is the final
+  !> point and e its energy; converged (optional) says whether gtol was reached
+  !> (reaching maxit is not an error) and iterations (optional) how many were
+  !> made. On failure x, e, iterations and converged are not touched.
+  subroutine minimize(x, method, gtol, maxit, e, stat, errmsg, iterations, converged)
+    double precision, intent(inout) :: x(ndof)
+    integer, intent(in) :: method, maxit
+    double precision, intent(in) :: gtol
+    double precision, intent(inout) :: e
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    integer, intent(inout), optional :: iterations
+    logical, intent(inout), optional :: converged
+    type(dsm_min_options) :: opt
+    type(dsm_min_result) :: res
+    real(c_double), allocatable :: xo(:)
+    integer(c_int32_t) :: st
+    character(len=40) :: num
+    if (maxit < 0) then
+      write(num, '(i0)') maxit
+      call fail_status('minimize', DSM_INVALID_ARGUMENT, 'maxit = ' // trim(num) // ' must be >= 0', &
+                       stat, errmsg)
+      return
+    end if
+    st = c_min_options_default(opt)
+    opt%grad_max = gtol
+    opt%max_iterations = int(maxit, c_size_t)
+    allocate(xo(max(ndof, 1)))
+    st = c_legacy_minimize(int(method, c_int32_t), opt, x, int(ndof, c_size_t), xo, res)
+    if (st == DSM_OK) then
+      x = xo(1:ndof)
+      e = res%energy
+      if (present(iterations)) iterations = int(res%iterations)
+      if (present(converged)) converged = res%converged == 1
+    end if
+    call finish('minimize', st, stat, errmsg)
+  end subroutine minimize
+
+  ! ---------------------------------------------------------------------------
   subroutine finish(entry, st, stat, errmsg)
     character(len=*), intent(in) :: entry
     integer(c_int32_t), intent(in) :: st
@@ -432,5 +508,21 @@ contains
       error stop DSM_SHAPE_MISMATCH
     end if
   end subroutine fail_shape
+
+  !> An error found on the Fortran side (no C call made): same reporting as `finish`.
+  subroutine fail_status(entry, st, msg, stat, errmsg)
+    character(len=*), intent(in) :: entry, msg
+    integer, intent(in) :: st
+    integer, intent(out), optional :: stat
+    character(len=*), intent(out), optional :: errmsg
+    if (present(errmsg)) errmsg = 'dsm: ' // entry // ': ' // msg
+    if (present(stat)) then
+      stat = st
+    else
+      write(error_unit, '(a)') 'dsm: ' // entry // ': ' // msg
+      flush(error_unit)
+      error stop st
+    end if
+  end subroutine fail_status
 
 end module dsm

@@ -335,6 +335,16 @@ int32_t dsm_legacy_degenerate_count(
     size_t nx,
     size_t *count /* [1] */);
 
+/* Minimises the global model from x0, every DOF free, no loads (Fortran:
+ * minimize); as dsm_model_minimize (method DSM_MIN_*, opt NULL = defaults). */
+int32_t dsm_legacy_minimize(
+    int32_t method,
+    const DsmMinOptions *opt /* [1] or NULL */,
+    const double *x0 /* [ndof] node-major start */,
+    size_t ndof,
+    double *x_out /* [ndof] minimiser */,
+    DsmMinResult *res /* [1] */);
+
 /* ------------------------------------------------------------------------
  * Topology builder (Fortran: build_topology): from a triangle mesh and a
  * material to the legacy init arrays, without the MATLAB preprocessor.

@@ -10,8 +10,10 @@ use std::sync::{Arc, RwLock};
 
 use super::handle::DsmModel;
 use super::model_api::read_legacy;
+use super::solve_api::{minimize_on, DsmMinOptions, DsmMinResult};
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
 use crate::error::{DsmError, Result, Status};
+use crate::problem::Problem;
 use crate::term::HessianMethod;
 
 /// The legacy `comphdiff` step (`eps0 = 1d-5` in the thesis).
@@ -278,5 +280,37 @@ pub unsafe extern "C" fn dsm_legacy_degenerate_count(
         // SAFETY: checked by `out_ptr`.
         unsafe { write_out(count, n) };
         Ok(())
+    })
+}
+
+/// Minimises the global model from `x0` with every DOF free and no loads
+/// (Fortran: `minimize`); as `dsm_model_minimize`.
+///
+/// # Safety
+/// `x0` readable and `x_out` writable for `ndof` doubles; `opt` NULL or one
+/// read; `res` one write.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_legacy_minimize(
+    method: i32,
+    opt: *const DsmMinOptions,
+    x0: *const f64,
+    ndof: usize,
+    x_out: *mut f64,
+    res: *mut DsmMinResult,
+) -> i32 {
+    guard(|| {
+        let m = current()?;
+        if ndof != m.ndof() {
+            return Err(DsmError::shape(format!(
+                "ndof = {ndof}, expected ndof = {} (3 * nnode)",
+                m.ndof()
+            )));
+        }
+        // SAFETY: pointer contract forwarded from the caller.
+        let x = unsafe { slice_in(x0, ndof, "x")? };
+        crate::error::check_finite("x", x)?;
+        let p = Problem::new(m.shared_model(), x.to_vec())?;
+        // SAFETY: pointer contract forwarded from the caller.
+        unsafe { minimize_on(&p, method, opt, x0, ndof, x_out, res) }
     })
 }

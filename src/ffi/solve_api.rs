@@ -364,7 +364,7 @@ fn min_result(r: &MinResult) -> DsmMinResult {
 /// # Safety
 /// Pointer contract of `dsm_minimize`.
 #[allow(clippy::too_many_arguments)]
-unsafe fn minimize_on(
+pub(crate) unsafe fn minimize_on(
     p: &Problem,
     method: i32,
     opt: *const DsmMinOptions,

@@ -27,6 +27,14 @@ fi
 "$out/legacy_path_static" "$out/legacy_static.txt"
 cmp "$out/legacy_shared.txt" "$out/legacy_static.txt"
 
+echo "== Fortran: minimize on the global model, shared and static"
+# shellcheck disable=SC2046
+$FC $fflags "$here/minimize.f90" -o "$out/minimize_shared" $(pkg-config --cflags --libs dsm)
+"$out/minimize_shared"
+# shellcheck disable=SC2046
+$FC $fflags "$here/minimize.f90" -o "$out/minimize_static" $(pkg-config --cflags --libs dsm-static)
+"$out/minimize_static"
+
 echo "== Fortran: bad input with stat= / errmsg="
 # shellcheck disable=SC2046
 $FC $fflags "$here/bad_stat.f90" -o "$out/bad_stat" $(pkg-config --cflags --libs dsm)
@@ -58,4 +66,6 @@ echo "== Fortran: valgrind memcheck"
 valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
   "$out/legacy_path_shared" "$out/legacy_valgrind.txt"
 valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite "$out/bad_stat"
+valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+  --show-possibly-lost=no "$out/minimize_shared"
 echo "Fortran link tests passed"
