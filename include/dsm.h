@@ -486,7 +486,8 @@ int32_t dsm_problem_energy_gradient(
     double *g /* [ndof] full gradient, 0 at fixed DOFs */);
 
 /* Minimises the scene from x0 with method DSM_MIN_* (opt NULL = defaults).
- * x_out and *res are written only on success. */
+ * x_out and *res are written only on success. x_out may be x0 (in place; the
+ * one exception to "inputs and outputs must not overlap"). */
 int32_t dsm_minimize(
     const DsmProblem *p,
     int32_t method,
@@ -508,7 +509,8 @@ int32_t dsm_model_minimize(
 
 /* Nudged elastic band (improved tangent, climbing image) on the scene.
  * images[k * ndof + j]: entry j of image k (image-major); images 0 and
- * nimages - 1 are the fixed end states; nimages >= 3. */
+ * nimages - 1 are the fixed end states; nimages >= 3. images_out may be
+ * images (in place). */
 int32_t dsm_neb(
     const DsmProblem *p,
     const DsmPathOptions *opt /* [1] or NULL */,

@@ -977,3 +977,215 @@ fn bad_input_gets_exact_errors_and_leaves_outputs_untouched() {
         dsm_model_free(m);
     }
 }
+
+#[test]
+fn prescribed_dofs_in_place_threads_and_the_legacy_global() {
+    let (lm, boundary) = cap(3, 20.0, 0.3, 0.2);
+    let xaxis = xaxis_node(&lm, &boundary);
+    let m = new_model(&lm);
+    let x_ref = lm.coordinates.clone();
+    let n = x_ref.len();
+    let p = new_problem(m, &x_ref);
+    constrain_c(p, &boundary, xaxis);
+    // push the apex down by prescribing its z (rigid loading), 1-based node 1, comp 3
+    let z_apex = x_ref[2] - 0.3;
+    // SAFETY: live problem, used by this thread only here.
+    assert_eq!(unsafe { dsm_problem_prescribe(p, 1, 3, z_apex, 1) }, 0);
+    let mut reference = vec![SENTINEL; n];
+    // SAFETY: live problem, array of length ndof.
+    assert_eq!(
+        unsafe { dsm_problem_reference(p, reference.as_mut_ptr(), n) },
+        0
+    );
+    assert_eq!(reference[2], z_apex);
+    let mut nfree = 0;
+    // SAFETY: live problem, local output.
+    assert_eq!(unsafe { dsm_problem_nfree(p, &mut nfree) }, 0);
+    assert_eq!(nfree, n - boundary.len() - 4);
+    let mut opt = DsmMinOptions::default();
+    opt.grad_max = 1e-8;
+    // the same scene in Rust
+    let mut rp = Problem::new(Arc::new(lm.to_model().unwrap()), x_ref.clone()).unwrap();
+    constrain_rust(&mut rp, &boundary, xaxis);
+    rp.prescribe(0, 2, z_apex).unwrap();
+    let rust = newton::minimize(
+        &rp,
+        &rp.reference_free(),
+        &newton::NewtonOptions {
+            stop: StopCriteria::grad_max(1e-8),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // in place: x_out == x0 (x0 = the unloaded reference; its apex z is ignored)
+    let mut x = x_ref.clone();
+    let mut res = DsmMinResult::default_for_test();
+    // SAFETY: live problem; `x` is both input and output, which dsm_minimize allows.
+    let st = unsafe { dsm_minimize(p, MIN_NEWTON, &opt, x.as_ptr(), n, x.as_mut_ptr(), &mut res) };
+    assert_eq!(st, 0, "{}", last_error_string());
+    assert_eq!(res.converged, 1);
+    assert_eq!(x[2], z_apex, "prescribed DOF");
+    assert!(rel(res.energy, rust.energy) <= 1e-9);
+    assert!(res.energy > 0.0, "a pushed-in cap stores elastic energy");
+    // the reaction at the prescribed DOF: minus the model gradient there (the
+    // cap pushes back up, i.e. dE/dz_apex > 0 pulls the apex up)
+    let (mut e, mut g) = (0.0, vec![0.0; n]);
+    // SAFETY: live handle, arrays of length ndof.
+    unsafe { dsm_model_energy_gradient(m, x.as_ptr(), n, &mut e, g.as_mut_ptr(), n) };
+    assert!(
+        g[2] < 0.0,
+        "elastic force on the pushed apex points up: dE/dz = {}",
+        g[2]
+    );
+    assert_eq!(e, res.energy, "no loads: total = elastic energy");
+
+    // four threads minimising on the same const problem at once: same result
+    let start: Vec<f64> = x_ref
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v + 0.01 * (i as f64).cos())
+        .collect();
+    let pp = p as usize;
+    let serial = {
+        let mut out = vec![0.0; n];
+        let mut r = DsmMinResult::default_for_test();
+        // SAFETY: live problem, arrays of length ndof.
+        unsafe {
+            dsm_minimize(
+                p,
+                MIN_LBFGS,
+                &opt,
+                start.as_ptr(),
+                n,
+                out.as_mut_ptr(),
+                &mut r,
+            )
+        };
+        (out, r)
+    };
+    let results: Vec<_> = std::thread::scope(|s| {
+        let hs: Vec<_> = (0..4)
+            .map(|_| {
+                let (start, opt) = (&start, &opt);
+                s.spawn(move || {
+                    let mut out = vec![0.0; n];
+                    let mut r = DsmMinResult::default_for_test();
+                    // SAFETY: the problem outlives the scope; const calls may run concurrently.
+                    let st = unsafe {
+                        dsm_minimize(
+                            pp as *const DsmProblem,
+                            MIN_LBFGS,
+                            opt,
+                            start.as_ptr(),
+                            n,
+                            out.as_mut_ptr(),
+                            &mut r,
+                        )
+                    };
+                    (st, out, r)
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (st, out, r) in results {
+        assert_eq!(st, 0);
+        assert_eq!(out, serial.0);
+        assert_eq!(r, serial.1);
+    }
+
+    // the legacy global (the Fortran `minimize`) equals dsm_model_minimize
+    // (Newton: on this stiff free-floating network L-BFGS stops by a failed line
+    // search at the rounding limit, max |g| ~ 7e-6)
+    let opt = DsmMinOptions {
+        grad_max: 1e-6,
+        ..opt
+    };
+    let (bl, dl) = (lm.blist_column_major(), lm.dlist_column_major());
+    let mut out_l = vec![SENTINEL; n];
+    let mut res_l = DsmMinResult::default_for_test();
+    // SAFETY: arrays of the stated lengths; locals.
+    unsafe {
+        use dsm::ffi::legacy::*;
+        assert_eq!(
+            dsm_legacy_minimize(
+                MIN_NEWTON,
+                &opt,
+                start.as_ptr(),
+                n,
+                out_l.as_mut_ptr(),
+                &mut res_l
+            ),
+            Status::NotInitialized.code()
+        );
+        assert!(out_l.iter().all(|&v| v == SENTINEL));
+        let st = dsm_legacy_init(
+            bl.as_ptr(),
+            lm.blist.len(),
+            3,
+            dl.as_ptr(),
+            lm.dlist.len(),
+            5,
+            lm.s.as_ptr(),
+            lm.s.len(),
+            lm.r0.as_ptr(),
+            lm.r0.len(),
+            lm.b.as_ptr(),
+            lm.b.len(),
+            lm.phi0.as_ptr(),
+            lm.phi0.len(),
+            lm.nnode as i64,
+        );
+        assert_eq!(st, 0);
+        assert_eq!(
+            dsm_legacy_minimize(
+                MIN_NEWTON,
+                &opt,
+                start.as_ptr(),
+                n,
+                out_l.as_mut_ptr(),
+                &mut res_l
+            ),
+            0
+        );
+        let mut out_m = vec![0.0; n];
+        let mut res_m = DsmMinResult::default_for_test();
+        let st = dsm_model_minimize(
+            m,
+            MIN_NEWTON,
+            &opt,
+            start.as_ptr(),
+            n,
+            out_m.as_mut_ptr(),
+            &mut res_m,
+        );
+        assert_eq!(st, 0);
+        assert_eq!((out_l, res_l), (out_m, res_m));
+        assert_eq!(res_m.converged, 1, "{res_m:?}");
+        assert!(
+            res_m.energy.abs() <= 1e-9,
+            "free network relaxes to its rest state"
+        );
+        assert_eq!(dsm_legacy_free(), 0);
+        dsm_problem_free(p);
+        dsm_model_free(m);
+    }
+}
+
+trait ForTest {
+    fn default_for_test() -> Self;
+}
+
+impl ForTest for DsmMinResult {
+    fn default_for_test() -> Self {
+        DsmMinResult {
+            energy: SENTINEL,
+            grad_max: SENTINEL,
+            grad_norm: SENTINEL,
+            iterations: 0,
+            evaluations: 0,
+            reason: 0,
+            converged: 0,
+        }
+    }
+}

@@ -378,11 +378,22 @@ pub(crate) unsafe fn minimize_on(
     let m = minimizer(method, &o)?;
     check_ndof(p, "ndof", ndof)?;
     // SAFETY: forwarded pointer contract (`ndof` readable / writable doubles).
-    let (x0, x_out) = unsafe { (slice_in(x0, ndof, "x0")?, slice_out(x_out, ndof, "x_out")?) };
+    // x0 is copied before x_out is borrowed, so x_out == x0 (in place) is allowed.
+    let y0 = {
+        // SAFETY: forwarded pointer contract (`ndof` readable doubles).
+        let x0 = unsafe { slice_in(x0, ndof, "x0")? };
+        finite("x0", x0)?;
+        p.restrict(x0)?
+    };
+    if x_out.is_null() && ndof > 0 {
+        return Err(DsmError::new(Status::NullPointer, "x_out is NULL"));
+    }
     let res = out_ptr(res, "res")?;
-    finite("x0", x0)?;
-    let r = run_minimizer(p, &m, &p.restrict(x0)?)?;
+    let r = run_minimizer(p, &m, &y0)?;
     let x = p.expand(&r.x)?;
+    // SAFETY: forwarded pointer contract (`ndof` writable doubles); no other
+    // borrow of the caller's arrays is alive.
+    let x_out = unsafe { slice_out(x_out, ndof, "x_out")? };
     x_out.copy_from_slice(&x);
     // SAFETY: checked by `out_ptr`.
     unsafe { write_out(res, min_result(&r)) };
@@ -692,7 +703,7 @@ pub unsafe extern "C" fn dsm_problem_energy_gradient(
 /// Minimises the scene from `x0` with `method` (`DSM_MIN_*`); `opt` NULL = defaults.
 /// `x_out` (full, fixed DOFs at their reference/prescribed values) and `*res`
 /// are written only on success; not converging within the limits is a success
-/// (`res->converged == 0`, `res->reason` says why).
+/// (`res->converged == 0`, `res->reason` says why). `x_out` may be `x0` (in place).
 ///
 /// # Safety
 /// `p` a live problem; `x0` readable and `x_out` writable for `ndof` doubles;
@@ -832,20 +843,28 @@ unsafe fn path_on(
     let total = nimages
         .checked_mul(ndof)
         .ok_or_else(|| DsmError::shape("nimages * ndof overflows"))?;
-    // SAFETY: forwarded pointer contract (`nimages * ndof` and `nimages` doubles).
-    let (im, im_out, e_out) = unsafe {
-        (
-            slice_in(images, total, "images")?,
-            slice_out(images_out, total, "images_out")?,
-            slice_out(energies_out, nimages, "energies_out")?,
-        )
+    // The input band is copied before the outputs are borrowed, so
+    // images_out == images (in place) is allowed.
+    let band: Vec<Vec<f64>> = {
+        // SAFETY: forwarded pointer contract (`nimages * ndof` readable doubles).
+        let im = unsafe { slice_in(images, total, "images")? };
+        finite("images", im)?;
+        im.chunks_exact(ndof)
+            .map(|c| p.restrict(c))
+            .collect::<Result<_>>()?
     };
+    for (ptr_null, name) in [
+        (images_out.is_null(), "images_out"),
+        (energies_out.is_null(), "energies_out"),
+    ] {
+        if ptr_null {
+            return Err(DsmError::new(
+                Status::NullPointer,
+                format!("{name} is NULL"),
+            ));
+        }
+    }
     let res = out_ptr(res, "res")?;
-    finite("images", im)?;
-    let band: Vec<Vec<f64>> = im
-        .chunks_exact(ndof)
-        .map(|c| p.restrict(c))
-        .collect::<Result<_>>()?;
     let climbing = o.climbing == 1;
     let r: PathResult = match which {
         PathMethod::Neb => neb::run(
@@ -880,6 +899,14 @@ unsafe fn path_on(
     for y in &r.images {
         full.extend(p.expand(y)?);
     }
+    // SAFETY: forwarded pointer contract (`nimages * ndof` and `nimages`
+    // writable doubles); the input borrow ended above.
+    let (im_out, e_out) = unsafe {
+        (
+            slice_out(images_out, total, "images_out")?,
+            slice_out(energies_out, nimages, "energies_out")?,
+        )
+    };
     im_out.copy_from_slice(&full);
     e_out.copy_from_slice(&r.energies);
     let out = DsmPathResult {
@@ -899,6 +926,7 @@ unsafe fn path_on(
 /// `images[k * ndof]`); the first and last are the fixed end states. Outputs
 /// (same shape, `nimages` energies, `*res`) are written only on success; not
 /// converging within `max_iterations` is a success with `res->converged == 0`.
+/// `images_out` may be `images` (in place).
 ///
 /// # Safety
 /// `p` a live problem; `images` readable and `images_out` writable for
