@@ -286,6 +286,7 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
         reparametrise_equal_arc(&mut band)?;
         let mut band = resample(&band, args.images)?;
         break_symmetry(cap, &mut band);
+        push_off_higher_saddle(cap, "initial band", &mut band)?;
         let tol = 20.0 * gtol(cap);
         // Newton steps cost a Hessian and a factorisation per image but converge
         // in hundreds instead of tens of thousands of iterations
@@ -354,20 +355,36 @@ fn relax_off_higher_saddles(
         if round == SADDLE_ROUNDS || r.ts_index == 0 || r.ts_index + 1 >= r.images.len() {
             return Ok(r);
         }
-        let extra =
-            order::extra_unstable_modes(&cap.problem, &r.images, r.ts_index, 6, &saddle_options())?;
-        if extra.is_empty() {
+        band = r.images.clone();
+        if !push_off_higher_saddle(cap, what, &mut band)? {
             return Ok(r);
         }
-        eprintln!(
-            "  {what}: top image has {} extra unstable mode(s) (eigenvalues {:?}): displacing the band",
-            extra.len(),
-            extra.iter().map(|m| m.value).collect::<Vec<_>>()
-        );
-        band = r.images;
-        order::displace_band(&mut band, &extra, cap.t)?;
     }
     unreachable!("the loop returns")
+}
+
+/// Moves `band` along the extra unstable modes at its highest image
+/// (amplitude one shell thickness at mid-path); false when there are none.
+fn push_off_higher_saddle(cap: &Cap, what: &str, band: &mut [Vec<f64>]) -> Result<bool> {
+    let mut g = vec![0.0; cap.problem.dim()];
+    let e: Vec<f64> = band
+        .iter()
+        .map(|im| cap.problem.value_gradient(im, &mut g))
+        .collect::<Result<_>>()?;
+    let top = (1..band.len() - 1)
+        .max_by(|&a, &b| e[a].total_cmp(&e[b]))
+        .unwrap_or(1);
+    let extra = order::extra_unstable_modes(&cap.problem, band, top, 6, &saddle_options())?;
+    if extra.is_empty() {
+        return Ok(false);
+    }
+    eprintln!(
+        "  {what}: image {top} has {} extra unstable mode(s) (eigenvalues {:?}): displacing the band",
+        extra.len(),
+        extra.iter().map(|m| m.value).collect::<Vec<_>>()
+    );
+    order::displace_band(band, &extra, cap.t)?;
+    Ok(true)
 }
 
 fn saddle_options() -> saddle::SaddleOptions {

@@ -67,6 +67,7 @@ extern "C" {
 /* How NEB / string images move (DsmPathOptions.optimizer). */
 #define DSM_PATH_FIRE 0  /* FIRE on the projected forces */
 #define DSM_PATH_LBFGS 1 /* force-based L-BFGS (no line search) */
+#define DSM_PATH_NEWTON 2 /* Hessian-preconditioned image steps (one sparse Cholesky per image and iteration) */
 
 /* Opaque model handle. */
 typedef struct DsmModel DsmModel;
@@ -108,7 +109,7 @@ typedef struct DsmPathOptions {
                                (>= 0; INFINITY = from the start); default INFINITY */
     size_t reparam_every;   /* string: iterations between spline reparametrisations (>= 1); default 10 */
     int32_t climbing;       /* 1: climbing image / final climbing step, 0: none; default 1 */
-    int32_t optimizer;      /* DSM_PATH_FIRE or DSM_PATH_LBFGS; default DSM_PATH_FIRE */
+    int32_t optimizer;      /* DSM_PATH_FIRE, DSM_PATH_LBFGS or DSM_PATH_NEWTON; default DSM_PATH_FIRE */
     size_t memory;          /* L-BFGS pairs of the path optimizer (>= 1); default 10 */
     double max_step;        /* largest change of a variable per step (length); 0 = 0.1; default 0 */
 } DsmPathOptions;

@@ -334,6 +334,7 @@ fn solver_codes_match_the_rust_constants() {
         ("DSM_MIN_NEWTON", MIN_NEWTON),
         ("DSM_PATH_FIRE", PATH_FIRE),
         ("DSM_PATH_LBFGS", PATH_LBFGS),
+        ("DSM_PATH_NEWTON", PATH_NEWTON),
         ("DSM_STOP_GRAD_MAX", stop_reason_code(GradientMaxNorm)),
         ("DSM_STOP_GRAD_NORM", stop_reason_code(GradientNorm)),
         ("DSM_STOP_ENERGY_CHANGE", stop_reason_code(EnergyChange)),

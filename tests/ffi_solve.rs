@@ -903,7 +903,7 @@ fn bad_input_gets_exact_errors_and_leaves_outputs_untouched() {
                 &mut pres,
             ),
             Status::InvalidArgument,
-            "opt->optimizer = 5 must be 0 (DSM_PATH_FIRE) or 1 (DSM_PATH_LBFGS)",
+            "opt->optimizer = 5 must be 0 (DSM_PATH_FIRE), 1 (DSM_PATH_LBFGS) or 2 (DSM_PATH_NEWTON)",
         );
         let mut po = DsmPathOptions::default();
         po.climbing = 2;

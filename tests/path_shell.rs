@@ -13,10 +13,25 @@ use dsm::problem::Problem;
 use dsm::shell::{shell_model, Bending, Koiter};
 use dsm::solve::{newton, norms, Objective, StopCriteria};
 
-#[test]
-fn neb_and_string_agree_on_a_bistable_cap() {
+/// Thickness of the α = 0.2, λ_d = 6 cap of R = 151, ν = −0.3 (eq. 3.40).
+fn thickness() -> f64 {
     let (r, alpha, lambda, nu) = (151.0f64, 0.2f64, 6.0f64, -0.3f64);
-    let t = r * alpha * alpha * (12.0 * (1.0 - nu * nu)).sqrt() / (lambda * lambda); // eq. 3.40
+    r * alpha * alpha * (12.0 * (1.0 - nu * nu)).sqrt() / (lambda * lambda)
+}
+
+/// The scene, its natural and relaxed inverted states, the perturbed straight
+/// band, the gradient tolerance and the thickness.
+struct Scene {
+    p: Problem,
+    natural: Vec<f64>,
+    inv: dsm::solve::MinResult,
+    band: Vec<Vec<f64>>,
+    gtol: f64,
+}
+
+fn scene() -> Scene {
+    let (r, alpha, nu) = (151.0f64, 0.2f64, -0.3f64);
+    let t = thickness();
     let (mesh, boundary) = spherical_cap_circular(6, r, alpha);
     let model = shell_model(&mesh, Koiter::new(71000.0, nu, t).unwrap(), Bending::Hinge).unwrap();
     let mut p = Problem::new(Arc::new(model), mesh.coordinates()).unwrap();
@@ -72,6 +87,25 @@ fn neb_and_string_agree_on_a_bistable_cap() {
             }
         }
     }
+    Scene {
+        p,
+        natural,
+        inv,
+        band,
+        gtol,
+    }
+}
+
+#[test]
+fn neb_and_string_agree_on_a_bistable_cap() {
+    let Scene {
+        p,
+        natural,
+        inv,
+        band,
+        gtol,
+    } = scene();
+    let t = thickness();
     let tol = 10.0 * gtol;
     let optimizer = PathOptimizer::Lbfgs {
         memory: 20,
@@ -159,4 +193,82 @@ fn neb_and_string_agree_on_a_bistable_cap() {
             .negative,
         0
     );
+}
+
+/// The Hessian-preconditioned path optimizer reaches the same saddle as the
+/// force L-BFGS runs above (an independent stepping scheme: exact Newton
+/// steps per image instead of quasi-Newton on the whole band) in far fewer
+/// iterations; NEB and string agree, and the climbing image is first order.
+#[test]
+fn newton_path_optimizer_finds_the_same_saddle() {
+    let Scene {
+        p, inv, band, gtol, ..
+    } = scene();
+    let t = thickness();
+    let tol = 10.0 * gtol;
+    let optimizer = PathOptimizer::Newton { max_step: t };
+    let nr = neb::run(
+        &p,
+        band.clone(),
+        &neb::NebOptions {
+            spring: 1e3,
+            tol,
+            climb_threshold: 20.0 * tol,
+            optimizer,
+            max_iterations: 2_000,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(nr.converged, "NEB (Newton): {} iterations", nr.iterations);
+    let sr = string::run(
+        &p,
+        band.clone(),
+        &string::StringOptions {
+            tol,
+            optimizer,
+            max_iterations: 2_000,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        sr.converged,
+        "string (Newton): {} iterations",
+        sr.iterations
+    );
+    // the L-BFGS reference on the same band
+    let lr = neb::run(
+        &p,
+        band,
+        &neb::NebOptions {
+            spring: 1e3,
+            tol,
+            climb_threshold: 20.0 * tol,
+            optimizer: PathOptimizer::Lbfgs {
+                memory: 20,
+                max_step: 0.2 * t,
+            },
+            max_iterations: 50_000,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(lr.converged);
+    eprintln!(
+        "Newton: NEB {:.6e} ({} it), string {:.6e} ({} it); L-BFGS NEB {:.6e} ({} it)",
+        nr.barrier, nr.iterations, sr.barrier, sr.iterations, lr.barrier, lr.iterations
+    );
+    for (what, b) in [("NEB", nr.barrier), ("string", sr.barrier)] {
+        assert!(
+            (b - lr.barrier).abs() <= 1e-3 * lr.barrier,
+            "{what} (Newton) {b} vs L-BFGS {}",
+            lr.barrier
+        );
+    }
+    assert!(nr.barrier > inv.energy);
+    for r in [&nr, &sr] {
+        let s = saddle::check(&p, &r.images[r.ts_index], &Default::default()).unwrap();
+        assert_eq!(s.negative, 1, "lowest eigenvalues {:?}", s.lowest);
+    }
 }

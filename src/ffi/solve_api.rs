@@ -47,6 +47,8 @@ pub const MIN_NEWTON: i32 = 3;
 pub const PATH_FIRE: i32 = 0;
 /// Force-based L-BFGS.
 pub const PATH_LBFGS: i32 = 1;
+/// Hessian-preconditioned (Newton) image steps.
+pub const PATH_NEWTON: i32 = 2;
 
 /// Step cap used when `max_step == 0` for FIRE and the path optimizers (length units).
 pub const DEFAULT_PATH_MAX_STEP: f64 = 0.1;
@@ -136,7 +138,7 @@ pub struct DsmPathOptions {
     pub reparam_every: usize,
     /// 1: climbing image (NEB) / final climbing step (string); 0: none. Default 1.
     pub climbing: i32,
-    /// `DSM_PATH_FIRE` (0) or `DSM_PATH_LBFGS` (1). Default FIRE.
+    /// `DSM_PATH_FIRE` (0), `DSM_PATH_LBFGS` (1) or `DSM_PATH_NEWTON` (2). Default FIRE.
     pub optimizer: i32,
     /// L-BFGS memory of the path optimizer (>= 1). Default 10.
     pub memory: usize,
@@ -777,8 +779,9 @@ fn path_optimizer(o: &DsmPathOptions) -> Result<PathOptimizer> {
             memory: o.memory,
             max_step,
         }),
+        PATH_NEWTON => Ok(PathOptimizer::Newton { max_step }),
         k => Err(DsmError::invalid(format!(
-            "opt->optimizer = {k} must be 0 (DSM_PATH_FIRE) or 1 (DSM_PATH_LBFGS)"
+            "opt->optimizer = {k} must be 0 (DSM_PATH_FIRE), 1 (DSM_PATH_LBFGS) or 2 (DSM_PATH_NEWTON)"
         ))),
     }
 }

@@ -84,6 +84,18 @@ impl Stepper {
     pub(crate) fn is_newton(&self) -> bool {
         matches!(self, Self::Newton(_))
     }
+    /// Steps of the Newton stepper's images (see [`newton_step::image_steps`]);
+    /// for other steppers a fresh symbolic cache is used.
+    pub(crate) fn newton_steps(
+        &self,
+        obj: &dyn Objective,
+        images: &[newton_step::ImageData],
+    ) -> Result<Vec<f64>> {
+        match self {
+            Self::Newton(s) => newton_step::image_steps(obj, images, s.cache()),
+            _ => newton_step::image_steps(obj, images, &Default::default()),
+        }
+    }
     /// A force step (FIRE, L-BFGS); for Newton, `f` is taken as the step itself.
     pub(crate) fn step(&mut self, x: &mut [f64], f: &[f64]) {
         match self {

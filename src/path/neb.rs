@@ -7,7 +7,7 @@
 //! highest image gets `−∇E + 2 (∇E·τ̂) τ̂` instead (eq. 3.33). The band is
 //! relaxed with FIRE on the concatenated interior images.
 
-use super::newton_step::{image_steps, AlongTangent, ImageData};
+use super::newton_step::{AlongTangent, ImageData};
 use super::rollback::{Rollback, RollbackOptions, Verdict};
 use super::{
     check_images, climbing_force, evaluate, evaluate_or_diverged, finish, improved_tangent,
@@ -157,7 +157,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
                         along: tangents[i - 1].1,
                     })
                     .collect();
-                let d = image_steps(obj, &data)?;
+                let d = fire.newton_steps(obj, &data)?;
                 fire.apply(&mut x, &d, fmax);
             }
             Verdict::Continue => fire.step(&mut x, &force),

@@ -7,8 +7,11 @@
 //! away. With the exact sparse Hessian each image instead takes a Newton step
 //! in the hyperplane perpendicular to its tangent `τ̂`:
 //!
-//! - perpendicular part: `d⊥ = (I − τ̂τ̂ᵀ) P⁻¹ F⊥` with `P = H + σ I`, σ = 0 or
-//!   the smallest of `1e-3·max|H_ii|·10^k` that makes the sparse Cholesky
+//! - perpendicular part: the minimiser of `½ dᵀPd − F⊥·d` subject to
+//!   `τ̂·d = 0`, i.e. `d⊥ = P⁻¹F⊥ − (τ̂·P⁻¹F⊥ / τ̂·P⁻¹τ̂) P⁻¹τ̂` (projecting
+//!   `P⁻¹F⊥` instead converges slowly: it discards the part that keeps the
+//!   step perpendicular), with `P = H + σ I`, σ = 0 or
+//!   the smallest of `1e-8·max|H_ii|·10^k` that makes the sparse Cholesky
 //!   succeed (so `P` is positive definite and `d⊥` goes downhill);
 //! - along `τ̂`: for a NEB image the spring's own Newton-like move
 //!   `(|R_{i+1} − R_i| − |R_i − R_{i−1}|) / 4` (a damped Jacobi step towards
@@ -19,6 +22,8 @@
 //!
 //! The driver scales the whole band step by an adaptive factor and caps its
 //! largest component (see [`NewtonStepper`]).
+
+use std::sync::Mutex;
 
 use rayon::prelude::*;
 
@@ -71,11 +76,45 @@ fn hvp_sparse(h: &faer::sparse::SparseColMat<usize, f64>, v: &[f64]) -> Vec<f64>
     out
 }
 
-/// Cholesky factor of `H + σI` (σ = 0, else raised from `1e-3·max|H_ii|` by
+type Symbolic = faer::sparse::linalg::solvers::SymbolicLlt<usize>;
+
+/// The symbolic Cholesky factorisation (fill-reducing ordering and elimination
+/// tree) of the image Hessians' sparsity pattern, computed once: every image
+/// and iteration has the same pattern, and the symbolic step costs about as
+/// much as the numeric one on a shell.
+#[derive(Default)]
+pub(crate) struct SymbolicCache(Mutex<Option<CachedSymbolic>>);
+
+/// A pattern (column pointers, row indices) and its symbolic factorisation.
+type CachedSymbolic = (Vec<usize>, Vec<usize>, Symbolic);
+
+impl SymbolicCache {
+    fn get(&self, h: &faer::sparse::SparseColMat<usize, f64>) -> Result<Symbolic> {
+        let sym = h.symbolic();
+        let mut slot = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((cp, ri, s)) = slot.as_ref() {
+            if cp.as_slice() == sym.col_ptr() && ri.as_slice() == sym.row_idx() {
+                return Ok(s.clone());
+            }
+        }
+        let s = Symbolic::try_new(sym, Side::Lower).map_err(|e| {
+            DsmError::new(
+                Status::NumericalFailure,
+                format!("symbolic Cholesky factorisation failed: {e:?}"),
+            )
+        })?;
+        *slot = Some((sym.col_ptr().to_vec(), sym.row_idx().to_vec(), s.clone()));
+        Ok(s)
+    }
+}
+
+/// Cholesky factor of `H + σI` (σ = 0, else raised from `1e-8·max|H_ii|` by
 /// factors of 10 until the factorisation succeeds).
 fn factor_positive(
     h: &faer::sparse::SparseColMat<usize, f64>,
+    cache: &SymbolicCache,
 ) -> Result<faer::sparse::linalg::solvers::Llt<usize, f64>> {
+    let symbolic = cache.get(h)?;
     let d = max_diag(h).max(1e-300);
     let sym = h.symbolic();
     let (cp, ri) = (sym.col_ptr(), sym.row_idx());
@@ -92,10 +131,14 @@ fn factor_positive(
                 }
             }
         }
-        if let Ok(f) = m.sp_cholesky(Side::Lower) {
+        if let Ok(f) = faer::sparse::linalg::solvers::Llt::try_new_with_symbolic(
+            symbolic.clone(),
+            m.as_ref(),
+            Side::Lower,
+        ) {
             return Ok(f);
         }
-        shift = if shift == 0.0 { 1e-3 * d } else { 10.0 * shift };
+        shift = if shift == 0.0 { 1e-8 * d } else { 10.0 * shift };
         if shift > 1e10 * d {
             return Err(DsmError::new(
                 Status::NumericalFailure,
@@ -108,11 +151,11 @@ fn factor_positive(
 /// The preconditioned step of one image: the minimiser of `½ dᵀPd − F⊥·d`
 /// subject to `τ̂·d = 0`, i.e. `d⊥ = P⁻¹F⊥ − (τ̂·P⁻¹F⊥ / τ̂·P⁻¹τ̂) P⁻¹τ̂`
 /// (one factorisation, two solves), plus the move along `τ̂`.
-fn image_step(obj: &dyn Objective, im: &ImageData) -> Result<Vec<f64>> {
+fn image_step(obj: &dyn Objective, im: &ImageData, cache: &SymbolicCache) -> Result<Vec<f64>> {
     let h = obj.hessian(im.x)?;
     let n = h.nrows();
     let fperp = perpendicular_force(im.g, im.tau);
-    let llt = factor_positive(&h)?;
+    let llt = factor_positive(&h, cache)?;
     let mut rhs = faer::Mat::<f64>::from_fn(n, 2, |i, j| if j == 0 { fperp[i] } else { im.tau[i] });
     llt.solve_in_place(rhs.as_mut());
     let pf: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
@@ -146,8 +189,15 @@ fn image_step(obj: &dyn Objective, im: &ImageData) -> Result<Vec<f64>> {
 }
 
 /// Steps of all images (in parallel), concatenated in image order.
-pub(crate) fn image_steps(obj: &dyn Objective, images: &[ImageData]) -> Result<Vec<f64>> {
-    let steps: Result<Vec<Vec<f64>>> = images.par_iter().map(|im| image_step(obj, im)).collect();
+pub(crate) fn image_steps(
+    obj: &dyn Objective,
+    images: &[ImageData],
+    cache: &SymbolicCache,
+) -> Result<Vec<f64>> {
+    let steps: Result<Vec<Vec<f64>>> = images
+        .par_iter()
+        .map(|im| image_step(obj, im, cache))
+        .collect();
     Ok(steps?.concat())
 }
 
@@ -155,11 +205,21 @@ pub(crate) fn image_steps(obj: &dyn Objective, images: &[ImageData]) -> Result<V
 /// (1 until a rollback of the divergence guard halves it with the cap) and
 /// a cap on the largest component. (Adapting `α` to the force history was
 /// tried and stalls: the NEB force is not monotone under exact steps.)
-#[derive(Clone, Debug)]
 pub struct NewtonStepper {
     max_step: f64,
     alpha: f64,
     last_fmax: f64,
+    cache: SymbolicCache,
+}
+
+impl std::fmt::Debug for NewtonStepper {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "NewtonStepper {{ max_step: {}, alpha: {} }}",
+            self.max_step, self.alpha
+        )
+    }
 }
 
 impl NewtonStepper {
@@ -174,7 +234,13 @@ impl NewtonStepper {
             max_step,
             alpha: 1.0,
             last_fmax: f64::INFINITY,
+            cache: SymbolicCache::default(),
         })
+    }
+
+    /// The symbolic-factorisation cache shared by all image steps.
+    pub(crate) fn cache(&self) -> &SymbolicCache {
+        &self.cache
     }
 
     /// Forgets the force history (the force law or the variables changed).

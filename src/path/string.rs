@@ -5,7 +5,7 @@
 //! spline. Once the string is relaxed, the highest image climbs with
 //! `−∇E + 2 (∇E·τ̂) τ̂` (eq. 3.33) between its fixed neighbours.
 
-use super::newton_step::{image_steps, AlongTangent, ImageData};
+use super::newton_step::{AlongTangent, ImageData};
 use super::rollback::{Rollback, RollbackOptions, Verdict};
 use super::spline::reparametrise_equal_arc;
 use super::{
@@ -130,7 +130,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
                         along: AlongTangent::Move(0.0),
                     })
                     .collect();
-                let d = image_steps(obj, &data)?;
+                let d = fire.newton_steps(obj, &data)?;
                 fire.apply(&mut x, &d, fmax);
             }
             Verdict::Continue => fire.step(&mut x, &force),
@@ -217,7 +217,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
                     tau: &tau,
                     along: AlongTangent::Climb,
                 }];
-                let d = image_steps(obj, &data)?;
+                let d = fire.newton_steps(obj, &data)?;
                 fire.apply(&mut y, &d, fmax);
             }
             Verdict::Continue => fire.step(&mut y, &f),

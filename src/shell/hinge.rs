@@ -42,7 +42,7 @@
 use super::geom::rest_area;
 use super::material::Koiter;
 use crate::error::Result;
-use crate::kernels::dihedral;
+use crate::kernels::{dihedral, dihedral_hessian};
 use crate::term::{node, HessianMethod, Term};
 use crate::topology::{hinge_angle, Topology};
 
@@ -118,10 +118,20 @@ impl Term for HingeTerm {
         &self,
         e: usize,
         x: &[f64],
-        _method: HessianMethod,
+        method: HessianMethod,
         g: &mut [f64],
         h: &mut [f64],
     ) -> f64 {
+        if method == HessianMethod::Fastest {
+            // closed form, equal to the hyper-dual Hessian to rounding
+            return dihedral_hessian::energy_gradient_hessian_into(
+                &self.hinges[e].map(|n| node(x, n)),
+                self.k[e],
+                self.phi0[e],
+                g,
+                h,
+            );
+        }
         let (en, gl, hl) = dihedral::energy_gradient_hessian_dual(
             &self.hinges[e].map(|n| node(x, n)),
             self.k[e],
