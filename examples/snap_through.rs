@@ -333,34 +333,34 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
     Ok(out)
 }
 
-/// Rounds of "relax the path, then push it off a higher-order saddle" (at most).
-const SADDLE_ROUNDS: usize = 3;
-
 /// Relaxes `band` with `run`; while the top image is a saddle with more than
 /// one negative Hessian eigenvalue, moves the band along the extra unstable
-/// modes (amplitude one shell thickness at mid-path) and relaxes again.
+/// modes (amplitude one shell thickness at mid-path) and relaxes again
+/// (`dsm::path::order::relax_to_first_order`, at most 3 pushes).
 fn relax_off_higher_saddles(
     cap: &Cap,
     what: &str,
     band: Vec<Vec<f64>>,
     run: impl Fn(Vec<Vec<f64>>) -> Result<PathResult>,
 ) -> Result<PathResult> {
-    let mut band = band;
-    for round in 0.. {
-        let r = run(band)?;
+    let opt = order::PushOptions {
+        saddle: saddle_options(),
+        ..order::PushOptions::new(cap.t)
+    };
+    let mut round = 0;
+    let (r, pushes) = order::relax_to_first_order(&cap.problem, band, &opt, |b| {
+        let r = run(b)?;
         eprintln!(
             "  {what} (round {round}): barrier {:.6e}, {} iterations, {} rollbacks, converged {}",
             r.barrier, r.iterations, r.rollbacks, r.converged
         );
-        if round == SADDLE_ROUNDS || r.ts_index == 0 || r.ts_index + 1 >= r.images.len() {
-            return Ok(r);
-        }
-        band = r.images.clone();
-        if !push_off_higher_saddle(cap, what, &mut band)? {
-            return Ok(r);
-        }
+        round += 1;
+        Ok(r)
+    })?;
+    if pushes > 0 {
+        eprintln!("  {what}: pushed off a higher-order saddle {pushes} time(s)");
     }
-    unreachable!("the loop returns")
+    Ok(r)
 }
 
 /// Moves `band` along the extra unstable modes at its highest image

@@ -585,6 +585,55 @@ fn neb_and_string_through_c_on_a_bistable_cap() {
     // SAFETY: as above; NULL `lowest` with nlowest 0.
     let st = unsafe { dsm_saddle_check(p, inverted.as_ptr(), ndof, &mut neg, ptr::null_mut(), 0) };
     assert_eq!((st, neg), (0, 0));
+
+    // DSM_PATH_NEWTON (Hessian-preconditioned steps, an independent stepping
+    // scheme) reaches the same saddle in far fewer iterations
+    let mut pn = po;
+    pn.optimizer = PATH_NEWTON;
+    pn.max_step = t;
+    pn.max_iterations = 2_000;
+    for (what, f) in [
+        (
+            "NEB",
+            dsm_neb as unsafe extern "C" fn(_, _, _, _, _, _, _, _) -> i32,
+        ),
+        ("string", dsm_string),
+    ] {
+        let mut out = vec![SENTINEL; band.len()];
+        let mut e = vec![SENTINEL; nim];
+        let mut res = DsmPathResult {
+            barrier: 0.0,
+            max_force: 0.0,
+            ts_index: 0,
+            iterations: 0,
+            converged: 0,
+        };
+        // SAFETY: live problem; arrays of nim * ndof, nim doubles; locals.
+        let st = unsafe {
+            f(
+                p,
+                &pn,
+                band.as_ptr(),
+                nim,
+                ndof,
+                out.as_mut_ptr(),
+                e.as_mut_ptr(),
+                &mut res,
+            )
+        };
+        assert_eq!(st, 0, "{}", last_error_string());
+        assert_eq!(res.converged, 1, "{what} (Newton) {res:?}");
+        eprintln!(
+            "C ABI, DSM_PATH_NEWTON: {what} barrier {:.9e} ({} it.)",
+            res.barrier, res.iterations
+        );
+        assert!(
+            rel(res.barrier, nres.barrier) <= 1e-3,
+            "{what} (Newton) {} vs L-BFGS NEB {}",
+            res.barrier,
+            nres.barrier
+        );
+    }
     // SAFETY: freed once each.
     unsafe {
         dsm_problem_free(p);

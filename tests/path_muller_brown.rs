@@ -241,3 +241,33 @@ fn force_lbfgs_optimizer_finds_the_same_saddle() {
     };
     check_ts(&f, &string::run(&f, band, &opt).unwrap(), "string (L-BFGS)");
 }
+
+#[test]
+fn newton_path_optimizer_finds_the_same_saddle() {
+    // Hessian-preconditioned image steps (the Hessian here is by differences
+    // of the analytic gradient, `Objective::hessian`'s default)
+    let f = muller_brown();
+    let (a, b) = (minimum(&f, [-0.5, 1.4]), minimum(&f, [0.6, 0.0]));
+    let band = linear_path(&a, &b, 24).unwrap();
+    let optimizer = PathOptimizer::Newton { max_step: 0.05 };
+    let opt = neb::NebOptions {
+        spring: 100.0,
+        tol: 1e-4,
+        climb_threshold: 5.0,
+        optimizer,
+        max_iterations: 20_000,
+        ..Default::default()
+    };
+    let r = neb::run(&f, band.clone(), &opt).unwrap();
+    eprintln!("NEB (Newton): {} iterations", r.iterations);
+    check_ts(&f, &r, "NEB (Newton)");
+    let opt = string::StringOptions {
+        tol: 1e-4,
+        optimizer,
+        max_iterations: 20_000,
+        ..Default::default()
+    };
+    let r = string::run(&f, band, &opt).unwrap();
+    eprintln!("string (Newton): {} iterations", r.iterations);
+    check_ts(&f, &r, "string (Newton)");
+}

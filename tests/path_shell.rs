@@ -8,6 +8,7 @@
 use std::sync::Arc;
 
 use dsm::mesh::spherical_cap_circular;
+use dsm::path::order::{relax_to_first_order, PushOptions};
 use dsm::path::{linear_path, neb, saddle, string, PathOptimizer};
 use dsm::problem::Problem;
 use dsm::shell::{shell_model, Bending, Koiter};
@@ -207,30 +208,37 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     let t = thickness();
     let tol = 10.0 * gtol;
     let optimizer = PathOptimizer::Newton { max_step: t };
-    let nr = neb::run(
-        &p,
-        band.clone(),
-        &neb::NebOptions {
-            spring: 1e3,
-            tol,
-            climb_threshold: 20.0 * tol,
-            optimizer,
-            max_iterations: 2_000,
-            ..Default::default()
-        },
-    )
+    // a path may settle on a higher-order saddle (the band is nearly
+    // axisymmetric): push it off along the extra unstable modes and relax again
+    let push = PushOptions::new(t);
+    let (nr, npush) = relax_to_first_order(&p, band.clone(), &push, |b| {
+        neb::run(
+            &p,
+            b,
+            &neb::NebOptions {
+                spring: 1e3,
+                tol,
+                climb_threshold: 20.0 * tol,
+                optimizer,
+                max_iterations: 2_000,
+                ..Default::default()
+            },
+        )
+    })
     .unwrap();
     assert!(nr.converged, "NEB (Newton): {} iterations", nr.iterations);
-    let sr = string::run(
-        &p,
-        band.clone(),
-        &string::StringOptions {
-            tol,
-            optimizer,
-            max_iterations: 2_000,
-            ..Default::default()
-        },
-    )
+    let (sr, spush) = relax_to_first_order(&p, band.clone(), &push, |b| {
+        string::run(
+            &p,
+            b,
+            &string::StringOptions {
+                tol,
+                optimizer,
+                max_iterations: 2_000,
+                ..Default::default()
+            },
+        )
+    })
     .unwrap();
     assert!(
         sr.converged,
@@ -256,7 +264,7 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     .unwrap();
     assert!(lr.converged);
     eprintln!(
-        "Newton: NEB {:.6e} ({} it), string {:.6e} ({} it); L-BFGS NEB {:.6e} ({} it)",
+        "Newton: NEB {:.6e} ({} it, {npush} pushes), string {:.6e} ({} it, {spush} pushes); L-BFGS NEB {:.6e} ({} it)",
         nr.barrier, nr.iterations, sr.barrier, sr.iterations, lr.barrier, lr.iterations
     );
     for (what, b) in [("NEB", nr.barrier), ("string", sr.barrier)] {

@@ -114,8 +114,10 @@ impl Stepper {
     /// The variables were moved externally (string reparametrisation): FIRE keeps
     /// its velocities, L-BFGS its pairs but not the one spanning the move.
     pub(crate) fn remapped(&mut self) {
-        if let Self::Lbfgs(s) = self {
-            s.forget_last()
+        match self {
+            Self::Lbfgs(s) => s.forget_last(),
+            Self::Newton(s) => s.reset(),
+            Self::Fire(_) => {}
         }
     }
     /// Multiplies the step cap by `factor` (after a rollback).

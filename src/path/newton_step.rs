@@ -201,10 +201,16 @@ pub(crate) fn image_steps(
     Ok(steps?.concat())
 }
 
+/// Smallest step factor of [`NewtonStepper`].
+const ALPHA_MIN: f64 = 1.0 / 1024.0;
+
 /// The band-level state of the Newton path optimizer: a step factor `α`
-/// (1 until a rollback of the divergence guard halves it with the cap) and
-/// a cap on the largest component. (Adapting `α` to the force history was
-/// tried and stalls: the NEB force is not monotone under exact steps.)
+/// (starts at 1; halved when the largest force component more than doubled
+/// since the last step, ×1.1 up to 1 when it fell; halved with the cap at a
+/// rollback of the divergence guard) and a cap on the largest component.
+/// Full Newton steps overshoot where the Hessian changes fast (coarse meshes
+/// in the snap-through region); halving on every increase instead stalls,
+/// as the NEB force is not monotone even under good steps.
 pub struct NewtonStepper {
     max_step: f64,
     alpha: f64,
@@ -252,13 +258,18 @@ impl NewtonStepper {
     pub fn scale_max_step(&mut self, factor: f64) {
         if factor > 0.0 && factor.is_finite() {
             self.max_step *= factor;
-            self.alpha = (self.alpha * factor).max(1e-6);
+            self.alpha = (self.alpha * factor).max(ALPHA_MIN);
         }
     }
 
     /// Moves `x` by `α d`, capped so no component moves more than `max_step`;
     /// `fmax` is the current largest force component (recorded for diagnostics).
     pub fn apply(&mut self, x: &mut [f64], d: &[f64], fmax: f64) {
+        if fmax > 2.0 * self.last_fmax {
+            self.alpha = (self.alpha * 0.5).max(ALPHA_MIN);
+        } else if fmax < self.last_fmax {
+            self.alpha = (self.alpha * 1.1).min(1.0);
+        }
         self.last_fmax = fmax;
         let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs())) * self.alpha;
         let scale = if big > self.max_step {

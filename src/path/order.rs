@@ -7,9 +7,11 @@
 //! eigenvalues, whose modes break the symmetry (often degenerate pairs
 //! `cos nθ`, `sin nθ`). [`extra_unstable_modes`] finds these modes at the top
 //! image and [`displace_band`] moves the interior images along them, so that
-//! a second relaxation descends to a lower, first-order saddle.
+//! a second relaxation descends to a lower, first-order saddle;
+//! [`relax_to_first_order`] repeats the two until the top is first order.
 
 use super::saddle::{lowest_modes, Mode, SaddleOptions};
+use super::PathResult;
 use crate::error::{DsmError, Result};
 use crate::solve::{dot, Objective};
 
@@ -94,4 +96,59 @@ pub fn displace_band(images: &mut [Vec<f64>], modes: &[Mode], amplitude: f64) ->
         im.iter_mut().zip(&d).for_each(|(a, b)| *a += w * b);
     }
     Ok(())
+}
+
+/// Options of [`relax_to_first_order`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PushOptions {
+    /// Largest component of the push at mid-path (length units; e.g. one
+    /// shell thickness).
+    pub amplitude: f64,
+    /// Relaxations after the first one, at most (default 3).
+    pub max_rounds: usize,
+    /// Lowest eigenpairs computed at the top image (default 6).
+    pub modes: usize,
+    /// Eigen-solver options.
+    pub saddle: SaddleOptions,
+}
+
+impl PushOptions {
+    /// Defaults with the given amplitude.
+    pub fn new(amplitude: f64) -> Self {
+        Self {
+            amplitude,
+            max_rounds: 3,
+            modes: 6,
+            saddle: SaddleOptions::default(),
+        }
+    }
+}
+
+/// Relaxes `band` with `relax` (a NEB or string run); while the top image
+/// has extra unstable modes ([`extra_unstable_modes`]), pushes the relaxed
+/// band along them ([`displace_band`]) and relaxes again, at most
+/// `opt.max_rounds` more times. Returns the last result and the number of
+/// pushes made.
+pub fn relax_to_first_order(
+    obj: &dyn Objective,
+    band: Vec<Vec<f64>>,
+    opt: &PushOptions,
+    mut relax: impl FnMut(Vec<Vec<f64>>) -> Result<PathResult>,
+) -> Result<(PathResult, usize)> {
+    let mut band = band;
+    let mut pushes = 0;
+    loop {
+        let r = relax(band)?;
+        let interior = r.ts_index > 0 && r.ts_index + 1 < r.images.len();
+        if pushes == opt.max_rounds || !interior {
+            return Ok((r, pushes));
+        }
+        let extra = extra_unstable_modes(obj, &r.images, r.ts_index, opt.modes, &opt.saddle)?;
+        if extra.is_empty() {
+            return Ok((r, pushes));
+        }
+        band = r.images;
+        displace_band(&mut band, &extra, opt.amplitude)?;
+        pushes += 1;
+    }
 }
