@@ -14,6 +14,11 @@
 //! between the natural and the inverted state is computed with NEB and with
 //! the string method, starting from the probing (indentation) states, and
 //! the climbing image is checked for exactly one negative Hessian eigenvalue.
+//! Images move by Hessian-preconditioned Newton steps (`--path-optimizer
+//! newton`, default; `lbfgs` and `fire` are the force-based alternatives).
+//! The probing band is axisymmetric; it is pushed along the extra unstable
+//! (symmetry-breaking) modes of its top image before relaxing, and again
+//! after a relaxation that ends on a higher-order saddle.
 //!
 //! `cargo run --release --example snap_through` runs α = 0.2, λ_d = 5 end to end.
 //! `-- --scan` runs all 8 caps of Table 3.1, prints CSV to stdout and writes
@@ -365,6 +370,10 @@ fn relax_off_higher_saddles(
 
 /// Moves `band` along the extra unstable modes at its highest image
 /// (amplitude one shell thickness at mid-path); false when there are none.
+/// On a relaxed band these are the symmetry-breaking modes of a higher-order
+/// saddle; on the unrelaxed probing band (not a stationary point) they are a
+/// heuristic choice of symmetry-breaking directions, better aimed than the
+/// fixed cos θ / cos 2θ bump of `break_symmetry`.
 fn push_off_higher_saddle(cap: &Cap, what: &str, band: &mut [Vec<f64>]) -> Result<bool> {
     let mut g = vec![0.0; cap.problem.dim()];
     let e: Vec<f64> = band

@@ -193,3 +193,93 @@ fn rollback_guard_rescues_a_runaway_band() {
     let top = &guarded.images[guarded.ts_index];
     assert!((top[1].abs() - 0.75f64.sqrt()).abs() < 1e-5, "top {top:?}");
 }
+
+/// The landscape, but NaN (a clear `NonFinite` error from the objective) for
+/// |y| > 1.2: a runaway band hits it.
+fn landscape_with_a_hole() -> FnObjective {
+    let f = landscape();
+    FnObjective::new(2, move |p, g| {
+        let e = dsm::solve::Objective::value_gradient(&f, p, g).unwrap();
+        if p[1].abs() > 1.2 {
+            f64::NAN
+        } else {
+            e
+        }
+    })
+}
+
+/// When the guard gives up (here at the first divergence, `max_rollbacks` 0),
+/// or the run ends on a diverged band, the result is the best evaluated band
+/// (finite, below the initial energy), flagged not converged, never NaN.
+#[test]
+fn a_run_that_gives_up_reports_the_best_finite_band() {
+    let f = landscape_with_a_hole();
+    let mut band = linear_path(&[-1.0, 0.0], &[1.0, 0.0], 10).unwrap();
+    displace_band(
+        &mut band,
+        &[saddle::Mode {
+            value: -3.0,
+            vector: vec![0.0, 1.0],
+        }],
+        0.3,
+    )
+    .unwrap();
+    let initial_top = band
+        .iter()
+        .map(|im| dsm::solve::Objective::value(&f, im).unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let reckless = PathOptimizer::Lbfgs {
+        memory: 10,
+        max_step: 0.5,
+    };
+    let no_rollbacks = RollbackOptions {
+        max_rollbacks: 0,
+        ..Default::default()
+    };
+    let r = neb::run(
+        &f,
+        band.clone(),
+        &neb::NebOptions {
+            spring: 500.0,
+            optimizer: reckless,
+            rollback: no_rollbacks,
+            max_iterations: 20_000,
+            ..neb_options()
+        },
+    )
+    .unwrap();
+    assert!(!r.converged);
+    // it gave up at the first divergence, long before the iteration limit
+    assert!(r.iterations < 1_000, "{} iterations", r.iterations);
+    assert!(r.images.iter().flatten().all(|v| v.is_finite()));
+    assert!(r
+        .energies
+        .iter()
+        .all(|e| e.is_finite() && *e <= initial_top + 1e-12));
+    assert!(r.images.iter().all(|im| im[1].abs() <= 1.2));
+    // the reported energies belong to the reported images
+    for (im, e) in r.images.iter().zip(&r.energies) {
+        assert_eq!(dsm::solve::Objective::value(&f, im).unwrap(), *e);
+    }
+    // the string with a reckless stepper and no rollbacks: same guarantees
+    let s = string::run(
+        &f,
+        band,
+        &string::StringOptions {
+            tol: 1e-7,
+            optimizer: PathOptimizer::Lbfgs {
+                memory: 10,
+                max_step: 5.0,
+            },
+            rollback: no_rollbacks,
+            max_iterations: 2_000,
+            progress: false,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(s.images.iter().flatten().all(|v| v.is_finite()));
+    for (im, e) in s.images.iter().zip(&s.energies) {
+        assert_eq!(dsm::solve::Objective::value(&f, im).unwrap(), *e);
+    }
+}

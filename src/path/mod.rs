@@ -47,7 +47,7 @@ pub enum PathOptimizer {
     /// Hessian-preconditioned steps: each image solves a shifted Newton system
     /// with its exact sparse Hessian perpendicular to its tangent
     /// ([`newton_step`]); one Hessian and one sparse Cholesky per image and
-    /// iteration, but tens instead of thousands of iterations on stiff shells.
+    /// iteration, but 10–100× fewer iterations on stiff shells.
     Newton {
         /// Largest change of any variable in one step (length units).
         max_step: f64,
@@ -96,12 +96,14 @@ impl Stepper {
             _ => newton_step::image_steps(obj, images, &Default::default()),
         }
     }
-    /// A force step (FIRE, L-BFGS); for Newton, `f` is taken as the step itself.
+    /// A force step (FIRE, L-BFGS). The drivers never call it for Newton, which
+    /// needs Hessians ([`Stepper::newton_steps`]); there `f` would be taken as
+    /// the step itself, without adapting the step factor.
     pub(crate) fn step(&mut self, x: &mut [f64], f: &[f64]) {
         match self {
             Self::Fire(s) => s.step(x, f),
             Self::Lbfgs(s) => s.step(x, f),
-            Self::Newton(s) => s.apply(x, f, f64::INFINITY),
+            Self::Newton(s) => s.apply_fixed(x, f),
         }
     }
     /// Applies a precomputed Newton step `d` (`fmax`: current largest force component).
@@ -243,6 +245,54 @@ pub(crate) fn evaluate_or_diverged(
         Err(err) if err.status == Status::NonFinite => Ok(None),
         Err(err) => Err(err),
     }
+}
+
+/// Errors of a step that the divergence guard handles by a rollback (a
+/// non-finite value or a failed factorisation after a runaway step).
+pub(crate) fn recoverable(e: &DsmError) -> bool {
+    matches!(e.status, Status::NonFinite | Status::NumericalFailure)
+}
+
+/// After a relaxation that did not converge, loads an evaluated band that did
+/// not diverge into `movable` (the images that `x` concatenates) and their
+/// `energies`: the last state `x` if it evaluates finite and below the
+/// guard's energy ceiling (and `restore` is false), else the guard's best.
+pub(crate) fn settle(
+    obj: &dyn Objective,
+    guard: &rollback::Rollback,
+    x: &mut [f64],
+    movable: &mut [Vec<f64>],
+    energies: &mut [f64],
+    restore: bool,
+    what: &str,
+) -> Result<()> {
+    let dim = obj.dim();
+    let mut restore = restore;
+    loop {
+        if restore {
+            guard.restore_best(x);
+        }
+        for (k, im) in movable.iter_mut().enumerate() {
+            im.copy_from_slice(&x[k * dim..(k + 1) * dim]);
+        }
+        match evaluate_or_diverged(obj, movable)? {
+            Some((e, _)) if restore || !guard.above_ceiling(max_of(&e)) => {
+                energies.copy_from_slice(&e);
+                return Ok(());
+            }
+            Some(_) | None if !restore => restore = true,
+            _ => {
+                return Err(DsmError::non_finite(format!(
+                    "{what}: the best band no longer evaluates to finite values"
+                )))
+            }
+        }
+    }
+}
+
+/// Largest entry (−∞ for an empty slice).
+pub(crate) fn max_of(v: &[f64]) -> f64 {
+    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
 fn sub(a: &[f64], b: &[f64]) -> Vec<f64> {

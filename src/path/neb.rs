@@ -5,13 +5,15 @@
 //! Force on interior image `i`: `F⊥ + k (|R_{i+1} − R_i| − |R_i − R_{i−1}|) τ̂`
 //! (eqs. 3.29–3.30 with the improved `τ̂`); once the band is roughly relaxed the
 //! highest image gets `−∇E + 2 (∇E·τ̂) τ̂` instead (eq. 3.33). The band is
-//! relaxed with FIRE on the concatenated interior images.
+//! relaxed with FIRE, force L-BFGS or Newton steps ([`super::newton_step`]; there
+//! the springs' part is replaced by the move that equalises the spacing,
+//! `spacing_moves`) on the concatenated interior images.
 
 use super::newton_step::{AlongTangent, ImageData};
 use super::rollback::{Rollback, RollbackOptions, Verdict};
 use super::{
     check_images, climbing_force, evaluate, evaluate_or_diverged, finish, improved_tangent,
-    perpendicular_force, progress, PathResult,
+    perpendicular_force, progress, recoverable, settle, PathResult,
 };
 use super::{PathOptimizer, Stepper};
 use crate::error::{DsmError, Result};
@@ -107,6 +109,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
             .unwrap();
         let mut fperp_max = 0.0f64;
         let mut tangents = Vec::with_capacity(m - 1);
+        let shifts = spacing_moves(&images, climbing.then_some(imax));
         for i in 1..m {
             let (tau, lp, lm) = improved_tangent(&images, &energies, i);
             let gi = &g[i - 1];
@@ -122,7 +125,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
             let along = if climbing && i == imax {
                 AlongTangent::Climb
             } else {
-                AlongTangent::Move(0.25 * (lp - lm))
+                AlongTangent::Move(shifts[i])
             };
             tangents.push((tau, along));
         }
@@ -157,8 +160,16 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
                         along: tangents[i - 1].1,
                     })
                     .collect();
-                let d = fire.newton_steps(obj, &data)?;
-                fire.apply(&mut x, &d, fmax);
+                match fire.newton_steps(obj, &data) {
+                    Ok(d) => fire.apply(&mut x, &d, fmax),
+                    Err(e) if recoverable(&e) => {
+                        if guard.check(&mut x, None, &mut fire) == Verdict::GiveUp {
+                            gave_up = true;
+                            break;
+                        }
+                    }
+                    Err(e) => return Err(e),
+                }
             }
             Verdict::Continue => fire.step(&mut x, &force),
             Verdict::RolledBack => continue,
@@ -168,17 +179,52 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
             }
         }
     }
-    if gave_up {
-        // the band as last evaluated diverged: report the best one
-        guard.restore_best(&mut x);
-        for i in 1..m {
-            images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
-        }
-        let (e, _) = evaluate(obj, &images[1..m])?;
-        energies[1..m].copy_from_slice(&e);
-    }
+    // not converged: report an evaluated band that did not diverge
+    settle(
+        obj,
+        &guard,
+        &mut x,
+        &mut images[1..m],
+        &mut energies[1..m],
+        gave_up,
+        "NEB",
+    )?;
     let iterations = history.len().saturating_sub(1);
     let mut r = finish(images, energies, history, iterations, false);
     r.rollbacks = guard.rollbacks();
     Ok(r)
+}
+
+/// Moves along the tangent that make the band equally spaced to first order
+/// (the equilibrium of equal springs): with segment lengths `l_j = |R_j −
+/// R_{j−1}|` and mean `L` over a run of images between fixed ones, image `i`
+/// moves by `s_i = Σ_{j ≤ i} (L − l_j)`. With a climbing image `c` the runs
+/// `0..=c` and `c..=m` are spaced separately (the climbing image has no
+/// springs). Entry `i` is image `i`'s move (0 for fixed and climbing images).
+fn spacing_moves(images: &[Vec<f64>], climbing: Option<usize>) -> Vec<f64> {
+    let m = images.len() - 1;
+    let seg: Vec<f64> = (1..=m)
+        .map(|j| {
+            images[j]
+                .iter()
+                .zip(&images[j - 1])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    let mut s = vec![0.0; m + 1];
+    let runs: Vec<(usize, usize)> = match climbing {
+        Some(c) if c > 0 && c < m => vec![(0, c), (c, m)],
+        _ => vec![(0, m)],
+    };
+    for (a, b) in runs {
+        let mean = seg[a..b].iter().sum::<f64>() / (b - a) as f64;
+        let mut acc = 0.0;
+        for i in a + 1..b {
+            acc += mean - seg[i - 1];
+            s[i] = acc;
+        }
+    }
+    s
 }

@@ -13,9 +13,10 @@
 //!   step perpendicular), with `P = H + σ I`, σ = 0 or
 //!   the smallest of `1e-8·max|H_ii|·10^k` that makes the sparse Cholesky
 //!   succeed (so `P` is positive definite and `d⊥` goes downhill);
-//! - along `τ̂`: for a NEB image the spring's own Newton-like move
-//!   `(|R_{i+1} − R_i| − |R_i − R_{i−1}|) / 4` (a damped Jacobi step towards
-//!   equal spacing, independent of the spring constant); for a string image
+//! - along `τ̂`: for a NEB image the move that makes the band equally spaced
+//!   to first order (the equilibrium of equal springs, independent of the
+//!   spring constant; a local Jacobi move `(l₊ − l₋)/4` needs ~m² iterations
+//!   to even out m images); for a string image
 //!   nothing (the spline reparametrisation spaces them); for the climbing image
 //!   the uphill Newton step `(∇E·τ̂) / |τ̂ᵀ H τ̂|` (curvature floored at
 //!   `1e-6·max|H_ii|`).
@@ -263,7 +264,7 @@ impl NewtonStepper {
     }
 
     /// Moves `x` by `α d`, capped so no component moves more than `max_step`;
-    /// `fmax` is the current largest force component (recorded for diagnostics).
+    /// `fmax`, the current largest force component, adapts `α` first.
     pub fn apply(&mut self, x: &mut [f64], d: &[f64], fmax: f64) {
         if fmax > 2.0 * self.last_fmax {
             self.alpha = (self.alpha * 0.5).max(ALPHA_MIN);
@@ -271,6 +272,11 @@ impl NewtonStepper {
             self.alpha = (self.alpha * 1.1).min(1.0);
         }
         self.last_fmax = fmax;
+        self.apply_fixed(x, d);
+    }
+
+    /// Moves `x` by `α d` (capped) without adapting `α`.
+    pub fn apply_fixed(&mut self, x: &mut [f64], d: &[f64]) {
         let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs())) * self.alpha;
         let scale = if big > self.max_step {
             self.alpha * self.max_step / big

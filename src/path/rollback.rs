@@ -60,7 +60,8 @@ impl RollbackOptions {
         self.energy_margin > 0.0 && self.growth > 1.0 && self.shrink > 0.0 && self.shrink <= 1.0
     }
 
-    /// No rollbacks at all: the driver runs to its iteration limit whatever happens.
+    /// No rollbacks at all: the driver runs to its iteration limit, or stops
+    /// at the first non-finite evaluation (and reports the best band).
     pub fn disabled() -> Self {
         Self {
             energy_margin: f64::INFINITY,
@@ -128,6 +129,11 @@ impl Rollback {
         self.best_x.copy_from_slice(x);
         self.best_f = f64::INFINITY;
         self.since_best = 0;
+    }
+
+    /// True when a band whose highest energy is `emax` is above the ceiling.
+    pub(crate) fn above_ceiling(&self, emax: f64) -> bool {
+        !(emax <= self.ceiling)
     }
 
     /// Overwrites `x` with the best state seen (the initial one if none was finite).

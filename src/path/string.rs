@@ -10,7 +10,7 @@ use super::rollback::{Rollback, RollbackOptions, Verdict};
 use super::spline::reparametrise_equal_arc;
 use super::{
     check_images, climbing_force, evaluate, evaluate_or_diverged, finish, improved_tangent,
-    perpendicular_force, progress, PathResult,
+    perpendicular_force, progress, recoverable, settle, PathResult,
 };
 use super::{PathOptimizer, Stepper};
 
@@ -130,8 +130,18 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
                         along: AlongTangent::Move(0.0),
                     })
                     .collect();
-                let d = fire.newton_steps(obj, &data)?;
-                fire.apply(&mut x, &d, fmax);
+                match fire.newton_steps(obj, &data) {
+                    Ok(d) => fire.apply(&mut x, &d, fmax),
+                    Err(e) if recoverable(&e) => {
+                        if guard.check(&mut x, None, &mut fire) == Verdict::GiveUp {
+                            gave_up = true;
+                            break;
+                        }
+                        it += 1;
+                        continue;
+                    }
+                    Err(e) => return Err(e),
+                }
             }
             Verdict::Continue => fire.step(&mut x, &force),
             Verdict::RolledBack => {
@@ -153,14 +163,17 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
             fire.remapped();
         }
     }
-    if gave_up {
-        // the last string diverged: continue from the best
-        guard.restore_best(&mut x);
-        for i in 1..m {
-            images[i].copy_from_slice(&x[(i - 1) * dim..i * dim]);
-        }
-        let (e, _) = evaluate(obj, &images[1..m])?;
-        energies[1..m].copy_from_slice(&e);
+    if !string_converged {
+        // report (and climb from) an evaluated string that did not diverge
+        settle(
+            obj,
+            &guard,
+            &mut x,
+            &mut images[1..m],
+            &mut energies[1..m],
+            gave_up,
+            "string",
+        )?;
     }
     let mut rollbacks = guard.rollbacks();
     if !opt.climbing {
@@ -177,7 +190,6 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
     let mut climbed = false;
     let mut climb_gave_up = false;
     let mut guard = Rollback::new(&y, opt.rollback);
-    let e_before = energies[imax];
     for cit in 0..=opt.max_iterations {
         images[imax].copy_from_slice(&y);
         let Some((e, g)) = evaluate_or_diverged(obj, std::slice::from_ref(&y))? else {
@@ -217,8 +229,16 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
                     tau: &tau,
                     along: AlongTangent::Climb,
                 }];
-                let d = fire.newton_steps(obj, &data)?;
-                fire.apply(&mut y, &d, fmax);
+                match fire.newton_steps(obj, &data) {
+                    Ok(d) => fire.apply(&mut y, &d, fmax),
+                    Err(e) if recoverable(&e) => {
+                        if guard.check(&mut y, None, &mut fire) == Verdict::GiveUp {
+                            climb_gave_up = true;
+                            break;
+                        }
+                    }
+                    Err(e) => return Err(e),
+                }
             }
             Verdict::Continue => fire.step(&mut y, &f),
             Verdict::RolledBack => {}
@@ -228,14 +248,17 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
             }
         }
     }
-    if climb_gave_up {
-        // report the best climbing state, not a diverged one
-        guard.restore_best(&mut y);
-        images[imax].copy_from_slice(&y);
-        energies[imax] = match evaluate_or_diverged(obj, std::slice::from_ref(&y))? {
-            Some((e, _)) => e[0],
-            None => e_before,
-        };
+    if !climbed {
+        // report an evaluated climbing state that did not diverge
+        settle(
+            obj,
+            &guard,
+            &mut y,
+            &mut images[imax..=imax],
+            &mut energies[imax..=imax],
+            climb_gave_up,
+            "string climb",
+        )?;
     }
     rollbacks += guard.rollbacks();
     let mut r = finish(images, energies, history, it, string_converged && climbed);

@@ -254,7 +254,8 @@ impl ForceLbfgs {
         if !(dot(&p, f) > 0.0) {
             self.pairs.clear();
             let fmax = super::norms(f).0.max(1e-300);
-            p = f.iter().map(|v| v * self.max_step / fmax).collect();
+            let scale = self.gamma0.unwrap_or(self.max_step / fmax);
+            p = f.iter().map(|v| v * scale).collect();
         }
         let pmax = super::norms(&p).0;
         let scale = if pmax > self.max_step {
