@@ -28,7 +28,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all setup lib fortran install test linktest linktest-programs demo bench-ffi clean-build
+.PHONY: all setup lib fortran install test linktest linktest-programs demo snap-through bench-ffi clean-build
 
 all: lib fortran
 
@@ -94,6 +94,10 @@ setup:
 
 demo:
 	$(CARGO) run --release --example demo
+
+# The main job: thesis §3.3 snap-through of the default cap (α = 0.2, λ_d = 5).
+snap-through:
+	$(CARGO) run --release --example snap_through
 
 # Timing table of the C ABI (not a test), linked like a user program.
 bench-ffi: all

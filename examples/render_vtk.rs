@@ -3,9 +3,12 @@
 //! rasteriser (orthographic projection, painter's algorithm, Lambert shading,
 //! colour = the chosen cell scalar on the viridis map).
 //!
-//! Run: `cargo run --release --example render_vtk -- [out.png] [field]`
+//! Run: `cargo run --release --example render_vtk -- [out.png] [field] [in.vtu]`
 //! (default `docs/interop_render.png`, field `bending`); the `.vtu` is written
-//! next to the PNG's directory as `target/render_vtk/cap.vtu`.
+//! next to the PNG's directory as `target/render_vtk/cap.vtu`. With `in.vtu`
+//! that file is rendered instead (e.g. the snap-through states of
+//! `examples/snap_through.rs`); `field` may then be a cell array or a point
+//! array (averaged over each triangle's nodes).
 
 use dsm::io::vtk::{energy_density_by_term, read_vtu, VtuWriter};
 use dsm::mesh::spherical_cap;
@@ -20,6 +23,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .cloned()
         .unwrap_or_else(|| "docs/interop_render.png".into());
     let field = args.get(2).cloned().unwrap_or_else(|| "bending".into());
+    let input = args.get(3).map(std::path::PathBuf::from);
 
     // 1. A shell, its legacy model, and a deformed shape (a Gaussian dimple at the apex).
     let mesh = spherical_cap(14, 10.0, 0.5);
@@ -51,12 +55,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .cell_scalar("bending", &dens[1].1)
         .write(&vtu)?;
 
-    // 2. Read the file back and render it.
+    // 2. Read the file back (or the given one) and render it.
+    let vtu = input.unwrap_or(vtu);
     let data = read_vtu(&std::fs::read_to_string(&vtu)?)?;
-    let values = &data
-        .cell(&field)
-        .ok_or_else(|| format!("no cell array '{field}' in {}", vtu.display()))?
-        .values;
+    let values: Vec<f64> = match (data.cell(&field), data.point(&field)) {
+        (Some(c), _) => c.values.clone(),
+        (None, Some(p)) => data
+            .triangles
+            .iter()
+            .map(|t| t.iter().map(|&v| p.values[v]).sum::<f64>() / 3.0)
+            .collect(),
+        _ => return Err(format!("no cell or point array '{field}' in {}", vtu.display()).into()),
+    };
+    let values = &values;
     let (vmin, vmax) = values
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
@@ -129,7 +140,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ))?;
     root.draw(&Text::new(
         format!(
-            "{}: cell '{field}' (energy / rest area), {} triangles",
+            "{}: '{field}', {} triangles",
             vtu.display(),
             data.triangles.len()
         ),

@@ -54,6 +54,10 @@ struct Args {
     /// Mesh-convergence check for α = 0.2, λ_d = 5.
     #[arg(long)]
     convergence: bool,
+    /// NEB and string with each path optimizer (newton, lbfgs, fire) on the
+    /// single-run cap: iterations, seconds and barriers as CSV.
+    #[arg(long)]
+    compare_optimizers: bool,
     /// Rings of nodes around the apex (element size R α / rings).
     #[arg(long, default_value_t = 14)]
     rings: usize,
@@ -79,6 +83,9 @@ struct Args {
     /// `lbfgs` (force L-BFGS) or `fire`.
     #[arg(long, default_value = "newton")]
     path_optimizer: String,
+    /// Disable the divergence guard of NEB and string (for comparisons).
+    #[arg(long)]
+    no_rollback: bool,
     /// Directory for VTK files.
     #[arg(long, default_value = "target/snap_through")]
     vtk_dir: PathBuf,
@@ -228,6 +235,8 @@ struct Outcome {
     ts_negative: Option<usize>,
     inverted: Option<Vec<f64>>,
     seconds: f64,
+    /// Wall-clock seconds of the NEB and of the string relaxation.
+    path_seconds: (f64, f64),
 }
 
 fn optimizer_for(cap: &Cap, name: &str) -> Result<PathOptimizer> {
@@ -273,6 +282,7 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
         ts_negative: None,
         inverted: None,
         seconds: 0.0,
+        path_seconds: (0.0, 0.0),
     };
     if bistable {
         let natural = cap.problem.reference_free();
@@ -297,9 +307,13 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
         // in hundreds instead of tens of thousands of iterations
         let newton = args.path_optimizer == "newton";
         let max_iterations = if newton { 3_000 } else { 30_000 };
-        let rollback = dsm::path::RollbackOptions {
-            patience: if newton { 300 } else { 3000 },
-            ..Default::default()
+        let rollback = if args.no_rollback {
+            dsm::path::RollbackOptions::disabled()
+        } else {
+            dsm::path::RollbackOptions {
+                patience: if newton { 300 } else { usize::MAX },
+                ..Default::default()
+            }
         };
         let nopt = neb::NebOptions {
             spring: spring_for(cap, &band),
@@ -310,6 +324,7 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
             rollback,
             ..Default::default()
         };
+        let t_neb = Instant::now();
         let nr = relax_off_higher_saddles(cap, "NEB", band.clone(), |b| {
             neb::run(&cap.problem, b, &nopt)
         })?;
@@ -320,8 +335,13 @@ fn run_cap(cap: &mut Cap, args: &Args) -> Result<Outcome> {
             rollback,
             ..Default::default()
         };
+        let t_string = Instant::now();
         let sr =
             relax_off_higher_saddles(cap, "string", band, |b| string::run(&cap.problem, b, &sopt))?;
+        out.path_seconds = (
+            (t_string - t_neb).as_secs_f64(),
+            t_string.elapsed().as_secs_f64(),
+        );
         let ts = if nr.converged { &nr } else { &sr };
         let sc = saddle::check(&cap.problem, &ts.images[ts.ts_index], &saddle_options())?;
         eprintln!(
@@ -465,6 +485,9 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     if args.convergence {
         return convergence(&args);
     }
+    if args.compare_optimizers {
+        return compare_optimizers(&args);
+    }
     std::fs::create_dir_all(&args.out)?;
     std::fs::create_dir_all(&args.vtk_dir)?;
     let cases: Vec<(f64, f64)> = if args.scan {
@@ -548,6 +571,33 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     if args.scan {
         plot_force(&args.out.join("snap_fig3_6.png"), &results)?;
         plot_regimes(&args.out.join("snap_fig3_7.png"), &results)?;
+    }
+    Ok(())
+}
+
+fn compare_optimizers(args: &Args) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    println!("optimizer,method,converged,iterations,rollbacks,barrier,seconds");
+    for name in ["newton", "lbfgs", "fire"] {
+        let mut a = Args::parse_from(["snap_through"]);
+        a.alpha = args.alpha;
+        a.lambda = args.lambda;
+        a.rings = args.rings;
+        a.images = args.images;
+        a.path_optimizer = name.to_string();
+        let mut cap = build_cap(a.alpha, a.lambda, a.rings, a.table_t)?;
+        let o = run_cap(&mut cap, &a)?;
+        let (Some(n), Some(s)) = (&o.neb, &o.string) else {
+            return Err("the cap is not bistable: nothing to compare".into());
+        };
+        for (method, r, secs) in [
+            ("neb", n, o.path_seconds.0),
+            ("string", s, o.path_seconds.1),
+        ] {
+            println!(
+                "{name},{method},{},{},{},{:.9e},{secs:.2}",
+                r.converged, r.iterations, r.rollbacks, r.barrier
+            );
+        }
     }
     Ok(())
 }

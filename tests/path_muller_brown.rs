@@ -9,7 +9,7 @@
 //! hence the 2e-3 tolerances below; the
 //! literature point is checked to be (nearly) stationary.
 
-use dsm::path::{linear_path, neb, saddle, string, PathOptimizer, PathResult};
+use dsm::path::{linear_path, neb, saddle, string, PathOptimizer, PathResult, RollbackOptions};
 use dsm::solve::fire::FireOptions;
 use dsm::solve::{lbfgs, FnObjective, Objective, StopCriteria};
 use dsm::Status;
@@ -250,12 +250,20 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     let (a, b) = (minimum(&f, [-0.5, 1.4]), minimum(&f, [0.6, 0.0]));
     let band = linear_path(&a, &b, 24).unwrap();
     let optimizer = PathOptimizer::Newton { max_step: 0.05 };
+    // Newton NEB falls into a 2-cycle here (the upwind tangent of some images
+    // flips every step); the optional force-growth and stagnation rollbacks
+    // (which halve the step) break it
     let opt = neb::NebOptions {
         spring: 100.0,
         tol: 1e-4,
         climb_threshold: 5.0,
         optimizer,
         max_iterations: 20_000,
+        rollback: RollbackOptions {
+            growth: 1000.0,
+            patience: 3000,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let r = neb::run(&f, band.clone(), &opt).unwrap();
@@ -265,6 +273,11 @@ fn newton_path_optimizer_finds_the_same_saddle() {
         tol: 1e-4,
         optimizer,
         max_iterations: 20_000,
+        rollback: RollbackOptions {
+            growth: 1000.0,
+            patience: 3000,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let r = string::run(&f, band, &opt).unwrap();

@@ -206,12 +206,13 @@ pub(crate) fn image_steps(
 const ALPHA_MIN: f64 = 1.0 / 1024.0;
 
 /// The band-level state of the Newton path optimizer: a step factor `α`
-/// (starts at 1; halved when the largest force component more than doubled
+/// (starts at 1; ×0.5 when the largest force component more than doubled
 /// since the last step, ×1.1 up to 1 when it fell; halved with the cap at a
 /// rollback of the divergence guard) and a cap on the largest component.
 /// Full Newton steps overshoot where the Hessian changes fast (coarse meshes
-/// in the snap-through region); halving on every increase instead stalls,
-/// as the NEB force is not monotone even under good steps.
+/// in the snap-through region); shrinking on every increase instead stalls,
+/// as the NEB force is not monotone even under good steps (tried: ×0.5 on
+/// any increase, and ×0.8 on small increases — both stall on Müller–Brown).
 pub struct NewtonStepper {
     max_step: f64,
     alpha: f64,

@@ -9,12 +9,15 @@
 //!   more than `energy_margin ×` the initial barrier (a relaxation lowers the
 //!   band; climbing raises the top image only to the saddle, which lies below
 //!   a band that crosses the ridge),
-//! - the largest force component exceeds `growth ×` the best so far (the
-//!   factor is large, 1000 by default: a nearly converged band has harmless
-//!   force jumps of 100× when the climbing image or a tangent switches, and a
-//!   band leaving an unstable symmetric path sees its force grow for a while),
+//! - the largest force component exceeds `growth ×` the best so far (off by
+//!   default: a nearly converged band has harmless force jumps of 100× when
+//!   the climbing image or a tangent switches, a band leaving an unstable
+//!   symmetric path sees its force grow for a while, and a force L-BFGS band
+//!   on a shell bounces by 1000× and still converges — halving its step at
+//!   each bounce froze it),
 //! - an evaluation gives a non-finite value (an image was crushed), or
-//! - no new best force appeared for `patience` iterations (stagnation).
+//! - no new best force appeared for `patience` iterations (stagnation; off by
+//!   default).
 //!
 //! Then the variables go back to the best state, the stepper forgets its
 //! history and its step cap is multiplied by `shrink`. After `max_rollbacks`
@@ -30,10 +33,12 @@ pub struct RollbackOptions {
     /// disables the energy test.
     pub energy_margin: f64,
     /// Roll back when the largest force component exceeds `growth ×` the best
-    /// seen so far (> 1; default 1000). `f64::INFINITY` disables the growth test.
+    /// seen so far (> 1; default `f64::INFINITY`: off).
     pub growth: f64,
     /// Roll back when no new best force appeared for this many iterations
-    /// (default 3000; `usize::MAX` disables the test).
+    /// (default `usize::MAX`: off. A noisy force L-BFGS band can go thousands
+    /// of iterations without a new best force and still converge, and halving
+    /// its step at every such rollback freezes it).
     pub patience: usize,
     /// Give up after this many rollbacks (default 20; 0 disables the guard's
     /// rollbacks, so the first divergence ends the run).
@@ -46,8 +51,8 @@ impl Default for RollbackOptions {
     fn default() -> Self {
         Self {
             energy_margin: 1.0,
-            growth: 1000.0,
-            patience: 3000,
+            growth: f64::INFINITY,
+            patience: usize::MAX,
             max_rollbacks: 20,
             shrink: 0.5,
         }
