@@ -30,6 +30,7 @@ use rayon::prelude::*;
 
 use super::perpendicular_force;
 use crate::error::{DsmError, Result, Status};
+use crate::solve::newton::max_diag;
 use crate::solve::{dot, Objective};
 use faer::linalg::solvers::Solve;
 use faer::Side;
@@ -49,20 +50,6 @@ pub(crate) struct ImageData<'a> {
     pub g: &'a [f64],
     pub tau: &'a [f64],
     pub along: AlongTangent,
-}
-
-fn max_diag(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
-    let sym = h.symbolic();
-    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
-    let mut m = 0.0f64;
-    for j in 0..h.ncols() {
-        for k in cp[j]..cp[j + 1] {
-            if ri[k] == j {
-                m = m.max(h.val()[k].abs());
-            }
-        }
-    }
-    m
 }
 
 fn hvp_sparse(h: &faer::sparse::SparseColMat<usize, f64>, v: &[f64]) -> Vec<f64> {

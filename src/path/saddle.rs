@@ -13,6 +13,7 @@ use faer::linalg::solvers::Solve;
 use faer::Side;
 
 use crate::error::{DsmError, Result, Status};
+use crate::solve::newton::max_diag;
 use crate::solve::{dot, Objective};
 
 /// Options of [`check`].
@@ -115,7 +116,7 @@ type Llt = faer::sparse::linalg::solvers::Llt<usize, f64>;
 /// Cholesky factor of `H + σI` with σ raised (from 1e-6 of the largest
 /// diagonal entry, ×10) until it succeeds; returns `(factor, σ, max diagonal)`.
 fn shift_invert(h: &faer::sparse::SparseColMat<usize, f64>) -> Result<(Llt, f64, f64)> {
-    let dmax = diag_max(h);
+    let dmax = max_diag(h);
     let mut sigma = 1e-6 * dmax.max(1e-300);
     loop {
         if let Some(f) = factor_shifted(h, sigma) {
@@ -129,20 +130,6 @@ fn shift_invert(h: &faer::sparse::SparseColMat<usize, f64>) -> Result<(Llt, f64,
             ));
         }
     }
-}
-
-fn diag_max(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
-    let sym = h.symbolic();
-    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
-    let mut m = 0.0f64;
-    for j in 0..h.ncols() {
-        for k in cp[j]..cp[j + 1] {
-            if ri[k] == j {
-                m = m.max(h.val()[k].abs());
-            }
-        }
-    }
-    m
 }
 
 fn factor_shifted(h: &faer::sparse::SparseColMat<usize, f64>, sigma: f64) -> Option<Llt> {

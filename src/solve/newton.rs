@@ -74,8 +74,8 @@ pub fn shifted_cholesky_solve(
     out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
-/// Largest absolute diagonal entry.
-fn max_diag(h: &SparseColMat<usize, f64>) -> f64 {
+/// Largest absolute diagonal entry of a sparse matrix (0 when none is stored).
+pub(crate) fn max_diag(h: &SparseColMat<usize, f64>) -> f64 {
     let sym = h.symbolic();
     let (cp, ri) = (sym.col_ptr(), sym.row_idx());
     let vals = h.val();
