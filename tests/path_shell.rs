@@ -275,6 +275,36 @@ fn newton_path_optimizer_finds_the_same_saddle() {
         );
     }
     assert!(nr.barrier > inv.energy);
+    // the lowest mode at the saddle: shift-invert Lanczos Ritz pairs (kept only
+    // when their residual is small) equal the dense eigenpair
+    let ts = &nr.images[nr.ts_index];
+    let dense = saddle::lowest_modes(&p, ts, 2, &Default::default()).unwrap();
+    let lanczos = saddle::lowest_modes(
+        &p,
+        ts,
+        2,
+        &saddle::SaddleOptions {
+            dense_limit: 0,
+            lanczos_steps: 150,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(!lanczos.is_empty());
+    assert!(dense[0].value < 0.0);
+    assert!(
+        (lanczos[0].value - dense[0].value).abs() <= 1e-6 * dense[0].value.abs().max(1.0),
+        "{} vs {}",
+        lanczos[0].value,
+        dense[0].value
+    );
+    let overlap: f64 = lanczos[0]
+        .vector
+        .iter()
+        .zip(&dense[0].vector)
+        .map(|(a, b)| a * b)
+        .sum();
+    assert!((overlap.abs() - 1.0).abs() < 1e-6, "overlap {overlap}");
     for r in [&nr, &sr] {
         let s = saddle::check(&p, &r.images[r.ts_index], &Default::default()).unwrap();
         assert_eq!(s.negative, 1, "lowest eigenvalues {:?}", s.lowest);

@@ -231,7 +231,9 @@ pub struct Mode {
 
 /// The `count` lowest Hessian eigenpairs of `obj` at `x`, ascending: dense
 /// decomposition up to `opt.dense_limit`, shift-invert Lanczos (Ritz pairs,
-/// `opt.lanczos_steps` steps) beyond.
+/// `opt.lanczos_steps` steps) beyond, keeping only pairs whose residual
+/// `‖H v − λ v‖` (by [`Objective::hvp`]) is at most `1e-6 · max|H_ii|`, so
+/// fewer than `count` may be returned.
 pub fn lowest_modes(
     obj: &dyn Objective,
     x: &[f64],
@@ -275,6 +277,25 @@ pub fn lowest_modes(
         })
         .collect();
     modes.sort_by(|a, b| a.value.total_cmp(&b.value));
-    modes.truncate(count);
-    Ok(modes)
+    // keep converged Ritz pairs only: ‖H v − λ v‖ ≤ 1e-6 · max|H_ii| (an
+    // unconverged pair could pass for an extra unstable mode)
+    let scale = max_diag(&h).max(f64::MIN_POSITIVE);
+    let mut hv = vec![0.0; n];
+    let mut kept = Vec::with_capacity(count);
+    for md in modes {
+        if kept.len() == count {
+            break;
+        }
+        obj.hvp(x, &md.vector, &mut hv)?;
+        let r: f64 = hv
+            .iter()
+            .zip(&md.vector)
+            .map(|(a, b)| (a - md.value * b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        if r <= 1e-6 * scale {
+            kept.push(md);
+        }
+    }
+    Ok(kept)
 }
