@@ -482,6 +482,20 @@ fn spring_for(cap: &Cap, band: &[Vec<f64>]) -> f64 {
 
 fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
+    if args.images < 2 || args.steps < 1 || args.rings < 2 {
+        return Err(format!(
+            "need --images >= 2, --steps >= 1 and --rings >= 2 (got {}, {}, {})",
+            args.images, args.steps, args.rings
+        )
+        .into());
+    }
+    if !["newton", "lbfgs", "fire"].contains(&args.path_optimizer.as_str()) {
+        return Err(format!(
+            "--path-optimizer must be newton, lbfgs or fire (got {:?})",
+            args.path_optimizer
+        )
+        .into());
+    }
     if args.convergence {
         return convergence(&args);
     }
