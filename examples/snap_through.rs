@@ -591,6 +591,8 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
 
 fn compare_optimizers(args: &Args) -> std::result::Result<(), Box<dyn std::error::Error>> {
     println!("optimizer,method,converged,iterations,rollbacks,barrier,seconds");
+    let mut curves = Vec::new();
+    let mut tol = 0.0;
     for name in ["newton", "lbfgs", "fire"] {
         let mut a = Args::parse_from(["snap_through"]);
         a.alpha = args.alpha;
@@ -611,8 +613,92 @@ fn compare_optimizers(args: &Args) -> std::result::Result<(), Box<dyn std::error
                 "{name},{method},{},{},{},{:.9e},{secs:.2}",
                 r.converged, r.iterations, r.rollbacks, r.barrier
             );
+            // wall time of an iteration taken as the run's mean; the force as
+            // the smallest so far (force L-BFGS and FIRE bands are noisy)
+            let per = secs / r.history.len().max(1) as f64;
+            let mut best = f64::INFINITY;
+            let running: Vec<f64> = r
+                .history
+                .iter()
+                .map(|h| {
+                    best = best.min(h.0);
+                    best
+                })
+                .collect();
+            let pts: Vec<(f64, f64)> = running
+                .iter()
+                .enumerate()
+                .step_by((running.len() / 2000).max(1))
+                .filter(|(_, f)| **f > 0.0)
+                .map(|(k, f)| (per * (k + 1) as f64, *f))
+                .collect();
+            curves.push((format!("{name} {method}"), pts));
+        }
+        tol = 20.0 * gtol(&cap);
+    }
+    std::fs::create_dir_all(&args.out)?;
+    plot_optimizers(&args.out.join("snap_path_optimizers.png"), &curves, tol)?;
+    Ok(())
+}
+
+/// Largest perpendicular force (the smallest value so far) against
+/// (estimated) wall-clock seconds, one
+/// curve per optimizer and method, with the tolerance as a dashed line.
+fn plot_optimizers(path: &Path, curves: &[(String, Vec<(f64, f64)>)], tol: f64) -> PlotResult {
+    let root = BitMapBackend::new(path, (800, 520)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let all = curves.iter().flat_map(|c| c.1.iter());
+    let (xmax, ymin, ymax) = all.fold((1.0f64, tol, tol), |(a, b, c), p| {
+        (a.max(p.0), b.min(p.1), c.max(p.1))
+    });
+    let xmin = curves
+        .iter()
+        .filter_map(|c| c.1.first().map(|p| p.0))
+        .fold(xmax, f64::min);
+    let mut ch = ChartBuilder::on(&root)
+        .caption(
+            "NEB / string on the α = 0.2, λ_d = 5 cap: force vs time",
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            (0.5 * xmin..2.0 * xmax).log_scale(),
+            (0.5 * ymin..2.0 * ymax).log_scale(),
+        )?;
+    ch.configure_mesh()
+        .x_desc("wall-clock seconds (mean time per iteration × iterations)")
+        .y_desc("largest perpendicular force (smallest so far)")
+        .draw()?;
+    let colours = [RED, RED, BLUE, BLUE, GREEN, GREEN];
+    for (k, (label, pts)) in curves.iter().enumerate() {
+        let c = colours[k % colours.len()];
+        if label.ends_with("string") {
+            ch.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, c.into()))?
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+        } else {
+            ch.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
+                .label(label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
         }
     }
+    ch.draw_series(DashedLineSeries::new(
+        vec![(0.5 * xmin, tol), (2.0 * xmax, tol)],
+        3,
+        3,
+        BLACK.into(),
+    ))?
+    .label("tolerance")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+    ch.configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
     Ok(())
 }
 
