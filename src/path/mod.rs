@@ -249,8 +249,48 @@ pub(crate) fn evaluate_or_diverged(
 
 /// Errors of a step that the divergence guard handles by a rollback (a
 /// non-finite value or a failed factorisation after a runaway step).
-pub(crate) fn recoverable(e: &DsmError) -> bool {
+fn recoverable(e: &DsmError) -> bool {
     matches!(e.status, Status::NonFinite | Status::NumericalFailure)
+}
+
+/// One guarded step of a path driver: sets the guard's energy ceiling on the
+/// first call (`e_end`: the lower end state's energy), judges the state
+/// `(fmax, emax)` and, when it may continue, moves `x` with the stepper: by
+/// `force` for FIRE and L-BFGS, by Newton steps of `images` (the movable
+/// images as evaluated, in the order `x` concatenates them) for Newton. A
+/// Newton step that fails with a non-finite value or a failed factorisation
+/// counts as a divergence. Returns the guard's verdict.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn guarded_step(
+    obj: &dyn Objective,
+    guard: &mut rollback::Rollback,
+    stepper: &mut Stepper,
+    x: &mut [f64],
+    (fmax, emax): (f64, f64),
+    e_end: f64,
+    force: &[f64],
+    images: &[newton_step::ImageData],
+) -> Result<rollback::Verdict> {
+    use rollback::Verdict;
+    if !guard.has_ceiling() {
+        guard.set_ceiling(emax, e_end);
+    }
+    let verdict = guard.check(x, Some((fmax, emax)), stepper);
+    if verdict != Verdict::Continue {
+        return Ok(verdict);
+    }
+    if !stepper.is_newton() {
+        stepper.step(x, force);
+        return Ok(Verdict::Continue);
+    }
+    match stepper.newton_steps(obj, images) {
+        Ok(d) => {
+            stepper.apply(x, &d, fmax);
+            Ok(Verdict::Continue)
+        }
+        Err(e) if recoverable(&e) => Ok(guard.check(x, None, stepper)),
+        Err(e) => Err(e),
+    }
 }
 
 /// After a relaxation that did not converge, loads an evaluated band that did

@@ -12,8 +12,8 @@
 use super::newton_step::{AlongTangent, ImageData};
 use super::rollback::{Rollback, RollbackOptions, Verdict};
 use super::{
-    check_images, climbing_force, evaluate, evaluate_or_diverged, finish, improved_tangent,
-    perpendicular_force, progress, recoverable, settle, PathResult,
+    check_images, climbing_force, evaluate, evaluate_or_diverged, finish, guarded_step,
+    improved_tangent, perpendicular_force, progress, settle, PathResult,
 };
 use super::{PathOptimizer, Stepper};
 use crate::error::{DsmError, Result};
@@ -147,31 +147,27 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
         if it == opt.max_iterations {
             break;
         }
-        if !guard.has_ceiling() {
-            guard.set_ceiling(emax, energies[0].min(energies[m]));
-        }
-        match guard.check(&mut x, Some((fmax, emax)), &mut fire) {
-            Verdict::Continue if fire.is_newton() => {
-                let data: Vec<ImageData> = (1..m)
-                    .map(|i| ImageData {
-                        x: &images[i],
-                        g: &g[i - 1],
-                        tau: &tangents[i - 1].0,
-                        along: tangents[i - 1].1,
-                    })
-                    .collect();
-                match fire.newton_steps(obj, &data) {
-                    Ok(d) => fire.apply(&mut x, &d, fmax),
-                    Err(e) if recoverable(&e) => {
-                        if guard.check(&mut x, None, &mut fire) == Verdict::GiveUp {
-                            gave_up = true;
-                            break;
-                        }
-                    }
-                    Err(e) => return Err(e),
-                }
-            }
-            Verdict::Continue => fire.step(&mut x, &force),
+        let data: Vec<ImageData> = (1..m)
+            .map(|i| ImageData {
+                x: &images[i],
+                g: &g[i - 1],
+                tau: &tangents[i - 1].0,
+                along: tangents[i - 1].1,
+            })
+            .collect();
+        let e_end = energies[0].min(energies[m]);
+        let verdict = guarded_step(
+            obj,
+            &mut guard,
+            &mut fire,
+            &mut x,
+            (fmax, emax),
+            e_end,
+            &force,
+            &data,
+        )?;
+        match verdict {
+            Verdict::Continue => {}
             Verdict::RolledBack => continue,
             Verdict::GiveUp => {
                 gave_up = true;

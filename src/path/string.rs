@@ -9,8 +9,8 @@ use super::newton_step::{AlongTangent, ImageData};
 use super::rollback::{Rollback, RollbackOptions, Verdict};
 use super::spline::reparametrise_equal_arc;
 use super::{
-    check_images, climbing_force, evaluate, evaluate_or_diverged, finish, improved_tangent,
-    perpendicular_force, progress, recoverable, settle, PathResult,
+    check_images, climbing_force, evaluate, evaluate_or_diverged, finish, guarded_step,
+    improved_tangent, perpendicular_force, progress, settle, PathResult,
 };
 use super::{PathOptimizer, Stepper};
 
@@ -117,33 +117,27 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
         if it == opt.max_iterations {
             break;
         }
-        if !guard.has_ceiling() {
-            guard.set_ceiling(emax, energies[0].min(energies[m]));
-        }
-        match guard.check(&mut x, Some((fmax, emax)), &mut fire) {
-            Verdict::Continue if fire.is_newton() => {
-                let data: Vec<ImageData> = (1..m)
-                    .map(|i| ImageData {
-                        x: &images[i],
-                        g: &g[i - 1],
-                        tau: &tangents[i - 1],
-                        along: AlongTangent::Move(0.0),
-                    })
-                    .collect();
-                match fire.newton_steps(obj, &data) {
-                    Ok(d) => fire.apply(&mut x, &d, fmax),
-                    Err(e) if recoverable(&e) => {
-                        if guard.check(&mut x, None, &mut fire) == Verdict::GiveUp {
-                            gave_up = true;
-                            break;
-                        }
-                        it += 1;
-                        continue;
-                    }
-                    Err(e) => return Err(e),
-                }
-            }
-            Verdict::Continue => fire.step(&mut x, &force),
+        let data: Vec<ImageData> = (1..m)
+            .map(|i| ImageData {
+                x: &images[i],
+                g: &g[i - 1],
+                tau: &tangents[i - 1],
+                along: AlongTangent::Move(0.0),
+            })
+            .collect();
+        let e_end = energies[0].min(energies[m]);
+        let verdict = guarded_step(
+            obj,
+            &mut guard,
+            &mut fire,
+            &mut x,
+            (fmax, emax),
+            e_end,
+            &force,
+            &data,
+        )?;
+        match verdict {
+            Verdict::Continue => {}
             Verdict::RolledBack => {
                 it += 1;
                 continue;
@@ -218,34 +212,26 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
             climbed = true;
             break;
         }
-        if !guard.has_ceiling() {
-            guard.set_ceiling(energies[imax], energies[0].min(energies[m]));
-        }
-        match guard.check(&mut y, Some((fmax, energies[imax])), &mut fire) {
-            Verdict::Continue if fire.is_newton() => {
-                let data = [ImageData {
-                    x: &y,
-                    g: &g,
-                    tau: &tau,
-                    along: AlongTangent::Climb,
-                }];
-                match fire.newton_steps(obj, &data) {
-                    Ok(d) => fire.apply(&mut y, &d, fmax),
-                    Err(e) if recoverable(&e) => {
-                        if guard.check(&mut y, None, &mut fire) == Verdict::GiveUp {
-                            climb_gave_up = true;
-                            break;
-                        }
-                    }
-                    Err(e) => return Err(e),
-                }
-            }
-            Verdict::Continue => fire.step(&mut y, &f),
-            Verdict::RolledBack => {}
-            Verdict::GiveUp => {
-                climb_gave_up = true;
-                break;
-            }
+        let data = [ImageData {
+            x: &images[imax],
+            g: &g,
+            tau: &tau,
+            along: AlongTangent::Climb,
+        }];
+        let e_end = energies[0].min(energies[m]);
+        let verdict = guarded_step(
+            obj,
+            &mut guard,
+            &mut fire,
+            &mut y,
+            (fmax, energies[imax]),
+            e_end,
+            &f,
+            &data,
+        )?;
+        if verdict == Verdict::GiveUp {
+            climb_gave_up = true;
+            break;
         }
     }
     if !climbed {
