@@ -109,7 +109,12 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
             .unwrap();
         let mut fperp_max = 0.0f64;
         let mut tangents = Vec::with_capacity(m - 1);
-        let shifts = spacing_moves(&images, climbing.then_some(imax));
+        // the spacing moves are used by Newton steps only
+        let shifts = if fire.is_newton() {
+            spacing_moves(&images, climbing.then_some(imax))
+        } else {
+            vec![0.0; m + 1]
+        };
         for i in 1..m {
             let (tau, lp, lm) = improved_tangent(&images, &energies, i);
             let gi = &g[i - 1];

@@ -86,16 +86,7 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
     // shift-invert Lanczos: factor H + σ I (σ raised until positive definite, which
     // proves λ_min > −σ), then Lanczos on (H + σ I)⁻¹, whose largest eigenvalues
     // μ = 1 / (λ + σ) belong to the lowest λ and converge in a few steps.
-    let h = obj.hessian(x)?;
-    let (llt, sigma, dmax) = shift_invert(&h)?;
-    let apply = |v: &[f64], out: &mut [f64]| {
-        let mut m = faer::Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
-        llt.solve_in_place(m.as_mut());
-        for i in 0..n {
-            out[i] = m[(i, 0)];
-        }
-    };
-    let ritz = lanczos_largest(n, opt.lanczos_steps.min(n).max(2), apply)?;
+    let (ritz, _, sigma, dmax) = shift_invert_lanczos(obj, x, opt.lanczos_steps, false)?;
     let mut eigs: Vec<f64> = ritz
         .iter()
         .filter(|&&mu| mu > 0.0)
@@ -149,8 +140,30 @@ fn factor_shifted(h: &faer::sparse::SparseColMat<usize, f64>, sigma: f64) -> Opt
 
 /// Ritz values of a symmetric operator after `k` Lanczos steps with full
 /// reorthogonalisation (its extreme eigenvalues converge first).
-fn lanczos_largest(n: usize, k: usize, apply: impl Fn(&[f64], &mut [f64])) -> Result<Vec<f64>> {
-    Ok(lanczos_pairs(n, k, apply, false)?.0)
+/// Ritz values, Ritz vectors, shift σ and `max|H_ii|` of [`shift_invert_lanczos`].
+type ShiftInvertRitz = (Vec<f64>, Vec<Vec<f64>>, f64, f64);
+
+/// Shift-invert Lanczos at `x`: `steps` Lanczos steps on `(H + σI)⁻¹`
+/// ([`shift_invert`]); returns its Ritz values `μ` (ascending; `λ = 1/μ − σ`),
+/// the Ritz vectors when `vectors`, σ and `max|H_ii|`.
+fn shift_invert_lanczos(
+    obj: &dyn Objective,
+    x: &[f64],
+    steps: usize,
+    vectors: bool,
+) -> Result<ShiftInvertRitz> {
+    let n = obj.dim();
+    let h = obj.hessian(x)?;
+    let (llt, sigma, dmax) = shift_invert(&h)?;
+    let apply = |v: &[f64], out: &mut [f64]| {
+        let mut m = faer::Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
+        llt.solve_in_place(m.as_mut());
+        for i in 0..n {
+            out[i] = m[(i, 0)];
+        }
+    };
+    let (mu, vecs) = lanczos_pairs(n, steps.min(n).max(2), apply, vectors)?;
+    Ok((mu, vecs, sigma, dmax))
 }
 
 /// Ritz pairs (values ascending; vectors of length `n` when `vectors`).
@@ -254,16 +267,7 @@ pub fn lowest_modes(
             })
             .collect());
     }
-    let h = obj.hessian(x)?;
-    let (llt, sigma, _) = shift_invert(&h)?;
-    let apply = |v: &[f64], out: &mut [f64]| {
-        let mut m = faer::Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
-        llt.solve_in_place(m.as_mut());
-        for i in 0..n {
-            out[i] = m[(i, 0)];
-        }
-    };
-    let (mu, vecs) = lanczos_pairs(n, opt.lanczos_steps.min(n).max(2), apply, true)?;
+    let (mu, vecs, sigma, dmax) = shift_invert_lanczos(obj, x, opt.lanczos_steps, true)?;
     let mut modes: Vec<Mode> = mu
         .iter()
         .zip(vecs)
@@ -279,7 +283,7 @@ pub fn lowest_modes(
     modes.sort_by(|a, b| a.value.total_cmp(&b.value));
     // keep converged Ritz pairs only: ‖H v − λ v‖ ≤ 1e-6 · max|H_ii| (an
     // unconverged pair could pass for an extra unstable mode)
-    let scale = max_diag(&h).max(f64::MIN_POSITIVE);
+    let scale = dmax.max(f64::MIN_POSITIVE);
     let mut hv = vec![0.0; n];
     let mut kept = Vec::with_capacity(count);
     for md in modes {
