@@ -457,7 +457,8 @@ fn neb_and_string_through_c_on_a_bistable_cap() {
         *mut f64,
         *mut f64,
         *mut DsmPathResult,
-    ) -> i32| {
+    ) -> i32,
+               po: &DsmPathOptions| {
         let mut out = vec![SENTINEL; band.len()];
         let mut e = vec![SENTINEL; nim];
         let mut res = DsmPathResult {
@@ -471,7 +472,7 @@ fn neb_and_string_through_c_on_a_bistable_cap() {
         let st = unsafe {
             f(
                 p,
-                &po,
+                po,
                 band.as_ptr(),
                 nim,
                 ndof,
@@ -483,8 +484,8 @@ fn neb_and_string_through_c_on_a_bistable_cap() {
         assert_eq!(st, 0, "{}", last_error_string());
         (out, e, res)
     };
-    let (nimg, ne, nres) = run(dsm_neb);
-    let (simg, se, sres) = run(dsm_string);
+    let (nimg, ne, nres) = run(dsm_neb, &po);
+    let (simg, se, sres) = run(dsm_string, &po);
     assert_eq!(nres.converged, 1, "NEB {nres:?}");
     assert_eq!(sres.converged, 1, "string {sres:?}");
     assert!(nres.max_force <= tol);
@@ -599,29 +600,7 @@ fn neb_and_string_through_c_on_a_bistable_cap() {
         ),
         ("string", dsm_string),
     ] {
-        let mut out = vec![SENTINEL; band.len()];
-        let mut e = vec![SENTINEL; nim];
-        let mut res = DsmPathResult {
-            barrier: 0.0,
-            max_force: 0.0,
-            ts_index: 0,
-            iterations: 0,
-            converged: 0,
-        };
-        // SAFETY: live problem; arrays of nim * ndof, nim doubles; locals.
-        let st = unsafe {
-            f(
-                p,
-                &pn,
-                band.as_ptr(),
-                nim,
-                ndof,
-                out.as_mut_ptr(),
-                e.as_mut_ptr(),
-                &mut res,
-            )
-        };
-        assert_eq!(st, 0, "{}", last_error_string());
+        let (_, _, res) = run(f, &pn);
         assert_eq!(res.converged, 1, "{what} (Newton) {res:?}");
         eprintln!(
             "C ABI, DSM_PATH_NEWTON: {what} barrier {:.9e} ({} it.)",
