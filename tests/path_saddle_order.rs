@@ -34,6 +34,21 @@ fn landscape() -> FnObjective {
     })
 }
 
+/// The straight band between the minima, bent off y = 0 by 0.3 at mid-path.
+fn bent_band() -> Vec<Vec<f64>> {
+    let mut band = linear_path(&[-1.0, 0.0], &[1.0, 0.0], 10).unwrap();
+    displace_band(
+        &mut band,
+        &[saddle::Mode {
+            value: -3.0,
+            vector: vec![0.0, 1.0],
+        }],
+        0.3,
+    )
+    .unwrap();
+    band
+}
+
 fn neb_options() -> neb::NebOptions {
     neb::NebOptions {
         spring: 5.0,
@@ -145,16 +160,7 @@ fn bad_inputs_of_the_push_are_errors() {
 #[test]
 fn rollback_guard_rescues_a_runaway_band() {
     let f = landscape();
-    let mut band = linear_path(&[-1.0, 0.0], &[1.0, 0.0], 10).unwrap();
-    displace_band(
-        &mut band,
-        &[saddle::Mode {
-            value: -3.0,
-            vector: vec![0.0, 1.0],
-        }],
-        0.3,
-    )
-    .unwrap();
+    let band = bent_band();
     let opt = neb::NebOptions {
         spring: 500.0,
         optimizer: PathOptimizer::Lbfgs {
@@ -214,16 +220,7 @@ fn landscape_with_a_hole() -> FnObjective {
 #[test]
 fn a_run_that_gives_up_reports_the_best_finite_band() {
     let f = landscape_with_a_hole();
-    let mut band = linear_path(&[-1.0, 0.0], &[1.0, 0.0], 10).unwrap();
-    displace_band(
-        &mut band,
-        &[saddle::Mode {
-            value: -3.0,
-            vector: vec![0.0, 1.0],
-        }],
-        0.3,
-    )
-    .unwrap();
+    let band = bent_band();
     let initial_top = band
         .iter()
         .map(|im| dsm::solve::Objective::value(&f, im).unwrap())
