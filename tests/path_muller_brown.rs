@@ -253,17 +253,18 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     // Newton NEB falls into a 2-cycle here (the upwind tangent of some images
     // flips every step); the optional force-growth and stagnation rollbacks
     // (which halve the step) break it
+    let rollback = RollbackOptions {
+        growth: 1000.0,
+        patience: 3000,
+        ..Default::default()
+    };
     let opt = neb::NebOptions {
         spring: 100.0,
         tol: 1e-4,
         climb_threshold: 5.0,
         optimizer,
         max_iterations: 20_000,
-        rollback: RollbackOptions {
-            growth: 1000.0,
-            patience: 3000,
-            ..Default::default()
-        },
+        rollback,
         ..Default::default()
     };
     let r = neb::run(&f, band.clone(), &opt).unwrap();
@@ -273,11 +274,7 @@ fn newton_path_optimizer_finds_the_same_saddle() {
         tol: 1e-4,
         optimizer,
         max_iterations: 20_000,
-        rollback: RollbackOptions {
-            growth: 1000.0,
-            patience: 3000,
-            ..Default::default()
-        },
+        rollback,
         ..Default::default()
     };
     let r = string::run(&f, band, &opt).unwrap();
