@@ -16,42 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int failures = 0;
-static int checks = 0;
-
-#define CHECK(cond, ...)                                                  \
-    do {                                                                  \
-        checks++;                                                         \
-        if (!(cond)) {                                                    \
-            failures++;                                                   \
-            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);          \
-            fprintf(stderr, __VA_ARGS__);                                 \
-            fprintf(stderr, "\n");                                        \
-        }                                                                 \
-    } while (0)
-
-static char msgbuf[1024];
-static const char *last_msg(void) {
-    dsm_last_error_message(msgbuf, sizeof msgbuf);
-    return msgbuf;
-}
-
-#define EXPECT_ERR(call, status, message)                                          \
-    do {                                                                           \
-        int32_t st_ = (call);                                                      \
-        const char *m_ = last_msg();                                               \
-        CHECK(st_ == (status), "%s: status %d (%s), expected %d; message: %s", #call, \
-              st_, dsm_status_name(st_), (status), m_);                            \
-        CHECK(strcmp(m_, (message)) == 0, "%s: message \"%s\", expected \"%s\"", #call, \
-              m_, (message));                                                      \
-    } while (0)
-
-#define SENTINEL (-12345.678)
-static void fill(double *a, size_t n) { for (size_t i = 0; i < n; i++) a[i] = SENTINEL; }
-static int untouched(const double *a, size_t n) {
-    for (size_t i = 0; i < n; i++) if (a[i] != SENTINEL) return 0;
-    return 1;
-}
+#include "check.h"
 
 /* ---- the test mesh: two triangles sharing edge 2-3, plus a third triangle 3-4-5 ---- */
 enum { NNODE = 5, NDOF = 3 * NNODE, NB = 7, ND = 2 };
