@@ -25,6 +25,8 @@ pub mod model;
 pub mod network;
 pub mod path;
 pub mod problem;
+pub mod progress;
+pub mod scenes;
 pub mod shell;
 pub mod solve;
 pub mod sparse;
