@@ -2,7 +2,9 @@
 #
 #   make                      Rust library (release) + Fortran module into build/
 #   make install PREFIX=DIR   DIR/lib/{libdsm.so,libdsm.a,libdsm_fortran.so,pkgconfig/dsm.pc,
-#                             pkgconfig/dsm-static.pc}, DIR/include/{dsm.h,dsm.mod}
+#                             pkgconfig/dsm-static.pc}, DIR/include/{dsm.h,dsm.mod,dsm_ext.mod,
+#                             dsm_bind.mod}; FC=flang-new-19 installs flang's modules instead
+#                             (a .mod file belongs to the compiler that wrote it)
 #   make test                 the C and Fortran link tests (against a staged install, shared
 #                             and static, and under valgrind), then cargo test --release
 #   make linktest             the link tests alone
@@ -41,20 +43,33 @@ lib:
 
 $(RUSTLIB)/libdsm.so $(RUSTLIB)/libdsm.a: lib
 
-fortran: $(BUILD)/dsm.mod $(BUILD)/libdsm_fortran.so $(BUILD)/libdsm.a
+# The Fortran modules, built per compiler (a .mod file belongs to one compiler):
+# dsm_bind (private C glue), dsm (the thesis's four procedures), dsm_ext (the rest).
+FC_NAME := $(notdir $(firstword $(FC)))
+FBUILD := $(BUILD)/fortran/$(FC_NAME)
+FMODS := dsm_bind dsm dsm_ext
+FOBJS := $(FMODS:%=$(FBUILD)/%.o)
+# -Wall only where the compiler knows it (flang-new ignores it with a warning).
+FWARN := $(if $(findstring gfortran,$(FC_NAME)),-Wall,)
 
-$(BUILD)/dsm.o $(BUILD)/dsm.mod: fortran/dsm.f90
-	@mkdir -p $(BUILD)
-	$(FC) $(FFLAGS) -fPIC -Wall -J$(BUILD) -c fortran/dsm.f90 -o $(BUILD)/dsm.o
+fortran: $(FOBJS) $(FBUILD)/libdsm_fortran.so $(FBUILD)/libdsm.a
+
+$(FBUILD)/dsm_bind.o: fortran/dsm_bind.f90
+	@mkdir -p $(FBUILD)
+	$(FC) $(FFLAGS) -fPIC $(FWARN) -J$(FBUILD) -c $< -o $@
+$(FBUILD)/dsm.o: fortran/dsm.f90 $(FBUILD)/dsm_bind.o
+	$(FC) $(FFLAGS) -fPIC $(FWARN) -J$(FBUILD) -I$(FBUILD) -c $< -o $@
+$(FBUILD)/dsm_ext.o: fortran/dsm_ext.f90 $(FBUILD)/dsm_bind.o
+	$(FC) $(FFLAGS) -fPIC $(FWARN) -J$(FBUILD) -I$(FBUILD) -c $< -o $@
 
 # The Fortran wrappers as a shared library that finds libdsm.so next to it.
-$(BUILD)/libdsm_fortran.so: $(BUILD)/dsm.o lib
-	$(FC) -shared -o $@ $(BUILD)/dsm.o -L$(RUSTLIB) -ldsm -Wl,-rpath,'$$ORIGIN'
+$(FBUILD)/libdsm_fortran.so: $(FOBJS) lib
+	$(FC) -shared -o $@ $(FOBJS) -L$(RUSTLIB) -ldsm -Wl,-rpath,'$$ORIGIN'
 
-# One static archive with the Rust library and the Fortran module object.
-$(BUILD)/libdsm.a: $(BUILD)/dsm.o lib
+# One static archive with the Rust library and the Fortran module objects.
+$(FBUILD)/libdsm.a: $(FOBJS) lib
 	cp $(RUSTLIB)/libdsm.a $@.tmp
-	$(DSM_AR) rs $@.tmp $(BUILD)/dsm.o
+	$(DSM_AR) rs $@.tmp $(FOBJS)
 	mv $@.tmp $@
 
 # Absolute, so that dsm.pc and the rpath stay valid from any directory.
@@ -62,31 +77,46 @@ install: IPREFIX = $(abspath $(PREFIX))
 install: all
 	@test -n "$(PREFIX)"
 	install -d $(IPREFIX)/lib/pkgconfig $(IPREFIX)/include
-	install -m 755 $(RUSTLIB)/libdsm.so $(BUILD)/libdsm_fortran.so $(IPREFIX)/lib/
-	install -m 644 $(BUILD)/libdsm.a $(IPREFIX)/lib/
-	install -m 644 include/dsm.h $(BUILD)/dsm.mod $(IPREFIX)/include/
+	install -m 755 $(RUSTLIB)/libdsm.so $(FBUILD)/libdsm_fortran.so $(IPREFIX)/lib/
+	install -m 644 $(FBUILD)/libdsm.a $(IPREFIX)/lib/
+	install -m 644 include/dsm.h $(FMODS:%=$(FBUILD)/%.mod) $(IPREFIX)/include/
 	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' dsm.pc.in > $(IPREFIX)/lib/pkgconfig/dsm.pc
 	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@NATIVE_LIBS@|$(NATIVE_LIBS)|' \
 	  dsm-static.pc.in > $(IPREFIX)/lib/pkgconfig/dsm-static.pc
 
-# The link programs first: the Fortran one writes the file that the Rust test
+# A second Fortran compiler for the link tests, when installed (make setup installs
+# flang-19); FLANG= (empty) skips it.
+FLANG ?= $(shell command -v flang-new-19 2>/dev/null)
+LINK_DIR := $(abspath $(BUILD)/linktest)
+# The compilers whose Fortran link-test results tests/ffi_link.rs must find.
+LINK_COMPILERS := $(FC_NAME) $(if $(FLANG),$(notdir $(FLANG)))
+LINK_ENV := DSM_LINK_DIR=$(LINK_DIR) DSM_LINK_COMPILERS="$(LINK_COMPILERS)"
+
+# The link programs first: the Fortran ones write the files that the Rust test
 # tests/ffi_link.rs compares with the Rust API inside the one `cargo test` run.
-LINK_OUT := $(abspath $(BUILD)/linktest/fortran/legacy_shared.txt)
 test: all
 	$(MAKE) linktest-programs
-	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release
+	$(LINK_ENV) $(CARGO) test --release
 
 # Install into a staging prefix and build/run the C and Fortran programs
-# exactly as a user would, through pkg-config.
+# exactly as a user would, through pkg-config; then the Fortran ones again
+# against a module built by the second compiler (same libdsm.so).
 linktest-programs: all
 	rm -rf $(STAGE)
 	$(MAKE) install PREFIX=$(STAGE)
-	CC="$(CC)" FC="$(FC)" tests/c/run.sh $(STAGE) $(abspath $(BUILD)/linktest/c)
-	CC="$(CC)" FC="$(FC)" tests/fortran/run.sh $(STAGE) $(abspath $(BUILD)/linktest/fortran)
+	CC="$(CC)" FC="$(FC)" tests/c/run.sh $(STAGE) $(LINK_DIR)/c
+	CC="$(CC)" FC="$(FC)" tests/fortran/run.sh $(STAGE) $(LINK_DIR)/fortran-$(FC_NAME)
+ifneq ($(FLANG),)
+	rm -rf $(STAGE)-flang
+	$(MAKE) install FC=$(FLANG) PREFIX=$(STAGE)-flang
+	FC="$(FLANG)" tests/fortran/run.sh $(STAGE)-flang $(LINK_DIR)/fortran-$(notdir $(FLANG))
+else
+	@echo "flang-new-19 not found: the second-compiler Fortran link tests are skipped"
+endif
 
 # The link tests alone (programs + the Rust comparison of the Fortran results).
 linktest: linktest-programs
-	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release --test ffi_link -- --nocapture
+	$(LINK_ENV) $(CARGO) test --release --test ffi_link -- --nocapture
 
 # Install the Debian packages the build and tests need, when missing.
 setup:

@@ -254,21 +254,24 @@ impl Baseline {
         let driver = std::fs::read_to_string(root.join("benches/baseline/driver.f90")).ok()?;
         let driver_src = dir.join("driver_dsm.f90");
         std::fs::write(&driver_src, driver.replace("use thesis_dsm", "use dsm")).ok()?;
-        let ok = Command::new("gfortran")
-            .args(["-O2", "-c", "-J"])
-            .arg(&dir)
-            .arg(root.join("fortran/dsm.f90"))
-            .arg("-o")
-            .arg(dir.join("dsm.o"))
-            .status()
-            .ok()?
-            .success();
+        // module dsm sits on the private glue module dsm_bind
+        let compiled = ["dsm_bind", "dsm"].iter().all(|m| {
+            Command::new("gfortran")
+                .args(["-O2", "-c", "-J"])
+                .arg(&dir)
+                .arg(root.join(format!("fortran/{m}.f90")))
+                .arg("-o")
+                .arg(dir.join(format!("{m}.o")))
+                .status()
+                .is_ok_and(|s| s.success())
+        });
         let exe = dir.join("driver");
-        let linked = ok
+        let linked = compiled
             && Command::new("gfortran")
                 .args(["-O2", "-I"])
                 .arg(&dir)
                 .arg(&driver_src)
+                .arg(dir.join("dsm_bind.o"))
                 .arg(dir.join("dsm.o"))
                 .arg(&lib)
                 .args([
@@ -290,6 +293,19 @@ impl Baseline {
 
     /// Runs `mode` (`ev`, `h`, `hdiff`) `reps` times; returns (seconds, check value).
     fn run(&self, scene: &Scene, parts: Parts, mode: &str, reps: usize) -> Option<(f64, f64)> {
+        self.run_threads(scene, parts, mode, reps, 1)
+    }
+
+    /// As [`Baseline::run`] with `DSM_NUM_THREADS=threads` in the driver's
+    /// environment (read by dsm's `init`; the thesis's module ignores it).
+    fn run_threads(
+        &self,
+        scene: &Scene,
+        parts: Parts,
+        mode: &str,
+        reps: usize,
+        threads: usize,
+    ) -> Option<(f64, f64)> {
         let input = self.dir.join("scene.bin");
         scene.write_for_baseline(&input, parts);
         // the thesis's comphdiff keeps ndof-sized arrays on the stack
@@ -300,6 +316,7 @@ impl Baseline {
                 self.exe.display(),
                 input.display()
             ))
+            .env("DSM_NUM_THREADS", threads.to_string())
             .output()
             .ok()?;
         let text = String::from_utf8_lossy(&out.stdout);
@@ -322,9 +339,9 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
 fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>, scenes: &[Scene]) {
     println!("\n## Energy + gradient (compev), ns per element (bonds + hinges)\n");
     println!(
-        "| mesh | nodes | elements | parts | Fortran baseline | dsm 1 thread | ratio | dsm 2 threads | ratio | dsm via Fortran module | ratio | rel. energy diff |"
+        "| mesh | nodes | elements | parts | Fortran baseline | dsm 1 thread | ratio | dsm 2 threads | ratio | dsm via Fortran module | ratio | Fortran module, DSM_NUM_THREADS=2 | ratio | rel. energy diff |"
     );
-    println!("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for scene in scenes {
         let part_list: &[Parts] = if scene.nnode >= 50_000 && scene.nnode <= 200_000 {
             &[Parts::All, Parts::Bonds, Parts::Hinges]
@@ -353,6 +370,9 @@ fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>,
             let tm = module
                 .and_then(|b| b.run(scene, parts, "ev", nrep))
                 .map(|(t, _)| t);
+            let tm2 = module
+                .and_then(|b| b.run_threads(scene, parts, "ev", nrep, 2))
+                .map(|(t, _)| t);
             let ediff = base.map(|(_, eb)| (eb - e).abs() / e.abs().max(1e-300));
             let label = match parts {
                 Parts::All => "all",
@@ -364,7 +384,7 @@ fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>,
                 _ => None,
             };
             println!(
-                "| {} | {} | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {:.2} | {} | {:.2} | {} | {} | {} | {} | {} | {} |",
                 scene.name,
                 scene.nnode,
                 count,
@@ -376,6 +396,8 @@ fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>,
                 fmt_opt(ratio(Some(t2)), 3),
                 fmt_opt(tm.map(|t| ns(t, count)), 2),
                 fmt_opt(ratio(tm), 3),
+                fmt_opt(tm2.map(|t| ns(t, count)), 2),
+                fmt_opt(ratio(tm2), 3),
                 ediff.map_or("n/a".into(), |d| format!("{d:.1e}")),
             );
         }

@@ -255,7 +255,10 @@ int32_t dsm_model_degenerate_list(
 /* ---- global-state (legacy Fortran module) calls -------------------------- */
 
 /* The legacy init (arguments as dsm_model_new_legacy). Replaces the global
- * model on success; on failure the previous model (if any) stays. */
+ * model on success; on failure the previous model (if any) stays. The new model
+ * evaluates with DSM_NUM_THREADS threads (environment variable, read here;
+ * unset or empty = 1, 0 = all cores; anything else gives DSM_INVALID_ARGUMENT).
+ * Results for a given thread count are deterministic. */
 int32_t dsm_legacy_init(
     const int32_t *blist /* [blist_cols][blist_rows] column-major, 1-based */,
     size_t blist_rows,
@@ -278,6 +281,9 @@ int32_t dsm_legacy_free(void);
 
 /* ndof of the global model. */
 int32_t dsm_legacy_ndof(size_t *ndof /* [1] */);
+
+/* Number of threads the global model evaluates with (Fortran: dsm_ext's dsm_threads). */
+int32_t dsm_legacy_threads(size_t *n /* [1] */);
 
 /* Energy only (Fortran: compe). */
 int32_t dsm_legacy_compe(

@@ -7,6 +7,8 @@ command -v make >/dev/null 2>&1 || need+=(make)
 command -v cc >/dev/null 2>&1 || need+=(gcc)
 command -v gcc-ar >/dev/null 2>&1 || need+=(gcc)        # archive tool for libdsm.a (see Makefile)
 command -v gfortran >/dev/null 2>&1 || need+=(gfortran)
+# a second Fortran compiler for the link tests (a .mod file belongs to one compiler)
+command -v flang-new-19 >/dev/null 2>&1 || need+=(flang-19)
 command -v pkg-config >/dev/null 2>&1 || need+=(pkg-config)
 command -v valgrind >/dev/null 2>&1 || need+=(valgrind)
 # LAPACK dsyev for the Fortran link test

@@ -125,14 +125,24 @@ fn fortran_program_builds_topology_and_calls_init_compev() {
         model_txt.to_str().unwrap(),
     ]));
 
-    run(Command::new("gfortran")
-        .current_dir(&dir)
-        .args(["-O1", "-Wall", "-c"])
-        .arg(root().join("fortran/dsm.f90")));
+    // the glue module first: dsm and dsm_ext use it
+    for module in ["dsm_bind", "dsm", "dsm_ext"] {
+        run(Command::new("gfortran")
+            .current_dir(&dir)
+            .args(["-O1", "-Wall", "-c"])
+            .arg(root().join(format!("fortran/{module}.f90"))));
+    }
     run(Command::new("gfortran")
         .current_dir(&dir)
         .arg(root().join("tests/data/fortran/topology_init.f90"))
-        .args(["dsm.o", "-o", "topology_init", "-L"])
+        .args([
+            "dsm_bind.o",
+            "dsm.o",
+            "dsm_ext.o",
+            "-o",
+            "topology_init",
+            "-L",
+        ])
         .arg(&deps)
         .arg("-ldsm")
         .arg("-Wl,--disable-new-dtags")

@@ -60,6 +60,8 @@ impl LegacyArrays {
 #[derive(Debug)]
 pub struct DsmModel {
     arrays: LegacyArrays,
+    /// Threads every evaluation uses (see [`Model::set_threads`]).
+    threads: usize,
     /// Shared with every `DsmProblem` made from this handle, so a problem keeps
     /// the model alive after `dsm_model_free`.
     fastest: Arc<Model>,
@@ -102,10 +104,19 @@ fn check_len(what: &str, got: usize, want: usize, how: &str) -> Result<()> {
 impl DsmModel {
     /// Validates the legacy arrays and builds the model (messages name the Fortran argument).
     pub fn new(arrays: LegacyArrays) -> Result<Self> {
-        let fastest = Arc::new(arrays.input().build()?);
+        Self::with_threads(arrays, 1)
+    }
+
+    /// As [`DsmModel::new`], evaluating with `threads` threads (`0` = all cores;
+    /// see [`Model::set_threads`] for what is parallel and what is deterministic).
+    pub fn with_threads(arrays: LegacyArrays, threads: usize) -> Result<Self> {
+        let mut model = arrays.input().build()?;
+        model.set_threads(threads)?;
+        let threads = model.threads();
         Ok(Self {
             arrays,
-            fastest,
+            threads,
+            fastest: Arc::new(model),
             hyper_dual: OnceLock::new(),
             pattern: OnceLock::new(),
             pool: Mutex::new(Vec::new()),
@@ -122,9 +133,15 @@ impl DsmModel {
                 }
                 let mut m = self.arrays.input().build()?;
                 m.set_hessian_method(HessianMethod::HyperDual);
+                m.set_threads(self.threads)?;
                 Ok(self.hyper_dual.get_or_init(|| m))
             }
         }
+    }
+
+    /// Number of threads evaluation uses.
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// The fastest-method model as a shared pointer (what a `DsmProblem` holds).

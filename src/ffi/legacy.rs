@@ -4,7 +4,9 @@
 //! and swaps it in only on success (a failed `init` keeps the previous model);
 //! evaluations take a reference-counted snapshot, so a re-init from another
 //! thread never invalidates a running evaluation. Calls before `init` fail
-//! with `Status::NotInitialized`.
+//! with `Status::NotInitialized`. `dsm_legacy_init` reads `DSM_NUM_THREADS`
+//! (default 1, `0` = all cores) for the number of threads the model uses, so an
+//! unchanged legacy program can use more than one core.
 
 use std::sync::{Arc, RwLock};
 
@@ -70,8 +72,42 @@ pub unsafe extern "C" fn dsm_legacy_init(
                 nb, phi0, nphi0, nnode,
             )?
         };
-        let model = DsmModel::new(arrays)?;
+        let model = DsmModel::with_threads(arrays, threads_from_env()?)?;
         replace(Some(Arc::new(model)));
+        Ok(())
+    })
+}
+
+/// The environment variable that sets the legacy model's threads at `init`.
+pub const NUM_THREADS_VAR: &str = "DSM_NUM_THREADS";
+
+/// Threads for a new global model: `DSM_NUM_THREADS` (`0` = all cores), 1 when unset.
+fn threads_from_env() -> Result<usize> {
+    match std::env::var(NUM_THREADS_VAR) {
+        Err(std::env::VarError::NotPresent) => Ok(1),
+        Ok(v) if v.trim().is_empty() => Ok(1),
+        Ok(v) => v.trim().parse::<usize>().map_err(|_| {
+            DsmError::invalid(format!(
+                "{NUM_THREADS_VAR} = '{v}' is not a thread count (a non-negative integer; 0 = all cores)"
+            ))
+        }),
+        Err(std::env::VarError::NotUnicode(_)) => Err(DsmError::invalid(format!(
+            "{NUM_THREADS_VAR} is not valid Unicode"
+        ))),
+    }
+}
+
+/// Number of threads the global model evaluates with, into `*n`.
+///
+/// # Safety
+/// `n` valid for one write.
+#[no_mangle]
+pub unsafe extern "C" fn dsm_legacy_threads(n: *mut usize) -> i32 {
+    guard(|| {
+        let m = current()?;
+        let n = out_ptr(n, "n")?;
+        // SAFETY: checked by `out_ptr`.
+        unsafe { write_out(n, m.threads()) };
         Ok(())
     })
 }

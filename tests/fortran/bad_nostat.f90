@@ -32,6 +32,8 @@ program bad_nostat
     call init(b4, dl, s, r0, [0.5_dp], [0.0_dp], 4)
   case ('nnode')
     call init(bl, dl, s, r0, [0.5_dp], [0.0_dp], 0)
+  case ('nnode_overflow')
+    call init(bl, dl, s, r0, [0.5_dp], [0.0_dp], 800000000)
   case ('nan_x')
     call init(bl, dl, s, r0, [0.5_dp], [0.0_dp], 4)
     x(7) = zero / zero

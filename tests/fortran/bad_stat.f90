@@ -5,6 +5,8 @@
 ! previous model. Exit 1 on any failure.
 program bad_stat
   use dsm
+  use dsm_ext, only: compe, dsm_ndof, dsm_finalize, dsm_last_error, DSM_OK, &
+    DSM_INVALID_ARGUMENT, DSM_SHAPE_MISMATCH, DSM_NON_FINITE, DSM_NOT_INITIALIZED
   use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan, ieee_positive_inf
   implicit none
   integer, parameter :: dp = kind(1d0)
@@ -75,6 +77,10 @@ program bad_stat
   call expect(st, DSM_INVALID_ARGUMENT, msg, 'dsm: init: nnode = 0 must be positive')
   call init(bl, dl, s, r0, b, phi0, -2, stat=st, errmsg=msg)
   call expect(st, DSM_INVALID_ARGUMENT, msg, 'dsm: init: nnode = -2 must be positive')
+  ! ndof = 3*nnode must fit the default integer of x(ndof), v(ndof), h(ndof,ndof)
+  call init(bl, dl, s, r0, b, phi0, huge(0) / 3 + 1, stat=st, errmsg=msg)
+  call expect(st, DSM_INVALID_ARGUMENT, msg, 'dsm: init: nnode = 715827883 is too large: ' // &
+    'ndof = 3*nnode overflows the default integer (huge = 2147483647)')
   ! --- non-finite parameters
   s(2) = nan
   call init(bl, dl, s, r0, b, phi0, 4, stat=st, errmsg=msg)

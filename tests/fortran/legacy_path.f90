@@ -1,16 +1,18 @@
 ! A program written like a legacy pathfinding code against the thesis's module:
-! `use dsm` only, its own small L-BFGS loop, rank-2 coordinates x(3,nnode)
+! the four legacy calls from `use dsm`, its own small L-BFGS loop, rank-2 coordinates x(3,nnode)
 ! passed by sequence association, array sections (non-contiguous ones too)
 ! passed to init, and a second init with a different mesh.
 !
 ! Self-checks (exit 1 on failure): convergence, comph vs comphdiff, symmetry,
 ! the six zero eigenvalues of comph at a free flat rest state (LAPACK dsyev),
-! and the extended entry points against the legacy ones.
+! and the extended entry points of `use dsm_ext` against the legacy ones.
 ! It also writes every input and result (es24.16) to the file named by its first
 ! argument; tests/ffi_link.rs rebuilds the same models with the Rust API and
 ! compares (the reference values are Rust's, never this program's own).
 program legacy_path
   use dsm
+  use dsm_ext, only: compe, hessvec, count_degenerate, comph_sparse_nnz, comph_sparse, &
+    dsm_finalize, dsm_ndof
   implicit none
   integer, parameter :: dp = kind(1d0), out = 20
   integer :: nfail = 0

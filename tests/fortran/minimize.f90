@@ -9,6 +9,7 @@
 ! Exit 1 on any failure.
 program minimize_test
   use dsm
+  use dsm_ext
   use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   implicit none
   integer, parameter :: dp = kind(1d0), n = 3, nnode = n * n

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Fortran link tests against an installed dsm tree (usage: run.sh PREFIX OUTDIR):
-# the legacy-style program through pkg-config (shared and static; its output file
-# is checked against the Rust API by tests/ffi_link.rs), the bad-input programs with
-# and without stat=, and one run under valgrind memcheck.
+# Fortran link tests against an installed dsm tree (usage: FC=... run.sh PREFIX OUTDIR),
+# for any supported compiler (gfortran, flang-new-19): the legacy-style program through
+# pkg-config (shared and static; its output file is checked against the Rust API by
+# tests/ffi_link.rs), the name-clash program (a legacy code that owns every name but
+# the four of module dsm), DSM_NUM_THREADS, the bad-input programs with and without
+# stat=, and runs under valgrind memcheck.
 set -euo pipefail
 prefix=$1
 out=$2
@@ -11,14 +13,62 @@ FC=${FC:-gfortran}
 mkdir -p "$out"
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig${PKG_CONFIG_PATH:+:$PKG_CONFIG_PATH}"
 export OPENBLAS_NUM_THREADS=1
-fflags="-O1 -g -Wall"
+case "$(basename "$FC")" in
+  gfortran*) fflags="-O1 -g -Wall" ;;
+  *) fflags="-O1 -g" ;;
+esac
+src=$(cd "$here/../../fortran" && pwd)
 
-echo "== Fortran: shared link: $FC legacy_path.f90 \$(pkg-config --cflags --libs dsm) -lopenblas"
+echo "== Fortran ($FC): module dsm exports exactly init, compev, comph, comphdiff"
+exported=$("$here/public_names.sh" "$src/dsm.f90" | LC_ALL=C sort | tr '\n' ' ')
+if [ "$exported" != "compev comph comphdiff init " ]; then
+  echo "FAIL: module dsm makes public: $exported"; exit 1
+fi
+
+echo "== Fortran ($FC): name clash: a legacy program owning every other name"
+# Every public name of dsm_ext and of the glue module, once, minus the ones the
+# program defines itself as procedures or typed variables.
+names=$("$here/public_names.sh" "$src/dsm_ext.f90" "$src/dsm_bind.f90" | sort -u |
+  grep -vxE 'minimize|build_topology|lbfgs|neb|ndof|nnode|status|ks|kb|r0|phi0|energy|gradient|hessian')
+decl=$(printf '%s = 0, ' $names | sed 's/, $//' | fold -s -w 90 | sed 's/ $//; $!s/$/ \&/')
+uses=$(printf '%s + ' $names | sed 's/ + $//' | fold -s -w 90 | sed 's/ $//; $!s/$/ \&/')
+# (index/substr, not gsub: the text holds "&", which gsub would read as the match)
+DECL=$decl USES=$uses awk '
+  function put(line, key, text,   i) {
+    i = index(line, key)
+    return i ? substr(line, 1, i - 1) text substr(line, i + length(key)) : line
+  }
+  { print put(put($0, "@USE_NAMES@", ENVIRON["USES"]), "@NAMES@", ENVIRON["DECL"]) }' \
+  "$here/name_clash.f90.in" > "$out/name_clash.f90"
+# shellcheck disable=SC2046
+$FC $fflags "$out/name_clash.f90" -o "$out/name_clash_shared" $(pkg-config --cflags --libs dsm)
+"$out/name_clash_shared" "$out/name_clash.txt"
+# shellcheck disable=SC2046
+$FC $fflags "$out/name_clash.f90" -o "$out/name_clash_static" $(pkg-config --cflags --libs dsm-static)
+"$out/name_clash_static" "$out/name_clash_static.txt"
+cmp "$out/name_clash.txt" "$out/name_clash_static.txt"
+
+echo "== Fortran ($FC): DSM_NUM_THREADS (1, 2, 0 = all cores; bad value)"
+# shellcheck disable=SC2046
+$FC $fflags "$here/threads.f90" -o "$out/threads" $(pkg-config --cflags --libs dsm)
+DSM_NUM_THREADS=1 "$out/threads" "$out/threads_1.txt" 1
+DSM_NUM_THREADS=2 "$out/threads" "$out/threads_2.txt" 2
+DSM_NUM_THREADS=0 "$out/threads" "$out/threads_0.txt" 0
+env -u DSM_NUM_THREADS "$out/threads" "$out/threads_unset.txt" 1
+rc=0
+DSM_NUM_THREADS=two "$out/threads" "$out/threads_bad.txt" 1 2>"$out/threads_bad.err" || rc=$?
+want="dsm: init: DSM_NUM_THREADS = 'two' is not a thread count (a non-negative integer; 0 = all cores)"
+if [ "$rc" -ne 1 ] || ! grep -qxF "$want" "$out/threads_bad.err"; then
+  echo "FAIL: DSM_NUM_THREADS=two: exit $rc, stderr:"; cat "$out/threads_bad.err"; exit 1
+fi
+echo "  DSM_NUM_THREADS=two: exit 1, stderr: $want"
+
+echo "== Fortran ($FC): shared link: $FC legacy_path.f90 \$(pkg-config --cflags --libs dsm) -lopenblas"
 # shellcheck disable=SC2046
 $FC $fflags "$here/legacy_path.f90" -o "$out/legacy_path_shared" $(pkg-config --cflags --libs dsm) -lopenblas
 "$out/legacy_path_shared" "$out/legacy_shared.txt"
 
-echo "== Fortran: static link: $FC legacy_path.f90 \$(pkg-config --cflags --libs dsm-static) -lopenblas"
+echo "== Fortran ($FC): static link: $FC legacy_path.f90 \$(pkg-config --cflags --libs dsm-static) -lopenblas"
 # shellcheck disable=SC2046
 $FC $fflags "$here/legacy_path.f90" -o "$out/legacy_path_static" $(pkg-config --cflags --libs dsm-static) -lopenblas
 if ldd "$out/legacy_path_static" | grep -q libdsm; then
@@ -27,7 +77,7 @@ fi
 "$out/legacy_path_static" "$out/legacy_static.txt"
 cmp "$out/legacy_shared.txt" "$out/legacy_static.txt"
 
-echo "== Fortran: minimize on the global model, shared and static"
+echo "== Fortran ($FC): minimize on the global model, shared and static"
 # shellcheck disable=SC2046
 $FC $fflags "$here/minimize.f90" -o "$out/minimize_shared" $(pkg-config --cflags --libs dsm)
 "$out/minimize_shared"
@@ -35,7 +85,7 @@ $FC $fflags "$here/minimize.f90" -o "$out/minimize_shared" $(pkg-config --cflags
 $FC $fflags "$here/minimize.f90" -o "$out/minimize_static" $(pkg-config --cflags --libs dsm-static)
 "$out/minimize_static"
 
-echo "== Fortran: bad input with stat= / errmsg="
+echo "== Fortran ($FC): bad input with stat= / errmsg="
 # shellcheck disable=SC2046
 $FC $fflags "$here/bad_stat.f90" -o "$out/bad_stat" $(pkg-config --cflags --libs dsm)
 "$out/bad_stat"
@@ -43,7 +93,7 @@ $FC $fflags "$here/bad_stat.f90" -o "$out/bad_stat" $(pkg-config --cflags --libs
 $FC $fflags "$here/bad_stat.f90" -o "$out/bad_stat_static" $(pkg-config --cflags --libs dsm-static)
 "$out/bad_stat_static"
 
-echo "== Fortran: bad input without stat: message on stderr, nonzero exit"
+echo "== Fortran ($FC): bad input without stat: message on stderr, nonzero exit"
 # shellcheck disable=SC2046
 $FC $fflags "$here/bad_nostat.f90" -o "$out/bad_nostat" $(pkg-config --cflags --libs dsm)
 expect_stop() { # case, exit code, stderr line
@@ -60,12 +110,15 @@ expect_stop type 1 "dsm: init: blist(3,3) = 3 is not a type: size(S) = 2"
 expect_stop sizes 2 "dsm: init: size(S) = 2 but size(r0_) = 1; they must match (one entry per type)"
 expect_stop blist_cols 2 "dsm: init: size(blist, 2) = 4, expected 3"
 expect_stop nnode 1 "dsm: init: nnode = 0 must be positive"
+expect_stop nnode_overflow 1 "dsm: init: nnode = 800000000 is too large: ndof = 3*nnode overflows the default integer (huge = 2147483647)"
 expect_stop nan_x 3 "dsm: comph: x(7) = NaN is not finite"
 
-echo "== Fortran: valgrind memcheck"
+echo "== Fortran ($FC): valgrind memcheck"
 valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
   "$out/legacy_path_shared" "$out/legacy_valgrind.txt"
 valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite "$out/bad_stat"
 valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
   --show-possibly-lost=no "$out/minimize_shared"
-echo "Fortran link tests passed"
+valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+  "$out/name_clash_shared" "$out/name_clash_valgrind.txt"
+echo "Fortran link tests passed ($FC)"

@@ -1,9 +1,10 @@
 ! From a triangle mesh to init/compev in a legacy Fortran program, two ways:
-!  A. build_topology on a mesh made here (the dsm module's new entry point);
+!  A. build_topology on a mesh made here (module dsm_ext);
 !  B. init on the arrays of a model file written by `dsm topology mesh.inp`.
 ! usage: topology_init MODEL_TXT OUT_TXT     (driven by tests/topology_fortran.rs)
 program topology_init
   use dsm
+  use dsm_ext, only: build_topology
   implicit none
   integer, parameter :: nx = 4, ny = 3
   double precision, parameter :: a = 1d0, E = 70d0, nu = 0.3d0, t = 0.1d0
