@@ -9,6 +9,8 @@
 #                             and static, and under valgrind), then cargo test --release
 #   make linktest             the link tests alone
 #   make setup                install missing Debian packages (scripts/setup.sh)
+#   make cap                  the main job: `dsm cap` (thesis §3.3 default cap) into out/cap
+#   make figures-cap          the cap figures of docs/ (Table 3.1 scan)
 #   make demo                 cargo run --release --example demo
 #   make bench-ffi            timing table of the C ABI at ~1k, 10k, 100k nodes
 CARGO ?= cargo
@@ -30,7 +32,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all setup lib fortran install test linktest linktest-programs demo snap-through bench-ffi clean-build
+.PHONY: all setup lib fortran install test check-lib-deps linktest linktest-programs demo cap figures-cap bench-ffi clean-build
 
 all: lib fortran
 
@@ -96,7 +98,14 @@ LINK_ENV := DSM_LINK_DIR=$(LINK_DIR) DSM_LINK_COMPILERS="$(LINK_COMPILERS)"
 # tests/ffi_link.rs compares with the Rust API inside the one `cargo test` run.
 test: all
 	$(MAKE) linktest-programs
+	$(MAKE) check-lib-deps
 	$(LINK_ENV) $(CARGO) test --release
+
+# The library alone (a dependency, libdsm.so) must not pull in the CLI's crates.
+check-lib-deps:
+	@if $(CARGO) tree -e normal --no-default-features --prefix none | grep -E '^(clap|plotters|indicatif) '; then \
+	  echo "FAIL: the library without the cli feature depends on the crates above"; exit 1; \
+	else echo "library dependencies: no clap, plotters or indicatif without the cli feature"; fi
 
 # Install into a staging prefix and build/run the C and Fortran programs
 # exactly as a user would, through pkg-config; then the Fortran ones again
@@ -125,9 +134,23 @@ setup:
 demo:
 	$(CARGO) run --release --example demo
 
-# The main job: thesis §3.3 snap-through of the default cap (α = 0.2, λ_d = 5).
-snap-through:
-	$(CARGO) run --release --example snap_through
+# The main job: thesis §3.3 snap-through of the default cap (α = 0.2, λ_d = 5),
+# by the `dsm` binary, into $(CAP_OUT) (CSV, PNG, .vtu).
+CAP_OUT ?= out/cap
+DSM_BIN := $(or $(CARGO_TARGET_DIR),target)/release/dsm
+cap:
+	$(CARGO) build --release --bin dsm
+	$(DSM_BIN) cap --out $(CAP_OUT)
+
+# The figures of docs/ from the Table 3.1 scan (about 3 minutes).
+figures-cap:
+	$(CARGO) build --release --bin dsm
+	$(DSM_BIN) cap --scan --no-vtk --out $(BUILD)/cap-scan
+	cp $(BUILD)/cap-scan/fig3_6_force.png docs/snap_fig3_6.png
+	cp $(BUILD)/cap-scan/fig3_7_regimes.png docs/snap_fig3_7.png
+	cp $(BUILD)/cap-scan/fig3_8_energy_a0.2_l5.png docs/snap_fig3_8.png
+	cp $(BUILD)/cap-scan/fig3_9_states_a0.2_l5.png docs/snap_fig3_9.png
+	cp $(BUILD)/cap-scan/cap.csv docs/snap_scan.csv
 
 # Timing table of the C ABI (not a test), linked like a user program.
 bench-ffi: all

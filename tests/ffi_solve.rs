@@ -23,29 +23,42 @@ use dsm::ffi::error::last_error_string;
 use dsm::ffi::handle::DsmModel;
 use dsm::ffi::model_api::*;
 use dsm::ffi::solve_api::*;
-use dsm::mesh::spherical_cap_circular;
 use dsm::path::{neb, string, PathOptimizer};
 use dsm::problem::Problem;
+use dsm::scenes::cap::{CapModel, CapScene};
 use dsm::solve::{cg, fire, lbfgs, newton, StopCriteria};
-use dsm::topology::{build_legacy, BuildOptions, LegacyModel, ShellMaterial};
+use dsm::topology::LegacyModel;
 use dsm::Status;
 
 const SENTINEL: f64 = -12345.678;
 
-/// A cap of `rings` rings as a legacy network, its boundary nodes, and the material.
-fn cap(rings: usize, r: f64, alpha: f64, t: f64) -> (LegacyModel, Vec<usize>) {
-    let (mesh, boundary) = spherical_cap_circular(rings, r, alpha);
-    let mat = ShellMaterial::new(71000.0, -0.3, t).unwrap();
-    let (s, b) = mat.legacy_parameters();
-    let lm = build_legacy(
-        &mesh.points,
-        &mesh.triangles,
-        s,
-        b,
-        &BuildOptions::default(),
-    )
+/// A cap of `rings` rings as a legacy network (E = 71000, ν = −0.3), built
+/// by the library's cap scene: its init arrays, boundary nodes, the +x boundary
+/// node and the scene's fixed DOFs (0-based node, component).
+struct CapFixture {
+    lm: LegacyModel,
+    boundary: Vec<usize>,
+    xaxis: usize,
+    constraints: Vec<(usize, usize)>,
+}
+
+fn cap(rings: usize, r: f64, alpha: f64, t: f64) -> CapFixture {
+    let c = CapScene {
+        radius: r,
+        alpha,
+        thickness: Some(t),
+        rings,
+        model: CapModel::Network,
+        ..CapScene::default()
+    }
+    .build()
     .unwrap();
-    (lm, boundary)
+    CapFixture {
+        lm: c.legacy.unwrap(),
+        boundary: c.boundary,
+        xaxis: c.xaxis,
+        constraints: c.constraints,
+    }
 }
 
 fn new_model(lm: &LegacyModel) -> *mut DsmModel {
@@ -84,33 +97,21 @@ fn new_problem(m: *const DsmModel, x: &[f64]) -> *mut DsmProblem {
     p
 }
 
-/// The boundary node with the largest x (its y is fixed to stop the rigid rotation).
-fn xaxis_node(lm: &LegacyModel, boundary: &[usize]) -> usize {
-    *boundary
-        .iter()
-        .max_by(|&&a, &&b| lm.coordinates[3 * a].total_cmp(&lm.coordinates[3 * b]))
-        .unwrap()
-}
-
-/// The thesis's cap constraints (edge in its plane, apex fixed in x-y, one
+/// The cap scene's constraints (edge in its plane, apex fixed in x-y, one
 /// boundary y against rotation) through the C ABI, 1-based as Fortran would.
-fn constrain_c(p: *mut DsmProblem, boundary: &[usize], xaxis: usize) {
-    // SAFETY: live problem, used by this thread only.
-    unsafe {
-        for &n in boundary {
-            assert_eq!(dsm_problem_fix_dof(p, n as i64 + 1, 3, 1), 0);
-        }
-        assert_eq!(dsm_problem_fix_dof(p, 1, 1, 1), 0);
-        assert_eq!(dsm_problem_fix_dof(p, 1, 2, 1), 0);
-        assert_eq!(dsm_problem_fix_dof(p, xaxis as i64 + 1, 2, 1), 0);
+fn constrain_c(p: *mut DsmProblem, constraints: &[(usize, usize)]) {
+    for &(node, comp) in constraints {
+        // SAFETY: live problem, used by this thread only.
+        let st = unsafe { dsm_problem_fix_dof(p, node as i64 + 1, comp as i32 + 1, 1) };
+        assert_eq!(st, 0);
     }
 }
 
 /// The same constraints on a Rust `Problem` (0-based).
-fn constrain_rust(p: &mut Problem, boundary: &[usize], xaxis: usize) {
-    p.fix_components(boundary, &[2]).unwrap();
-    p.fix_components(&[0], &[0, 1]).unwrap();
-    p.fix_dof(xaxis, 1).unwrap();
+fn constrain_rust(p: &mut Problem, constraints: &[(usize, usize)]) {
+    for &(node, comp) in constraints {
+        p.fix_dof(node, comp).unwrap();
+    }
 }
 
 fn minimize_c(
@@ -151,12 +152,16 @@ fn rel(a: f64, b: f64) -> f64 {
 
 #[test]
 fn four_minimizers_through_c_equal_the_rust_api_on_a_loaded_cap() {
-    let (lm, boundary) = cap(4, 20.0, 0.3, 0.2);
-    let xaxis = xaxis_node(&lm, &boundary);
+    let CapFixture {
+        lm,
+        boundary,
+        xaxis: _,
+        constraints,
+    } = cap(4, 20.0, 0.3, 0.2);
     let m = new_model(&lm);
     let x_ref = lm.coordinates.clone();
     let p = new_problem(m, &x_ref);
-    constrain_c(p, &boundary, xaxis);
+    constrain_c(p, &constraints);
     let fz = -40.0;
     // SAFETY: live problem; `f` three doubles.
     assert_eq!(
@@ -170,7 +175,7 @@ fn four_minimizers_through_c_equal_the_rust_api_on_a_loaded_cap() {
 
     // the same scene in Rust
     let mut rp = Problem::new(Arc::new(lm.to_model().unwrap()), x_ref.clone()).unwrap();
-    constrain_rust(&mut rp, &boundary, xaxis);
+    constrain_rust(&mut rp, &constraints);
     rp.add_point_force(0, [0.0, 0.0, fz]).unwrap();
     let y0 = rp.reference_free();
 
@@ -288,12 +293,16 @@ fn four_minimizers_through_c_equal_the_rust_api_on_a_loaded_cap() {
 
 #[test]
 fn problem_outlives_its_model_handle_and_gradients_match_differences() {
-    let (lm, boundary) = cap(3, 20.0, 0.3, 0.2);
-    let xaxis = xaxis_node(&lm, &boundary);
+    let CapFixture {
+        lm,
+        boundary,
+        xaxis,
+        constraints,
+    } = cap(3, 20.0, 0.3, 0.2);
     let m = new_model(&lm);
     let x_ref = lm.coordinates.clone();
     let p = new_problem(m, &x_ref);
-    constrain_c(p, &boundary, xaxis);
+    constrain_c(p, &constraints);
     let h = 2.0 * x_ref[2]; // cap height: the apex
                             // SAFETY: live problem, three-double arrays.
     unsafe {
@@ -396,13 +405,17 @@ fn problem_outlives_its_model_handle_and_gradients_match_differences() {
 fn neb_and_string_through_c_on_a_bistable_cap() {
     let (r, alpha, lambda, nu) = (151.0f64, 0.2f64, 6.0f64, -0.3f64);
     let t = r * alpha * alpha * (12.0 * (1.0 - nu * nu)).sqrt() / (lambda * lambda); // eq. 3.40
-    let (lm, boundary) = cap(5, r, alpha, t);
-    let xaxis = xaxis_node(&lm, &boundary);
+    let CapFixture {
+        lm,
+        boundary,
+        xaxis: _,
+        constraints,
+    } = cap(5, r, alpha, t);
     let m = new_model(&lm);
     let natural = lm.coordinates.clone();
     let ndof = natural.len();
     let p = new_problem(m, &natural);
-    constrain_c(p, &boundary, xaxis);
+    constrain_c(p, &constraints);
     // the inverted state: mirror through the base plane and relax (Newton through C)
     let mirrored: Vec<f64> = natural
         .iter()
@@ -519,7 +532,7 @@ fn neb_and_string_through_c_on_a_bistable_cap() {
 
     // the Rust API on the same scene and band gives the same result
     let mut rp = Problem::new(Arc::new(lm.to_model().unwrap()), natural.clone()).unwrap();
-    constrain_rust(&mut rp, &boundary, xaxis);
+    constrain_rust(&mut rp, &constraints);
     let rband: Vec<Vec<f64>> = band.chunks(ndof).map(|c| rp.restrict(c).unwrap()).collect();
     let optimizer = PathOptimizer::Lbfgs {
         memory: 20,
@@ -629,7 +642,7 @@ fn expect_err(what: &str, st: i32, status: Status, message: &str) {
 
 #[test]
 fn bad_input_gets_exact_errors_and_leaves_outputs_untouched() {
-    let (lm, boundary) = cap(2, 20.0, 0.3, 0.2);
+    let CapFixture { lm, boundary, .. } = cap(2, 20.0, 0.3, 0.2);
     let m = new_model(&lm);
     let x = lm.coordinates.clone();
     let n = x.len();
@@ -1008,13 +1021,17 @@ fn bad_input_gets_exact_errors_and_leaves_outputs_untouched() {
 
 #[test]
 fn prescribed_dofs_in_place_threads_and_the_legacy_global() {
-    let (lm, boundary) = cap(3, 20.0, 0.3, 0.2);
-    let xaxis = xaxis_node(&lm, &boundary);
+    let CapFixture {
+        lm,
+        boundary,
+        xaxis: _,
+        constraints,
+    } = cap(3, 20.0, 0.3, 0.2);
     let m = new_model(&lm);
     let x_ref = lm.coordinates.clone();
     let n = x_ref.len();
     let p = new_problem(m, &x_ref);
-    constrain_c(p, &boundary, xaxis);
+    constrain_c(p, &constraints);
     // push the apex down by prescribing its z (rigid loading), 1-based node 1, comp 3
     let z_apex = x_ref[2] - 0.3;
     // SAFETY: live problem, used by this thread only here.
@@ -1034,7 +1051,7 @@ fn prescribed_dofs_in_place_threads_and_the_legacy_global() {
     opt.grad_max = 1e-8;
     // the same scene in Rust
     let mut rp = Problem::new(Arc::new(lm.to_model().unwrap()), x_ref.clone()).unwrap();
-    constrain_rust(&mut rp, &boundary, xaxis);
+    constrain_rust(&mut rp, &constraints);
     rp.prescribe(0, 2, z_apex).unwrap();
     let rust = newton::minimize(
         &rp,

@@ -5,19 +5,26 @@
 //! reparametrisation) and must agree on the barrier; the climbing image must
 //! have exactly one negative Hessian eigenvalue (dense, on the free DOFs).
 
-use std::sync::Arc;
-
-use dsm::mesh::spherical_cap_circular;
 use dsm::path::order::{relax_to_first_order, PushOptions};
 use dsm::path::{linear_path, neb, saddle, string, PathOptimizer};
 use dsm::problem::Problem;
-use dsm::shell::{shell_model, Bending, Koiter};
+use dsm::scenes::cap::{Cap, CapScene};
 use dsm::solve::{newton, norms, Objective, StopCriteria};
 
-/// Thickness of the α = 0.2, λ_d = 6 cap of R = 151, ν = −0.3 (eq. 3.40).
+/// The α = 0.2, λ_d = 6 cap of R = 151, ν = −0.3 (eq. 3.40 thickness) on a
+/// coarse 6-ring mesh, built by the library's cap scene.
+fn cap() -> Cap {
+    CapScene {
+        rings: 6,
+        lambda_d: 6.0,
+        ..CapScene::default()
+    }
+    .build()
+    .unwrap()
+}
+
 fn thickness() -> f64 {
-    let (r, alpha, lambda, nu) = (151.0f64, 0.2f64, 6.0f64, -0.3f64);
-    r * alpha * alpha * (12.0 * (1.0 - nu * nu)).sqrt() / (lambda * lambda)
+    cap().thickness
 }
 
 /// The scene, its natural and relaxed inverted states, the perturbed straight
@@ -31,26 +38,11 @@ struct Scene {
 }
 
 fn scene() -> Scene {
-    let (r, alpha, nu) = (151.0f64, 0.2f64, -0.3f64);
-    let t = thickness();
-    let (mesh, boundary) = spherical_cap_circular(6, r, alpha);
-    let model = shell_model(&mesh, Koiter::new(71000.0, nu, t).unwrap(), Bending::Hinge).unwrap();
-    let mut p = Problem::new(Arc::new(model), mesh.coordinates()).unwrap();
-    p.fix_components(&boundary, &[2]).unwrap();
-    p.fix_components(&[0], &[0, 1]).unwrap();
-    let xaxis = *boundary
-        .iter()
-        .max_by(|&&a, &&b| mesh.points[a][0].total_cmp(&mesh.points[b][0]))
-        .unwrap();
-    p.fix_dof(xaxis, 1).unwrap();
-    let natural = p.reference_free();
+    let cap = cap();
+    let t = cap.thickness;
+    let natural = cap.natural();
     // mirror image through the base plane, then relax: stays inverted when bistable
-    let mirrored: Vec<f64> = p
-        .free_dofs()
-        .iter()
-        .zip(&natural)
-        .map(|(&i, &v)| if i % 3 == 2 { -v } else { v })
-        .collect();
+    let mirrored = cap.mirrored();
     let gtol = 1e-6 * 71000.0 * t;
     let stop = StopCriteria {
         grad_max: gtol,
@@ -58,7 +50,7 @@ fn scene() -> Scene {
         ..Default::default()
     };
     let inv = newton::minimize(
-        &p,
+        &cap.problem,
         &mirrored,
         &newton::NewtonOptions {
             stop,
@@ -67,7 +59,7 @@ fn scene() -> Scene {
     )
     .unwrap();
     assert!(inv.converged(), "{:?}", inv.reason);
-    let apex_z = p.expand(&inv.x).unwrap()[2];
+    let apex_z = cap.apex_z(&inv.x).unwrap();
     assert!(
         apex_z < 0.0,
         "λ_d = 6 should be bistable (apex z = {apex_z})"
@@ -75,21 +67,11 @@ fn scene() -> Scene {
     assert!(inv.energy > 0.0);
     let mut band = linear_path(&natural, &inv.x, 10).unwrap();
     // break the axial symmetry of the straight path (a symmetric band stays
-    // symmetric and may converge to an axisymmetric higher-order saddle): a small
-    // cos θ and cos 2θ perturbation of z on the interior images
-    let a = r * alpha.sin();
-    let free = p.free_dofs().to_vec();
-    for (k, im) in band.iter_mut().enumerate().take(10).skip(1) {
-        let w = (std::f64::consts::PI * k as f64 / 10.0).sin();
-        for (j, &i) in free.iter().enumerate() {
-            if i % 3 == 2 {
-                let (x, y) = (mesh.points[i / 3][0] / a, mesh.points[i / 3][1] / a);
-                im[j] += 0.2 * t * w * (x + x * x - y * y) * (1.0 - x * x - y * y);
-            }
-        }
-    }
+    // symmetric and may converge to an axisymmetric higher-order saddle): the
+    // scene's small cos θ and cos 2θ perturbation of z on the interior images
+    cap.break_symmetry(&mut band);
     Scene {
-        p,
+        p: cap.problem,
         natural,
         inv,
         band,

@@ -16,16 +16,16 @@
 pub mod neb;
 pub mod newton_step;
 pub mod order;
+pub mod pipeline;
 pub mod rollback;
 pub mod saddle;
 pub mod spline;
 pub mod string;
 
-use std::io::IsTerminal;
-
 use rayon::prelude::*;
 
 use crate::error::{check_finite, DsmError, Result, Status};
+use crate::progress::Progress;
 use crate::solve::fire::{Fire, FireOptions};
 use crate::solve::lbfgs::ForceLbfgs;
 use crate::solve::{dot, Objective};
@@ -418,9 +418,21 @@ pub(crate) fn finish(
     }
 }
 
-/// Prints a progress line to stderr every `every` iterations, only when stderr is a terminal.
-pub(crate) fn progress(enabled: bool, method: &str, it: usize, every: usize, fmax: f64, emax: f64) {
-    if enabled && every > 0 && it.is_multiple_of(every) && std::io::stderr().is_terminal() {
-        eprintln!("{method}: iteration {it:>6}  max perpendicular force {fmax:.3e}  max energy {emax:.6e}");
+/// Reports the state of iteration `it` to `sink` every `every` iterations (when `enabled`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn progress(
+    sink: &dyn Progress,
+    enabled: bool,
+    method: &str,
+    it: usize,
+    every: usize,
+    fmax: f64,
+    emax: f64,
+) {
+    if enabled && every > 0 && it.is_multiple_of(every) {
+        sink.update(
+            it as u64,
+            &format!("{method}: max perpendicular force {fmax:.3e}, max energy {emax:.6e}"),
+        );
     }
 }

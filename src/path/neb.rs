@@ -17,6 +17,7 @@ use super::{
 };
 use super::{PathOptimizer, Stepper};
 use crate::error::{DsmError, Result};
+use crate::progress::{Progress, Silent};
 use crate::solve::{norms, Objective};
 
 /// Options of [`run`].
@@ -36,9 +37,9 @@ pub struct NebOptions {
     pub max_iterations: usize,
     /// How images move (default FIRE with default parameters; its stop criteria are ignored).
     pub optimizer: PathOptimizer,
-    /// Periodic progress line to stderr (only when stderr is a terminal). Default true.
+    /// Periodic progress reports to the sink given to [`run_with`]. Default true.
     pub progress: bool,
-    /// Iterations between progress lines. Default 100.
+    /// Iterations between progress reports. Default 100.
     pub progress_every: usize,
     /// Divergence guard: roll back to the best band and halve the step cap
     /// when the force blows up or stagnates (see [`RollbackOptions`]).
@@ -63,6 +64,16 @@ impl Default for NebOptions {
 
 /// Relaxes the band `images` (endpoints fixed) to a minimum energy path.
 pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Result<PathResult> {
+    run_with(obj, images, opt, &Silent)
+}
+
+/// As [`run`], reporting progress to `sink` every `opt.progress_every` iterations.
+pub fn run_with(
+    obj: &dyn Objective,
+    images: Vec<Vec<f64>>,
+    opt: &NebOptions,
+    sink: &dyn Progress,
+) -> Result<PathResult> {
     check_images(obj, &images)?;
     if !(opt.spring > 0.0 && opt.spring.is_finite() && opt.tol > 0.0) {
         return Err(DsmError::invalid(format!(
@@ -137,7 +148,15 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &NebOptions) -> Resu
         let fmax = norms(&force).0;
         let emax = energies.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         history.push((fperp_max, emax));
-        progress(opt.progress, "neb", it, opt.progress_every, fperp_max, emax);
+        progress(
+            sink,
+            opt.progress,
+            "neb",
+            it,
+            opt.progress_every,
+            fperp_max,
+            emax,
+        );
         if opt.climbing && !climbing && fmax <= opt.climb_threshold {
             climbing = true;
             fire.reset();

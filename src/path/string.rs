@@ -15,6 +15,7 @@ use super::{
 use super::{PathOptimizer, Stepper};
 
 use crate::error::{DsmError, Result};
+use crate::progress::{Progress, Silent};
 use crate::solve::{norms, Objective};
 
 /// Options of [`run`].
@@ -31,9 +32,9 @@ pub struct StringOptions {
     pub max_iterations: usize,
     /// How images move (default FIRE with default parameters; its stop criteria are ignored).
     pub optimizer: PathOptimizer,
-    /// Periodic progress line to stderr (only when stderr is a terminal). Default true.
+    /// Periodic progress reports to the sink given to [`run_with`]. Default true.
     pub progress: bool,
-    /// Iterations between progress lines. Default 100.
+    /// Iterations between progress reports. Default 100.
     pub progress_every: usize,
     /// Divergence guard of the string relaxation and of the climbing step
     /// (see [`RollbackOptions`]).
@@ -57,6 +58,16 @@ impl Default for StringOptions {
 
 /// Relaxes the string `images` (endpoints fixed) to a minimum energy path.
 pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> Result<PathResult> {
+    run_with(obj, images, opt, &Silent)
+}
+
+/// As [`run`], reporting progress to `sink` every `opt.progress_every` iterations.
+pub fn run_with(
+    obj: &dyn Objective,
+    images: Vec<Vec<f64>>,
+    opt: &StringOptions,
+    sink: &dyn Progress,
+) -> Result<PathResult> {
     check_images(obj, &images)?;
     if !(opt.tol > 0.0) || opt.reparam_every == 0 {
         return Err(DsmError::invalid(format!(
@@ -109,7 +120,15 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
         let fmax = norms(&force).0;
         let emax = energies.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         history.push((fmax, emax));
-        progress(opt.progress, "string", it, opt.progress_every, fmax, emax);
+        progress(
+            sink,
+            opt.progress,
+            "string",
+            it,
+            opt.progress_every,
+            fmax,
+            emax,
+        );
         if fmax <= opt.tol {
             string_converged = true;
             break;
@@ -200,6 +219,7 @@ pub fn run(obj: &dyn Objective, images: Vec<Vec<f64>>, opt: &StringOptions) -> R
         let fmax = norms(&f).0;
         history.push((norms(&perpendicular_force(&g, &tau)).0, energies[imax]));
         progress(
+            sink,
             opt.progress,
             "string climb",
             cit,

@@ -10,6 +10,10 @@
 //!
 //! Errors go to stderr as `dsm: error: …` with exit status 1 (2 for usage errors).
 
+mod cap;
+mod cap_plots;
+mod progress;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -36,6 +40,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Spherical-cap snap-through (thesis §3.3): indent, release, NEB + string barrier, saddle check.
+    ///
+    /// Writes cap.csv (also to stdout), the indentation curve and paths as CSV,
+    /// the charts of Figs. 3.6–3.9 as PNG and the natural / transition /
+    /// inverted states as .vtu into --out. Progress goes to stderr.
+    Cap(cap::CapArgs),
     /// Print counts, mesh quality, bounding box and sets of an ABAQUS .inp mesh.
     Info {
         /// ABAQUS input file with *Node and S3/S3R/STRI3 *Element blocks.
@@ -121,6 +131,7 @@ fn main() -> ExitCode {
 
 fn run(cmd: Command) -> Result<()> {
     match cmd {
+        Command::Cap(args) => cap::run(&args),
         Command::Info {
             mesh,
             allow_unknown,

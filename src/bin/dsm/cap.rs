@@ -1,0 +1,419 @@
+//! `dsm cap`: the spherical-cap snap-through of thesis §3.3 (library:
+//! `dsm::scenes::cap`), into an output directory.
+//!
+//! ```text
+//! dsm cap [--scene cap.toml] [--out DIR]            # one cap (default α = 0.2, λ_d = 5)
+//! dsm cap --scan [--out DIR]                        # the 8 caps of Table 3.1
+//! dsm cap --convergence                             # mesh convergence of the default cap
+//! dsm cap --compare-optimizers                      # NEB/string with each path optimizer
+//! ```
+//!
+//! Files in DIR: `cap.csv` (one row per cap, also printed to stdout),
+//! `indentation_<tag>.csv`, `path_<tag>_{neb,string}.csv`,
+//! `snap_<tag>_{natural,transition,inverted}.vtu` (bistable caps; point data
+//! `radial_displacement` and `displacement`), `fig3_8_energy_<tag>.png` and
+//! `fig3_9_states_<tag>.png` (bistable caps), and with `--scan`
+//! `fig3_6_force.png`, `fig3_7_regimes.png`. `<tag>` is `a<α>_l<λ_d>`.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use dsm::path::PathResult;
+use dsm::progress::Progress;
+use dsm::scenes::cap::{self, Cap, CapModel, CapReport, CapScene, PathOptimizerKind};
+use dsm::{DsmError, Result};
+
+use super::cap_plots;
+use super::progress::CliProgress;
+
+/// Arguments of `dsm cap`. Flags override the scene file, which overrides the defaults.
+#[derive(Args, Debug)]
+pub struct CapArgs {
+    /// Scene file (TOML; keys as in `dsm::scenes::cap::CapScene`, e.g.
+    /// `alpha = 0.2`, `lambda_d = 5.0`, `rings = 14`, `path_optimizer = "newton"`).
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out/cap")]
+    out: PathBuf,
+    /// Run the 8 caps of Table 3.1 (α ∈ {0.2, 0.6}, λ_d ∈ {4, 4.5, 5, 6}).
+    #[arg(long)]
+    scan: bool,
+    /// Mesh convergence of the scene's cap (indentation and release at 8, 11, 14, 18 rings).
+    #[arg(long)]
+    convergence: bool,
+    /// NEB and string with each path optimizer (newton, lbfgs, fire): CSV and a chart.
+    #[arg(long)]
+    compare_optimizers: bool,
+    /// Half-opening angle α (radians).
+    #[arg(long, allow_negative_numbers = true)]
+    alpha: Option<f64>,
+    /// λ_d of eq. 3.40.
+    #[arg(long, allow_negative_numbers = true)]
+    lambda_d: Option<f64>,
+    /// Rings of nodes around the apex (element size R α / rings).
+    #[arg(long)]
+    rings: Option<usize>,
+    /// Indentation steps to twice the cap height.
+    #[arg(long)]
+    steps: Option<usize>,
+    /// Intervals of the band (images − 1).
+    #[arg(long)]
+    images: Option<usize>,
+    /// How path images move: newton, lbfgs or fire.
+    #[arg(long, value_name = "KIND", value_parser = parse_optimizer)]
+    path_optimizer: Option<PathOptimizerKind>,
+    /// Energy model: koiter-hinge, koiter-averaged, koiter-quadfit or network.
+    #[arg(long, value_parser = parse_model)]
+    model: Option<CapModel>,
+    /// Use the thicknesses printed in Table 3.1 instead of eq. 3.40.
+    #[arg(long)]
+    table_thickness: bool,
+    /// Disable the divergence guard of NEB and string (for comparisons).
+    #[arg(long)]
+    no_rollback: bool,
+    /// Skip the `.vtu` files.
+    #[arg(long)]
+    no_vtk: bool,
+}
+
+fn parse_optimizer(s: &str) -> std::result::Result<PathOptimizerKind, String> {
+    match s {
+        "newton" => Ok(PathOptimizerKind::Newton),
+        "lbfgs" => Ok(PathOptimizerKind::Lbfgs),
+        "fire" => Ok(PathOptimizerKind::Fire),
+        _ => Err(format!("must be newton, lbfgs or fire (got {s:?})")),
+    }
+}
+
+fn parse_model(s: &str) -> std::result::Result<CapModel, String> {
+    match s {
+        "koiter-hinge" => Ok(CapModel::KoiterHinge),
+        "koiter-averaged" => Ok(CapModel::KoiterAveraged),
+        "koiter-quadfit" => Ok(CapModel::KoiterQuadfit),
+        "network" => Ok(CapModel::Network),
+        _ => Err(format!(
+            "must be koiter-hinge, koiter-averaged, koiter-quadfit or network (got {s:?})"
+        )),
+    }
+}
+
+impl CapArgs {
+    /// The scene: defaults, then the scene file, then the flags; validated.
+    fn scene(&self) -> Result<CapScene> {
+        let mut s: CapScene = match &self.scene {
+            Some(path) => dsm::scenes::from_toml_file(path)?,
+            None => CapScene::default(),
+        };
+        macro_rules! set {
+            ($($field:ident),*) => {$(if let Some(v) = self.$field { s.$field = v; })*};
+        }
+        set!(alpha, lambda_d, rings, steps, images, path_optimizer, model);
+        if self.table_thickness {
+            s.table_thickness = true;
+        }
+        if self.no_rollback {
+            s.rollback = false;
+        }
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+/// Runs `dsm cap`.
+pub fn run(args: &CapArgs) -> Result<()> {
+    let scene = args.scene()?;
+    let progress = CliProgress::new();
+    std::fs::create_dir_all(&args.out).map_err(|e| io_error(&args.out, e))?;
+    if args.convergence {
+        return convergence(&scene, &args.out, &progress);
+    }
+    if args.compare_optimizers {
+        return compare_optimizers(&scene, &args.out, &progress);
+    }
+    let scenes: Vec<CapScene> = if args.scan {
+        cap::table_3_1_cases()
+            .into_iter()
+            .map(|(alpha, lambda_d)| CapScene {
+                alpha,
+                lambda_d,
+                ..scene.clone()
+            })
+            .collect()
+    } else {
+        vec![scene]
+    };
+    // every scene is checked before the first one runs
+    for s in &scenes {
+        s.validate()?;
+    }
+    let header = "alpha,lambda_d,thickness,nodes,regime,max_indent_force,released_apex_z,barrier,\
+                  neb_barrier,string_barrier,neb_iterations,string_iterations,rollbacks,pushes,\
+                  ts_negative_eigenvalues,seconds";
+    println!("{header}");
+    let mut rows = vec![header.to_string()];
+    let mut reports = Vec::new();
+    for (k, s) in scenes.iter().enumerate() {
+        progress.note(&format!(
+            "cap {}/{}: alpha = {}, lambda_d = {}",
+            k + 1,
+            scenes.len(),
+            s.alpha,
+            s.lambda_d
+        ));
+        let (cap, report) = cap::run(s, &progress)?;
+        let row = csv_row(&report);
+        println!("{row}");
+        rows.push(row);
+        write_case_files(&args.out, &cap, &report, !args.no_vtk)?;
+        // the table so far, so an interrupted scan keeps what it found
+        write_file(&args.out.join("cap.csv"), &(rows.join("\n") + "\n"))?;
+        reports.push(report);
+    }
+    if args.scan {
+        cap_plots::force_displacement(&args.out.join("fig3_6_force.png"), &reports)
+            .map_err(plot_error)?;
+        cap_plots::regimes(&args.out.join("fig3_7_regimes.png"), &reports).map_err(plot_error)?;
+    }
+    progress.note(&format!("wrote {}", args.out.display()));
+    Ok(())
+}
+
+/// `a<α>_l<λ_d>`.
+pub fn tag(s: &CapScene) -> String {
+    format!("a{}_l{}", s.alpha, s.lambda_d)
+}
+
+fn csv_row(r: &CapReport) -> String {
+    let s = &r.scene;
+    let mut fields = vec![
+        s.alpha.to_string(),
+        s.lambda_d.to_string(),
+        format!("{:.6}", r.thickness),
+        r.nodes.to_string(),
+        r.regime().to_string(),
+        format!("{:.10e}", r.max_force),
+        format!("{:.6}", r.release.apex_z),
+    ];
+    match &r.transition {
+        Some(t) => {
+            // a barrier field stays empty when its method did not converge
+            let barrier = |m: Option<&dsm::path::pipeline::MethodReport>| {
+                m.filter(|m| m.path.converged)
+                    .map(|m| format!("{:.10e}", m.path.barrier))
+                    .unwrap_or_default()
+            };
+            let iterations = |m: Option<&dsm::path::pipeline::MethodReport>| {
+                m.map(|m| m.path.iterations.to_string()).unwrap_or_default()
+            };
+            let methods = [t.neb.as_ref(), t.string.as_ref()];
+            fields.extend([
+                t.barrier().map(|b| format!("{b:.10e}")).unwrap_or_default(),
+                barrier(t.neb.as_ref()),
+                barrier(t.string.as_ref()),
+                iterations(t.neb.as_ref()),
+                iterations(t.string.as_ref()),
+                methods
+                    .iter()
+                    .flatten()
+                    .map(|m| m.path.rollbacks)
+                    .sum::<usize>()
+                    .to_string(),
+                methods
+                    .iter()
+                    .flatten()
+                    .map(|m| m.pushes)
+                    .sum::<usize>()
+                    .to_string(),
+                t.saddle.negative.to_string(),
+            ]);
+        }
+        None => fields.extend(std::iter::repeat_n(String::new(), 8)),
+    }
+    fields.push(format!("{:.2}", r.seconds.total));
+    fields.join(",")
+}
+
+/// The indentation curve, the paths, the `.vtu` states and the two figures of one cap.
+fn write_case_files(out: &Path, cap: &Cap, r: &CapReport, vtk: bool) -> Result<()> {
+    let tag = tag(&r.scene);
+    let mut text = String::from("travel,apex_z,force,elastic_energy,converged\n");
+    for s in &r.samples {
+        text += &format!(
+            "{:.10e},{:.10e},{:.10e},{:.10e},{}\n",
+            s.travel, s.apex_z, s.force, s.energy, s.converged
+        );
+    }
+    write_file(&out.join(format!("indentation_{tag}.csv")), &text)?;
+    let Some(t) = &r.transition else {
+        return Ok(());
+    };
+    for (name, m) in [("neb", &t.neb), ("string", &t.string)] {
+        if let Some(m) = m {
+            write_file(
+                &out.join(format!("path_{tag}_{name}.csv")),
+                &path_csv(cap, &m.path)?,
+            )?;
+        }
+    }
+    let ts = &t.checked().path;
+    let transition = &ts.images[ts.ts_index];
+    let states = [
+        ("natural", cap.natural()),
+        ("transition", transition.clone()),
+        ("inverted", r.release.state.clone()),
+    ];
+    if vtk {
+        for (name, y) in &states {
+            write_vtu(&out.join(format!("snap_{tag}_{name}.vtu")), cap, y)?;
+        }
+    }
+    cap_plots::energy_apex(&out.join(format!("fig3_8_energy_{tag}.png")), cap, r)
+        .map_err(plot_error)?;
+    let labelled = [
+        ("A: natural", states[0].1.clone()),
+        ("B: transition", states[1].1.clone()),
+        ("C: inverted", states[2].1.clone()),
+    ];
+    cap_plots::states(
+        &out.join(format!("fig3_9_states_{tag}.png")),
+        cap,
+        &labelled,
+    )
+    .map_err(plot_error)?;
+    Ok(())
+}
+
+fn path_csv(cap: &Cap, p: &PathResult) -> Result<String> {
+    let mut text = String::from("image,arc_length,s_l1,energy,apex_z\n");
+    for (k, y) in p.images.iter().enumerate() {
+        text += &format!(
+            "{k},{:.10e},{:.10e},{:.10e},{:.10e}\n",
+            p.arc_length[k],
+            p.s_l1[k],
+            p.energies[k],
+            cap.apex_z(y)?
+        );
+    }
+    Ok(text)
+}
+
+/// ParaView file of one state: point data `radial_displacement` (distance
+/// from the sphere centre minus R) and `displacement`.
+fn write_vtu(path: &Path, cap: &Cap, y: &[f64]) -> Result<()> {
+    let x = cap.problem.expand(y)?;
+    let x0 = cap.problem.reference();
+    let radial = cap.radial_displacement(y)?;
+    let displacement: Vec<f64> = x.iter().zip(x0).map(|(a, b)| a - b).collect();
+    dsm::io::vtk::VtuWriter::from_coordinates(&x, &cap.mesh.triangles)
+        .point_scalar("radial_displacement", &radial)
+        .point_vector("displacement", &displacement)
+        .write(path)
+}
+
+/// Indentation and release of the scene's cap at several mesh resolutions.
+fn convergence(scene: &CapScene, out: &Path, progress: &dyn Progress) -> Result<()> {
+    let header = "rings,nodes,element_size,max_indent_force,released_apex_z,seconds";
+    println!("{header}");
+    let mut rows = vec![header.to_string()];
+    for rings in [8, 11, 14, 18] {
+        let start = std::time::Instant::now();
+        let s = CapScene {
+            rings,
+            ..scene.clone()
+        };
+        let mut cap = s.build()?;
+        let samples = cap::indent(&mut cap, progress)?;
+        let maxf = samples.iter().map(|s| s.force).fold(0.0, f64::max);
+        let rel = cap::release(&cap, &samples)?;
+        let row = format!(
+            "{rings},{},{:.4},{maxf:.6e},{:.6},{:.2}",
+            cap.mesh.nnode(),
+            s.radius * s.alpha / rings as f64,
+            rel.apex_z,
+            start.elapsed().as_secs_f64()
+        );
+        println!("{row}");
+        rows.push(row);
+    }
+    write_file(&out.join("convergence.csv"), &(rows.join("\n") + "\n"))
+}
+
+/// NEB and string with each path optimizer on the scene's cap.
+fn compare_optimizers(scene: &CapScene, out: &Path, progress: &dyn Progress) -> Result<()> {
+    let header = "optimizer,method,converged,iterations,rollbacks,barrier,seconds";
+    println!("{header}");
+    let mut rows = vec![header.to_string()];
+    let mut curves = Vec::new();
+    let mut tol = 0.0;
+    for (name, kind) in [
+        ("newton", PathOptimizerKind::Newton),
+        ("lbfgs", PathOptimizerKind::Lbfgs),
+        ("fire", PathOptimizerKind::Fire),
+    ] {
+        let s = CapScene {
+            path_optimizer: kind,
+            ..scene.clone()
+        };
+        let (cap, report) = cap::run(&s, progress)?;
+        let Some(t) = &report.transition else {
+            return Err(DsmError::invalid(
+                "the cap is not bistable: nothing to compare",
+            ));
+        };
+        for (method, m) in [("neb", &t.neb), ("string", &t.string)] {
+            let Some(m) = m else { continue };
+            let r = &m.path;
+            let row = format!(
+                "{name},{method},{},{},{},{:.9e},{:.2}",
+                r.converged, r.iterations, r.rollbacks, r.barrier, m.seconds
+            );
+            println!("{row}");
+            rows.push(row);
+            // wall time of an iteration taken as the run's mean; the force as
+            // the smallest so far (force L-BFGS and FIRE bands are noisy)
+            let per = m.seconds / r.history.len().max(1) as f64;
+            let mut best = f64::INFINITY;
+            let running: Vec<f64> = r
+                .history
+                .iter()
+                .map(|h| {
+                    best = best.min(h.0);
+                    best
+                })
+                .collect();
+            let pts: Vec<(f64, f64)> = running
+                .iter()
+                .enumerate()
+                .step_by((running.len() / 2000).max(1))
+                .filter(|(_, f)| **f > 0.0)
+                .map(|(k, f)| (per * (k + 1) as f64, *f))
+                .collect();
+            curves.push((format!("{name} {method}"), pts));
+        }
+        tol = cap::transition_options(&cap).tol;
+    }
+    write_file(&out.join("optimizers.csv"), &(rows.join("\n") + "\n"))?;
+    cap_plots::optimizers(
+        &out.join("path_optimizers.png"),
+        &curves,
+        tol,
+        &format!(
+            "NEB / string on the α = {}, λ_d = {} cap: force vs time",
+            scene.alpha, scene.lambda_d
+        ),
+    )
+    .map_err(plot_error)
+}
+
+fn write_file(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(|e| io_error(path, e))
+}
+
+fn io_error(path: &Path, e: std::io::Error) -> DsmError {
+    DsmError::invalid(format!("{}: {e}", path.display()))
+}
+
+fn plot_error(e: Box<dyn std::error::Error>) -> DsmError {
+    DsmError::invalid(format!("chart: {e}"))
+}
