@@ -20,9 +20,11 @@
 //! and `nu = 0`, where plate and beam theory coincide.
 
 use std::fmt::Write as _;
+use std::sync::Arc;
 use std::time::Instant;
 
 use dsm::mesh::{quality, rectangle_equilateral, rectangle_irregular, rectangle_regular, TriMesh};
+use dsm::problem::Problem;
 use dsm::shell::continuum::graph_bending_energy;
 use dsm::shell::linear::solve_linear_static;
 use dsm::shell::{bending_model, shell_model, Bending, Koiter};
@@ -191,42 +193,40 @@ fn cantilever_tests(refine: &[usize], rows: &mut Vec<Row>) {
             let (mesh, cols) = make_mesh(kind, n, len, width);
             let x0 = mesh.coordinates();
             let ndof = 3 * mesh.nnode();
-            let mut fixed = vec![false; ndof];
-            for c in &cols[..2] {
-                for &i in c {
-                    fixed[3 * i..3 * i + 3].iter_mut().for_each(|v| *v = true);
-                }
-            }
+            let clamped: Vec<usize> = cols[..2].iter().flatten().copied().collect();
             let mean_x =
                 |c: &[usize]| c.iter().map(|&i| mesh.points[i][0]).sum::<f64>() / c.len() as f64;
             let tip = cols.last().unwrap();
             let l_eff = mean_x(tip) - mean_x(&cols[1]);
             let ys: Vec<f64> = tip.iter().map(|&i| mesh.points[i][1]).collect();
             let w_act = ys.last().unwrap() - ys[0];
-            // line load: trapezoidal weights along y
-            let mut f_bend = vec![0.0; ndof];
-            for (k, &i) in tip.iter().enumerate() {
-                let lo = if k > 0 { ys[k] - ys[k - 1] } else { 0.0 };
-                let hi = if k + 1 < ys.len() {
-                    ys[k + 1] - ys[k]
-                } else {
-                    0.0
-                };
-                f_bend[3 * i + 2] = p_total * 0.5 * (lo + hi) / w_act;
-            }
             // twisting couple: opposite forces at the tip corners A (y max) and B (y min)
             let (a_node, b_node) = (*tip.last().unwrap(), tip[0]);
-            let mut f_twist = vec![0.0; ndof];
-            f_twist[3 * a_node + 2] = torque / w_act;
-            f_twist[3 * b_node + 2] = -torque / w_act;
+            // the two load cases as scenes: clamped root, a line load p_total / width
+            // along the tip (lumped by half the adjacent segment lengths), or the couple
+            let scene = |model: &Arc<dsm::Model>, bend: bool| {
+                let mut p = Problem::new(Arc::clone(model), x0.clone()).unwrap();
+                for &i in &clamped {
+                    p.fix_node(i).unwrap();
+                }
+                if bend {
+                    p.add_line_force(tip, [0.0, 0.0, p_total / w_act]).unwrap();
+                } else {
+                    p.add_point_force(a_node, [0.0, 0.0, torque / w_act])
+                        .unwrap();
+                    p.add_point_force(b_node, [0.0, 0.0, -torque / w_act])
+                        .unwrap();
+                }
+                p
+            };
             let e = mat.young;
             let i_beam = w_act * t.powi(3) / 12.0;
             let g_mod = e / (2.0 * (1.0 + mat.poisson));
             let j_tor = w_act * t.powi(3) / 3.0;
             for b in Bending::ALL {
-                let model = shell_model(&mesh, mat, b).unwrap();
+                let model = Arc::new(shell_model(&mesh, mat, b).unwrap());
                 let t0 = Instant::now();
-                let u = solve_linear_static(&model, &x0, &fixed, &f_bend).unwrap();
+                let u = solve_linear_static(&scene(&model, true)).unwrap();
                 let secs = t0.elapsed().as_secs_f64();
                 let tip_w = tip.iter().map(|&i| u[3 * i + 2]).sum::<f64>() / tip.len() as f64;
                 rows.push(Row {
@@ -240,7 +240,7 @@ fn cantilever_tests(refine: &[usize], rows: &mut Vec<Row>) {
                     seconds: secs,
                 });
                 let t0 = Instant::now();
-                let u = solve_linear_static(&model, &x0, &fixed, &f_twist).unwrap();
+                let u = solve_linear_static(&scene(&model, false)).unwrap();
                 let secs = t0.elapsed().as_secs_f64();
                 let phi = (u[3 * a_node + 2] - u[3 * b_node + 2]) / w_act;
                 rows.push(Row {

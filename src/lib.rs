@@ -16,7 +16,12 @@
 //! (C/Fortran) API; coordinates are node-major `x[3 i + d]`; dense matrices are
 //! column-major; angles are radians.
 
+// `unsafe` only in the C ABI (`src/ffi`, which allows it and says why each block is sound).
+#![deny(unsafe_code)]
+
+pub mod cholesky;
 pub mod error;
+pub mod fd;
 pub mod ffi;
 pub mod io;
 pub mod kernels;

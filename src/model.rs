@@ -10,7 +10,7 @@ use std::sync::Mutex;
 
 use crate::error::{check_finite, DsmError, Result, Status};
 use crate::sparse::{SparseHessian, SparsePattern};
-use crate::term::{HessianMethod, Term};
+use crate::term::{HessianMethod, Term, MAX_NODES};
 
 mod parallel;
 use parallel::Threads;
@@ -87,8 +87,16 @@ impl Model {
         Ok(self)
     }
 
-    /// Adds a boxed term; fails when an element names a node `>= nnode`.
+    /// Adds a boxed term; fails when an element names a node `>= nnode` or has
+    /// more than [`MAX_NODES`] nodes.
     pub fn add_term(&mut self, term: Box<dyn Term>) -> Result<()> {
+        if term.nodes_per_element() > MAX_NODES {
+            return Err(DsmError::invalid(format!(
+                "{} elements have {} nodes; at most {MAX_NODES} are supported",
+                term.name(),
+                term.nodes_per_element()
+            )));
+        }
         for e in 0..term.len() {
             if let Some(&n) = term.nodes(e).iter().find(|&&n| n >= self.nnode) {
                 return Err(DsmError::invalid(format!(
@@ -350,21 +358,8 @@ impl Model {
         let n = self.ndof();
         self.check_coordinates("x", x)?;
         self.check_len("hessian", h.len(), n * n)?;
-        if !(eps > 0.0 && eps.is_finite()) {
-            return Err(DsmError::invalid(format!("eps = {eps} must be positive")));
-        }
-        let mut dense = vec![0.0; n * n];
-        let (mut xp, mut gp, mut gm) = (x.to_vec(), vec![0.0; n], vec![0.0; n]);
-        for i in 0..n {
-            xp[i] = x[i] + eps;
-            self.energy_gradient(&xp, &mut gp)?;
-            xp[i] = x[i] - eps;
-            self.energy_gradient(&xp, &mut gm)?;
-            xp[i] = x[i];
-            for r in 0..n {
-                dense[r + n * i] = (gp[r] - gm[r]) / (2.0 * eps);
-            }
-        }
+        let dense =
+            crate::fd::hessian_columns(x, eps, |x, g| self.energy_gradient(x, g).map(|_| ()))?;
         h.copy_from_slice(&dense);
         Ok(())
     }
@@ -412,9 +407,6 @@ fn add_block(dst: &mut [f64], at: usize, stride: usize, cols: &[f64], m: usize, 
         out[2] += src[2];
     }
 }
-
-/// Largest number of nodes an element may have (the quadratic-fit stencil has 6).
-pub const MAX_NODES: usize = 8;
 
 /// Adds a local node-major vector into the global one.
 #[inline]

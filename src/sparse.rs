@@ -11,8 +11,8 @@
 use crate::term::Term;
 
 /// Local node indices are packed below this factor (elements have at most
-/// [`crate::model::MAX_NODES`] nodes).
-const MAX_LOCAL: usize = crate::model::MAX_NODES;
+/// [`crate::term::MAX_NODES`] nodes).
+const MAX_LOCAL: usize = crate::term::MAX_NODES;
 
 /// The CSC pattern of a model's Hessian and the scatter table of its elements.
 #[derive(Clone, Debug)]

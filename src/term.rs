@@ -5,6 +5,10 @@
 //! coordinates, calls the term, and scatters the result; a term knows nothing
 //! of threads or global matrices.
 
+/// Largest number of nodes an element may have (the quadratic-fit stencil has 6);
+/// assembly ([`crate::model`], [`crate::sparse`]) sizes its local buffers by it.
+pub const MAX_NODES: usize = 8;
+
 /// How element Hessians are computed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum HessianMethod {

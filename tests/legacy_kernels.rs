@@ -109,7 +109,7 @@ fn hyperdual_hessian_agrees_with_a_second_derivation() {
 
 #[test]
 fn angle_convention_matches_design_contract() {
-    // Oracle: the construction angle psi. DESIGN.md §1: cos(phi) = a.b/(|a||b|);
+    // Oracle: the construction angle psi. the legacy dihedral (README, Conventions): cos(phi) = a.b/(|a||b|);
     // with wings folded onto each other (psi = 0) a and b are parallel.
     for &psi in &[0.0, 0.3, 1.0, PI / 2.0, 2.5, PI, -2.0] {
         let (c, s) = dihedral::cos_sin_phi(&hinge(psi));

@@ -79,3 +79,20 @@ fn unreachable_target_and_bad_input() {
         Status::InvalidArgument
     );
 }
+
+/// The tables the recommendation is compiled with are the ones the chapter2
+/// example last wrote to docs/ (regenerate both together; see `shell::recommend`).
+#[test]
+fn embedded_tables_equal_the_docs_tables() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    for (name, embedded) in [
+        ("chapter2.csv", dsm::shell::recommend::TABLE),
+        ("chapter2_cost.csv", dsm::shell::recommend::COSTS),
+    ] {
+        let docs = std::fs::read_to_string(format!("{root}/docs/{name}")).unwrap();
+        assert_eq!(
+            docs, embedded,
+            "docs/{name} differs from src/shell/data/{name}: copy the regenerated table"
+        );
+    }
+}

@@ -24,6 +24,7 @@
 //! matrices `ndof x ndof` column-major. Sparse outputs take an explicit
 //! `index_base` (0 or 1). Inputs and outputs must not overlap.
 
+#![allow(unsafe_code)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod error;

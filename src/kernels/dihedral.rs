@@ -52,9 +52,11 @@ struct Geometry {
     s: f64,
 }
 
-/// Inverse with the legacy guard: 0 when `v` is zero or the inverse is not finite.
-#[inline]
-fn guarded_inverse(v: f64) -> f64 {
+/// Inverse with the legacy degenerate guard: 0 when `v` is not positive or its
+/// inverse is not finite. The one guard of every dihedral kernel (this file,
+/// [`super::dihedral_fast`], [`super::dihedral_hessian`]).
+#[inline(always)]
+pub(crate) fn guarded_inverse(v: f64) -> f64 {
     let inv = 1.0 / v;
     if v > 0.0 && inv.is_finite() {
         inv

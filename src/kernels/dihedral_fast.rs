@@ -6,16 +6,7 @@
 //! Node order `(1, 2, 3, 4)` as in [`super::dihedral`]; the gradient is
 //! returned per node, `grad[k][d] = dE/dx_{k,d}`.
 
-/// Inverse with the legacy guard: 0 when `v` is zero or the inverse is not finite.
-#[inline(always)]
-fn guarded_inverse(v: f64) -> f64 {
-    let inv = 1.0 / v;
-    if v > 0.0 && inv.is_finite() {
-        inv
-    } else {
-        0.0
-    }
-}
+use super::dihedral::guarded_inverse;
 
 /// Energy `kb (1 + cos(phi - phi0))` and its gradient, given `sin0 = sin(phi0)`
 /// and `cos0 = cos(phi0)`. `x[k]` is node `k`'s position.

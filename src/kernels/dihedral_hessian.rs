@@ -41,19 +41,7 @@
 
 use nalgebra::Vector3;
 
-use super::dihedral::{HingeGradient, HingeHessian, HingeNodes};
-
-/// Inverse with the legacy guard: 0 when `v` is zero or the inverse is not finite
-/// (identical to the kernel's guard in [`super::dihedral`]).
-#[inline]
-fn guarded_inverse(v: f64) -> f64 {
-    let inv = 1.0 / v;
-    if v > 0.0 && inv.is_finite() {
-        inv
-    } else {
-        0.0
-    }
-}
+use super::dihedral::{guarded_inverse, HingeGradient, HingeHessian, HingeNodes};
 
 /// A 3 x 3 matrix, row-major (`m[row][col]`).
 type M3 = [[f64; 3]; 3];

@@ -24,16 +24,14 @@
 //! The driver scales the whole band step by an adaptive factor and caps its
 //! largest component (see [`NewtonStepper`]).
 
-use std::sync::Mutex;
-
 use rayon::prelude::*;
 
 use super::perpendicular_force;
-use crate::error::{DsmError, Result, Status};
-use crate::solve::newton::max_diag;
+pub(crate) use crate::cholesky::SymbolicCache;
+use crate::cholesky::{self, max_diag, Factor, Shifts};
+use crate::error::{DsmError, Result};
 use crate::solve::{dot, Objective};
 use faer::linalg::solvers::Solve;
-use faer::Side;
 
 /// What moves an image along its tangent.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,76 +62,21 @@ fn hvp_sparse(h: &faer::sparse::SparseColMat<usize, f64>, v: &[f64]) -> Vec<f64>
     out
 }
 
-type Symbolic = faer::sparse::linalg::solvers::SymbolicLlt<usize>;
-
-/// The symbolic Cholesky factorisation (fill-reducing ordering and elimination
-/// tree) of the image Hessians' sparsity pattern, computed once: every image
-/// and iteration has the same pattern, and the symbolic step costs about as
-/// much as the numeric one on a shell.
-#[derive(Default)]
-pub(crate) struct SymbolicCache(Mutex<Option<CachedSymbolic>>);
-
-/// A pattern (column pointers, row indices) and its symbolic factorisation.
-type CachedSymbolic = (Vec<usize>, Vec<usize>, Symbolic);
-
-impl SymbolicCache {
-    fn get(&self, h: &faer::sparse::SparseColMat<usize, f64>) -> Result<Symbolic> {
-        let sym = h.symbolic();
-        let mut slot = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((cp, ri, s)) = slot.as_ref() {
-            if cp.as_slice() == sym.col_ptr() && ri.as_slice() == sym.row_idx() {
-                return Ok(s.clone());
-            }
-        }
-        let s = Symbolic::try_new(sym, Side::Lower).map_err(|e| {
-            DsmError::new(
-                Status::NumericalFailure,
-                format!("symbolic Cholesky factorisation failed: {e:?}"),
-            )
-        })?;
-        *slot = Some((sym.col_ptr().to_vec(), sym.row_idx().to_vec(), s.clone()));
-        Ok(s)
-    }
-}
-
 /// Cholesky factor of `H + σI` (σ = 0, else raised from `1e-8·max|H_ii|` by
-/// factors of 10 until the factorisation succeeds).
+/// factors of 10 up to `1e10·max|H_ii|` until the factorisation succeeds),
+/// with the band's cached symbolic factorisation.
 fn factor_positive(
     h: &faer::sparse::SparseColMat<usize, f64>,
     cache: &SymbolicCache,
-) -> Result<faer::sparse::linalg::solvers::Llt<usize, f64>> {
-    let symbolic = cache.get(h)?;
-    let d = max_diag(h).max(1e-300);
-    let sym = h.symbolic();
-    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
-    let mut shift = 0.0;
-    loop {
-        let mut m = h.clone();
-        if shift > 0.0 {
-            let vals = m.val_mut();
-            for j in 0..cp.len() - 1 {
-                for k in cp[j]..cp[j + 1] {
-                    if ri[k] == j {
-                        vals[k] += shift;
-                    }
-                }
-            }
-        }
-        if let Ok(f) = faer::sparse::linalg::solvers::Llt::try_new_with_symbolic(
-            symbolic.clone(),
-            m.as_ref(),
-            Side::Lower,
-        ) {
-            return Ok(f);
-        }
-        shift = if shift == 0.0 { 1e-8 * d } else { 10.0 * shift };
-        if shift > 1e10 * d {
-            return Err(DsmError::new(
-                Status::NumericalFailure,
-                "no positive-definite shift of an image Hessian found",
-            ));
-        }
-    }
+) -> Result<Factor> {
+    // a pattern the symbolic step rejects is an error of its own
+    cache.get(h)?;
+    let shifts = Shifts {
+        zero_first: true,
+        first: 1e-8,
+        last: 1e10,
+    };
+    cholesky::factor_shifted(h, &shifts, Some(cache), "an image Hessian").map(|(f, _)| f)
 }
 
 /// The preconditioned step of one image: the minimiser of `½ dᵀPd − F⊥·d`

@@ -12,8 +12,8 @@
 use faer::linalg::solvers::Solve;
 use faer::Side;
 
+use crate::cholesky::{self, max_diag, Factor, Shifts};
 use crate::error::{DsmError, Result, Status};
-use crate::solve::newton::max_diag;
 use crate::solve::{dot, Objective};
 
 /// Options of [`check`].
@@ -102,40 +102,17 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
     })
 }
 
-type Llt = faer::sparse::linalg::solvers::Llt<usize, f64>;
-
 /// Cholesky factor of `H + σI` with σ raised (from 1e-6 of the largest
-/// diagonal entry, ×10) until it succeeds; returns `(factor, σ, max diagonal)`.
-fn shift_invert(h: &faer::sparse::SparseColMat<usize, f64>) -> Result<(Llt, f64, f64)> {
-    let dmax = max_diag(h);
-    let mut sigma = 1e-6 * dmax.max(1e-300);
-    loop {
-        if let Some(f) = factor_shifted(h, sigma) {
-            return Ok((f, sigma, dmax));
-        }
-        sigma *= 10.0;
-        if sigma > 1e12 * dmax.max(1e-300) {
-            return Err(DsmError::new(
-                Status::NumericalFailure,
-                "no positive-definite shift of the Hessian found",
-            ));
-        }
-    }
-}
-
-fn factor_shifted(h: &faer::sparse::SparseColMat<usize, f64>, sigma: f64) -> Option<Llt> {
-    let mut m = h.clone();
-    let sym = h.symbolic();
-    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
-    let vals = m.val_mut();
-    for j in 0..cp.len() - 1 {
-        for k in cp[j]..cp[j + 1] {
-            if ri[k] == j {
-                vals[k] += sigma;
-            }
-        }
-    }
-    m.sp_cholesky(Side::Lower).ok()
+/// diagonal entry, ×10, up to 1e12 of it) until it succeeds; returns
+/// `(factor, σ, max diagonal)`.
+fn shift_invert(h: &faer::sparse::SparseColMat<usize, f64>) -> Result<(Factor, f64, f64)> {
+    let shifts = Shifts {
+        zero_first: false,
+        first: 1e-6,
+        last: 1e12,
+    };
+    let (f, sigma) = cholesky::factor_shifted(h, &shifts, None, "the Hessian")?;
+    Ok((f, sigma, max_diag(h)))
 }
 
 /// Ritz values of a symmetric operator after `k` Lanczos steps with full
@@ -158,8 +135,8 @@ fn shift_invert_lanczos(
     let apply = |v: &[f64], out: &mut [f64]| {
         let mut m = faer::Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
         llt.solve_in_place(m.as_mut());
-        for i in 0..n {
-            out[i] = m[(i, 0)];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = m[(i, 0)];
         }
     };
     let (mu, vecs) = lanczos_pairs(n, steps.min(n).max(2), apply, vectors)?;

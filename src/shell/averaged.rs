@@ -10,7 +10,7 @@
 //! triangle's normal and its neighbour's across edge $i$. Then
 //! $E_b = A_w\,[\alpha(\mathrm{tr}\,\kappa)^2 + \beta\,\mathrm{tr}(\kappa^2)]$
 //! (α, β of eqs. 2.51–2.52, $A_w$ the stencil's area weight), which is eq. 2.50
-//! **with its missing factor $1/A$** (erratum, DESIGN §4):
+//! **with its missing factor $1/A$** (erratum of the printed eq. 2.50; docs/errata.md):
 //! $E_b = \frac{1}{4A}[\alpha(\sum_i\delta_iL_i)^2 + \beta\sum_{ij}\delta_i\delta_jT_{ij}^2/(L_iL_j)]$.
 //!
 //! Measured (`tests/shell_continuum.rs`, `docs/README-shells.md`): exact to

@@ -7,7 +7,7 @@
 //! $\bar\theta$ its rest value, $L$ the rest edge length and $A_1, A_2$ the rest
 //! areas of the two triangles.
 //!
-//! **The constant** (eqs. 2.42/2.44 print it inverted, DESIGN §4). Eq. 2.41
+//! **The constant** (eqs. 2.42/2.44 print it inverted; docs/errata.md). Eq. 2.41
 //! gives $|\kappa| = \theta L/(A_1+A_2)$ along the edge normal, a uniaxial
 //! curvature, so $W_b = (D/2)\kappa^2$ whatever $\nu$. Taking $A_1 + A_2$ as the
 //! area of the hinge gives $E_b = D L^2\theta^2/(2(A_1+A_2))$, i.e.

@@ -10,7 +10,7 @@
 //! traces taken with the rest metric. Writing $W_b = \alpha(\mathrm{tr}\,\kappa)^2 + \beta\,\mathrm{tr}(\kappa^2)$
 //! gives $\alpha = D\nu/2 = Et^3\nu/(24(1-\nu^2))$ and
 //! $\beta = D(1-\nu)/2 = Et^3/(24(1+\nu))$: exactly eqs. 2.51–2.52 of the thesis.
-//! (Erratum, DESIGN §4: eqs. 2.13/2.14 as printed swap $\nu$ and $1-\nu$; the
+//! (Erratum, docs/errata.md: eqs. 2.13/2.14 as printed swap $\nu$ and $1-\nu$; the
 //! membrane coefficients of eqs. 2.30–2.36 agree with the standard form above,
 //! which `tests/shell_membrane.rs` checks.)
 

@@ -15,7 +15,7 @@
 //! $$\kappa = \begin{pmatrix}2(a_4 - A_4) & a_5 - A_5\\ a_5 - A_5 & 2(a_6-A_6)\end{pmatrix}\qquad(2.66)$$
 //! $$E_b = A_w\,[\alpha(\mathrm{tr}\,\kappa)^2 + \beta\,\mathrm{tr}(\kappa^2)] = 4\alpha A_w[(a_4-A_4)+(a_6-A_6)]^2 + \beta A_w[4(a_4-A_4)^2 + 2(a_5-A_5)^2 + 4(a_6-A_6)^2],$$
 //!
-//! eq. 2.67 **with the factor $A$ on its β term** (erratum, DESIGN §4).
+//! eq. 2.67 **with the factor $A$ on its β term** (erratum of the printed eq. 2.67; docs/errata.md).
 //! $C$ uses the rest $(U_k, V_k)$ (the thesis: "coefficients depending on
 //! $(U_i, V_i)$"), so only the heights are re-evaluated; this is exact for
 //! bending without in-plane strain and rigid-motion invariant. We use the

@@ -2,9 +2,12 @@
 //! cheapest bending model expected to meet a target relative accuracy of the
 //! bending energy, from the measured Chapter 2 convergence table.
 //!
-//! The table is `docs/chapter2.csv`, written by
-//! `cargo run --release --example chapter2` and compiled in with
-//! `include_str!`. Only the plate tests (`bend_sin`, zero Gaussian curvature,
+//! The table is `src/shell/data/chapter2.csv` (and `chapter2_cost.csv`),
+//! copies of what `cargo run --release --example chapter2` writes to `docs/`,
+//! compiled in with `include_str!`. Regenerate with
+//! `cargo run --release --example chapter2 && cp docs/chapter2.csv docs/chapter2_cost.csv src/shell/data/`;
+//! `tests/shell_recommend.rs` fails when the copies and `docs/` disagree, so a
+//! new measurement cannot change the recommendation without a commit of the data. Only the plate tests (`bend_sin`, zero Gaussian curvature,
 //! and `bend_sincos`, nonzero) are used; the expected error of a model on a
 //! mesh type at a resolution is the **worse** of the two (a scene's Gaussian
 //! curvature is not known in advance), interpolated log-log in the resolution
@@ -22,8 +25,10 @@ use super::Bending;
 use crate::error::{DsmError, Result};
 use crate::mesh::{quality, MeshQuality, TriMesh};
 
-const TABLE: &str = include_str!("../../docs/chapter2.csv");
-const COSTS: &str = include_str!("../../docs/chapter2_cost.csv");
+/// The measured convergence table (see the module docs).
+pub const TABLE: &str = include_str!("data/chapter2.csv");
+/// The measured cost table (see the module docs).
+pub const COSTS: &str = include_str!("data/chapter2_cost.csv");
 /// Wavelength / plate side of the table's plate tests.
 const TABLE_EPW_PER_N: f64 = 500.0 / 1000.0;
 

@@ -9,12 +9,11 @@
 // `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
-use faer::linalg::solvers::Solve;
 use faer::sparse::SparseColMat;
-use faer::Side;
 
 use super::linesearch::{strong_wolfe, WolfeParams};
 use super::{check_start, dot, norms, Counter, MinResult, Objective, StopCriteria, StopReason};
+use crate::cholesky;
 use crate::error::{DsmError, Result};
 
 /// Options of [`minimize`].
@@ -41,74 +40,19 @@ impl Default for NewtonOptions {
     }
 }
 
-/// Solves `(H + τ I) p = rhs` by sparse Cholesky of the lower triangle; `None`
-/// when the factorisation fails. `H` must store its diagonal.
-pub fn shifted_cholesky_solve(
-    h: &SparseColMat<usize, f64>,
-    tau: f64,
-    rhs: &[f64],
-) -> Option<Vec<f64>> {
-    let n = h.nrows();
-    let mut m = h.clone();
-    if tau != 0.0 {
-        let sym = h.symbolic();
-        let (cp, ri) = (sym.col_ptr(), sym.row_idx());
-        let vals = m.val_mut();
-        let mut found = 0;
-        for j in 0..n {
-            for k in cp[j]..cp[j + 1] {
-                if ri[k] == j {
-                    vals[k] += tau;
-                    found += 1;
-                }
-            }
-        }
-        if found != n {
-            return None;
-        }
-    }
-    let llt = m.sp_cholesky(Side::Lower).ok()?;
-    let mut x = faer::Mat::<f64>::from_fn(n, 1, |i, _| rhs[i]);
-    llt.solve_in_place(x.as_mut());
-    let out: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
-    out.iter().all(|v| v.is_finite()).then_some(out)
-}
-
-/// Largest absolute diagonal entry of a sparse matrix (0 when none is stored).
-pub(crate) fn max_diag(h: &SparseColMat<usize, f64>) -> f64 {
-    let sym = h.symbolic();
-    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
-    let vals = h.val();
-    let mut m = 0.0f64;
-    for j in 0..h.ncols() {
-        for k in cp[j]..cp[j + 1] {
-            if ri[k] == j {
-                m = m.max(vals[k].abs());
-            }
-        }
-    }
-    m
-}
-
 /// A descent direction from the (shifted) Newton system, or steepest descent.
 fn direction(h: &SparseColMat<usize, f64>, g: &[f64]) -> Vec<f64> {
     let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
-    if let Some(p) = shifted_cholesky_solve(h, 0.0, &rhs) {
-        if dot(&p, g) < 0.0 {
-            return p;
-        }
-    }
-    let d = max_diag(h).max(1e-300);
-    let mut tau = 1e-3 * d;
-    while tau <= 1e10 * d {
-        if let Some(p) = shifted_cholesky_solve(h, tau, &rhs) {
-            if dot(&p, g) < 0.0 {
-                return p;
-            }
-        }
-        tau *= 10.0;
-    }
-    rhs
+    // τ = 0, then τ from 1e-3 max|H_ii| by factors of 10 up to 1e10 max|H_ii|
+    let shifts = cholesky::Shifts {
+        zero_first: true,
+        first: 1e-3,
+        last: 1e10,
+    };
+    cholesky::first_accepted(h, &shifts, None, |f, _| {
+        cholesky::solve(f, &rhs).filter(|p| dot(p, g) < 0.0)
+    })
+    .unwrap_or(rhs)
 }
 
 /// Minimises `obj` from `x0` with (shifted) Newton steps. `x0` is not modified.

@@ -28,7 +28,6 @@ pub trait Objective: Sync {
     /// Hessian-vector product `out = H(x) v`. Default: central difference of
     /// the gradient with step `1e-6 (1 + |x|) / |v|` (second-order accurate).
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
-        let n = self.dim();
         let vn = v.iter().map(|a| a * a).sum::<f64>().sqrt();
         if vn == 0.0 {
             out.iter_mut().for_each(|o| *o = 0.0);
@@ -36,15 +35,7 @@ pub trait Objective: Sync {
         }
         let xn = x.iter().map(|a| a * a).sum::<f64>().sqrt();
         let h = 1e-6 * (1.0 + xn) / vn;
-        let xp: Vec<f64> = x.iter().zip(v).map(|(a, b)| a + h * b).collect();
-        let xm: Vec<f64> = x.iter().zip(v).map(|(a, b)| a - h * b).collect();
-        let (mut gp, mut gm) = (vec![0.0; n], vec![0.0; n]);
-        self.value_gradient(&xp, &mut gp)?;
-        self.value_gradient(&xm, &mut gm)?;
-        for i in 0..n {
-            out[i] = (gp[i] - gm[i]) / (2.0 * h);
-        }
-        Ok(())
+        crate::fd::gradient_difference(x, v, h, |x, g| self.value_gradient(x, g).map(|_| ()), out)
     }
 
     /// Sparse Hessian at `x` (`dim x dim`, both triangles, diagonal always stored).

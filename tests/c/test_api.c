@@ -46,7 +46,7 @@ static void cross(const double *a, const double *b, double *c) {
 }
 static double dot(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-/* Independent energy from the formulas in DESIGN.md section 1. */
+/* Independent energy from the legacy formulas (README, Conventions). */
 static double reference_energy(const double *x, int with_bonds, int with_dihedrals) {
     double e = 0.0;
     if (with_bonds)

@@ -1,0 +1,179 @@
+//! Sparse Cholesky of a shifted Hessian `H + σI` (faer), with the shift
+//! strategy every caller shares: try σ = 0 (optionally), then σ from
+//! `first · max|H_ii|` up by factors of 10 while `σ <= last · max|H_ii|`,
+//! and take the first factorisation the caller accepts. Used by the Newton
+//! minimizer ([`crate::solve::newton`]), the shift-invert Lanczos of the
+//! saddle check ([`crate::path::saddle`]), the Newton image steps of NEB and
+//! the string method ([`crate::path::newton_step`]) and the linear solves of
+//! [`crate::shell::linear`]. Matrices store both triangles and their diagonal;
+//! the factorisation reads the lower triangle.
+
+use std::sync::Mutex;
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::SparseColMat;
+use faer::Side;
+
+use crate::error::{DsmError, Result, Status};
+
+/// A numeric Cholesky factor.
+pub type Factor = Llt<usize, f64>;
+
+/// The shifts to try, relative to the largest diagonal entry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shifts {
+    /// Try σ = 0 first.
+    pub zero_first: bool,
+    /// First nonzero shift, times `max|H_ii|`.
+    pub first: f64,
+    /// Largest shift tried, times `max|H_ii|`.
+    pub last: f64,
+}
+
+impl Shifts {
+    /// Only σ = 0 (a plain Cholesky).
+    pub const NONE: Self = Self {
+        zero_first: true,
+        first: 1.0,
+        last: 0.0,
+    };
+
+    /// The absolute shifts for `h`, in the order tried.
+    pub fn values(&self, h: &SparseColMat<usize, f64>) -> Vec<f64> {
+        let d = max_diag(h).max(1e-300);
+        let mut out = Vec::new();
+        if self.zero_first {
+            out.push(0.0);
+        }
+        let mut s = self.first * d;
+        while s <= self.last * d {
+            out.push(s);
+            s *= 10.0;
+        }
+        out
+    }
+}
+
+/// The symbolic factorisation (fill-reducing ordering, elimination tree) of a
+/// sparsity pattern, computed once and reused while the pattern stays the
+/// same (every image and iteration of a band has the same pattern, and the
+/// symbolic step costs about as much as the numeric one on a shell).
+#[derive(Default)]
+pub struct SymbolicCache(Mutex<Option<CachedSymbolic>>);
+
+/// A pattern (column pointers, row indices) and its symbolic factorisation.
+type CachedSymbolic = (Vec<usize>, Vec<usize>, SymbolicLlt<usize>);
+
+impl SymbolicCache {
+    /// The symbolic factorisation of `h`'s pattern (computed on a pattern change).
+    pub fn get(&self, h: &SparseColMat<usize, f64>) -> Result<SymbolicLlt<usize>> {
+        let sym = h.symbolic();
+        let mut slot = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((cp, ri, s)) = slot.as_ref() {
+            if cp.as_slice() == sym.col_ptr() && ri.as_slice() == sym.row_idx() {
+                return Ok(s.clone());
+            }
+        }
+        let s = SymbolicLlt::try_new(sym, Side::Lower).map_err(|e| {
+            DsmError::new(
+                Status::NumericalFailure,
+                format!("symbolic Cholesky factorisation failed: {e:?}"),
+            )
+        })?;
+        *slot = Some((sym.col_ptr().to_vec(), sym.row_idx().to_vec(), s.clone()));
+        Ok(s)
+    }
+}
+
+/// Largest absolute diagonal entry of a sparse matrix (0 when none is stored).
+pub fn max_diag(h: &SparseColMat<usize, f64>) -> f64 {
+    let sym = h.symbolic();
+    let (cp, ri) = (sym.col_ptr(), sym.row_idx());
+    let vals = h.val();
+    let mut m = 0.0f64;
+    for j in 0..h.ncols() {
+        for k in cp[j]..cp[j + 1] {
+            if ri[k] == j {
+                m = m.max(vals[k].abs());
+            }
+        }
+    }
+    m
+}
+
+/// `h + σI`; `None` when a diagonal entry is not stored.
+pub fn shifted(h: &SparseColMat<usize, f64>, sigma: f64) -> Option<SparseColMat<usize, f64>> {
+    let mut m = h.clone();
+    if sigma != 0.0 {
+        let sym = h.symbolic();
+        let (cp, ri) = (sym.col_ptr(), sym.row_idx());
+        let vals = m.val_mut();
+        let mut found = 0;
+        for j in 0..h.ncols() {
+            for k in cp[j]..cp[j + 1] {
+                if ri[k] == j {
+                    vals[k] += sigma;
+                    found += 1;
+                }
+            }
+        }
+        if found != h.ncols() {
+            return None;
+        }
+    }
+    Some(m)
+}
+
+/// The Cholesky factor of `h + σI` (with `cache`'s symbolic factorisation when
+/// given); `None` when it is not positive definite or a diagonal is missing.
+pub fn factor(
+    h: &SparseColMat<usize, f64>,
+    sigma: f64,
+    cache: Option<&SymbolicCache>,
+) -> Option<Factor> {
+    let m = shifted(h, sigma)?;
+    match cache {
+        Some(c) => Llt::try_new_with_symbolic(c.get(h).ok()?, m.as_ref(), Side::Lower).ok(),
+        None => m.sp_cholesky(Side::Lower).ok(),
+    }
+}
+
+/// Tries the shifts in order; returns the first `accept(factor, σ)` that is
+/// `Some`, or `None` when no shift factors and is accepted.
+pub fn first_accepted<T>(
+    h: &SparseColMat<usize, f64>,
+    shifts: &Shifts,
+    cache: Option<&SymbolicCache>,
+    mut accept: impl FnMut(&Factor, f64) -> Option<T>,
+) -> Option<T> {
+    shifts
+        .values(h)
+        .into_iter()
+        .find_map(|sigma| factor(h, sigma, cache).and_then(|f| accept(&f, sigma)))
+}
+
+/// The first factorisation of `h + σI` over `shifts`, with its σ; an error
+/// naming `what` when none succeeds.
+pub fn factor_shifted(
+    h: &SparseColMat<usize, f64>,
+    shifts: &Shifts,
+    cache: Option<&SymbolicCache>,
+    what: &str,
+) -> Result<(Factor, f64)> {
+    first_accepted(h, shifts, cache, |f, sigma| Some((f.clone(), sigma))).ok_or_else(|| {
+        DsmError::new(
+            Status::NumericalFailure,
+            format!("no positive-definite shift of {what} found"),
+        )
+    })
+}
+
+/// `x = F⁻¹ rhs`; `None` when the solution is not finite.
+pub fn solve(f: &Factor, rhs: &[f64]) -> Option<Vec<f64>> {
+    let n = rhs.len();
+    let mut x = faer::Mat::<f64>::from_fn(n, 1, |i, _| rhs[i]);
+    f.solve_in_place(x.as_mut());
+    let out: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
