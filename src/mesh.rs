@@ -353,11 +353,23 @@ pub fn wrap_sphere(mesh: TriMesh, radius: f64) -> TriMesh {
 /// (`shift_k = 1/2` on odd rings). Returns the points `(r, phi)` in polar form
 /// and triangles CCW in the `(r cos phi, r sin phi)` plane.
 fn ring_mesh(radii: &[f64], counts: &[usize]) -> (Vec<[f64; 2]>, Vec<[usize; 3]>) {
+    let shifts: Vec<f64> = (0..radii.len())
+        .map(|k| if k % 2 == 1 { 0.5 } else { 0.0 })
+        .collect();
+    ring_mesh_shifted(radii, counts, &shifts)
+}
+
+/// [`ring_mesh`] with ring `k`'s node `i` at azimuth `2π (i + shifts[k]) / counts[k]`.
+fn ring_mesh_shifted(
+    radii: &[f64],
+    counts: &[usize],
+    shifts: &[f64],
+) -> (Vec<[f64; 2]>, Vec<[usize; 3]>) {
     let mut polar = Vec::new();
     let mut start = Vec::new();
     for (k, (&r, &m)) in radii.iter().zip(counts).enumerate() {
         start.push(polar.len());
-        let shift = if k % 2 == 1 { 0.5 } else { 0.0 };
+        let shift = shifts[k];
         for i in 0..m {
             polar.push([r, 2.0 * PI * (i as f64 + shift) / m as f64]);
         }
@@ -570,4 +582,150 @@ pub fn quality(mesh: &TriMesh) -> MeshQuality {
         },
         valence,
     }
+}
+
+/// Size function and outline of a graded flat annulus ([`annulus_graded`]).
+///
+/// The target element size is `h(r) = h_inner` for `r <= r_fine` and
+/// `h(r) = min(h_inner + growth (r − r_fine), h_max)` beyond: uniform in the
+/// zone that must resolve wrinkles (`r_fine` ≳ the wrinkle extent `L`),
+/// then growing linearly (each element about `growth` times its distance from
+/// the fine zone larger), capped at `h_max`. Lengths in the caller's units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GradedAnnulus {
+    /// Inner radius (> 0).
+    pub r_inner: f64,
+    /// Outer radius (> `r_inner`).
+    pub r_outer: f64,
+    /// Element size in the fine zone (> 0).
+    pub h_inner: f64,
+    /// Outer radius of the fine zone (clamped to `[r_inner, r_outer]`).
+    pub r_fine: f64,
+    /// Size growth per unit radius beyond `r_fine` (≥ 0; 0 = uniform).
+    pub growth: f64,
+    /// Largest element size (≥ `h_inner`).
+    pub h_max: f64,
+}
+
+impl GradedAnnulus {
+    /// Target element size at radius `r`.
+    pub fn size_at(&self, r: f64) -> f64 {
+        let excess = (r - self.r_fine).max(0.0);
+        (self.h_inner + self.growth * excess).min(self.h_max.max(self.h_inner))
+    }
+
+    /// Ring radii from `r_inner` to `r_outer`: spacing `(√3/2) h(r)` (the height
+    /// of an equilateral triangle), the spacings beyond the fine zone scaled so
+    /// that the last ring lies exactly on `r_outer`.
+    pub fn ring_radii(&self) -> Vec<f64> {
+        let mut radii = vec![self.r_inner];
+        let step = |r: f64| 0.5 * 3f64.sqrt() * self.size_at(r);
+        loop {
+            let r = *radii.last().unwrap_or(&self.r_inner);
+            let dr = step(r);
+            if r + 0.5 * dr >= self.r_outer {
+                break;
+            }
+            radii.push(r + dr);
+        }
+        if radii.len() == 1 {
+            radii.push(self.r_outer);
+            return radii;
+        }
+        // scale the gaps beyond the last ring inside the fine zone (or all of them)
+        let pivot = radii
+            .iter()
+            .rposition(|&r| r <= self.r_fine)
+            .filter(|&k| k + 1 < radii.len())
+            .unwrap_or(0);
+        let (r0, rl) = (radii[pivot], *radii.last().unwrap_or(&self.r_outer));
+        let s = (self.r_outer - r0) / (rl - r0);
+        for r in radii.iter_mut().skip(pivot + 1) {
+            *r = r0 + (*r - r0) * s;
+        }
+        let n = radii.len();
+        radii[n - 1] = self.r_outer;
+        radii
+    }
+}
+
+/// One ring of nodes of a ring-structured mesh ([`annulus_graded`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ring {
+    /// Radius of the ring.
+    pub radius: f64,
+    /// 0-based id of its first node; its nodes are `start..start + count`.
+    pub start: usize,
+    /// Number of nodes, equally spaced in azimuth.
+    pub count: usize,
+    /// Azimuth of node `start + i` is `2π (i + shift) / count` (radians; `shift` is 0 or ½).
+    pub shift: f64,
+}
+
+impl Ring {
+    /// The ring's node ids.
+    pub fn nodes(&self) -> std::ops::Range<usize> {
+        self.start..self.start + self.count
+    }
+    /// Azimuth (radians) of the ring's `i`-th node.
+    pub fn azimuth(&self, i: usize) -> f64 {
+        2.0 * PI * (i as f64 + self.shift) / self.count as f64
+    }
+}
+
+/// A flat graded annulus in `z = 0` (see [`GradedAnnulus`] for the size
+/// function): rings of nodes at [`GradedAnnulus::ring_radii`], each with
+/// `round(2π r / h(r))` equally spaced nodes (at least 4), consecutive rings
+/// zipped into near-equilateral triangles (CCW seen from +z). Nodes are
+/// ordered by ring, then azimuth; ring 0 is the inner boundary and the last
+/// ring the outer one. Ring shifts alternate between ½ and 0 so that the
+/// outer ring has shift 0, and its count is a multiple of 4: it has nodes at
+/// azimuths 0, π/2, π and 3π/2 (for constraints that respect the axisymmetry).
+/// Fails on a non-positive or non-finite size, or `r_outer <= r_inner`.
+pub fn annulus_graded(spec: &GradedAnnulus) -> crate::error::Result<(TriMesh, Vec<Ring>)> {
+    let s = spec;
+    let finite = [s.r_inner, s.r_outer, s.h_inner, s.r_fine, s.growth, s.h_max]
+        .iter()
+        .all(|v| v.is_finite());
+    if !finite
+        || !(s.r_inner > 0.0 && s.r_outer > s.r_inner && s.h_inner > 0.0 && s.growth >= 0.0)
+    {
+        return Err(crate::error::DsmError::invalid(format!(
+            "graded annulus needs 0 < r_inner < r_outer, h_inner > 0, growth >= 0, all finite (got {s:?})"
+        )));
+    }
+    let radii = s.ring_radii();
+    let last = radii.len() - 1;
+    let counts: Vec<usize> = radii
+        .iter()
+        .enumerate()
+        .map(|(k, &r)| {
+            let n = (2.0 * PI * r / s.size_at(r)).round().max(4.0) as usize;
+            if k == last {
+                4 * n.div_ceil(4)
+            } else {
+                n
+            }
+        })
+        .collect();
+    let shifts: Vec<f64> = (0..radii.len())
+        .map(|k| if (last - k) % 2 == 1 { 0.5 } else { 0.0 })
+        .collect();
+    let (polar, triangles) = ring_mesh_shifted(&radii, &counts, &shifts);
+    let points = polar
+        .iter()
+        .map(|&[r, p]| [r * p.cos(), r * p.sin(), 0.0])
+        .collect();
+    let mut rings = Vec::with_capacity(radii.len());
+    let mut start = 0;
+    for k in 0..radii.len() {
+        rings.push(Ring {
+            radius: radii[k],
+            start,
+            count: counts[k],
+            shift: shifts[k],
+        });
+        start += counts[k];
+    }
+    Ok((TriMesh { points, triangles }, rings))
 }

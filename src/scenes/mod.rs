@@ -15,6 +15,8 @@
 //! return typed reports and take a [`crate::progress::Progress`] sink; drivers
 //! (the `dsm` CLI, examples, tests, the C ABI) are a few lines over them.
 
+pub mod lame;
+
 use serde::de::DeserializeOwned;
 
 use crate::error::{DsmError, Result};

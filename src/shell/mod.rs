@@ -8,6 +8,7 @@
 //! - [`averaged`]: triangle-averaged bending;
 //! - [`quadfit`]: quadratic-fit bending;
 //! - [`linear`]: small-deflection statics `K u = f` by sparse Cholesky;
+//! - [`substrate`]: liquid substrate `½ K ∫ζ² dA` (lumped or consistent area weight);
 //! - [`stencil`]: triangle neighbours and the boundary rule of the 6-node models;
 //! - [`continuum`]: Koiter reference energies of smooth graphs (quadrature);
 //! - [`recommend`]: "model no more than a scene needs".
@@ -22,6 +23,7 @@ pub mod membrane;
 pub mod quadfit;
 pub mod recommend;
 pub mod stencil;
+pub mod substrate;
 
 pub use material::Koiter;
 

@@ -1,0 +1,356 @@
+//! Linear buckling analysis of the prestressed flat state.
+//!
+//! At the flat state `z = 0` every term is even in `z`, so the Hessian splits
+//! exactly into an in-plane and an out-of-plane (`z`) block. The `z` block is
+//!
+//! `H_zz = A + G`, `A` = bending + substrate (at the prestressed geometry),
+//! `G` = the membrane's `z` block = the geometric stiffness `∫ σ : ∇δζ ⊗ ∇δζ`
+//! of the prestress (the membrane has no other `z`–`z` term at `z = 0`).
+//!
+//! Scaling both edge tensions by `λ` at fixed `τ` scales the (linear) prestress
+//! and so `G` by `λ`: the classical linear buckling problem is
+//! `(A + λ G) φ = 0`, and the critical load factor `λ_c` is its smallest
+//! positive root. With `f(λ) = λ_min(A + λ G)`, concave in `λ` (a minimum of
+//! linear functions) and `f(0) > 0` (`A` is positive definite for `K > 0`),
+//! the pencil Rayleigh quotient `λ' = −φᵀAφ / φᵀGφ` of the lowest mode `φ` at
+//! `λ` is the Newton step for `f(λ) = 0` (`f'(λ) = φᵀGφ`). From any `λ` with
+//! `φᵀGφ < 0` it lands at or beyond `λ_c` (tangent of a concave function), and
+//! from there decreases monotonically onto `λ_c`. Each `f` evaluation is
+//! [`crate::path::saddle::lowest_modes`] (shift-invert Lanczos on the sparse
+//! `z` block). When the lowest mode is stabilised by the load (`φᵀGφ >= 0`),
+//! `λ` is doubled; beyond `max_factor` the sheet is reported stable
+//! (e.g. `τ <= 2`, where `G` is positive semi-definite).
+//!
+//! The nonlinearity of the prestress in the load is `O(γ/Y)`; the report's
+//! [`BucklingReport::check_at_critical`] measures it by re-solving the flat
+//! state at `λ_c` times the loads and taking the lowest eigenvalue of its
+//! exact `z` block there (≈ 0).
+
+use std::time::Instant;
+
+use faer::sparse::SparseColMat;
+
+use super::spectrum::{amplitudes, dominant};
+use super::{FlatState, Lame};
+use crate::error::{DsmError, Result, Status};
+use crate::path::saddle::{lowest_modes, Mode, SaddleOptions};
+use crate::progress::Progress;
+use crate::solve::{dot, Objective};
+
+/// Options of [`analyse`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BucklingOptions {
+    /// Modes reported at the actual load (default 6).
+    pub modes: usize,
+    /// Lanczos steps per eigen-solve (default 120).
+    pub lanczos_steps: usize,
+    /// Largest load factor tried before the sheet counts as stable (default 1e3).
+    pub max_factor: f64,
+    /// Relative tolerance on `λ_c` (default 1e-6).
+    pub tol: f64,
+    /// Largest number of eigen-solves for `λ_c` (default 40).
+    pub max_solves: usize,
+    /// Re-solve the flat state at `λ_c` and check the lowest eigenvalue there (default true).
+    pub check_at_critical: bool,
+}
+
+impl Default for BucklingOptions {
+    fn default() -> Self {
+        Self {
+            modes: 6,
+            lanczos_steps: 120,
+            max_factor: 1e3,
+            tol: 1e-6,
+            max_solves: 40,
+            check_at_critical: true,
+        }
+    }
+}
+
+/// Wrinkle content of an out-of-plane field (one value per node).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeShape {
+    /// Eigenvalue (of `A + λG` at the λ it was computed at; energy per length²).
+    pub eigenvalue: f64,
+    /// Dominant Fourier index (wrinkle number) on the ring of largest RMS amplitude.
+    pub wrinkle_number: usize,
+    /// Radius of that ring.
+    pub radius: f64,
+    /// `(ring radius, dominant index, RMS amplitude)` for every ring whose RMS
+    /// amplitude is at least 30 % of the largest.
+    pub by_ring: Vec<(f64, usize, f64)>,
+}
+
+/// The result of [`analyse`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BucklingReport {
+    /// Nodes of the mesh.
+    pub nodes: usize,
+    /// Out-of-plane DOFs of the eigenproblem.
+    pub dofs: usize,
+    /// Smallest positive `λ` with `A + λG` singular (`None`: stable up to `max_factor`).
+    pub critical_load_factor: Option<f64>,
+    /// The critical mode (at `λ_c`).
+    pub critical_mode: Option<ModeShape>,
+    /// The lowest modes of the exact `z` block at the actual load (`λ = 1`).
+    pub modes_at_load: Vec<ModeShape>,
+    /// `(λ, f(λ))` of every eigen-solve of the `λ_c` iteration.
+    pub history: Vec<(f64, f64)>,
+    /// Lowest eigenvalue of the exact `z` block of the flat state re-solved at
+    /// `λ_c` times the loads, relative to the largest `|diag|` of `A`
+    /// (≈ 0 when the prestress is linear in the load).
+    pub check_at_critical: Option<f64>,
+    /// Nonzeros of the `z`-block Hessian (one triangle).
+    pub hessian_nnz: usize,
+    /// Seconds: assembling `A` and `G`, eigen-solves, the check at `λ_c`.
+    pub seconds: [f64; 3],
+}
+
+/// `A + λ G` on the `z` DOFs, as an [`Objective`] (the quadratic `½ yᵀ(A+λG)y`).
+struct Pencil {
+    sum: SparseColMat<usize, f64>,
+    /// For every stored entry of `sum`: its value in `A` and in `G`.
+    parts: Vec<(f64, f64)>,
+}
+
+impl Pencil {
+    fn new(a: &SparseColMat<usize, f64>, g: &SparseColMat<usize, f64>) -> Result<Self> {
+        let n = a.nrows();
+        let (sa, sg) = (a.symbolic(), g.symbolic());
+        let mut col_ptr = vec![0usize];
+        let mut row_idx = Vec::new();
+        let mut parts = Vec::new();
+        for j in 0..n {
+            let (ra, va) = (
+                &sa.row_idx()[sa.col_ptr()[j]..sa.col_ptr()[j + 1]],
+                &a.val()[sa.col_ptr()[j]..sa.col_ptr()[j + 1]],
+            );
+            let (rg, vg) = (
+                &sg.row_idx()[sg.col_ptr()[j]..sg.col_ptr()[j + 1]],
+                &g.val()[sg.col_ptr()[j]..sg.col_ptr()[j + 1]],
+            );
+            let (mut p, mut q) = (0, 0);
+            while p < ra.len() || q < rg.len() {
+                let (r, x, y) = match (ra.get(p), rg.get(q)) {
+                    (Some(&i), Some(&k)) if i == k => {
+                        p += 1;
+                        q += 1;
+                        (i, va[p - 1], vg[q - 1])
+                    }
+                    (Some(&i), Some(&k)) if i < k => {
+                        p += 1;
+                        (i, va[p - 1], 0.0)
+                    }
+                    (Some(&i), None) => {
+                        p += 1;
+                        (i, va[p - 1], 0.0)
+                    }
+                    (_, Some(&k)) => {
+                        q += 1;
+                        (k, 0.0, vg[q - 1])
+                    }
+                    (None, None) => unreachable!("loop condition"),
+                };
+                row_idx.push(r);
+                parts.push((x, y));
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let sym = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let sum = SparseColMat::new(sym, vec![0.0; parts.len()]);
+        Ok(Self { sum, parts })
+    }
+
+    fn set(&mut self, lambda: f64) {
+        for (v, (a, g)) in self.sum.val_mut().iter_mut().zip(&self.parts) {
+            *v = a + lambda * g;
+        }
+    }
+
+    /// `(yᵀAy, yᵀGy)`.
+    fn split_quadratic(&self, y: &[f64]) -> (f64, f64) {
+        let sym = self.sum.symbolic();
+        let (mut qa, mut qg) = (0.0, 0.0);
+        for j in 0..self.sum.ncols() {
+            for k in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
+                let i = sym.row_idx()[k];
+                qa += y[i] * self.parts[k].0 * y[j];
+                qg += y[i] * self.parts[k].1 * y[j];
+            }
+        }
+        (qa, qg)
+    }
+
+    fn mul(&self, v: &[f64], out: &mut [f64]) {
+        let sym = self.sum.symbolic();
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for j in 0..self.sum.ncols() {
+            for k in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
+                out[sym.row_idx()[k]] += self.sum.val()[k] * v[j];
+            }
+        }
+    }
+}
+
+impl Objective for Pencil {
+    fn dim(&self) -> usize {
+        self.sum.nrows()
+    }
+    fn value_gradient(&self, y: &[f64], g: &mut [f64]) -> Result<f64> {
+        self.mul(y, g);
+        Ok(0.5 * dot(y, g))
+    }
+    fn hvp(&self, _y: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
+        self.mul(v, out);
+        Ok(())
+    }
+    fn hessian(&self, _y: &[f64]) -> Result<SparseColMat<usize, f64>> {
+        Ok(self.sum.clone())
+    }
+}
+
+/// Wrinkle content of a nodal out-of-plane field `z` (one value per node).
+pub fn mode_shape(lame: &Lame, z: &[f64], eigenvalue: f64) -> ModeShape {
+    let rms: Vec<f64> = lame
+        .rings
+        .iter()
+        .map(|ring| {
+            let s: f64 = ring.nodes().map(|i| z[i] * z[i]).sum();
+            (s / ring.count as f64).sqrt()
+        })
+        .collect();
+    let top = rms.iter().copied().fold(0.0f64, f64::max);
+    let peak_of = |k: usize| {
+        let prof: Vec<f64> = lame.rings[k].nodes().map(|i| z[i]).collect();
+        dominant(&amplitudes(&prof), 1).map_or(0, |p| p.k)
+    };
+    let kmax = rms
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(0, |(k, _)| k);
+    let by_ring = rms
+        .iter()
+        .enumerate()
+        .filter(|(_, &a)| a >= 0.3 * top && top > 0.0)
+        .map(|(k, &a)| (lame.rings[k].radius, peak_of(k), a))
+        .collect();
+    ModeShape {
+        eigenvalue,
+        wrinkle_number: peak_of(kmax),
+        radius: lame.rings[kmax].radius,
+        by_ring,
+    }
+}
+
+fn lowest(p: &mut Pencil, lambda: f64, count: usize, opt: &SaddleOptions) -> Result<Vec<Mode>> {
+    p.set(lambda);
+    let y = vec![0.0; p.dim()];
+    let modes = lowest_modes(p, &y, count, opt)?;
+    if modes.is_empty() {
+        return Err(DsmError::new(
+            Status::NumericalFailure,
+            format!("no converged eigenpair of the z block at load factor {lambda}; raise lanczos_steps"),
+        ));
+    }
+    Ok(modes)
+}
+
+/// The `z` blocks `(A, G)` at the flat state `x0`: bending + substrate, and the membrane's.
+pub fn z_blocks(
+    lame: &Lame,
+    x0: &[f64],
+) -> Result<(SparseColMat<usize, f64>, SparseColMat<usize, f64>)> {
+    let za = lame.loaded_problem(lame.stabilizing.clone(), x0.to_vec(), true)?;
+    let zg = lame.loaded_problem(lame.membrane.clone(), x0.to_vec(), true)?;
+    let y = vec![0.0; za.dim()];
+    Ok((za.hessian_free(&y)?, zg.hessian_free(&y)?))
+}
+
+/// Linear buckling analysis of `lame` about its flat state `flat` (see the module docs).
+pub fn analyse(
+    lame: &Lame,
+    flat: &FlatState,
+    opt: &BucklingOptions,
+    progress: &dyn Progress,
+) -> Result<BucklingReport> {
+    let t0 = Instant::now();
+    let (a, g) = z_blocks(lame, &flat.x)?;
+    let dmax = crate::solve::newton::max_diag(&a);
+    let mut pencil = Pencil::new(&a, &g)?;
+    let hessian_nnz = pencil.sum.val().len();
+    let t_assembly = t0.elapsed().as_secs_f64();
+    let sopt = SaddleOptions {
+        lanczos_steps: opt.lanczos_steps,
+        ..SaddleOptions::default()
+    };
+
+    let t1 = Instant::now();
+    progress.start("buckling: lowest modes at the actual load", None);
+    let at_load = lowest(&mut pencil, 1.0, opt.modes, &sopt)?;
+    let modes_at_load = at_load
+        .iter()
+        .map(|m| mode_shape(lame, &m.vector, m.value))
+        .collect();
+    progress.finish();
+
+    progress.start("buckling: critical load factor", Some(opt.max_solves as u64));
+    let mut history = vec![(1.0, at_load[0].value)];
+    let mut lambda = 1.0;
+    let mut mode = at_load[0].clone();
+    let mut critical = None;
+    for solve in 0..opt.max_solves {
+        let (qa, qg) = pencil.split_quadratic(&mode.vector);
+        let next = if qg < 0.0 {
+            -qa / qg
+        } else {
+            2.0 * lambda
+        };
+        if !next.is_finite() || next > opt.max_factor {
+            break;
+        }
+        let done = qg < 0.0 && (next - lambda).abs() <= opt.tol * lambda;
+        if done {
+            critical = Some((next, mode.clone()));
+            break;
+        }
+        lambda = next;
+        mode = lowest(&mut pencil, lambda, 2, &sopt)?.swap_remove(0);
+        history.push((lambda, mode.value));
+        progress.update(
+            solve as u64 + 1,
+            &format!("lambda = {lambda:.8}, lowest eigenvalue {:.3e}", mode.value),
+        );
+    }
+    progress.finish();
+    let t_eig = t1.elapsed().as_secs_f64();
+
+    let t2 = Instant::now();
+    let mut check = None;
+    if let (Some((lc, _)), true) = (&critical, opt.check_at_critical) {
+        progress.start("buckling: check at the critical load", None);
+        let mut scaled = lame.scene.clone();
+        scaled.gamma_in *= lc;
+        scaled.gamma_out *= lc;
+        let at_c = Lame::build(&scaled)?;
+        let flat_c = at_c.flat_state(&crate::progress::Silent)?;
+        let (ac, gc) = z_blocks(&at_c, &flat_c.x)?;
+        let mut pc = Pencil::new(&ac, &gc)?;
+        let m = lowest(&mut pc, 1.0, 1, &sopt)?;
+        check = Some(m[0].value / dmax);
+        progress.finish();
+    }
+    Ok(BucklingReport {
+        nodes: lame.nnode(),
+        dofs: a.nrows(),
+        critical_load_factor: critical.as_ref().map(|c| c.0),
+        critical_mode: critical
+            .as_ref()
+            .map(|(_, m)| mode_shape(lame, &m.vector, m.value)),
+        modes_at_load,
+        history,
+        check_at_critical: check,
+        hessian_nnz,
+        seconds: [t_assembly, t_eig, t2.elapsed().as_secs_f64()],
+    })
+}
