@@ -24,7 +24,7 @@ fn main() -> dsm::Result<()> {
     println!("radial (nu) {:?}", s2.as_ref().map(|s| (s.wrinkle_number, s.critical_load_factor)));
     let t = Instant::now();
     let b = buckling::analyse(&lame, &flat, &buckling::BucklingOptions::default(), &dsm::progress::Silent)?;
-    println!("buckling {:.2}s lc {:?} m {:?} check {:?} secs {:?}", t.elapsed().as_secs_f64(), b.critical_load_factor, b.critical_mode.as_ref().map(|m| (m.wrinkle_number, m.radius)), b.check_at_critical, b.seconds);
+    println!("buckling {:.2}s lc {:?} m {:?} check {:?} secs {:?} fact {}", t.elapsed().as_secs_f64(), b.critical_load_factor, b.critical_mode.as_ref().map(|m| (m.wrinkle_number, m.radius)), b.check_at_critical, b.seconds, b.factorizations);
     println!("history {:?}", b.history);
     for m in &b.modes_at_load { println!("  at load: {:.4e} m {} r {:.1}", m.eigenvalue, m.wrinkle_number, m.radius); }
     if let Some(cm) = &b.critical_mode { println!("  by ring {:?}", &cm.by_ring[..cm.by_ring.len().min(8)]); }

@@ -13,6 +13,9 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+#[path = "dsm/lame.rs"]
+mod lame;
+
 use clap::{Parser, Subcommand};
 use dsm::io::abaqus::{read_inp, AbaqusMesh, InpOptions};
 use dsm::io::{lammps, legacy_text, read_text, vtk, write_text};
@@ -106,6 +109,8 @@ enum Command {
         #[arg(long)]
         allow_unknown: bool,
     },
+    /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
+    Lame(lame::LameArgs),
 }
 
 fn main() -> ExitCode {
@@ -121,6 +126,7 @@ fn main() -> ExitCode {
 
 fn run(cmd: Command) -> Result<()> {
     match cmd {
+        Command::Lame(args) => lame::run(args),
         Command::Info {
             mesh,
             allow_unknown,

@@ -28,7 +28,9 @@
 
 use std::time::Instant;
 
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::sparse::SparseColMat;
+use faer::Side;
 
 use super::spectrum::{amplitudes, dominant};
 use super::{FlatState, Lame};
@@ -96,14 +98,18 @@ pub struct BucklingReport {
     pub modes_at_load: Vec<ModeShape>,
     /// `(λ, f(λ))` of every eigen-solve of the `λ_c` iteration.
     pub history: Vec<(f64, f64)>,
-    /// Lowest eigenvalue of the exact `z` block of the flat state re-solved at
-    /// `λ_c` times the loads, relative to the largest `|diag|` of `A`
-    /// (≈ 0 when the prestress is linear in the load).
+    /// Relative correction `δλ/λ_c` to the critical load factor from the
+    /// nonlinearity of the prestress: the lowest eigenvalue `v` of the exact
+    /// `z` block of the flat state re-solved at `λ_c` times the loads, over the
+    /// slope `λ_c φᵀGφ` of the critical mode (`−v/(λ_c φᵀGφ)`; 0 when the
+    /// prestress is linear in the load).
     pub check_at_critical: Option<f64>,
     /// Nonzeros of the `z`-block Hessian (one triangle).
     pub hessian_nnz: usize,
     /// Seconds: assembling `A` and `G`, eigen-solves, the check at `λ_c`.
     pub seconds: [f64; 3],
+    /// Numeric Cholesky factorisations of the shift search (the eigen-solves add one each).
+    pub factorizations: usize,
 }
 
 /// `A + λ G` on the `z` DOFs, as an [`Objective`] (the quadratic `½ yᵀ(A+λG)y`).
@@ -111,6 +117,11 @@ struct Pencil {
     sum: SparseColMat<usize, f64>,
     /// For every stored entry of `sum`: its value in `A` and in `G`.
     parts: Vec<(f64, f64)>,
+    /// Index of every diagonal entry in `sum`'s values.
+    diag: Vec<usize>,
+    symbolic: Option<SymbolicLlt<usize>>,
+    /// Numeric Cholesky attempts so far.
+    factorizations: usize,
 }
 
 impl Pencil {
@@ -157,14 +168,54 @@ impl Pencil {
             col_ptr.push(row_idx.len());
         }
         let sym = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let diag = (0..n)
+            .map(|j| {
+                let (cp, ri) = (sym.col_ptr(), sym.row_idx());
+                ri[cp[j]..cp[j + 1]]
+                    .binary_search(&j)
+                    .map(|k| cp[j] + k)
+                    .map_err(|_| DsmError::new(Status::Internal, "z block without a diagonal entry"))
+            })
+            .collect::<Result<Vec<_>>>()?;
         let sum = SparseColMat::new(sym, vec![0.0; parts.len()]);
-        Ok(Self { sum, parts })
+        Ok(Self {
+            sum,
+            parts,
+            diag,
+            symbolic: None,
+            factorizations: 0,
+        })
     }
 
-    fn set(&mut self, lambda: f64) {
+    /// Sets the matrix to `A + λG + shift·I`.
+    fn set(&mut self, lambda: f64, shift: f64) {
         for (v, (a, g)) in self.sum.val_mut().iter_mut().zip(&self.parts) {
             *v = a + lambda * g;
         }
+        let vals = self.sum.val_mut();
+        for &k in &self.diag {
+            vals[k] += shift;
+        }
+    }
+
+    /// True when `A + λG + shift·I` has a Cholesky factor.
+    fn factors(&mut self, lambda: f64, shift: f64) -> Result<bool> {
+        self.set(lambda, shift);
+        if self.symbolic.is_none() {
+            self.symbolic = Some(
+                SymbolicLlt::try_new(self.sum.symbolic(), Side::Lower).map_err(|e| {
+                    DsmError::new(
+                        Status::NumericalFailure,
+                        format!("symbolic Cholesky of the z block failed: {e:?}"),
+                    )
+                })?,
+            );
+        }
+        let sym = self.symbolic.clone().ok_or_else(|| {
+            DsmError::new(Status::Internal, "symbolic factorisation missing")
+        })?;
+        self.factorizations += 1;
+        Ok(Llt::try_new_with_symbolic(sym, self.sum.as_ref(), Side::Lower).is_ok())
     }
 
     /// `(yᵀAy, yᵀGy)`.
@@ -243,10 +294,65 @@ pub fn mode_shape(lame: &Lame, z: &[f64], eigenvalue: f64) -> ModeShape {
     }
 }
 
-fn lowest(p: &mut Pencil, lambda: f64, count: usize, opt: &SaddleOptions) -> Result<Vec<Mode>> {
-    p.set(lambda);
+/// The `count` lowest eigenpairs of `A + λG`. The matrix is first shifted by
+/// `s`, at most `|λ_min|/2` above `−λ_min`, so that the shift-invert Lanczos of
+/// [`lowest_modes`] sees the lowest eigenvalues well separated (its own ×10
+/// shift ladder can land 10× beyond a dense cluster of unstable modes). `s`
+/// is bracketed by a ladder of Cholesky attempts (×4 up, ×½ down) from
+/// `guess` (an estimate of `−λ_min` from the previous solves) or from
+/// `1e-6 max|diag|`, then refined by 3 bisections.
+fn lowest(
+    p: &mut Pencil,
+    lambda: f64,
+    count: usize,
+    opt: &SaddleOptions,
+    guess: Option<f64>,
+) -> Result<Vec<Mode>> {
+    p.set(lambda, 0.0);
+    let dmax = crate::solve::newton::max_diag(&p.sum).max(1e-300);
+    let mut shift = 0.0;
+    if !p.factors(lambda, 0.0)? {
+        let start = guess.filter(|g| *g > 1e-8 * dmax).unwrap_or(1e-6 * dmax);
+        let (mut lo, mut hi);
+        hi = start;
+        if p.factors(lambda, hi)? {
+            // walk down to a failing shift
+            loop {
+                let down = 0.5 * hi;
+                if down < 1e-8 * dmax || !p.factors(lambda, down)? {
+                    lo = down;
+                    break;
+                }
+                hi = down;
+            }
+        } else {
+            lo = hi;
+            hi *= 4.0;
+            while !p.factors(lambda, hi)? {
+                lo = hi;
+                hi *= 4.0;
+                if hi > 1e8 * dmax {
+                    return Err(DsmError::new(
+                        Status::NumericalFailure,
+                        format!("no positive-definite shift of the z block at load factor {lambda}"),
+                    ));
+                }
+            }
+        }
+        for _ in 0..3 {
+            let mid = 0.5 * (lo + hi);
+            if p.factors(lambda, mid)? {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        shift = hi;
+    }
+    p.set(lambda, shift);
     let y = vec![0.0; p.dim()];
-    let modes = lowest_modes(p, &y, count, opt)?;
+    let mut modes = lowest_modes(p, &y, count, opt)?;
+    modes.iter_mut().for_each(|m| m.value -= shift);
     if modes.is_empty() {
         return Err(DsmError::new(
             Status::NumericalFailure,
@@ -276,7 +382,6 @@ pub fn analyse(
 ) -> Result<BucklingReport> {
     let t0 = Instant::now();
     let (a, g) = z_blocks(lame, &flat.x)?;
-    let dmax = crate::solve::newton::max_diag(&a);
     let mut pencil = Pencil::new(&a, &g)?;
     let hessian_nnz = pencil.sum.val().len();
     let t_assembly = t0.elapsed().as_secs_f64();
@@ -287,7 +392,7 @@ pub fn analyse(
 
     let t1 = Instant::now();
     progress.start("buckling: lowest modes at the actual load", None);
-    let at_load = lowest(&mut pencil, 1.0, opt.modes, &sopt)?;
+    let at_load = lowest(&mut pencil, 1.0, opt.modes, &sopt, None)?;
     let modes_at_load = at_load
         .iter()
         .map(|m| mode_shape(lame, &m.vector, m.value))
@@ -314,8 +419,14 @@ pub fn analyse(
             critical = Some((next, mode.clone()));
             break;
         }
+        // −f shrinks about quadratically along the iteration: guess the next
+        // shift from the last two values
+        let guess = match history.len() {
+            0 | 1 => 0.1 * mode.value.abs(),
+            k => mode.value.abs() * (history[k - 1].1 / history[k - 2].1).abs().min(1.0),
+        };
         lambda = next;
-        mode = lowest(&mut pencil, lambda, 2, &sopt)?.swap_remove(0);
+        mode = lowest(&mut pencil, lambda, 2, &sopt, Some(guess))?.swap_remove(0);
         history.push((lambda, mode.value));
         progress.update(
             solve as u64 + 1,
@@ -336,8 +447,11 @@ pub fn analyse(
         let flat_c = at_c.flat_state(&crate::progress::Silent)?;
         let (ac, gc) = z_blocks(&at_c, &flat_c.x)?;
         let mut pc = Pencil::new(&ac, &gc)?;
-        let m = lowest(&mut pc, 1.0, 1, &sopt)?;
-        check = Some(m[0].value / dmax);
+        let m = lowest(&mut pc, 1.0, 1, &sopt, None)?;
+        if let Some((_, mode)) = &critical {
+            let (_, qg) = pencil.split_quadratic(&mode.vector);
+            check = Some(-m[0].value / (lc * qg));
+        }
         progress.finish();
     }
     Ok(BucklingReport {
@@ -352,5 +466,6 @@ pub fn analyse(
         check_at_critical: check,
         hessian_nnz,
         seconds: [t_assembly, t_eig, t2.elapsed().as_secs_f64()],
+        factorizations: pencil.factorizations,
     })
 }

@@ -1,0 +1,365 @@
+//! `dsm lame`: the Lamé setup of thesis Chapter 4 (floating annulus under
+//! edge tension): linear buckling analysis (`--buckling`, CSV on stdout) and
+//! relaxed wrinkle patterns (`--relax --out DIR`: wrinkles.csv, summary.csv,
+//! zeta_top.png, profile.png, state.vtu, checkpoint.txt). A thin driver over
+//! `dsm::scenes::lame`.
+
+#[path = "lame/plot.rs"]
+mod plot;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use dsm::io::{read_text, vtk, write_text};
+use dsm::progress::Progress;
+use dsm::scenes::lame::{buckling, pattern, relax, BendingModel, Lame, LameScene};
+use dsm::shell::substrate::AreaWeight;
+use dsm::{DsmError, Result};
+
+/// Arguments of `dsm lame`. Flags override the scene file, which overrides the
+/// defaults (thesis Table 4.1, first row).
+#[derive(clap::Args, Debug)]
+pub struct LameArgs {
+    /// Scene description (TOML, keys of `dsm::scenes::lame::LameScene`).
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+    /// Inner radius R_in.
+    #[arg(long)]
+    r_in: Option<f64>,
+    /// Outer radius R_out.
+    #[arg(long)]
+    r_out: Option<f64>,
+    /// Bending modulus B = E t^3 / (12 (1 - nu^2)).
+    #[arg(long)]
+    bending: Option<f64>,
+    /// Stretching modulus Y = E t.
+    #[arg(long)]
+    stretching: Option<f64>,
+    /// Inner edge tension gamma_in (force per length).
+    #[arg(long)]
+    gamma_in: Option<f64>,
+    /// Outer edge tension gamma_out (force per length).
+    #[arg(long)]
+    gamma_out: Option<f64>,
+    /// Substrate stiffness K = rho g.
+    #[arg(long)]
+    substrate: Option<f64>,
+    /// Poisson ratio nu.
+    #[arg(long, allow_negative_numbers = true)]
+    poisson: Option<f64>,
+    /// Element size in the fine (wrinkled) zone.
+    #[arg(long)]
+    h_inner: Option<f64>,
+    /// Bending model: hinge or quadfit.
+    #[arg(long, value_name = "MODEL")]
+    bending_model: Option<String>,
+    /// Substrate area weight: lumped or consistent.
+    #[arg(long, value_name = "WEIGHT")]
+    area_weight: Option<String>,
+    /// Linear buckling analysis: CSV with the critical load factor and wrinkle number on stdout.
+    #[arg(long)]
+    buckling: bool,
+    /// Relax a perturbed flat state to a stable wrinkled state (needs --out).
+    #[arg(long)]
+    relax: bool,
+    /// Output directory of --relax.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Perturbation of the flat state: random or uniform.
+    #[arg(long, default_value = "random")]
+    perturbation: String,
+    /// Perturbation amplitude (length).
+    #[arg(long, default_value_t = 1e-3)]
+    amplitude: f64,
+    /// Seed of the random perturbation.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Newton iteration limit of --relax.
+    #[arg(long, default_value_t = 400)]
+    max_iterations: usize,
+    /// Continue --relax from DIR/checkpoint.txt (written every 10 iterations).
+    #[arg(long)]
+    resume: bool,
+    /// Skip the re-solve at the critical load (the nonlinearity check) in --buckling.
+    #[arg(long)]
+    no_check: bool,
+    /// Omit the CSV header line (for concatenating runs).
+    #[arg(long)]
+    no_header: bool,
+}
+
+/// Progress as plain lines on stderr, at most one `update` line every 2 s.
+struct Lines {
+    last: Mutex<Option<Instant>>,
+    start: Instant,
+}
+
+impl Lines {
+    fn new() -> Self {
+        Self {
+            last: Mutex::new(None),
+            start: Instant::now(),
+        }
+    }
+    fn line(&self, text: &str) {
+        eprintln!("[{:7.1} s] {text}", self.start.elapsed().as_secs_f64());
+    }
+}
+
+impl Progress for Lines {
+    fn start(&self, stage: &str, _total: Option<u64>) {
+        self.line(stage);
+    }
+    fn update(&self, done: u64, message: &str) {
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if last.is_none_or(|t| t.elapsed().as_secs_f64() >= 2.0) {
+            *last = Some(Instant::now());
+            drop(last);
+            self.line(&format!("  {done}: {message}"));
+        }
+    }
+    fn note(&self, message: &str) {
+        self.line(message);
+    }
+}
+
+fn scene(a: &LameArgs) -> Result<LameScene> {
+    let mut s: LameScene = match &a.scene {
+        Some(p) => dsm::scenes::from_toml_file(p)?,
+        None => LameScene::default(),
+    };
+    let set = |dst: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *dst = v;
+        }
+    };
+    set(&mut s.r_in, a.r_in);
+    set(&mut s.r_out, a.r_out);
+    set(&mut s.bending, a.bending);
+    set(&mut s.stretching, a.stretching);
+    set(&mut s.gamma_in, a.gamma_in);
+    set(&mut s.gamma_out, a.gamma_out);
+    set(&mut s.substrate, a.substrate);
+    set(&mut s.poisson, a.poisson);
+    set(&mut s.mesh.h_inner, a.h_inner);
+    if let Some(m) = &a.bending_model {
+        s.bending_model = match m.as_str() {
+            "hinge" => BendingModel::Hinge,
+            "quadfit" => BendingModel::Quadfit,
+            other => {
+                return Err(DsmError::invalid(format!(
+                    "--bending-model must be hinge or quadfit (got {other})"
+                )))
+            }
+        };
+    }
+    if let Some(w) = &a.area_weight {
+        s.area_weight = match w.as_str() {
+            "lumped" => AreaWeight::Lumped,
+            "consistent" => AreaWeight::Consistent,
+            other => {
+                return Err(DsmError::invalid(format!(
+                    "--area-weight must be lumped or consistent (got {other})"
+                )))
+            }
+        };
+    }
+    s.validate()?;
+    Ok(s)
+}
+
+/// Runs `dsm lame`.
+pub fn run(a: LameArgs) -> Result<()> {
+    if !a.buckling && !a.relax {
+        return Err(DsmError::invalid("dsm lame: give --buckling and/or --relax"));
+    }
+    if a.relax && a.out.is_none() {
+        return Err(DsmError::invalid("dsm lame --relax needs --out DIR"));
+    }
+    let s = scene(&a)?;
+    let progress = Lines::new();
+    progress.note(&format!(
+        "scene: tau = {:.4}, 1/eps = {:.4e}, B_o = {:.4e}, about {:.0} nodes",
+        s.tau(),
+        s.bendability(),
+        s.bond_number(),
+        s.estimated_nodes()
+    ));
+    let lame = Lame::build(&s)?;
+    let flat = lame.flat_state(&progress)?;
+    progress.note(&format!(
+        "flat state: {} nodes, {} Newton iterations, {:.1} s, total energy {:.6e}",
+        lame.nnode(),
+        flat.iterations,
+        flat.seconds,
+        flat.total_energy
+    ));
+    if a.buckling {
+        let opt = buckling::BucklingOptions {
+            check_at_critical: !a.no_check,
+            ..Default::default()
+        };
+        let rep = buckling::analyse(&lame, &flat, &opt, &progress)?;
+        for m in &rep.modes_at_load {
+            progress.note(&format!(
+                "mode at the actual load: eigenvalue {:.4e}, m = {} (ring r = {:.2})",
+                m.eigenvalue, m.wrinkle_number, m.radius
+            ));
+        }
+        progress.note(&format!(
+            "buckling: {} z DOFs, nnz {}, {} factorisations, seconds assembly/eigen/check {:.1}/{:.1}/{:.1}, nonlinearity dλ/λ {:?}",
+            rep.dofs, rep.hessian_nnz, rep.factorizations, rep.seconds[0], rep.seconds[1], rep.seconds[2], rep.check_at_critical
+        ));
+        let mut out = std::io::stdout().lock();
+        let w = |e: std::io::Error| DsmError::invalid(format!("cannot write stdout: {e}"));
+        if !a.no_header {
+            writeln!(out, "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,nodes,critical_load_factor,wrinkle_number").map_err(w)?;
+        }
+        let (lc, m) = match (&rep.critical_load_factor, &rep.critical_mode) {
+            (Some(l), Some(m)) => (format!("{l:.8}"), m.wrinkle_number.to_string()),
+            _ => ("inf".into(), "0".into()),
+        };
+        writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{}",
+            s.r_in, s.r_out, s.bending, s.stretching, s.gamma_in, s.gamma_out, s.substrate, rep.nodes, lc, m
+        )
+        .map_err(w)?;
+    }
+    if a.relax {
+        let dir = a.out.clone().unwrap_or_default();
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| DsmError::invalid(format!("cannot create {}: {e}", dir.display())))?;
+        run_relax(&a, &lame, &flat.x, flat.total_energy, &dir, &progress)?;
+    }
+    Ok(())
+}
+
+fn write_checkpoint(path: &Path, iteration: usize, x: &[f64]) -> Result<()> {
+    let mut t = format!("# dsm lame checkpoint: iteration, then x y z per node\n{iteration}\n");
+    for p in x.chunks(3) {
+        t.push_str(&format!("{:.17e} {:.17e} {:.17e}\n", p[0], p[1], p[2]));
+    }
+    let tmp = path.with_extension("tmp");
+    write_text(&tmp, &t)?;
+    std::fs::rename(&tmp, path)
+        .map_err(|e| DsmError::invalid(format!("cannot write {}: {e}", path.display())))
+}
+
+fn read_checkpoint(path: &Path, nnode: usize) -> Result<(usize, Vec<f64>)> {
+    let text = read_text(path)?;
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let bad = || DsmError::invalid(format!("{}: not a checkpoint of this scene", path.display()));
+    let it: usize = lines.next().and_then(|l| l.trim().parse().ok()).ok_or_else(bad)?;
+    let x: Vec<f64> = lines
+        .flat_map(|l| l.split_whitespace().map(|v| v.parse::<f64>()))
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| bad())?;
+    if x.len() != 3 * nnode || x.iter().any(|v| !v.is_finite()) {
+        return Err(bad());
+    }
+    Ok((it, x))
+}
+
+fn run_relax(
+    a: &LameArgs,
+    lame: &Lame,
+    flat: &[f64],
+    flat_energy: f64,
+    dir: &Path,
+    progress: &Lines,
+) -> Result<()> {
+    let s = &lame.scene;
+    let opt = relax::RelaxOptions {
+        perturbation: match a.perturbation.as_str() {
+            "random" => relax::Perturbation::Random,
+            "uniform" => relax::Perturbation::Uniform,
+            other => {
+                return Err(DsmError::invalid(format!(
+                    "--perturbation must be random or uniform (got {other})"
+                )))
+            }
+        },
+        amplitude: a.amplitude,
+        seed: a.seed,
+        max_iterations: a.max_iterations,
+        ..Default::default()
+    };
+    let ck = dir.join("checkpoint.txt");
+    let (done, start) = if a.resume && ck.exists() {
+        let (it, x) = read_checkpoint(&ck, lame.nnode())?;
+        progress.note(&format!("resuming from {} (iteration {it})", ck.display()));
+        (it, x)
+    } else {
+        (0, relax::perturbed(flat, &opt))
+    };
+    let opt = relax::RelaxOptions {
+        max_iterations: opt.max_iterations.saturating_sub(done),
+        ..opt
+    };
+    let mut save = |it: usize, x: &[f64]| write_checkpoint(&ck, done + it, x);
+    let rep = relax::relax(lame, &start, &opt, progress, &mut save)?;
+    progress.note(&format!(
+        "relax: {} iterations (+{done} before), {} factorisations, converged {}, max|g| {:.2e}, negative eigenvalues {:?}, pushes {}, {:.1} s + {:.1} s check",
+        rep.iterations, rep.factorizations, rep.converged, rep.grad_max, rep.negative_eigenvalues, rep.pushes, rep.seconds[0], rep.seconds[1]
+    ));
+    let pat = pattern::analyse(lame, &rep.x, &pattern::PatternOptions::default());
+    let lam = dsm::scenes::lame::theory::substrate_wavelength(s.bending, s.substrate);
+    let mut csv = String::from("radius,r_over_r_in,wrinkle_number,amplitude,rms,k1,k2,l_par_over_lambda,l_par,m_substrate,extent_amplitude,extent_stress,extent_tft\n");
+    for r in &pat.rings {
+        let (k1, k2, lr, lp) = match r.two_peaks {
+            Some(t) => (
+                t.k1.to_string(),
+                t.k2.to_string(),
+                format!("{:.4}", t.l_par_over_lambda),
+                format!("{:.4}", t.l_par(r.radius)),
+            ),
+            None => (String::new(), String::new(), String::new(), String::new()),
+        };
+        csv.push_str(&format!(
+            "{:.4},{:.4},{},{:.4e},{:.4e},{k1},{k2},{lr},{lp},{:.2},{:.3},{},{:.3}\n",
+            r.radius,
+            r.radius / s.r_in,
+            r.wrinkle_number,
+            r.amplitude,
+            r.rms,
+            2.0 * std::f64::consts::PI * r.radius / lam,
+            pat.extent_amplitude,
+            pat.extent_stress.map_or(String::new(), |v| format!("{v:.3}")),
+            pat.extent_theory
+        ));
+    }
+    write_text(&dir.join("wrinkles.csv"), &csv)?;
+    let summary = format!(
+        "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,poisson,nodes,perturbation,iterations,factorizations,converged,grad_max,negative_eigenvalues,lowest_eigenvalue,total_energy,flat_energy,max_rms,max_rms_radius,extent_amplitude,extent_stress,extent_tft,seconds_relax,seconds_check\n\
+         {},{},{},{},{},{},{},{},{},{},{},{},{},{:.3e},{},{},{:.10e},{:.10e},{:.4e},{:.3},{:.3},{},{:.3},{:.1},{:.1}\n",
+        s.r_in, s.r_out, s.bending, s.stretching, s.gamma_in, s.gamma_out, s.substrate, s.poisson,
+        lame.nnode(), a.perturbation, rep.iterations + done, rep.factorizations, rep.converged, rep.grad_max,
+        rep.negative_eigenvalues.map_or(String::new(), |v| v.to_string()),
+        rep.lowest_eigenvalues.first().map_or(String::new(), |v| format!("{v:.4e}")),
+        rep.total_energy, flat_energy, pat.max_rms, pat.max_rms_radius, pat.extent_amplitude,
+        pat.extent_stress.map_or(String::new(), |v| format!("{v:.3}")), pat.extent_theory,
+        rep.seconds[0], rep.seconds[1]
+    );
+    write_text(&dir.join("summary.csv"), &summary)?;
+    let zeta: Vec<f64> = rep.x.chunks(3).map(|p| p[2]).collect();
+    let ur = lame.radial_displacement(&rep.x);
+    vtk::VtuWriter::from_coordinates(&lame.rest(), &lame.mesh.triangles)
+        .point_scalar("zeta", &zeta)
+        .point_scalar("radial_displacement", &ur)
+        .write(&dir.join("state.vtu"))?;
+    let view = (1.6 * pat.extent_theory.max(pat.extent_amplitude)).min(s.r_out);
+    plot::top_view(&dir.join("zeta_top.png"), lame, &zeta, view)?;
+    let k = pat
+        .rings
+        .iter()
+        .max_by(|x, y| x.rms.total_cmp(&y.rms))
+        .map(|r| lame.ring_near(r.radius))
+        .unwrap_or(0);
+    let spec = pattern::ring_spectrum(lame, &rep.x, k, 0.5);
+    plot::profile(&dir.join("profile.png"), lame, k, &spec)?;
+    progress.note(&format!("wrote {}", dir.display()));
+    Ok(())
+}
