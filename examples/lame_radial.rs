@@ -1,0 +1,28 @@
+//! The 1-D radial reference (`dsm::scenes::lame::radial`) for the rows of
+//! thesis Table 4.1: critical wrinkle number and load factor, CSV on stdout,
+//! with the hinge model's effective bending Poisson ratio (−1/3) and with the
+//! material's (0.3).
+//!
+//!     cargo run --release --example lame_radial
+use dsm::scenes::lame::{radial::RadialProblem, LameScene};
+
+fn main() -> dsm::Result<()> {
+    println!("gamma_in,substrate,radial_m,radial_load_factor,radial_m_nu0.3,radial_load_factor_nu0.3");
+    for (g, k) in [(2.84, 0.1), (2.56, 0.01), (2.5, 0.001), (2.5, 0.0001)] {
+        let s = LameScene {
+            gamma_in: g,
+            substrate: k,
+            ..LameScene::default()
+        };
+        let mut out = format!("{g},{k}");
+        for nu in [s.bending_model.effective_poisson(s.poisson), s.poisson] {
+            let r = RadialProblem::new(s.bending, nu, s.substrate, s.lame()).scan(2, 300, 8)?;
+            match r {
+                Some(r) => out.push_str(&format!(",{},{:.6}", r.wrinkle_number, r.critical_load_factor)),
+                None => out.push_str(",0,inf"),
+            }
+        }
+        println!("{out}");
+    }
+    Ok(())
+}

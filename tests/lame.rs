@@ -1,0 +1,395 @@
+//! The Lamé setup (thesis Chapter 4): substrate term, edge loads, graded
+//! annulus, flat state against the exact Lamé solution, wrinkle counter,
+//! buckling analysis against the independent 1-D radial eigenproblem, and a
+//! small relaxation.
+//!
+//! References: finite differences and `num-dual` (substrate, loads), the
+//! closed-form finite-annulus Lamé solution derived in
+//! `dsm::scenes::lame::theory` (flat state), synthetic `cos(mθ)` and
+//! two-peak fields with known indices (eqs. 4.34–4.38), and the 1-D
+//! Hermite-element eigenproblem of one Fourier mode (`lame::radial`).
+
+use dsm::mesh::{annulus_graded, quality, rectangle_irregular, GradedAnnulus};
+use dsm::progress::Silent;
+use dsm::scenes::lame::radial::RadialProblem;
+use dsm::scenes::lame::spectrum::{amplitudes, dominant, two_peaks};
+use dsm::scenes::lame::theory::{thesis_eq_4_8, thesis_eqs_4_5_to_4_7, LameSolution};
+use dsm::scenes::lame::{buckling, relax, Lame, LameScene};
+use dsm::shell::substrate::{AreaWeight, SubstrateTerm};
+use dsm::solve::Objective;
+use dsm::{HessianMethod, Term};
+
+fn small_sheet() -> (Vec<f64>, Vec<[usize; 3]>, Vec<f64>) {
+    let mesh = rectangle_irregular(4, 3, 2.0, 1.5, 0.2, 7);
+    let rest = mesh.coordinates();
+    let mut x = rest.clone();
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 0.1 * ((i as f64 * 0.731).sin() + 0.3 * (i as f64 * 1.37).cos());
+    }
+    (rest, mesh.triangles, x)
+}
+
+fn local(term: &SubstrateTerm, e: usize, x: &[f64]) -> Vec<f64> {
+    term.nodes(e)
+        .iter()
+        .flat_map(|&n| x[3 * n..3 * n + 3].to_vec())
+        .collect()
+}
+
+#[test]
+fn substrate_gradient_and_hessian_match_dual_and_differences() {
+    let (rest, tris, x) = small_sheet();
+    for weight in [AreaWeight::Lumped, AreaWeight::Consistent] {
+        let term = SubstrateTerm::new(&rest, &tris, 0.37, 0.05, weight).unwrap();
+        let k = 3 * term.nodes_per_element();
+        for e in 0..term.len() {
+            let xl = local(&term, e, &x);
+            let (mut g, mut h) = (vec![0.0; k], vec![0.0; k * k]);
+            let en = term.energy_gradient_hessian(e, &x, HessianMethod::Fastest, &mut g, &mut h);
+            assert!((en - term.energy(e, &x)).abs() <= 1e-15 * en.abs().max(1e-300));
+            // num-dual reference on the generic energy
+            let v = nalgebra::DVector::from_vec(xl.clone());
+            let (ed, gd, hd) = num_dual::hessian(
+                |y: nalgebra::DVector<num_dual::HyperDualVec<f64, f64, nalgebra::Dyn, nalgebra::Dyn>>| {
+                    term.energy_generic(e, y.as_slice())
+                },
+                &v,
+            );
+            assert!((ed - en).abs() <= 1e-14 * en.abs().max(1e-14));
+            for a in 0..k {
+                assert!((gd[a] - g[a]).abs() <= 1e-13 * (1.0 + g[a].abs()), "{weight:?} g");
+                for b in 0..k {
+                    assert!((hd[(a, b)] - h[a + b * k]).abs() <= 1e-13, "{weight:?} h");
+                }
+            }
+            // central differences of energy (gradient) and gradient (Hessian), step 1e-6
+            let step = 1e-6;
+            for a in 0..k {
+                let node = term.nodes(e)[a / 3];
+                let i = 3 * node + a % 3;
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[i] += step;
+                xm[i] -= step;
+                let fd = (term.energy(e, &xp) - term.energy(e, &xm)) / (2.0 * step);
+                assert!((fd - g[a]).abs() <= 1e-8, "{weight:?} FD gradient {fd} vs {}", g[a]);
+                let (mut gp, mut gm) = (vec![0.0; k], vec![0.0; k]);
+                term.energy_gradient(e, &xp, &mut gp);
+                term.energy_gradient(e, &xm, &mut gm);
+                for b in 0..k {
+                    let fdh = (gp[b] - gm[b]) / (2.0 * step);
+                    assert!((fdh - h[b + a * k]).abs() <= 1e-7, "{weight:?} FD Hessian");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn substrate_integrates_constant_and_linear_fields() {
+    let (rest, tris, _) = small_sheet();
+    let area = 2.0 * 1.5;
+    let total = |term: &SubstrateTerm, x: &[f64]| (0..term.len()).map(|e| term.energy(e, x)).sum::<f64>();
+    // ζ = c: both weights give ½ K A c² exactly
+    for weight in [AreaWeight::Lumped, AreaWeight::Consistent] {
+        let term = SubstrateTerm::new(&rest, &tris, 2.0, 0.0, weight).unwrap();
+        assert!((term.total_area() - area).abs() < 1e-12);
+        let mut x = rest.clone();
+        (0..x.len() / 3).for_each(|i| x[3 * i + 2] = 0.3);
+        assert!((total(&term, &x) - 0.5 * 2.0 * area * 0.09).abs() < 1e-12);
+    }
+    // ζ = x + y: the consistent weight is the exact ∫ζ² of the linear field
+    let term = SubstrateTerm::new(&rest, &tris, 2.0, 0.0, AreaWeight::Consistent).unwrap();
+    let mut x = rest.clone();
+    (0..x.len() / 3).for_each(|i| x[3 * i + 2] = x[3 * i] + x[3 * i + 1]);
+    // ∫₀^a ∫₀^b (x + y)² dy dx
+    let (a, b) = (2.0f64, 1.5f64);
+    let exact = a.powi(3) * b / 3.0 + a * a * b * b / 2.0 + a * b.powi(3) / 3.0;
+    assert!((total(&term, &x) - 0.5 * 2.0 * exact).abs() < 1e-10 * exact);
+    assert!(SubstrateTerm::new(&rest, &tris, -1.0, 0.0, AreaWeight::Lumped).is_err());
+    assert!(SubstrateTerm::new(&rest, &tris, f64::NAN, 0.0, AreaWeight::Lumped).is_err());
+}
+
+fn coarse_scene() -> LameScene {
+    let mut s = LameScene {
+        r_in: 10.0,
+        r_out: 40.0,
+        bending: 0.05,
+        gamma_in: 4.0,
+        substrate: 0.1,
+        ..LameScene::default()
+    };
+    s.mesh.h_inner = 0.7;
+    s
+}
+
+#[test]
+fn graded_annulus_is_near_equilateral_with_axis_nodes_on_the_outer_ring() {
+    let spec = GradedAnnulus {
+        r_inner: 10.0,
+        r_outer: 60.0,
+        h_inner: 0.6,
+        r_fine: 20.0,
+        growth: 0.15,
+        h_max: 4.0,
+    };
+    let (mesh, rings) = annulus_graded(&spec).unwrap();
+    let q = quality(&mesh);
+    assert!(q.min_angle > 30.0 && q.max_angle < 110.0, "{q:?}");
+    assert_eq!(rings[0].radius, 10.0);
+    let outer = rings[rings.len() - 1];
+    assert!((outer.radius - 60.0).abs() < 1e-12);
+    assert_eq!(outer.count % 4, 0);
+    assert_eq!(outer.shift, 0.0);
+    for ring in &rings {
+        for (i, n) in ring.nodes().enumerate() {
+            let p = mesh.points[n];
+            assert!((p[0].hypot(p[1]) - ring.radius).abs() < 1e-9);
+            let a = ring.azimuth(i);
+            assert!((p[0] - ring.radius * a.cos()).abs() < 1e-9);
+        }
+    }
+    // spacing follows the size function: ring gaps ≈ (√3/2) h(r) in the fine zone
+    let gap = rings[1].radius - rings[0].radius;
+    assert!((gap - 0.5 * 3f64.sqrt() * 0.6).abs() < 1e-9);
+    assert!(annulus_graded(&GradedAnnulus { h_inner: 0.0, ..spec }).is_err());
+}
+
+#[test]
+fn edge_loads_are_balanced_and_the_scene_gradient_is_exact() {
+    let mut s = coarse_scene();
+    s.r_out = 20.0;
+    s.mesh.h_inner = 1.5;
+    let lame = Lame::build(&s).unwrap();
+    let (mut fx, mut fy, mut mz, mut inner) = (0.0, 0.0, 0.0, 0.0);
+    for (i, p) in lame.mesh.points.iter().enumerate() {
+        let f = &lame.load[3 * i..3 * i + 3];
+        fx += f[0];
+        fy += f[1];
+        mz += p[0] * f[1] - p[1] * f[0];
+        if p[0].hypot(p[1]) < s.r_in + 1e-9 {
+            inner += (f[0] * p[0] + f[1] * p[1]) / s.r_in;
+        }
+    }
+    assert!(fx.abs() < 1e-12 && fy.abs() < 1e-12 && mz.abs() < 1e-10, "{fx} {fy} {mz}");
+    // total inward force on the inner edge: γ_in × perimeter of the polygon (≈ 2π R_in)
+    let n0 = lame.rings[0].count as f64;
+    let perimeter = 2.0 * n0 * s.r_in * (std::f64::consts::PI / n0).sin();
+    assert!((inner + s.gamma_in * perimeter).abs() < 1e-10);
+    // gradient of the whole scene (elastic + dead loads) against central differences
+    let p = &lame.problem;
+    let mut y = p.reference_free();
+    for (k, v) in y.iter_mut().enumerate() {
+        *v += 0.01 * ((k as f64) * 0.37).sin();
+    }
+    let mut g = vec![0.0; y.len()];
+    p.value_gradient(&y, &mut g).unwrap();
+    let step = 1e-6;
+    for k in (0..y.len()).step_by(97) {
+        let (mut yp, mut ym) = (y.clone(), y.clone());
+        yp[k] += step;
+        ym[k] -= step;
+        let fd = (p.value(&yp).unwrap() - p.value(&ym).unwrap()) / (2.0 * step);
+        assert!((fd - g[k]).abs() < 1e-6 * (1.0 + g[k].abs()), "dof {k}: {fd} vs {}", g[k]);
+    }
+    // Hessian columns against differences of the gradient (loads add none)
+    let h = p.hessian_free(&y).unwrap().to_dense();
+    for k in (0..y.len()).step_by(211) {
+        let (mut yp, mut ym) = (y.clone(), y.clone());
+        yp[k] += step;
+        ym[k] -= step;
+        let (mut gp, mut gm) = (vec![0.0; y.len()], vec![0.0; y.len()]);
+        p.value_gradient(&yp, &mut gp).unwrap();
+        p.value_gradient(&ym, &mut gm).unwrap();
+        let scale = (0..y.len()).map(|i| h[(i, k)].abs()).fold(0.0, f64::max);
+        for i in 0..y.len() {
+            let fd = (gp[i] - gm[i]) / (2.0 * step);
+            assert!((fd - h[(i, k)]).abs() < 1e-6 * scale, "H[{i},{k}]");
+        }
+    }
+}
+
+#[test]
+fn flat_state_below_threshold_matches_the_finite_annulus_lame_solution() {
+    let mut s = coarse_scene();
+    s.gamma_in = 1.5; // τ = 1.5 < 2: no hoop compression
+    s.mesh.h_inner = 0.8;
+    let lame = Lame::build(&s).unwrap();
+    let flat = lame.flat_state(&Silent).unwrap();
+    let c = lame.lame_check(&flat);
+    assert!(c.u_r_error < 5e-3, "{c:?}");
+    assert!(c.sigma_rr_error < 0.05 && c.sigma_tt_error < 0.05, "{c:?}");
+    assert!((c.energy - c.energy_exact).abs() < 2e-3 * c.energy_exact.abs(), "{c:?}");
+    // and it is stable at the actual load (τ < 2)
+    let rep = buckling::analyse(
+        &lame,
+        &flat,
+        &buckling::BucklingOptions {
+            max_factor: 50.0,
+            check_at_critical: false,
+            ..Default::default()
+        },
+        &Silent,
+    )
+    .unwrap();
+    assert!(rep.modes_at_load[0].eigenvalue > 0.0);
+}
+
+#[test]
+fn finite_annulus_solution_reduces_to_the_thesis_formulas() {
+    // R_out → ∞, ν = 0: eqs. 4.5–4.7; eq. 4.8 is the finite-annulus energy to O(R_in²/R_out²)
+    let (r_in, g, tau, y) = (50.0, 2.84, 2.84, 1000.0);
+    let sol = |r_out: f64, nu: f64| LameSolution {
+        r_in,
+        r_out,
+        gamma_in: g,
+        gamma_out: g / tau,
+        stretching: y,
+        poisson: nu,
+    };
+    let far = sol(5e5, 0.0);
+    for r in [50.0, 60.0, 80.0, 200.0] {
+        let (srr, stt, u) = thesis_eqs_4_5_to_4_7(r, r_in, g, tau, y);
+        assert!((far.sigma_rr(r) - srr).abs() < 1e-6 * g);
+        assert!((far.sigma_tt(r) - stt).abs() < 1e-6 * g);
+        assert!((far.u_r(r) - u).abs() < 1e-6 * u.abs());
+    }
+    for r_out in [500.0, 2000.0] {
+        let e = sol(r_out, 0.0).total_energy();
+        let e48 = thesis_eq_4_8(r_in, r_out, g, tau, y);
+        // relative difference of the R_in²-order part only
+        let core = std::f64::consts::PI * r_in * r_in * g * g / y;
+        assert!((e - e48).abs() < 3.0 * core * (r_in / r_out).powi(2), "{e} vs {e48}");
+    }
+    // boundary conditions and the compression zone of the finite annulus
+    let s = sol(500.0, 0.3);
+    assert!((s.sigma_rr(50.0) - g).abs() < 1e-12 && (s.sigma_rr(500.0) - g / tau).abs() < 1e-12);
+    let l = s.compression_radius().unwrap();
+    assert!(s.sigma_tt(l).abs() < 1e-12 && (l - (tau - 1.0).sqrt() * r_in).abs() < 0.01 * l);
+}
+
+#[test]
+fn wrinkle_counter_reads_cosines_and_two_peak_fields() {
+    let n = 512;
+    let th = |j: usize| 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+    for m in [3usize, 22, 41, 200] {
+        let z: Vec<f64> = (0..n).map(|j| 0.7 * (m as f64 * th(j) + 0.3).cos() + 0.1).collect();
+        let a = amplitudes(&z);
+        let p = dominant(&a, 1).unwrap();
+        assert_eq!(p.k, m);
+        assert!((p.amplitude - 0.7).abs() < 1e-12 && (a[0] - 0.1).abs() < 1e-12);
+    }
+    // eq. 4.34: carrier 2πr/λ = 73.5 (so the peaks are integers), modulation πr/l∥ = 18.5
+    let z: Vec<f64> = (0..n).map(|j| (73.5 * th(j)).cos() * (18.5 * th(j)).cos()).collect();
+    let a = amplitudes(&z);
+    let t = two_peaks(&a, 1, 0.5).unwrap();
+    assert_eq!((t.k1, t.k2), (55, 92)); // the thesis's Fig. 4.10C peaks
+    assert!((t.l_par_over_lambda - 147.0 / 74.0).abs() < 1e-12); // eq. 4.38: ≈ 2.0
+    let r = 30.0;
+    let lambda = 2.0 * std::f64::consts::PI * r / 73.5;
+    let l_par = std::f64::consts::PI * r / 18.5;
+    assert!((t.wavelength(r) - lambda).abs() < 1e-12 && (t.l_par(r) - l_par).abs() < 1e-12);
+    // a single cosine has no second strong peak
+    let z: Vec<f64> = (0..n).map(|j| (40.0 * th(j)).cos()).collect();
+    assert!(two_peaks(&amplitudes(&z), 1, 0.5).is_none());
+}
+
+#[test]
+fn coarse_buckling_matches_the_radial_eigenproblem() {
+    let s = coarse_scene();
+    let lame = Lame::build(&s).unwrap();
+    let flat = lame.flat_state(&Silent).unwrap();
+    let rep = buckling::analyse(
+        &lame,
+        &flat,
+        &buckling::BucklingOptions::default(),
+        &Silent,
+    )
+    .unwrap();
+    let lc = rep.critical_load_factor.unwrap();
+    let m = rep.critical_mode.as_ref().unwrap().wrinkle_number;
+    let nu = s.bending_model.effective_poisson(s.poisson);
+    let radial = RadialProblem::new(s.bending, nu, s.substrate, s.lame())
+        .scan(2, 100, 6)
+        .unwrap()
+        .unwrap();
+    assert!(
+        m.abs_diff(radial.wrinkle_number) <= 2,
+        "3-D m = {m}, 1-D m = {}",
+        radial.wrinkle_number
+    );
+    assert!((lc - radial.critical_load_factor).abs() < 0.05 * lc, "{lc} vs {}", radial.critical_load_factor);
+    // the prestress is linear in the load to O(γ/Y)
+    assert!(rep.check_at_critical.unwrap().abs() < 0.02);
+    // above threshold the flat state is unstable at the actual load
+    assert!(lc < 1.0 && rep.modes_at_load[0].eigenvalue < 0.0);
+}
+
+#[test]
+fn radial_reference_converges_with_its_grid() {
+    let s = LameScene::default();
+    let p = RadialProblem::new(s.bending, 0.3, s.substrate, s.lame());
+    let fine = RadialProblem { elements: 320, first: 0.5 * p.first, ..p };
+    for m in [35, 40, 45] {
+        let (a, b) = (
+            p.critical_load_factor(m).unwrap().unwrap(),
+            fine.critical_load_factor(m).unwrap().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-4 * b, "m = {m}: {a} vs {b}");
+    }
+}
+
+#[test]
+fn relaxation_reaches_a_wrinkled_minimum_below_the_flat_energy() {
+    let mut s = coarse_scene();
+    s.r_out = 25.0;
+    s.mesh.h_inner = 0.9;
+    s.mesh.fine_factor = 1.1;
+    let lame = Lame::build(&s).unwrap();
+    let flat = lame.flat_state(&Silent).unwrap();
+    let opt = relax::RelaxOptions {
+        checkpoint_every: 0,
+        ..Default::default()
+    };
+    let mut calls = 0;
+    let rep = relax::relax(
+        &lame,
+        &relax::perturbed(&flat.x, &opt),
+        &opt,
+        &Silent,
+        &mut |_, _| {
+            calls += 1;
+            Ok(())
+        },
+    )
+    .unwrap();
+    assert!(rep.converged && rep.negative_eigenvalues == Some(0), "{:?}", rep.lowest_eigenvalues);
+    assert!(rep.total_energy < flat.total_energy - 1e-6 * flat.total_energy.abs());
+    assert_eq!(calls, 1);
+    let pat = dsm::scenes::lame::pattern::analyse(&lame, &rep.x, &Default::default());
+    assert!(pat.max_rms > 1e-3 && pat.rings[0].wrinkle_number >= 8);
+}
+
+#[test]
+fn scene_descriptions_are_validated_by_key() {
+    let e = LameScene {
+        substrate: 0.0,
+        ..LameScene::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.message.contains("`substrate`"), "{}", e.message);
+    let e = LameScene {
+        r_out: 40.0,
+        ..LameScene::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.message.contains("`r_out`"));
+    let e = dsm::scenes::from_toml_str::<LameScene>("gamma_in = 3\nwrinkles = 4\n", "t")
+        .unwrap_err();
+    assert!(e.message.contains("wrinkles"));
+    let s: LameScene =
+        dsm::scenes::from_toml_str("gamma_in = 3.0\n[mesh]\nh_inner = 1.2\n", "t").unwrap();
+    assert_eq!((s.gamma_in, s.mesh.h_inner, s.r_in), (3.0, 1.2, 50.0));
+    assert!(s.validate().is_ok());
+}
