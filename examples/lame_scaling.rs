@@ -40,13 +40,34 @@ fn main() -> dsm::Result<()> {
         ..LameScene::default()
     };
     for k in [1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0] {
-        row("substrate", &LameScene { substrate: k, ..base.clone() })?;
+        row(
+            "substrate",
+            &LameScene {
+                substrate: k,
+                ..base.clone()
+            },
+        )?;
     }
     for r_in in [25.0, 50.0, 100.0] {
-        row("substrate_r", &LameScene { r_in, r_out: 10.0 * r_in, substrate: 0.1, ..base.clone() })?;
+        row(
+            "substrate_r",
+            &LameScene {
+                r_in,
+                r_out: 10.0 * r_in,
+                substrate: 0.1,
+                ..base.clone()
+            },
+        )?;
     }
     for b in [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0] {
-        row("tension", &LameScene { bending: b, substrate: 1e-6, ..base.clone() })?;
+        row(
+            "tension",
+            &LameScene {
+                bending: b,
+                substrate: 1e-6,
+                ..base.clone()
+            },
+        )?;
     }
     Ok(())
 }

@@ -139,7 +139,8 @@ impl SubstrateTerm {
             AreaWeight::Lumped => z[0].clone() * z[0].clone() * (0.5 * k),
             AreaWeight::Consistent => {
                 let s = z[0].clone() + z[1].clone() + z[2].clone();
-                let q = s.clone() * s + z[0].clone() * z[0].clone()
+                let q = s.clone() * s
+                    + z[0].clone() * z[0].clone()
                     + z[1].clone() * z[1].clone()
                     + z[2].clone() * z[2].clone();
                 q * (0.5 * k / 12.0)

@@ -76,7 +76,10 @@ pub struct LameArgs {
     /// Seed of the random perturbation.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Newton iteration limit of --relax.
+    /// Relaxation method: newton (shifted Newton, default) or fire (for comparison).
+    #[arg(long, default_value = "newton")]
+    method: String,
+    /// Newton iteration limit of --relax (FIRE: steps).
     #[arg(long, default_value_t = 400)]
     max_iterations: usize,
     /// Continue --relax from DIR/checkpoint.txt (written every 10 iterations).
@@ -173,7 +176,9 @@ fn scene(a: &LameArgs) -> Result<LameScene> {
 /// Runs `dsm lame`.
 pub fn run(a: LameArgs) -> Result<()> {
     if !a.buckling && !a.relax {
-        return Err(DsmError::invalid("dsm lame: give --buckling and/or --relax"));
+        return Err(DsmError::invalid(
+            "dsm lame: give --buckling and/or --relax",
+        ));
     }
     if a.relax && a.out.is_none() {
         return Err(DsmError::invalid("dsm lame --relax needs --out DIR"));
@@ -224,7 +229,16 @@ pub fn run(a: LameArgs) -> Result<()> {
         writeln!(
             out,
             "{},{},{},{},{},{},{},{},{},{}",
-            s.r_in, s.r_out, s.bending, s.stretching, s.gamma_in, s.gamma_out, s.substrate, rep.nodes, lc, m
+            s.r_in,
+            s.r_out,
+            s.bending,
+            s.stretching,
+            s.gamma_in,
+            s.gamma_out,
+            s.substrate,
+            rep.nodes,
+            lc,
+            m
         )
         .map_err(w)?;
     }
@@ -251,8 +265,16 @@ fn write_checkpoint(path: &Path, iteration: usize, x: &[f64]) -> Result<()> {
 fn read_checkpoint(path: &Path, nnode: usize) -> Result<(usize, Vec<f64>)> {
     let text = read_text(path)?;
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let bad = || DsmError::invalid(format!("{}: not a checkpoint of this scene", path.display()));
-    let it: usize = lines.next().and_then(|l| l.trim().parse().ok()).ok_or_else(bad)?;
+    let bad = || {
+        DsmError::invalid(format!(
+            "{}: not a checkpoint of this scene",
+            path.display()
+        ))
+    };
+    let it: usize = lines
+        .next()
+        .and_then(|l| l.trim().parse().ok())
+        .ok_or_else(bad)?;
     let x: Vec<f64> = lines
         .flat_map(|l| l.split_whitespace().map(|v| v.parse::<f64>()))
         .collect::<std::result::Result<_, _>>()
@@ -284,6 +306,15 @@ fn run_relax(
         },
         amplitude: a.amplitude,
         seed: a.seed,
+        method: match a.method.as_str() {
+            "newton" => relax::RelaxMethod::Newton,
+            "fire" => relax::RelaxMethod::Fire,
+            other => {
+                return Err(DsmError::invalid(format!(
+                    "--method must be newton or fire (got {other})"
+                )))
+            }
+        },
         max_iterations: a.max_iterations,
         ..Default::default()
     };
@@ -327,7 +358,8 @@ fn run_relax(
             r.rms,
             2.0 * std::f64::consts::PI * r.radius / lam,
             pat.extent_amplitude,
-            pat.extent_stress.map_or(String::new(), |v| format!("{v:.3}")),
+            pat.extent_stress
+                .map_or(String::new(), |v| format!("{v:.3}")),
             pat.extent_theory
         ));
     }

@@ -174,7 +174,9 @@ impl Pencil {
                 ri[cp[j]..cp[j + 1]]
                     .binary_search(&j)
                     .map(|k| cp[j] + k)
-                    .map_err(|_| DsmError::new(Status::Internal, "z block without a diagonal entry"))
+                    .map_err(|_| {
+                        DsmError::new(Status::Internal, "z block without a diagonal entry")
+                    })
             })
             .collect::<Result<Vec<_>>>()?;
         let sum = SparseColMat::new(sym, vec![0.0; parts.len()]);
@@ -211,9 +213,10 @@ impl Pencil {
                 })?,
             );
         }
-        let sym = self.symbolic.clone().ok_or_else(|| {
-            DsmError::new(Status::Internal, "symbolic factorisation missing")
-        })?;
+        let sym = self
+            .symbolic
+            .clone()
+            .ok_or_else(|| DsmError::new(Status::Internal, "symbolic factorisation missing"))?;
         self.factorizations += 1;
         Ok(Llt::try_new_with_symbolic(sym, self.sum.as_ref(), Side::Lower).is_ok())
     }
@@ -334,7 +337,9 @@ fn lowest(
                 if hi > 1e8 * dmax {
                     return Err(DsmError::new(
                         Status::NumericalFailure,
-                        format!("no positive-definite shift of the z block at load factor {lambda}"),
+                        format!(
+                            "no positive-definite shift of the z block at load factor {lambda}"
+                        ),
                     ));
                 }
             }
@@ -399,18 +404,17 @@ pub fn analyse(
         .collect();
     progress.finish();
 
-    progress.start("buckling: critical load factor", Some(opt.max_solves as u64));
+    progress.start(
+        "buckling: critical load factor",
+        Some(opt.max_solves as u64),
+    );
     let mut history = vec![(1.0, at_load[0].value)];
     let mut lambda = 1.0;
     let mut mode = at_load[0].clone();
     let mut critical = None;
     for solve in 0..opt.max_solves {
         let (qa, qg) = pencil.split_quadratic(&mode.vector);
-        let next = if qg < 0.0 {
-            -qa / qg
-        } else {
-            2.0 * lambda
-        };
+        let next = if qg < 0.0 { -qa / qg } else { 2.0 * lambda };
         if !next.is_finite() || next > opt.max_factor {
             break;
         }

@@ -197,7 +197,11 @@ impl LameScene {
             return Err(bad_value("poisson", "in (-1, 0.5)", self.poisson));
         }
         if !(self.mesh.growth.is_finite() && self.mesh.growth >= 0.0) {
-            return Err(bad_value("mesh.growth", "finite and >= 0", self.mesh.growth));
+            return Err(bad_value(
+                "mesh.growth",
+                "finite and >= 0",
+                self.mesh.growth,
+            ));
         }
         if self.mesh.h_inner > 0.25 * self.r_in {
             return Err(bad_value(
@@ -527,7 +531,9 @@ impl Lame {
             .triangles
             .iter()
             .map(|t| {
-                let p = |v: &[f64], i: usize| nalgebra::Vector3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+                let p = |v: &[f64], i: usize| {
+                    nalgebra::Vector3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2])
+                };
                 let (a, b, d) = (p(&rest, t[0]), p(&rest, t[1]), p(&rest, t[2]));
                 let dm = nalgebra::Matrix2::new(b.x - a.x, d.x - a.x, b.y - a.y, d.y - a.y);
                 let (xa, xb, xd) = (p(x, t[0]), p(x, t[1]), p(x, t[2]));

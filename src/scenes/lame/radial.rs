@@ -44,6 +44,11 @@ pub struct RadialProblem {
     pub elements: usize,
     /// Size of the first (innermost) element; sizes grow geometrically to `r_out`.
     pub first: f64,
+    /// A prestress held fixed (not scaled by `λ`): its geometric stiffness is
+    /// added to `A`. `None` (the default) scales all loads together; e.g. the
+    /// outer-tension-only state with `lame` the inner-tension-only one scales
+    /// `γ_in` alone at fixed `γ_out`.
+    pub base: Option<LameSolution>,
 }
 
 impl RadialProblem {
@@ -56,6 +61,7 @@ impl RadialProblem {
             lame,
             elements: 160,
             first: 0.002 * (lame.r_out - lame.r_in),
+            base: None,
         }
     }
 
@@ -146,12 +152,16 @@ impl RadialProblem {
                 let vtt: [f64; 4] = std::array::from_fn(|i| n1[i] / r - mf * mf * n[i] / (r * r));
                 let vrt: [f64; 4] = std::array::from_fn(|i| mf * (n1[i] / r - n[i] / (r * r)));
                 let (srr, stt) = (self.lame.sigma_rr(r), self.lame.sigma_tt(r));
+                let (brr, btt) = self
+                    .base
+                    .map_or((0.0, 0.0), |b| (b.sigma_rr(r), b.sigma_tt(r)));
                 for i in 0..4 {
                     for j in 0..4 {
                         let bend = (1.0 - nu)
                             * (vrr[i] * vrr[j] + vtt[i] * vtt[j] + 2.0 * vrt[i] * vrt[j])
                             + nu * (vrr[i] + vtt[i]) * (vrr[j] + vtt[j]);
-                        a[(dofs[i], dofs[j])] += w * (d * bend + k * n[i] * n[j]);
+                        let base = brr * n1[i] * n1[j] + btt * mf * mf * n[i] * n[j] / (r * r);
+                        a[(dofs[i], dofs[j])] += w * (d * bend + k * n[i] * n[j] + base);
                         g[(dofs[i], dofs[j])] +=
                             w * (srr * n1[i] * n1[j] + stt * mf * mf * n[i] * n[j] / (r * r));
                     }
@@ -209,12 +219,7 @@ impl RadialProblem {
     /// with `m_c` minimising `λ_c(m)`; stops `patience` values of `m` after the
     /// running minimum (`λ_c(m)` is unimodal in practice) or at `m_max`.
     /// `None` when no `m` in range buckles.
-    pub fn scan(
-        &self,
-        m_min: usize,
-        m_max: usize,
-        patience: usize,
-    ) -> Result<Option<RadialScan>> {
+    pub fn scan(&self, m_min: usize, m_max: usize, patience: usize) -> Result<Option<RadialScan>> {
         let mut curve = Vec::new();
         let mut best: Option<(usize, f64)> = None;
         for m in m_min.max(1)..=m_max {

@@ -158,14 +158,20 @@ struct Factorizer {
 }
 
 impl Factorizer {
-    fn factor(&mut self, h: &SparseColMat<usize, f64>, tau: f64) -> Result<Option<Llt<usize, f64>>> {
+    fn factor(
+        &mut self,
+        h: &SparseColMat<usize, f64>,
+        tau: f64,
+    ) -> Result<Option<Llt<usize, f64>>> {
         if self.symbolic.is_none() {
-            self.symbolic = Some(SymbolicLlt::try_new(h.symbolic(), Side::Lower).map_err(|e| {
-                DsmError::new(
-                    Status::NumericalFailure,
-                    format!("symbolic Cholesky failed: {e:?}"),
-                )
-            })?);
+            self.symbolic = Some(
+                SymbolicLlt::try_new(h.symbolic(), Side::Lower).map_err(|e| {
+                    DsmError::new(
+                        Status::NumericalFailure,
+                        format!("symbolic Cholesky failed: {e:?}"),
+                    )
+                })?,
+            );
         }
         let mut m = h.clone();
         if tau != 0.0 {
@@ -181,9 +187,10 @@ impl Factorizer {
             }
         }
         self.count += 1;
-        let sym = self.symbolic.clone().ok_or_else(|| {
-            DsmError::new(Status::Internal, "symbolic factorisation missing")
-        })?;
+        let sym = self
+            .symbolic
+            .clone()
+            .ok_or_else(|| DsmError::new(Status::Internal, "symbolic factorisation missing"))?;
         Ok(Llt::try_new_with_symbolic(sym, m.as_ref(), Side::Lower).ok())
     }
 }
@@ -352,7 +359,16 @@ fn newton_loop(
             ));
         }
         let alpha_max = (opt.max_step / norms(&dir).0.max(1e-300)).min(1e20);
-        let ls = strong_wolfe(&mut c, y, f, d0, &dir, 1.0f64.min(alpha_max), alpha_max, &wolfe)?;
+        let ls = strong_wolfe(
+            &mut c,
+            y,
+            f,
+            d0,
+            &dir,
+            1.0f64.min(alpha_max),
+            alpha_max,
+            &wolfe,
+        )?;
         *iterations += 1;
         let Some(out) = ls else {
             // rounding limit: report where we are
@@ -365,7 +381,10 @@ fn newton_loop(
         history.push((*iterations, f + offset, gm, tau));
         progress.update(
             *iterations as u64,
-            &format!("E = {:.10e}, max|g| = {gm:.2e}, shift {tau:.1e}", f + offset),
+            &format!(
+                "E = {:.10e}, max|g| = {gm:.2e}, shift {tau:.1e}",
+                f + offset
+            ),
         );
         if opt.checkpoint_every > 0 && *iterations % opt.checkpoint_every == 0 {
             checkpoint(*iterations, &p.expand(y)?)?;

@@ -50,8 +50,7 @@ pub struct LameSolution {
 impl LameSolution {
     /// `(a, b)` of `σ_rr = a + b/r²`, `σ_θθ = a − b/r²`.
     pub fn coefficients(&self) -> (f64, f64) {
-        let b = (self.gamma_in - self.gamma_out)
-            / (self.r_in.powi(-2) - self.r_out.powi(-2));
+        let b = (self.gamma_in - self.gamma_out) / (self.r_in.powi(-2) - self.r_out.powi(-2));
         (self.gamma_out - b / (self.r_out * self.r_out), b)
     }
     /// Radial stress `σ_rr(r)` (force per length).
@@ -118,7 +117,13 @@ pub fn substrate_wavelength(bending: f64, substrate: f64) -> f64 {
 }
 
 /// Dimensionless groups of eqs. 4.2–4.4: `(τ, ε⁻¹, B_o)`.
-pub fn groups(r_in: f64, bending: f64, gamma_in: f64, gamma_out: f64, substrate: f64) -> (f64, f64, f64) {
+pub fn groups(
+    r_in: f64,
+    bending: f64,
+    gamma_in: f64,
+    gamma_out: f64,
+    substrate: f64,
+) -> (f64, f64, f64) {
     (
         gamma_in / gamma_out,
         gamma_in * r_in * r_in / bending,

@@ -76,7 +76,11 @@ pub fn profile(path: &Path, lame: &Lame, k: usize, spec: &RingSpectrum) -> Resul
     root.fill(&WHITE).map_err(err)?;
     let (top, bottom) = root.split_vertically(350);
     let ring = lame.rings[k];
-    let zmax = spec.profile.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    let zmax = spec
+        .profile
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(1e-300);
     let mut c1 = ChartBuilder::on(&top)
         .caption(
             format!(
@@ -91,7 +95,11 @@ pub fn profile(path: &Path, lame: &Lame, k: usize, spec: &RingSpectrum) -> Resul
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..360.0, -1.1 * zmax..1.1 * zmax)
         .map_err(err)?;
-    c1.configure_mesh().x_desc("θ (degrees)").y_desc("ζ").draw().map_err(err)?;
+    c1.configure_mesh()
+        .x_desc("θ (degrees)")
+        .y_desc("ζ")
+        .draw()
+        .map_err(err)?;
     c1.draw_series(LineSeries::new(
         spec.profile
             .iter()
@@ -101,7 +109,12 @@ pub fn profile(path: &Path, lame: &Lame, k: usize, spec: &RingSpectrum) -> Resul
     ))
     .map_err(err)?;
     let kmax = (3 * spec.wrinkle_number).clamp(10, spec.spectrum.len().saturating_sub(1).max(10));
-    let amax = spec.spectrum.iter().skip(1).fold(0.0f64, |m, &v| m.max(v)).max(1e-300);
+    let amax = spec
+        .spectrum
+        .iter()
+        .skip(1)
+        .fold(0.0f64, |m, &v| m.max(v))
+        .max(1e-300);
     let mut c2 = ChartBuilder::on(&bottom)
         .caption(
             match spec.two_peaks {
@@ -118,14 +131,20 @@ pub fn profile(path: &Path, lame: &Lame, k: usize, spec: &RingSpectrum) -> Resul
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..kmax as f64, 0.0..1.1 * amax)
         .map_err(err)?;
-    c2.configure_mesh().x_desc("k (wrinkle number)").y_desc("amplitude").draw().map_err(err)?;
+    c2.configure_mesh()
+        .x_desc("k (wrinkle number)")
+        .y_desc("amplitude")
+        .draw()
+        .map_err(err)?;
     c2.draw_series(
         spec.spectrum
             .iter()
             .enumerate()
             .skip(1)
             .take(kmax)
-            .map(|(k, &a)| Rectangle::new([(k as f64 - 0.4, 0.0), (k as f64 + 0.4, a)], RED.filled())),
+            .map(|(k, &a)| {
+                Rectangle::new([(k as f64 - 0.4, 0.0), (k as f64 + 0.4, a)], RED.filled())
+            }),
     )
     .map_err(err)?;
     root.present().map_err(err)?;
