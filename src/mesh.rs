@@ -687,8 +687,7 @@ pub fn annulus_graded(spec: &GradedAnnulus) -> crate::error::Result<(TriMesh, Ve
     let finite = [s.r_inner, s.r_outer, s.h_inner, s.r_fine, s.growth, s.h_max]
         .iter()
         .all(|v| v.is_finite());
-    if !finite || !(s.r_inner > 0.0 && s.r_outer > s.r_inner && s.h_inner > 0.0 && s.growth >= 0.0)
-    {
+    if !(finite && s.r_inner > 0.0 && s.r_outer > s.r_inner && s.h_inner > 0.0 && s.growth >= 0.0) {
         return Err(crate::error::DsmError::invalid(format!(
             "graded annulus needs 0 < r_inner < r_outer, h_inner > 0, growth >= 0, all finite (got {s:?})"
         )));

@@ -238,9 +238,9 @@ impl Pencil {
     fn mul(&self, v: &[f64], out: &mut [f64]) {
         let sym = self.sum.symbolic();
         out.iter_mut().for_each(|o| *o = 0.0);
-        for j in 0..self.sum.ncols() {
+        for (j, &vj) in v.iter().enumerate().take(self.sum.ncols()) {
             for k in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
-                out[sym.row_idx()[k]] += self.sum.val()[k] * v[j];
+                out[sym.row_idx()[k]] += self.sum.val()[k] * vj;
             }
         }
     }

@@ -24,6 +24,9 @@
 //! most negative eigenvalue of `L⁻¹GL⁻ᵀ`, `A = LLᵀ` (dense; `A` is positive
 //! definite for `K > 0`). The critical wrinkle number minimises `λ_c(m)`.
 
+// `!(a < b)` deliberately treats NaN as failing the test.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use nalgebra::{DMatrix, DVector};
 
 use super::theory::LameSolution;

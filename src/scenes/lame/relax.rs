@@ -34,6 +34,9 @@
 //! With the uniform one, symmetry is broken only by the mesh (rings with
 //! different node counts) and rounding, as in the thesis's ABAQUS runs.
 
+// `!(a < b)` deliberately treats NaN as failing the test.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::time::Instant;
 
 use faer::linalg::solvers::Solve;
@@ -386,7 +389,7 @@ fn newton_loop(
                 f + offset
             ),
         );
-        if opt.checkpoint_every > 0 && *iterations % opt.checkpoint_every == 0 {
+        if opt.checkpoint_every > 0 && iterations.is_multiple_of(opt.checkpoint_every) {
             checkpoint(*iterations, &p.expand(y)?)?;
         }
     }

@@ -19,6 +19,9 @@
 //! `r/λ ∓ r/(2l_∥)`, i.e. divided by 2π (cycles per radian); eq. 4.38, a
 //! ratio, is the same either way.
 
+// `!(a < b)` deliberately treats NaN as failing the test.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::f64::consts::PI;
 
 /// Amplitude spectrum of real samples `ζ(2π j / n)`, `j = 0..n`: `A[k]` for
