@@ -12,6 +12,7 @@
 
 mod cap;
 mod cap_plots;
+mod lame;
 mod progress;
 
 use std::path::{Path, PathBuf};
@@ -116,6 +117,8 @@ enum Command {
         #[arg(long)]
         allow_unknown: bool,
     },
+    /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
+    Lame(lame::LameArgs),
 }
 
 fn main() -> ExitCode {
@@ -132,6 +135,7 @@ fn main() -> ExitCode {
 fn run(cmd: Command) -> Result<()> {
     match cmd {
         Command::Cap(args) => cap::run(&args),
+        Command::Lame(args) => lame::run(args),
         Command::Info {
             mesh,
             allow_unknown,
