@@ -122,12 +122,15 @@ pub fn network_at_rest(mesh: &TriMesh, ks: f64, kb: f64) -> Result<Model> {
 // ---------------------------------------------------------------------------
 
 /// Isotropic thin-shell material and its Seung–Nelson mapping to the legacy
-/// parameters `S` (per bond type) and `B` (per dihedral type).
+/// parameters `S` (per bond type) and `B` (per dihedral type): the same type
+/// as [`crate::shell::Koiter`] (one material, one validation, one set of
+/// formulas), named here for the network builder.
 ///
 /// Units are the caller's: `young` is a 3-D Young's modulus (force / length²),
 /// `thickness` a length; `S` is then force / length and `B` force · length.
 ///
-/// Mapping (checked by `tests/topology_mapping.rs` on equilateral meshes):
+/// Mapping ([`ShellMaterial::legacy_parameters`], checked by
+/// `tests/topology_mapping.rs` on equilateral meshes):
 /// - `S = E t`, the 2-D Young's modulus. With `ks = S sqrt(3)/4` a triangular
 ///   network of equal springs has exactly that 2-D Young's modulus and a
 ///   Poisson's ratio fixed by the lattice at `1/3`: **a network cannot
@@ -137,54 +140,7 @@ pub fn network_at_rest(mesh: &TriMesh, ks: f64, kb: f64) -> Result<Model> {
 ///   equilateral mesh) the network's bending rigidity for a mesh inscribed in a
 ///   cylinder is `sqrt(3) kb / 2 = B` (Seung & Nelson 1988); the test bends
 ///   equilateral meshes of two lattice orientations and checks `D / (2 R²)`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ShellMaterial {
-    /// Young's modulus `E` (force / length²).
-    pub young: f64,
-    /// Poisson's ratio `nu`, in `(-1, 1/2)`.
-    pub poisson: f64,
-    /// Shell thickness `t` (length).
-    pub thickness: f64,
-}
-
-impl ShellMaterial {
-    /// Validates and builds a material: `E > 0`, `t > 0`, `-1 < nu < 1/2`, all finite.
-    pub fn new(young: f64, poisson: f64, thickness: f64) -> Result<Self> {
-        check_finite("material (E, nu, t)", &[young, poisson, thickness])?;
-        if young <= 0.0 {
-            return Err(DsmError::invalid(format!(
-                "Young's modulus E = {young} must be positive"
-            )));
-        }
-        if thickness <= 0.0 {
-            return Err(DsmError::invalid(format!(
-                "thickness t = {thickness} must be positive"
-            )));
-        }
-        if poisson <= -1.0 || poisson >= 0.5 {
-            return Err(DsmError::invalid(format!(
-                "Poisson's ratio nu = {poisson} must lie in (-1, 0.5)"
-            )));
-        }
-        Ok(Self {
-            young,
-            poisson,
-            thickness,
-        })
-    }
-    /// Legacy `S = E t` (2-D Young's modulus, force / length).
-    pub fn stretching_modulus(&self) -> f64 {
-        self.young * self.thickness
-    }
-    /// Flexural rigidity `D = E t³ / (12 (1 - nu²))` (force · length).
-    pub fn flexural_rigidity(&self) -> f64 {
-        self.young * self.thickness.powi(3) / (12.0 * (1.0 - self.poisson * self.poisson))
-    }
-    /// The legacy `(S, B) = (E t, D)` of this material.
-    pub fn legacy_parameters(&self) -> (f64, f64) {
-        (self.stretching_modulus(), self.flexural_rigidity())
-    }
-}
+pub use crate::shell::Koiter as ShellMaterial;
 
 /// What the builder does with triangles whose orientation disagrees with a neighbour's.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

@@ -158,7 +158,13 @@ fn cylinder_bending_rigidity_is_b_for_both_lattice_orientations() {
 #[test]
 fn material_rejects_bad_values() {
     assert!(ShellMaterial::new(-1.0, 0.3, 0.1).is_err());
-    assert!(ShellMaterial::new(1.0, 0.5, 0.1).is_err());
+    // one material type for the network and the Koiter models: nu in (-1, 0.5],
+    // 0.5 being the incompressible limit (finite B = E t^3 / 9)
+    assert!(ShellMaterial::new(1.0, 0.5001, 0.1).is_err());
+    assert!(ShellMaterial::new(1.0, -1.0, 0.1).is_err());
+    let m = ShellMaterial::new(1.0, 0.5, 0.1).unwrap();
+    assert!((m.flexural_rigidity() - 1e-3 / 9.0).abs() < 1e-18);
+    assert_eq!(m, dsm::shell::Koiter::new(1.0, 0.5, 0.1).unwrap());
     assert!(ShellMaterial::new(1.0, 0.3, 0.0).is_err());
     assert_eq!(
         ShellMaterial::new(f64::NAN, 0.3, 0.1).unwrap_err().status,

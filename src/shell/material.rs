@@ -1,4 +1,6 @@
-//! Koiter material parameters of a thin shell.
+//! The material of a thin shell: the one type behind every model (the Koiter
+//! membrane and bending models, and the legacy spring network's `S` and `B`;
+//! `dsm::topology::ShellMaterial` is the same type).
 //!
 //! For an isotropic shell of Young's modulus $E$, Poisson ratio $\nu$ and
 //! thickness $t$, Koiter's (Ciarlet's) energy densities per unit rest area are
@@ -40,32 +42,50 @@ impl Koiter {
         m.validate()?;
         Ok(m)
     }
-    /// Checks `E > 0`, `t > 0`, `-1 < nu <= 0.5`, all finite.
+    /// Checks `E > 0`, `t > 0`, `-1 < nu <= 0.5` (0.5: the incompressible
+    /// limit, finite in every formula here), all finite.
     pub fn validate(&self) -> Result<()> {
         for (name, v) in [
-            ("young", self.young),
-            ("poisson", self.poisson),
-            ("thickness", self.thickness),
+            ("Young's modulus E", self.young),
+            ("Poisson's ratio nu", self.poisson),
+            ("thickness t", self.thickness),
         ] {
             if !v.is_finite() {
-                return Err(DsmError::non_finite(format!(
-                    "Koiter {name} = {v} is not finite"
-                )));
+                return Err(DsmError::non_finite(format!("{name} = {v} is not finite")));
             }
         }
-        if self.young <= 0.0 || self.thickness <= 0.0 {
+        if self.young <= 0.0 {
             return Err(DsmError::invalid(format!(
-                "Koiter young = {} and thickness = {} must be positive",
-                self.young, self.thickness
+                "Young's modulus E = {} must be positive",
+                self.young
+            )));
+        }
+        if self.thickness <= 0.0 {
+            return Err(DsmError::invalid(format!(
+                "thickness t = {} must be positive",
+                self.thickness
             )));
         }
         if !(self.poisson > -1.0 && self.poisson <= 0.5) {
             return Err(DsmError::invalid(format!(
-                "Koiter poisson = {} must lie in (-1, 0.5]",
+                "Poisson's ratio nu = {} must lie in (-1, 0.5]",
                 self.poisson
             )));
         }
         Ok(())
+    }
+    /// 2-D Young's modulus `S = E t` of the legacy network (force / length).
+    pub fn stretching_modulus(&self) -> f64 {
+        self.young * self.thickness
+    }
+    /// Flexural rigidity `D = E t³ / (12 (1 - nu²))` (force · length); the
+    /// legacy network's `B`. Same as [`Koiter::bending_stiffness`].
+    pub fn flexural_rigidity(&self) -> f64 {
+        self.bending_stiffness()
+    }
+    /// The legacy `(S, B) = (E t, D)` of this material.
+    pub fn legacy_parameters(&self) -> (f64, f64) {
+        (self.stretching_modulus(), self.flexural_rigidity())
     }
     /// Membrane (stretching) stiffness `Y = E t / (1 - nu²)` (force/length).
     pub fn membrane_stiffness(&self) -> f64 {

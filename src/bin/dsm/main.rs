@@ -66,7 +66,7 @@ enum Command {
         /// Young's modulus E (force / length^2).
         #[arg(long = "E", value_name = "E", allow_negative_numbers = true)]
         young: f64,
-        /// Poisson's ratio nu, in (-1, 0.5); enters B only.
+        /// Poisson's ratio nu, in (-1, 0.5]; enters B only.
         #[arg(long = "nu", value_name = "NU", allow_negative_numbers = true)]
         poisson: f64,
         /// Shell thickness t (length).
