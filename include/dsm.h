@@ -12,7 +12,14 @@
  * - NULL is rejected (DSM_NULL_POINTER) except for an array of length 0.
  * - Inputs and outputs must not overlap.
  * - Lengths are passed with every array; a wrong length gives
- *   DSM_SHAPE_MISMATCH, never an out-of-bounds access.
+ *   DSM_SHAPE_MISMATCH, never an out-of-bounds access. Every size and shape
+ *   argument (and products of them) is checked before any array is read.
+ * - No input aborts the process: sizes are bounded (nnode <= 715827882, so
+ *   that ndof = 3 * nnode fits a 32-bit integer), and a buffer that cannot be
+ *   allocated gives DSM_OUT_OF_MEMORY.
+ * - A success never returns NaN or Inf: a non-finite result is DSM_NON_FINITE.
+ * - Nothing is printed: a caught Rust panic (DSM_INTERNAL) puts its message
+ *   and location into dsm_last_error_message().
  * - Legacy lists (blist, dlist) are 1-based, column-major (Fortran order).
  * - Coordinates x[3*i + d] (node-major, node i 0-based here, i.e. the
  *   Fortran x(3*i-2:3*i) for 1-based i); ndof = 3 * nnode.
@@ -44,6 +51,7 @@ extern "C" {
 #define DSM_NULL_POINTER 5      /* a required pointer was NULL */
 #define DSM_NUMERICAL_FAILURE 6 /* a numerical method failed */
 #define DSM_BUFFER_TOO_SMALL 7  /* an output buffer is too short */
+#define DSM_OUT_OF_MEMORY 8     /* valid sizes, but a buffer they need could not be allocated */
 #define DSM_INTERNAL 99         /* internal error (caught Rust panic); please report */
 
 /* Hessian methods (argument `method`). Both are exact. */
@@ -63,6 +71,7 @@ extern "C" {
 #define DSM_STOP_MAX_ITERATIONS 4     /* iteration limit (not converged) */
 #define DSM_STOP_MAX_EVALUATIONS 5    /* evaluation limit (not converged) */
 #define DSM_STOP_LINE_SEARCH_FAILED 6 /* no acceptable step, often at rounding level (not converged) */
+#define DSM_STOP_STAGNATED 7          /* no progress at the rounding floor over 100 steps (not converged) */
 
 /* How NEB / string images move (DsmPathOptions.optimizer). */
 #define DSM_PATH_FIRE 0  /* FIRE on the projected forces */
@@ -139,6 +148,8 @@ const char *dsm_status_name(int32_t status);
 /* Builds a model from the legacy init arrays (the same as the Fortran init).
  * Bond (i, j, t): E = S(t) sqrt(3)/4 (|x_i - x_j| - r0(t))^2.
  * Dihedral (i1, i2, i3, i4, t): E = B(t) 2/sqrt(3) (1 + cos(phi - phi0(t))).
+ * Rejected (DSM_INVALID_ARGUMENT, the message names the 1-based entry): a
+ * bond (i, i), a dihedral naming a node twice, a negative S, r0 or B.
  * *out is set only on success; free it with dsm_model_free. */
 int32_t dsm_model_new_legacy(
     const int32_t *blist /* [blist_cols][blist_rows] column-major, 1-based: node1, node2, type */,
@@ -155,7 +166,7 @@ int32_t dsm_model_new_legacy(
     size_t nb,
     const double *phi0 /* [nphi0] phase per dihedral type, radians; nphi0 == nb */,
     size_t nphi0,
-    int64_t nnode /* number of nodes, > 0 */,
+    int64_t nnode /* number of nodes, 1 <= nnode <= 715827882 */,
     DsmModel **out /* [1] receives the new handle */);
 
 /* Frees a handle (NULL is a no-op). No other thread may be using it. */
@@ -190,7 +201,8 @@ int32_t dsm_model_hessian(
     size_t nh);
 
 /* The legacy central-difference Hessian: column i = (g(x + eps e_i) - g(x - eps e_i)) / (2 eps),
- * not symmetrised (the thesis's comphdiff uses eps = 1e-5). */
+ * not symmetrised (the thesis's comphdiff uses eps = 1e-5). An eps below the
+ * rounding of some x[i] (x[i] + eps == x[i]) is DSM_INVALID_ARGUMENT. */
 int32_t dsm_model_hessian_fd(
     const DsmModel *m,
     const double *x /* [nx] node-major coordinates, nx == ndof */,
@@ -271,7 +283,7 @@ int32_t dsm_legacy_init(
     size_t nb,
     const double *phi0 /* [nphi0] radians */,
     size_t nphi0,
-    int64_t nnode);
+    int64_t nnode /* 1 <= nnode <= 715827882 */);
 
 /* Frees the global model; later calls give DSM_NOT_INITIALIZED until the next init. */
 int32_t dsm_legacy_free(void);
@@ -355,7 +367,8 @@ int32_t dsm_legacy_minimize(
  * Rejected (DSM_INVALID_ARGUMENT, message names the 1-based triangle): node
  * ids out of range, repeated nodes, degenerate triangles (area <= 1e-12 *
  * longest edge^2), duplicates, non-manifold edges, and (reorient == 0)
- * inconsistent orientation. r0_tol / phi0_tol >= 0 merge types whose values
+ * inconsistent orientation. dsm_build_topology checks every output pointer
+ * before it builds or writes anything. r0_tol / phi0_tol >= 0 merge types whose values
  * differ by at most that (length / radians); a negative value keeps one type
  * per bond / dihedral. Call _sizes first, allocate, then build.
  * ------------------------------------------------------------------------ */
@@ -471,7 +484,8 @@ int32_t dsm_problem_set_indenter(
 /* Removes the indenter. */
 int32_t dsm_problem_clear_indenter(DsmProblem *p);
 
-/* Total force the indenter exerts on the nodes at x (zeros without an indenter). */
+/* Total force the indenter exerts on the nodes at x (zeros without an indenter).
+ * DSM_NON_FINITE (f untouched) when it overflows, e.g. for a huge k. */
 int32_t dsm_problem_indenter_force(
     const DsmProblem *p,
     const double *x /* [ndof] full */,

@@ -28,6 +28,9 @@ pub enum Status {
     NumericalFailure = 6,
     /// The requested output would not fit (e.g. a message buffer that is too short).
     BufferTooSmall = 7,
+    /// A buffer the input needs could not be allocated (the sizes were valid,
+    /// the memory is not there); nothing was changed.
+    OutOfMemory = 8,
     /// An internal error (a Rust panic caught at the C boundary). Please report it.
     Internal = 99,
 }
@@ -77,6 +80,35 @@ impl fmt::Display for DsmError {
 }
 
 impl std::error::Error for DsmError {}
+
+/// A vector of `n` copies of `value`, or a [`Status::OutOfMemory`] error naming
+/// `what` when the allocation fails (instead of aborting the process).
+pub fn try_vec<T: Clone>(what: &str, n: usize, value: T) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    reserve(&mut v, what, n)?;
+    v.resize(n, value);
+    Ok(v)
+}
+
+/// A copy of `values`, or a [`Status::OutOfMemory`] error naming `what`.
+pub fn try_copy<T: Clone>(what: &str, values: &[T]) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    reserve(&mut v, what, values.len())?;
+    v.extend_from_slice(values);
+    Ok(v)
+}
+
+/// Reserves room for `additional` more entries in `v`, or fails with
+/// [`Status::OutOfMemory`] naming `what` and the size in bytes.
+pub fn reserve<T>(v: &mut Vec<T>, what: &str, additional: usize) -> Result<()> {
+    v.try_reserve(additional).map_err(|_| {
+        let bytes = (additional as u128) * (std::mem::size_of::<T>() as u128);
+        DsmError::new(
+            Status::OutOfMemory,
+            format!("cannot allocate {what}: {additional} entries ({bytes} bytes)"),
+        )
+    })
+}
 
 /// Result alias used throughout the crate.
 pub type Result<T> = std::result::Result<T, DsmError>;

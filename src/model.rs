@@ -169,6 +169,7 @@ impl Model {
         let mut own = Vec::new();
         let grad: &mut Vec<f64> = guard.as_deref_mut().unwrap_or(&mut own);
         grad.clear();
+        crate::error::reserve(grad, "the gradient work array", self.ndof())?;
         grad.resize(self.ndof(), 0.0);
         let energy = parallel::energy_gradient(&self.threads, &self.terms, x, grad);
         self.check_output("energy", &[energy])?;
@@ -206,8 +207,8 @@ impl Model {
     /// `ndof²` matrix is touched once.
     pub fn hessian_dense(&self, x: &[f64], h: &mut [f64]) -> Result<()> {
         let n = self.ndof();
-        self.check_len("hessian", h.len(), n * n)?;
-        let mut sparse = SparseHessian::new(self.sparse_pattern());
+        self.check_len("hessian", h.len(), dense_len(n)?)?;
+        let mut sparse = SparseHessian::try_new(self.try_sparse_pattern()?)?;
         self.hessian_sparse(x, &mut sparse)?;
         let pattern = sparse.pattern();
         let (col_ptr, row_idx, values) = (pattern.col_ptr(), pattern.row_idx(), sparse.values());
@@ -221,8 +222,14 @@ impl Model {
     }
 
     /// The sparsity pattern of the Hessian (both triangles), built once per model.
+    /// Panics when memory runs out ([`Model::try_sparse_pattern`] reports it).
     pub fn sparse_pattern(&self) -> SparsePattern {
         SparsePattern::new(self.ndof(), &self.terms)
+    }
+
+    /// The sparsity pattern, or [`Status::OutOfMemory`] when it does not fit in memory.
+    pub fn try_sparse_pattern(&self) -> Result<SparsePattern> {
+        SparsePattern::try_new(self.ndof(), &self.terms)
     }
 
     /// Refills the values of a sparse Hessian built on this model's pattern
@@ -311,7 +318,7 @@ impl Model {
         self.check_len("v", v.len(), n)?;
         self.check_len("out", out.len(), n)?;
         check_finite("v", v)?;
-        let mut hv = vec![0.0; n];
+        let mut hv = crate::error::try_vec("the Hessian-vector product", n, 0.0)?;
         parallel::by_node_ranges(
             &self.threads,
             &self.terms,
@@ -345,16 +352,29 @@ impl Model {
     }
 
     /// The legacy `comphdiff`: column `i` of `h` is `(g(x + eps e_i) - g(x - eps e_i)) / (2 eps)`
-    /// (not symmetrised, as in the thesis). `h` is `ndof x ndof` column-major.
+    /// (not symmetrised, as in the thesis). `h` is `ndof x ndof` column-major,
+    /// overwritten only on success. `eps` must be finite, positive and large
+    /// enough that `x(i) + eps` and `x(i) - eps` differ from `x(i)` for every `i`
+    /// (a smaller step would give a zero or meaningless column).
     pub fn hessian_central_difference(&self, x: &[f64], eps: f64, h: &mut [f64]) -> Result<()> {
         let n = self.ndof();
         self.check_coordinates("x", x)?;
-        self.check_len("hessian", h.len(), n * n)?;
+        self.check_len("hessian", h.len(), dense_len(n)?)?;
         if !(eps > 0.0 && eps.is_finite()) {
             return Err(DsmError::invalid(format!("eps = {eps} must be positive")));
         }
-        let mut dense = vec![0.0; n * n];
-        let (mut xp, mut gp, mut gm) = (x.to_vec(), vec![0.0; n], vec![0.0; n]);
+        if let Some(i) = (0..n).find(|&i| x[i] + eps == x[i] || x[i] - eps == x[i]) {
+            return Err(DsmError::invalid(format!(
+                "eps = {eps:e} is below the rounding of x({}) = {:e}: x + eps == x, so the \
+                 difference quotient is meaningless",
+                i + 1,
+                x[i]
+            )));
+        }
+        let mut dense = crate::error::try_vec("the finite-difference Hessian", n * n, 0.0)?;
+        let mut xp = crate::error::try_copy("the finite-difference work arrays", x)?;
+        let mut gp = crate::error::try_vec("the finite-difference work arrays", n, 0.0)?;
+        let mut gm = crate::error::try_vec("the finite-difference work arrays", n, 0.0)?;
         for i in 0..n {
             xp[i] = x[i] + eps;
             self.energy_gradient(&xp, &mut gp)?;
@@ -365,6 +385,7 @@ impl Model {
                 dense[r + n * i] = (gp[r] - gm[r]) / (2.0 * eps);
             }
         }
+        self.check_output("hessian", &dense)?;
         h.copy_from_slice(&dense);
         Ok(())
     }
@@ -396,6 +417,15 @@ impl Model {
             )))
         }
     }
+}
+
+/// `n * n` entries of a dense `n x n` matrix, or a shape error when that overflows.
+fn dense_len(n: usize) -> Result<usize> {
+    n.checked_mul(n).ok_or_else(|| {
+        DsmError::shape(format!(
+            "a dense {n} x {n} Hessian has more entries than memory can hold"
+        ))
+    })
 }
 
 /// Adds the 3 x 3 block at rows `r..r + 3` of the three `m`-long columns

@@ -7,7 +7,7 @@
 
 use std::ops::Range;
 
-use crate::error::{check_finite, DsmError, Result};
+use crate::error::{check_finite, try_copy, DsmError, Result};
 use crate::kernels::{bond, bond_fast, dihedral, dihedral_fast, dihedral_hessian};
 use crate::model::Model;
 use crate::term::{node, HessianMethod, Term};
@@ -299,17 +299,90 @@ pub struct LegacyInput<'a> {
     pub nnode: i64,
 }
 
+/// Largest `nnode` the legacy API accepts: `ndof = 3 nnode` must fit a 32-bit
+/// (default Fortran) integer, as the legacy `x(ndof)` dummies need, and node
+/// ids are 32-bit in `blist`/`dlist`. `i32::MAX / 3 = 715_827_882`.
+pub const MAX_NNODE: i64 = (i32::MAX / 3) as i64;
+
+/// Checks the size arguments of the legacy `init` (no array is read): `nnode`
+/// in `1..=MAX_NNODE`, 3 columns in `blist` and 5 in `dlist`, row counts whose
+/// products with the column counts fit memory, and one `S`/`r0_` and one
+/// `B`/`phi0_` entry per type. Returns `nnode`. The C ABI calls this before it
+/// touches the caller's arrays.
+#[allow(clippy::too_many_arguments)]
+pub fn check_legacy_sizes(
+    blist_rows: usize,
+    blist_cols: usize,
+    dlist_rows: usize,
+    dlist_cols: usize,
+    ns: usize,
+    nr0: usize,
+    nb: usize,
+    nphi0: usize,
+    nnode: i64,
+) -> Result<usize> {
+    if nnode <= 0 {
+        return Err(DsmError::invalid(format!(
+            "nnode = {nnode} must be positive"
+        )));
+    }
+    if nnode > MAX_NNODE {
+        return Err(DsmError::invalid(format!(
+            "nnode = {nnode} is too large: at most {MAX_NNODE}, so that ndof = 3 * nnode fits a 32-bit integer"
+        )));
+    }
+    for (name, rows, cols, want) in [
+        ("blist", blist_rows, blist_cols, 3),
+        ("dlist", dlist_rows, dlist_cols, 5),
+    ] {
+        if cols != want {
+            return Err(DsmError::shape(format!(
+                "size({name}, 2) = {cols}, expected {want}"
+            )));
+        }
+        if rows > isize::MAX as usize / (4 * want) {
+            return Err(DsmError::shape(format!(
+                "size({name}, 1) = {rows} is larger than any array can be"
+            )));
+        }
+    }
+    check_same_size("S", ns, "r0_", nr0)?;
+    check_same_size("B", nb, "phi0_", nphi0)?;
+    Ok(nnode as usize)
+}
+
+/// Rejects a negative entry of a parameter array, naming it 1-based.
+fn check_non_negative(name: &str, values: &[f64], what: &str) -> Result<()> {
+    match values.iter().position(|&v| v < 0.0) {
+        None => Ok(()),
+        Some(i) => Err(DsmError::invalid(format!(
+            "{name}({}) = {} is negative: {what} must be >= 0",
+            i + 1,
+            values[i]
+        ))),
+    }
+}
+
 impl LegacyInput<'_> {
     /// Validates the arrays and builds the model. Error messages name the Fortran
     /// argument and the 1-based entry, e.g. `blist(3,2) = 17 is outside 1..nnode = 12`.
+    ///
+    /// Beyond what the thesis's module checks, a bond joining a node to itself,
+    /// a dihedral naming a node twice, and a negative `S`, `r0_` or `B` are
+    /// rejected: each gives a meaningless energy (a constant, or the mirror
+    /// image of a legal one) that the thesis's module accepted silently.
     pub fn build(&self) -> Result<Model> {
-        if self.nnode <= 0 {
-            return Err(DsmError::invalid(format!(
-                "nnode = {} must be positive",
-                self.nnode
-            )));
-        }
-        let nnode = self.nnode as usize;
+        let nnode = check_legacy_sizes(
+            self.blist_rows,
+            self.blist_cols,
+            self.dlist_rows,
+            self.dlist_cols,
+            self.s.len(),
+            self.r0.len(),
+            self.b.len(),
+            self.phi0.len(),
+            self.nnode,
+        )?;
         check_list_shape(
             "blist",
             self.blist.len(),
@@ -324,12 +397,13 @@ impl LegacyInput<'_> {
             self.dlist_cols,
             5,
         )?;
-        check_same_size("S", self.s.len(), "r0_", self.r0.len())?;
-        check_same_size("B", self.b.len(), "phi0_", self.phi0.len())?;
         check_finite("S", self.s)?;
         check_finite("r0_", self.r0)?;
         check_finite("B", self.b)?;
         check_finite("phi0_", self.phi0)?;
+        check_non_negative("S", self.s, "a 2-D Young's modulus")?;
+        check_non_negative("r0_", self.r0, "a rest length")?;
+        check_non_negative("B", self.b, "a bending rigidity")?;
         let bonds = read_list::<2>(
             "blist",
             self.blist,
@@ -355,12 +429,17 @@ impl LegacyInput<'_> {
             .map(|&b| dihedral::bending_constant(b))
             .collect();
         Model::new(nnode)
-            .with_term(BondTerm::new(bond_nodes, bond_types, ks, self.r0.to_vec()))?
+            .with_term(BondTerm::new(
+                bond_nodes,
+                bond_types,
+                ks,
+                try_copy("r0_", self.r0)?,
+            ))?
             .with_term(DihedralTerm::new(
                 dih_nodes,
                 dih_types,
                 kb,
-                self.phi0.to_vec(),
+                try_copy("phi0_", self.phi0)?,
             ))
     }
 }
@@ -390,7 +469,8 @@ fn check_same_size(a: &str, na: usize, b: &str, nb: usize) -> Result<()> {
 }
 
 /// Reads a column-major 1-based element list with `N` node columns and a type
-/// column; returns 0-based `(nodes, type)` per row.
+/// column; returns 0-based `(nodes, type)` per row. A row naming a node twice
+/// is rejected (naming the repeated entry and its first occurrence).
 fn read_list<const N: usize>(
     name: &str,
     list: &[i32],
@@ -400,29 +480,46 @@ fn read_list<const N: usize>(
     type_array: &str,
 ) -> Result<Vec<([usize; N], usize)>> {
     let entry = |r: usize, c: usize| list[r + rows * c];
-    (0..rows)
-        .map(|r| {
-            let mut nodes = [0usize; N];
-            for (c, slot) in nodes.iter_mut().enumerate() {
-                let v = entry(r, c);
-                if v < 1 || v as usize > nnode {
-                    return Err(DsmError::invalid(format!(
-                        "{name}({},{}) = {v} is outside 1..nnode = {nnode}",
-                        r + 1,
-                        c + 1
-                    )));
-                }
-                *slot = v as usize - 1;
-            }
-            let t = entry(r, N);
-            if t < 1 || t as usize > ntypes {
+    let mut out = Vec::new();
+    crate::error::reserve(&mut out, name, rows)?;
+    for r in 0..rows {
+        let mut nodes = [0usize; N];
+        for (c, slot) in nodes.iter_mut().enumerate() {
+            let v = entry(r, c);
+            if v < 1 || v as usize > nnode {
                 return Err(DsmError::invalid(format!(
-                    "{name}({},{}) = {t} is not a type: size({type_array}) = {ntypes}",
+                    "{name}({},{}) = {v} is outside 1..nnode = {nnode}",
                     r + 1,
-                    N + 1
+                    c + 1
                 )));
             }
-            Ok((nodes, t as usize - 1))
-        })
-        .collect()
+            *slot = v as usize - 1;
+        }
+        for c in 1..N {
+            if let Some(first) = (0..c).find(|&k| nodes[k] == nodes[c]) {
+                return Err(DsmError::invalid(format!(
+                    "{name}({r1},{c1}) = {v} repeats {name}({r1},{f1}): {what}",
+                    r1 = r + 1,
+                    c1 = c + 1,
+                    f1 = first + 1,
+                    v = nodes[c] + 1,
+                    what = if N == 2 {
+                        "a bond needs two different nodes"
+                    } else {
+                        "a dihedral needs four different nodes"
+                    }
+                )));
+            }
+        }
+        let t = entry(r, N);
+        if t < 1 || t as usize > ntypes {
+            return Err(DsmError::invalid(format!(
+                "{name}({},{}) = {t} is not a type: size({type_array}) = {ntypes}",
+                r + 1,
+                N + 1
+            )));
+        }
+        out.push((nodes, t as usize - 1));
+    }
+    Ok(out)
 }

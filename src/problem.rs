@@ -57,12 +57,15 @@ impl Problem {
     pub fn new(model: Arc<Model>, x_ref: Vec<f64>) -> Result<Self> {
         model.check_coordinates("x_ref", &x_ref)?;
         let n = model.ndof();
+        let mut slot = Vec::new();
+        crate::error::reserve(&mut slot, "the problem's DOF map", n)?;
+        slot.extend(0..n);
         Ok(Self {
             model,
             x_ref,
-            slot: (0..n).collect(),
-            free: (0..n).collect(),
-            force: vec![0.0; n],
+            free: crate::error::try_copy("the problem's DOF map", &slot)?,
+            slot,
+            force: crate::error::try_vec("the problem's load vector", n, 0.0)?,
             has_force: false,
             indenter: None,
             reduced: OnceLock::new(),
@@ -245,12 +248,21 @@ impl Problem {
     }
 
     /// Total force (force units) the indenter exerts on the shell at `y`; zero without one.
+    /// Fails with [`Status::NonFinite`] when the force overflows (a huge `K` or radius).
     pub fn indenter_force(&self, y: &[f64]) -> Result<[f64; 3]> {
         let x = self.expand(y)?;
-        Ok(self
+        let f = self
             .indenter
             .as_ref()
-            .map_or([0.0; 3], |ind| ind.total_force(&x)))
+            .map_or([0.0; 3], |ind| ind.total_force(&x));
+        if f.iter().any(|v| !v.is_finite()) {
+            return Err(DsmError::non_finite(format!(
+                "indenter force (x, y, z) = ({:?}, {:?}, {:?}) is not finite (overflow: the \
+                 indenter's K or radius is too large for these coordinates)",
+                f[0], f[1], f[2]
+            )));
+        }
+        Ok(f)
     }
 
     fn load_energy_gradient(&self, x: &[f64], g: &mut [f64]) -> f64 {
@@ -275,38 +287,44 @@ impl Problem {
         e
     }
 
-    fn reduced(&self) -> &Reduced {
-        self.reduced.get_or_init(|| {
-            let full = self.model.sparse_pattern();
-            let (cp, ri) = (full.col_ptr(), full.row_idx());
-            let mut col_ptr = vec![0usize];
-            let mut row_idx = Vec::new();
-            let mut gather = Vec::new();
-            for &c in &self.free {
-                for k in cp[c]..cp[c + 1] {
-                    let s = self.slot[ri[k]];
-                    if s != FIXED {
-                        row_idx.push(s);
-                        gather.push(k);
-                    }
+    fn reduced(&self) -> Result<&Reduced> {
+        if let Some(r) = self.reduced.get() {
+            return Ok(r);
+        }
+        const WHAT: &str = "the free-DOF Hessian pattern";
+        let full = self.model.try_sparse_pattern()?;
+        let (cp, ri) = (full.col_ptr(), full.row_idx());
+        let mut col_ptr = Vec::new();
+        crate::error::reserve(&mut col_ptr, WHAT, self.free.len() + 1)?;
+        col_ptr.push(0usize);
+        let mut row_idx = Vec::new();
+        let mut gather = Vec::new();
+        crate::error::reserve(&mut row_idx, WHAT, full.nnz())?;
+        crate::error::reserve(&mut gather, WHAT, full.nnz())?;
+        for &c in &self.free {
+            for k in cp[c]..cp[c + 1] {
+                let s = self.slot[ri[k]];
+                if s != FIXED {
+                    row_idx.push(s);
+                    gather.push(k);
                 }
-                col_ptr.push(row_idx.len());
             }
-            let n = self.free.len();
-            let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-            Reduced {
-                full,
-                symbolic,
-                gather,
-            }
-        })
+            col_ptr.push(row_idx.len());
+        }
+        let n = self.free.len();
+        let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        Ok(self.reduced.get_or_init(|| Reduced {
+            full,
+            symbolic,
+            gather,
+        }))
     }
 
     /// Sparse Hessian on the free DOFs at `y` (both triangles, diagonal stored).
     pub fn hessian_free(&self, y: &[f64]) -> Result<SparseColMat<usize, f64>> {
         let x = self.expand(y)?;
-        let red = self.reduced();
-        let mut full = SparseHessian::new(red.full.clone());
+        let red = self.reduced()?;
+        let mut full = SparseHessian::try_new(red.full.try_clone()?)?;
         self.model.hessian_sparse(&x, &mut full)?;
         let fv = full.values();
         let mut values: Vec<f64> = red.gather.iter().map(|&k| fv[k]).collect();
@@ -362,6 +380,7 @@ impl Objective for Problem {
         let mut e = self.model.energy_gradient(&x, &mut gf)?;
         e += self.load_energy_gradient(&x, &mut gf);
         check_finite("energy", &[e])?;
+        check_finite("gradient", &gf)?;
         for (k, &i) in self.free.iter().enumerate() {
             g[k] = gf[i];
         }

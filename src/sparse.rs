@@ -8,6 +8,7 @@
 //! block in node `b`'s columns (`k^2` `u32`s per element), so refilling is a
 //! direct scatter with no search and no sort.
 
+use crate::error::{reserve, try_copy, try_vec, Result};
 use crate::term::Term;
 
 /// Local node indices are packed below this factor (elements have at most
@@ -29,11 +30,19 @@ pub struct SparsePattern {
 impl SparsePattern {
     /// Builds the pattern for `ndof = 3 nnode` degrees of freedom from the model's terms.
     ///
+    /// Panics when memory runs out; [`SparsePattern::try_new`] reports that instead.
+    pub fn new(ndof: usize, terms: &[Box<dyn Term>]) -> Self {
+        Self::try_new(ndof, terms).unwrap_or_else(|e| panic!("{}", e.message))
+    }
+
+    /// Builds the pattern, failing with [`crate::Status::OutOfMemory`] (and
+    /// allocating nothing that outlives the call) when a buffer cannot be had.
+    ///
     /// O(total element-node incidences) time, no per-node allocation: a CSR
     /// node → (element, local node) incidence is built by counting sort; each
     /// node's neighbour list is then collected with a marker array (sorted, it
     /// is short) and each element's block positions are read from a slot array.
-    pub fn new(ndof: usize, terms: &[Box<dyn Term>]) -> Self {
+    pub fn try_new(ndof: usize, terms: &[Box<dyn Term>]) -> Result<Self> {
         let nnode = ndof / 3;
         // First position-table entry of each term, and its nodes per element.
         let mut term_start = Vec::with_capacity(terms.len());
@@ -44,7 +53,7 @@ impl SparsePattern {
         }
         // Incidence CSR: for node n, entries inc[inc_ptr[n]..inc_ptr[n + 1]]
         // are (term, element, local index) packed as (term, element * 8 + local).
-        let mut inc_ptr = vec![0usize; nnode + 1];
+        let mut inc_ptr = try_vec("the sparse pattern (node incidences)", nnode + 1, 0usize)?;
         for t in terms {
             for e in 0..t.len() {
                 for &n in t.nodes(e) {
@@ -55,8 +64,12 @@ impl SparsePattern {
         for n in 0..nnode {
             inc_ptr[n + 1] += inc_ptr[n];
         }
-        let mut fill = inc_ptr.clone();
-        let mut inc: Vec<(u32, usize)> = vec![(0, 0); inc_ptr[nnode]];
+        let mut fill = try_copy("the sparse pattern (node incidences)", &inc_ptr)?;
+        let mut inc: Vec<(u32, usize)> = try_vec(
+            "the sparse pattern (node incidences)",
+            inc_ptr[nnode],
+            (0, 0),
+        )?;
         for (ti, t) in terms.iter().enumerate() {
             for e in 0..t.len() {
                 for (b, &n) in t.nodes(e).iter().enumerate() {
@@ -66,14 +79,26 @@ impl SparsePattern {
             }
         }
         drop(fill);
-        let mut nbr_ptr = Vec::with_capacity(nnode + 1);
+        const WHAT: &str = "the sparse pattern";
+        let mut nbr_ptr = Vec::new();
+        reserve(&mut nbr_ptr, WHAT, nnode + 1)?;
         nbr_ptr.push(0usize);
-        let mut nbr: Vec<usize> = Vec::with_capacity(8 * nnode);
-        let mut positions = vec![0u32; total];
-        let mut mark = vec![usize::MAX; nnode];
-        let mut slot = vec![0u32; nnode];
+        let mut nbr: Vec<usize> = Vec::new();
+        reserve(&mut nbr, WHAT, 8 * nnode)?;
+        let mut positions = try_vec(WHAT, total, 0u32)?;
+        let mut mark = try_vec(WHAT, nnode, usize::MAX)?;
+        let mut slot = try_vec(WHAT, nnode, 0u32)?;
         for n in 0..nnode {
             let start = nbr.len();
+            // at most the node itself plus every node of every incident element
+            let most: usize = 1 + inc[inc_ptr[n]..inc_ptr[n + 1]]
+                .iter()
+                .map(|&(ti, _)| terms[ti as usize].nodes_per_element())
+                .sum::<usize>();
+            if nbr.capacity() - nbr.len() < most {
+                let grow = most.max(nbr.len()); // amortised doubling
+                reserve(&mut nbr, WHAT, grow)?;
+            }
             mark[n] = n;
             nbr.push(n);
             for &(ti, code) in &inc[inc_ptr[n]..inc_ptr[n + 1]] {
@@ -100,8 +125,10 @@ impl SparsePattern {
             nbr_ptr.push(nbr.len());
         }
         drop((inc, mark, slot));
-        let mut col_ptr = Vec::with_capacity(ndof + 1);
-        let mut row_idx = Vec::with_capacity(9 * nbr.len());
+        let mut col_ptr = Vec::new();
+        reserve(&mut col_ptr, WHAT, ndof + 1)?;
+        let mut row_idx = Vec::new();
+        reserve(&mut row_idx, WHAT, 9 * nbr.len())?;
         col_ptr.push(0);
         for n in 0..nnode {
             let list = &nbr[nbr_ptr[n]..nbr_ptr[n + 1]];
@@ -112,13 +139,25 @@ impl SparsePattern {
                 col_ptr.push(row_idx.len());
             }
         }
-        Self {
+        Ok(Self {
             ndof,
             col_ptr,
             row_idx,
             nbr_ptr,
             positions,
-        }
+        })
+    }
+
+    /// A copy, or [`crate::Status::OutOfMemory`] when it does not fit.
+    pub fn try_clone(&self) -> Result<Self> {
+        const WHAT: &str = "a copy of the sparse pattern";
+        Ok(Self {
+            ndof: self.ndof,
+            col_ptr: try_copy(WHAT, &self.col_ptr)?,
+            row_idx: try_copy(WHAT, &self.row_idx)?,
+            nbr_ptr: try_copy(WHAT, &self.nbr_ptr)?,
+            positions: try_copy(WHAT, &self.positions)?,
+        })
     }
 
     /// Matrix dimension (`ndof`).
@@ -178,6 +217,19 @@ impl SparseHessian {
             values,
             spare: Vec::new(),
         }
+    }
+    /// A zero matrix on `pattern`, failing with [`crate::Status::OutOfMemory`]
+    /// when its value arrays cannot be allocated (both are reserved here, so a
+    /// later refill does not allocate).
+    pub fn try_new(pattern: SparsePattern) -> Result<Self> {
+        let values = try_vec("the sparse Hessian values", pattern.nnz(), 0.0)?;
+        let mut spare = Vec::new();
+        reserve(&mut spare, "the sparse Hessian values", pattern.nnz())?;
+        Ok(Self {
+            pattern,
+            values,
+            spare,
+        })
     }
     /// Takes the spare value array, zeroed, with `nnz` entries (for refills).
     pub(crate) fn take_spare(&mut self) -> Vec<f64> {

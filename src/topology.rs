@@ -536,6 +536,12 @@ pub fn build_legacy(
             }
         }
     }
+    let d = options.degenerate_tolerance;
+    if !(d >= 0.0 && d.is_finite()) {
+        return Err(DsmError::invalid(format!(
+            "degenerate tolerance = {d} must be finite and non-negative"
+        )));
+    }
     if points.len() > i32::MAX as usize {
         return Err(DsmError::invalid(
             "more nodes than a Fortran integer can index",

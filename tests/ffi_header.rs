@@ -209,6 +209,7 @@ fn status_macros_match_the_rust_enum() {
         ("DSM_NULL_POINTER", NullPointer),
         ("DSM_NUMERICAL_FAILURE", NumericalFailure),
         ("DSM_BUFFER_TOO_SMALL", BufferTooSmall),
+        ("DSM_OUT_OF_MEMORY", OutOfMemory),
         ("DSM_INTERNAL", Internal),
     ];
     for (name, status) in expected {
@@ -344,6 +345,7 @@ fn solver_codes_match_the_rust_constants() {
             "DSM_STOP_LINE_SEARCH_FAILED",
             stop_reason_code(LineSearchFailed),
         ),
+        ("DSM_STOP_STAGNATED", stop_reason_code(Stagnated)),
     ] {
         assert_eq!(macro_value(&text, name), v, "{name}");
     }

@@ -60,8 +60,16 @@ fn thesis_sample_reads_its_nodes_and_reports_the_missing_ones() {
         msg,
         "line 8: element 1 references node 6904, which is not defined"
     );
+    // the nodes alone are not a mesh (issue 15 item 8)
     let nodes_only = &text[..text.find("*Element").unwrap()];
-    let m = parse_inp(nodes_only, InpOptions::default()).unwrap();
+    assert_eq!(
+        parse_err(nodes_only),
+        "the file defines no triangles: an *Element, type=S3 (or S3R, STRI3) section \
+         with 'label, n1, n2, n3' lines is missing"
+    );
+    // completing the excerpt with a triangle of its three nodes gives a mesh
+    let closed = format!("{nodes_only}*Element, type=S3\n1, 1, 2, 3\n");
+    let m = parse_inp(&closed, InpOptions::default()).unwrap();
     assert_eq!(
         m.points,
         vec![
@@ -70,12 +78,7 @@ fn thesis_sample_reads_its_nodes_and_reports_the_missing_ones() {
             [748.933411, 39.9843369, 0.0],
         ]
     );
-    // completing the excerpt with a triangle of its three nodes gives a mesh
-    let closed = format!("{nodes_only}*Element, type=S3\n1, 1, 2, 3\n");
-    assert_eq!(
-        parse_inp(&closed, InpOptions::default()).unwrap().triangles,
-        vec![[0, 1, 2]]
-    );
+    assert_eq!(m.triangles, vec![[0, 1, 2]]);
 }
 
 #[test]
@@ -168,8 +171,8 @@ fn malformed_files_give_line_numbers() {
             "line 6: set A with generate needs 'first, last[, step]'",
         ),
         (
-            "*Elset, elset=E\n7\n",
-            "element set E names element 7, which is not defined",
+            "*Element, type=S3\n1, 1, 2, 3\n*Elset, elset=E\n7\n",
+            "line 8: element set E names element 7, which is not defined",
         ),
     ];
     for (tail, want) in with_head {
@@ -194,9 +197,13 @@ fn malformed_files_give_line_numbers() {
     // a missing file names its path
     let e = read_inp(Path::new("/nonexistent/mesh.inp"), InpOptions::default()).unwrap_err();
     assert!(e.message.contains("/nonexistent/mesh.inp"));
-    // empty input is an empty mesh, not an error
-    assert!(parse_inp("", InpOptions::default())
-        .unwrap()
-        .points
-        .is_empty());
+    // empty input, or elements without nodes, is not a mesh (issue 15 item 8)
+    assert_eq!(
+        parse_err(""),
+        "the file defines no nodes: a *Node section with 'label, x, y[, z]' lines is missing"
+    );
+    assert_eq!(
+        parse_err("*Heading\n*Element, type=S3\n"),
+        "the file defines no nodes: a *Node section with 'label, x, y[, z]' lines is missing"
+    );
 }

@@ -288,3 +288,93 @@ fn bad_input_is_a_clear_error() {
     let e = lbfgs::minimize(&bad, &[-1.0], &Default::default()).unwrap_err();
     assert_eq!(e.status, Status::NonFinite);
 }
+
+/// Issue 15: with a gradient tolerance the arithmetic cannot reach (1e-300)
+/// and no iteration or evaluation limit, L-BFGS and CG stop at the rounding
+/// floor with `Stagnated` instead of running until every evaluation is used.
+/// Scene: two triangles of the legacy network, five unit-rest-length bonds
+/// (so the diagonal is frustrated) and one hinge, started out of plane (the
+/// scene of tests/c/test_limits.c; before the fix both ran to the 200 000
+/// evaluation limit here, the line search finding "acceptable" steps in the
+/// rounding noise). Oracles: the stop reason; the reachable tolerance 1e-8 is
+/// met by both; the work after that is bounded by one idle window.
+#[test]
+fn unreachable_tolerance_stops_at_the_rounding_floor() {
+    use dsm::network::LegacyInput;
+    use dsm::problem::Problem;
+    use dsm::solve::{StopReason, STAGNATION_WINDOW};
+    use std::sync::Arc;
+    let blist = [1, 2, 3, 2, 4, 2, 3, 1, 4, 3, 1, 1, 1, 1, 1];
+    let dlist = [1, 2, 3, 4, 1];
+    let model = LegacyInput {
+        blist: &blist,
+        blist_rows: 5,
+        blist_cols: 3,
+        dlist: &dlist,
+        dlist_rows: 1,
+        dlist_cols: 5,
+        s: &[2.0],
+        r0: &[1.0],
+        b: &[0.5],
+        phi0: &[0.0],
+        nnode: 4,
+    }
+    .build()
+    .unwrap();
+    let x0 = vec![0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 1., 0.4];
+    let p = Problem::new(Arc::new(model), x0.clone()).unwrap();
+    let stop = StopCriteria {
+        grad_max: 1e-300,
+        max_iterations: usize::MAX,
+        max_evaluations: usize::MAX,
+        ..Default::default()
+    };
+    let reachable = StopCriteria {
+        grad_max: 1e-8,
+        ..stop
+    };
+    for what in ["L-BFGS", "CG"] {
+        let run = |stop| {
+            match what {
+                "L-BFGS" => lbfgs::minimize(
+                    &p,
+                    &x0,
+                    &lbfgs::LbfgsOptions {
+                        stop,
+                        ..Default::default()
+                    },
+                ),
+                _ => cg::minimize(
+                    &p,
+                    &x0,
+                    &cg::CgOptions {
+                        stop,
+                        ..Default::default()
+                    },
+                ),
+            }
+            .unwrap()
+        };
+        let easy = run(reachable);
+        assert_eq!(easy.reason, StopReason::GradientMaxNorm, "{what}");
+        let r = run(stop);
+        assert_eq!(r.reason, StopReason::Stagnated, "{what}: {:?}", r.reason);
+        assert!(!r.converged());
+        assert!(r.grad_max() <= 1e-8 && r.energy <= easy.energy + 1e-15);
+        assert!(
+            r.iterations <= easy.iterations + 2 * STAGNATION_WINDOW,
+            "{what}: {} iterations (tolerance 1e-8: {})",
+            r.iterations,
+            easy.iterations
+        );
+        println!(
+            "{what}: tolerance 1e-8 in {} iterations; 1e-300 stagnated after {} iterations, \
+             {} evaluations, |g| = {:e}, E = {:e}",
+            easy.iterations,
+            r.iterations,
+            r.evaluations,
+            r.grad_max(),
+            r.energy
+        );
+    }
+}

@@ -131,7 +131,7 @@ fn run(cmd: Command) -> Result<()> {
                     allow_unknown_keywords: allow_unknown,
                 },
             )?;
-            print!("{}", info(&mesh, &m));
+            print!("{}", info(&mesh, &m)?);
             Ok(())
         }
         Command::Topology {
@@ -328,8 +328,8 @@ fn read_coords(path: &Path, nnode: usize) -> Result<Vec<f64>> {
     Ok(x)
 }
 
-/// The `dsm info` report.
-fn info(path: &Path, m: &AbaqusMesh) -> String {
+/// The `dsm info` report; an error when the geometry overflows (no NaN or inf is printed).
+fn info(path: &Path, m: &AbaqusMesh) -> Result<String> {
     use std::collections::HashMap;
     use std::fmt::Write as _;
     let mut s = String::new();
@@ -366,6 +366,15 @@ fn info(path: &Path, m: &AbaqusMesh) -> String {
     let _ = writeln!(s, "bbox max:   {:.6e} {:.6e} {:.6e}", hi[0], hi[1], hi[2]);
     if !m.triangles.is_empty() {
         let q = quality(&m.points, &m.triangles);
+        if !q.is_finite() {
+            return Err(in_file(
+                path,
+                DsmError::non_finite(
+                    "edge lengths or triangle areas overflow: the coordinates are too large \
+                     to measure in double precision (rescale the mesh)",
+                ),
+            ));
+        }
         let _ = writeln!(
             s,
             "edge:       min {:.6e}  max {:.6e}  mean {:.6e}",
@@ -393,7 +402,7 @@ fn info(path: &Path, m: &AbaqusMesh) -> String {
             let _ = writeln!(s, "{kind:<6}      {name}: {} members", members.len());
         }
     }
-    s
+    Ok(s)
 }
 
 struct Quality {
@@ -407,6 +416,24 @@ struct Quality {
     worst: f64,
     mean: f64,
     near_equilateral_percent: f64,
+}
+
+impl Quality {
+    fn is_finite(&self) -> bool {
+        [
+            self.edge_min,
+            self.edge_max,
+            self.edge_mean,
+            self.area_min,
+            self.area_max,
+            self.area_total,
+            self.min_angle_deg,
+            self.worst,
+            self.mean,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
 }
 
 fn quality(points: &[[f64; 3]], triangles: &[[usize; 3]]) -> Quality {

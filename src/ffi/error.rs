@@ -38,7 +38,7 @@ pub fn last_error_string() -> String {
 /// `buf` must be NULL or valid for writes of `len` bytes.
 #[no_mangle]
 pub unsafe extern "C" fn dsm_last_error_message(buf: *mut c_char, len: usize) -> usize {
-    let msg = std::panic::catch_unwind(last_error_string).unwrap_or_default();
+    let msg = super::quietly(last_error_string).unwrap_or_default();
     let bytes = msg.as_bytes();
     if !buf.is_null() && len > 0 {
         let n = bytes.len().min(len - 1);
@@ -65,6 +65,7 @@ pub extern "C" fn dsm_status_name(status: i32) -> *const c_char {
         5 => b"DSM_NULL_POINTER\0",
         6 => b"DSM_NUMERICAL_FAILURE\0",
         7 => b"DSM_BUFFER_TOO_SMALL\0",
+        8 => b"DSM_OUT_OF_MEMORY\0",
         99 => b"DSM_INTERNAL\0",
         _ => b"DSM_UNKNOWN_STATUS\0",
     };

@@ -99,7 +99,35 @@ fn check_len(what: &str, got: usize, want: usize, how: &str) -> Result<()> {
     }
 }
 
+/// The length an array argument of a model call must have (checked before the
+/// C ABI forms a slice over the caller's memory).
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Want {
+    /// Coordinates: `ndof`, message as [`Model::check_coordinates`].
+    X,
+    /// Another `ndof` vector.
+    Ndof,
+    /// A dense `ndof x ndof` matrix.
+    Dense,
+    /// CSC column pointers, `ndof + 1`.
+    ColPtr,
+    /// Sparse entries, `nnz`.
+    Nnz,
+}
+
 impl DsmModel {
+    /// Checks that array `what` of `got` entries has the length `want` asks for.
+    pub(crate) fn expect_len(&self, what: &str, got: usize, want: Want) -> Result<()> {
+        let n = self.ndof();
+        match want {
+            Want::X => check_len(what, got, n, "ndof = 3 * nnode"),
+            Want::Ndof => check_len(what, got, n, "ndof"),
+            Want::Dense => check_len(what, got, self.dense_len()?, "ndof * ndof"),
+            Want::ColPtr => check_len(what, got, n + 1, "ndof + 1"),
+            Want::Nnz => check_len(what, got, self.sparse_nnz()?, "nnz"),
+        }
+    }
+
     /// Validates the legacy arrays and builds the model (messages name the Fortran argument).
     pub fn new(arrays: LegacyArrays) -> Result<Self> {
         let fastest = Arc::new(arrays.input().build()?);
@@ -137,9 +165,13 @@ impl DsmModel {
         self.fastest.ndof()
     }
 
-    /// The Hessian's CSC pattern (built on first use).
-    pub fn pattern(&self) -> &SparsePattern {
-        self.pattern.get_or_init(|| self.fastest.sparse_pattern())
+    /// The Hessian's CSC pattern (built on first use; `OutOfMemory` when it does not fit).
+    pub fn pattern(&self) -> Result<&SparsePattern> {
+        if let Some(p) = self.pattern.get() {
+            return Ok(p);
+        }
+        let p = self.fastest.try_sparse_pattern()?;
+        Ok(self.pattern.get_or_init(|| p))
     }
 
     /// Energy at `x`.
@@ -156,23 +188,28 @@ impl DsmModel {
 
     /// Dense exact Hessian, `ndof x ndof` column-major; written only on success.
     pub fn hessian(&self, method: HessianMethod, x: &[f64], h: &mut [f64]) -> Result<()> {
-        let n = self.ndof();
         self.fastest.check_coordinates("x", x)?;
-        check_len("h", h.len(), n * n, "ndof * ndof")?;
+        check_len("h", h.len(), self.dense_len()?, "ndof * ndof")?;
         self.model(method)?.hessian_dense(x, h)
     }
 
     /// The legacy central-difference Hessian with step `eps`; written only on success.
     pub fn hessian_fd(&self, x: &[f64], eps: f64, h: &mut [f64]) -> Result<()> {
-        let n = self.ndof();
         self.fastest.check_coordinates("x", x)?;
-        check_len("h", h.len(), n * n, "ndof * ndof")?;
+        check_len("h", h.len(), self.dense_len()?, "ndof * ndof")?;
         self.fastest.hessian_central_difference(x, eps, h)
     }
 
+    /// `ndof * ndof`, the length of a dense Hessian (cannot overflow: `nnode <= MAX_NNODE`).
+    fn dense_len(&self) -> Result<usize> {
+        let n = self.ndof();
+        n.checked_mul(n)
+            .ok_or_else(|| DsmError::shape(format!("ndof * ndof overflows (ndof = {n})")))
+    }
+
     /// Number of stored entries of the sparse Hessian (both triangles).
-    pub fn sparse_nnz(&self) -> usize {
-        self.pattern().nnz()
+    pub fn sparse_nnz(&self) -> Result<usize> {
+        Ok(self.pattern()?.nnz())
     }
 
     /// Copies the CSC pattern (`col_ptr`: ndof + 1, `row_idx`: nnz) shifted by `index_base`.
@@ -183,7 +220,7 @@ impl DsmModel {
         row_idx: &mut [i64],
     ) -> Result<()> {
         let base = check_base(index_base)? as i64;
-        let p = self.pattern();
+        let p = self.pattern()?;
         check_len("col_ptr", col_ptr.len(), p.ndof() + 1, "ndof + 1")?;
         check_len("row_idx", row_idx.len(), p.nnz(), "nnz")?;
         for (o, &v) in col_ptr.iter_mut().zip(p.col_ptr()) {
@@ -203,10 +240,13 @@ impl DsmModel {
         values: &mut [f64],
     ) -> Result<()> {
         self.fastest.check_coordinates("x", x)?;
-        check_len("values", values.len(), self.sparse_nnz(), "nnz")?;
+        check_len("values", values.len(), self.sparse_nnz()?, "nnz")?;
         let model = self.model(method)?;
         let taken = self.pool.lock().unwrap_or_else(|p| p.into_inner()).pop();
-        let mut sp = taken.unwrap_or_else(|| SparseHessian::new(self.pattern().clone()));
+        let mut sp = match taken {
+            Some(sp) => sp,
+            None => SparseHessian::try_new(self.pattern()?.try_clone()?)?,
+        };
         let result = model.hessian_sparse(x, &mut sp);
         if result.is_ok() {
             values.copy_from_slice(sp.values());

@@ -8,7 +8,7 @@
 
 use std::sync::{Arc, RwLock};
 
-use super::handle::DsmModel;
+use super::handle::{DsmModel, Want};
 use super::model_api::read_legacy;
 use super::solve_api::{minimize_on, DsmMinOptions, DsmMinResult};
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
@@ -108,7 +108,8 @@ pub unsafe extern "C" fn dsm_legacy_ndof(ndof: *mut usize) -> i32 {
 pub unsafe extern "C" fn dsm_legacy_compe(x: *const f64, nx: usize, e: *mut f64) -> i32 {
     guard(|| {
         let m = current()?;
-        // SAFETY: pointer contract forwarded from the caller.
+        m.expect_len("x", nx, Want::X)?;
+        // SAFETY: pointer contract forwarded from the caller; length checked.
         let x = unsafe { slice_in(x, nx, "x")? };
         let e = out_ptr(e, "e")?;
         let energy = m.energy(x)?;
@@ -132,7 +133,9 @@ pub unsafe extern "C" fn dsm_legacy_compev(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        // SAFETY: pointer contract forwarded from the caller.
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("gradient", nv, Want::Ndof)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
         let (x, v) = unsafe { (slice_in(x, nx, "x")?, slice_out(v, nv, "v")?) };
         let e = out_ptr(e, "e")?;
         let energy = m.energy_gradient(x, v)?;
@@ -150,7 +153,9 @@ pub unsafe extern "C" fn dsm_legacy_compev(
 pub unsafe extern "C" fn dsm_legacy_comph(x: *const f64, nx: usize, h: *mut f64, nh: usize) -> i32 {
     guard(|| {
         let m = current()?;
-        // SAFETY: pointer contract forwarded from the caller.
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("h", nh, Want::Dense)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
         let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
         m.hessian(HessianMethod::Fastest, x, h)
     })
@@ -169,7 +174,9 @@ pub unsafe extern "C" fn dsm_legacy_comphdiff(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        // SAFETY: pointer contract forwarded from the caller.
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("h", nh, Want::Dense)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
         let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
         m.hessian_fd(x, COMPHDIFF_EPS, h)
     })
@@ -184,8 +191,9 @@ pub unsafe extern "C" fn dsm_legacy_sparse_nnz(nnz: *mut usize) -> i32 {
     guard(|| {
         let m = current()?;
         let nnz = out_ptr(nnz, "nnz")?;
+        let n = m.sparse_nnz()?;
         // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(nnz, m.sparse_nnz()) };
+        unsafe { write_out(nnz, n) };
         Ok(())
     })
 }
@@ -204,7 +212,9 @@ pub unsafe extern "C" fn dsm_legacy_sparse_pattern(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        // SAFETY: pointer contract forwarded from the caller.
+        m.expect_len("col_ptr", ncol_ptr, Want::ColPtr)?;
+        m.expect_len("row_idx", nrow_idx, Want::Nnz)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
         let (cp, ri) = unsafe {
             (
                 slice_out(col_ptr, ncol_ptr, "col_ptr")?,
@@ -228,7 +238,9 @@ pub unsafe extern "C" fn dsm_legacy_sparse_values(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        // SAFETY: pointer contract forwarded from the caller.
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("values", nvalues, Want::Nnz)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
         let (x, v) = unsafe { (slice_in(x, nx, "x")?, slice_out(values, nvalues, "values")?) };
         m.sparse_values(HessianMethod::Fastest, x, v)
     })
@@ -249,7 +261,10 @@ pub unsafe extern "C" fn dsm_legacy_hvp(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        // SAFETY: pointer contract forwarded from the caller.
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("v", nv, Want::Ndof)?;
+        m.expect_len("out", nout, Want::Ndof)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
         let (x, v, o) = unsafe {
             (
                 slice_in(x, nx, "x")?,
@@ -273,7 +288,8 @@ pub unsafe extern "C" fn dsm_legacy_degenerate_count(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        // SAFETY: pointer contract forwarded from the caller.
+        m.expect_len("x", nx, Want::X)?;
+        // SAFETY: pointer contract forwarded from the caller; length checked.
         let x = unsafe { slice_in(x, nx, "x")? };
         let count = out_ptr(count, "count")?;
         let n = m.degenerate(x)?.len();

@@ -33,16 +33,60 @@ pub mod model_api;
 pub mod solve_api;
 pub mod topology;
 
+use std::cell::{Cell, RefCell};
 use std::panic::{self, AssertUnwindSafe};
+use std::sync::Once;
 
 use crate::error::{DsmError, Result, Status};
 pub use handle::DsmModel;
 pub use solve_api::DsmProblem;
 
+thread_local! {
+    /// Depth of [`quietly`] calls on this thread: a panic while it is > 0 is
+    /// reported through the status and message only, never printed.
+    static QUIET_DEPTH: Cell<u32> = const { Cell::new(0) };
+    /// Where the last quiet panic on this thread happened (`file:line`).
+    static PANIC_AT: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+static QUIET_HOOK: Once = Once::new();
+
+/// Installs (once per process) a panic hook that is silent for panics inside
+/// [`quietly`] and hands every other panic to the hook that was installed
+/// before, so panics outside the boundary print exactly as they did.
+fn install_quiet_hook() {
+    if std::thread::panicking() {
+        return; // set_hook may not be called while panicking
+    }
+    QUIET_HOOK.call_once(|| {
+        let previous = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            if QUIET_DEPTH.try_with(|d| d.get() > 0).unwrap_or(false) {
+                let at = info
+                    .location()
+                    .map(|l| format!("{}:{}", l.file(), l.line()));
+                let _ = PANIC_AT.try_with(|p| *p.borrow_mut() = at);
+            } else {
+                previous(info);
+            }
+        }));
+    });
+}
+
+/// Runs `f` catching a panic, with the panic message kept out of stderr.
+pub(crate) fn quietly<R>(f: impl FnOnce() -> R) -> std::thread::Result<R> {
+    install_quiet_hook();
+    QUIET_DEPTH.with(|d| d.set(d.get() + 1));
+    let r = panic::catch_unwind(AssertUnwindSafe(f));
+    QUIET_DEPTH.with(|d| d.set(d.get() - 1));
+    r
+}
+
 /// Runs `f`, converts its result (or a panic) to a status code and records
-/// the message of a failure in the thread's last-error slot.
+/// the message of a failure in the thread's last-error slot. A panic prints
+/// nothing; its message and location go into the last-error text.
 pub(crate) fn guard(f: impl FnOnce() -> Result<()>) -> i32 {
-    match panic::catch_unwind(AssertUnwindSafe(f)) {
+    match quietly(f) {
         Ok(Ok(())) => {
             error::clear_last_error();
             Status::Ok.code()
@@ -57,12 +101,26 @@ pub(crate) fn guard(f: impl FnOnce() -> Result<()>) -> i32 {
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".to_string());
+            let at = PANIC_AT
+                .with(|p| p.borrow_mut().take())
+                .map_or(String::new(), |a| format!(" at {a}"));
             error::set_last_error(&format!(
-                "internal error (Rust panic: {what}); please report it"
+                "internal error (Rust panic{at}: {what}); please report it"
             ));
             Status::Internal.code()
         }
     }
+}
+
+/// Rejects an array length whose byte size cannot exist (`> isize::MAX`):
+/// a shape error before anything is read.
+fn check_byte_len<T>(len: usize, name: &str) -> Result<()> {
+    if len > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(DsmError::shape(format!(
+            "{name}: length {len} is larger than any array can be"
+        )));
+    }
+    Ok(())
 }
 
 /// Borrows `len` values at `ptr` as a slice; NULL is accepted only when `len == 0`.
@@ -74,12 +132,13 @@ pub(crate) unsafe fn slice_in<'a, T>(ptr: *const T, len: usize, name: &str) -> R
     if len == 0 {
         return Ok(&[]);
     }
+    check_byte_len::<T>(len, name)?;
     if ptr.is_null() {
         return Err(null(name));
     }
     check_aligned(ptr, name)?;
-    // SAFETY: non-null and aligned (checked above); the caller guarantees
-    // `len` readable elements that stay unmodified while borrowed.
+    // SAFETY: non-null and aligned (checked above), `len * size_of::<T>()`
+    // fits `isize`; the caller guarantees `len` readable elements that stay unmodified while borrowed.
     Ok(unsafe { std::slice::from_raw_parts(ptr, len) })
 }
 
@@ -92,12 +151,13 @@ pub(crate) unsafe fn slice_out<'a, T>(ptr: *mut T, len: usize, name: &str) -> Re
     if len == 0 {
         return Ok(&mut []);
     }
+    check_byte_len::<T>(len, name)?;
     if ptr.is_null() {
         return Err(null(name));
     }
     check_aligned(ptr as *const T, name)?;
-    // SAFETY: non-null and aligned (checked above); the caller guarantees
-    // `len` writable elements that nothing else accesses while borrowed.
+    // SAFETY: non-null and aligned (checked above), `len * size_of::<T>()`
+    // fits `isize`; the caller guarantees `len` writable elements that nothing else accesses while borrowed.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, len) })
 }
 

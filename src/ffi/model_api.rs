@@ -1,8 +1,8 @@
 //! `dsm_model_*`: handle-based calls. See `include/dsm.h` for shapes and index bases.
 
-use super::handle::{hessian_method, DsmModel, LegacyArrays};
+use super::handle::{hessian_method, DsmModel, LegacyArrays, Want};
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
-use crate::error::{DsmError, Result, Status};
+use crate::error::{try_copy, DsmError, Result, Status};
 
 /// Copies the legacy `init` arrays from C pointers (shared with `dsm_legacy_init`).
 ///
@@ -27,26 +27,26 @@ pub(crate) unsafe fn read_legacy(
     nphi0: usize,
     nnode: i64,
 ) -> Result<LegacyArrays> {
-    let nbl = blist_rows
-        .checked_mul(blist_cols)
-        .ok_or_else(|| DsmError::shape("blist: size(blist,1) * size(blist,2) overflows"))?;
-    let ndl = dlist_rows
-        .checked_mul(dlist_cols)
-        .ok_or_else(|| DsmError::shape("dlist: size(dlist,1) * size(dlist,2) overflows"))?;
+    // Every size is checked before any caller memory is touched.
+    crate::network::check_legacy_sizes(
+        blist_rows, blist_cols, dlist_rows, dlist_cols, ns, nr0, nb, nphi0, nnode,
+    )?;
+    // Cannot overflow: check_legacy_sizes bounded the row counts.
+    let (nbl, ndl) = (blist_rows * blist_cols, dlist_rows * dlist_cols);
     // SAFETY (all six reads): the caller guarantees each pointer is readable for
     // its stated length; `slice_in` rejects NULL with a non-zero length.
     let arrays = unsafe {
         LegacyArrays {
-            blist: slice_in(blist, nbl, "blist")?.to_vec(),
+            blist: try_copy("blist", slice_in(blist, nbl, "blist")?)?,
             blist_rows,
             blist_cols,
-            dlist: slice_in(dlist, ndl, "dlist")?.to_vec(),
+            dlist: try_copy("dlist", slice_in(dlist, ndl, "dlist")?)?,
             dlist_rows,
             dlist_cols,
-            s: slice_in(s, ns, "S")?.to_vec(),
-            r0: slice_in(r0, nr0, "r0_")?.to_vec(),
-            b: slice_in(b, nb, "B")?.to_vec(),
-            phi0: slice_in(phi0, nphi0, "phi0_")?.to_vec(),
+            s: try_copy("S", slice_in(s, ns, "S")?)?,
+            r0: try_copy("r0_", slice_in(r0, nr0, "r0_")?)?,
+            b: try_copy("B", slice_in(b, nb, "B")?)?,
+            phi0: try_copy("phi0_", slice_in(phi0, nphi0, "phi0_")?)?,
             nnode,
         }
     };
@@ -114,11 +114,11 @@ pub unsafe extern "C" fn dsm_model_free(m: *mut DsmModel) {
     if m.is_null() {
         return;
     }
-    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    let _ = super::quietly(|| {
         // SAFETY: the caller passes a pointer from `Box::into_raw` in
         // `dsm_model_new_legacy` that was not freed before.
         drop(unsafe { Box::from_raw(m) });
-    }));
+    });
 }
 
 /// Writes the number of degrees of freedom (`3 nnode`) to `*ndof`.
@@ -150,7 +150,11 @@ pub unsafe extern "C" fn dsm_model_energy(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (h, x) = unsafe { (handle(m)?, slice_in(x, nx, "x")?) };
+        // SAFETY: handle contract forwarded from the caller.
+        let h = unsafe { handle(m)? };
+        h.expect_len("x", nx, Want::X)?;
+        // SAFETY: pointer contract forwarded from the caller; length checked.
+        let x = unsafe { slice_in(x, nx, "x")? };
         let e = out_ptr(e, "e")?;
         let energy = h.energy(x)?;
         // SAFETY: checked by `out_ptr`.
@@ -174,7 +178,12 @@ pub unsafe extern "C" fn dsm_model_energy_gradient(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (h, x, g) = unsafe { (handle(m)?, slice_in(x, nx, "x")?, slice_out(g, ng, "g")?) };
+        // SAFETY: handle contract forwarded from the caller.
+        let h = unsafe { handle(m)? };
+        h.expect_len("x", nx, Want::X)?;
+        h.expect_len("gradient", ng, Want::Ndof)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
+        let (x, g) = unsafe { (slice_in(x, nx, "x")?, slice_out(g, ng, "g")?) };
         let e = out_ptr(e, "e")?;
         let energy = h.energy_gradient(x, g)?;
         // SAFETY: checked by `out_ptr`.
@@ -198,7 +207,12 @@ pub unsafe extern "C" fn dsm_model_hessian(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (m, x, h) = unsafe { (handle(m)?, slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
+        // SAFETY: handle contract forwarded from the caller.
+        let m = unsafe { handle(m)? };
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("h", nh, Want::Dense)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
+        let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
         m.hessian(hessian_method(method)?, x, h)
     })
 }
@@ -218,7 +232,12 @@ pub unsafe extern "C" fn dsm_model_hessian_fd(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (m, x, h) = unsafe { (handle(m)?, slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
+        // SAFETY: handle contract forwarded from the caller.
+        let m = unsafe { handle(m)? };
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("h", nh, Want::Dense)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
+        let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
         m.hessian_fd(x, eps, h)
     })
 }
@@ -233,8 +252,9 @@ pub unsafe extern "C" fn dsm_model_sparse_nnz(m: *const DsmModel, nnz: *mut usiz
         // SAFETY: handle contract forwarded from the caller.
         let h = unsafe { handle(m)? };
         let nnz = out_ptr(nnz, "nnz")?;
+        let n = h.sparse_nnz()?;
         // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(nnz, h.sparse_nnz()) };
+        unsafe { write_out(nnz, n) };
         Ok(())
     })
 }
@@ -254,9 +274,13 @@ pub unsafe extern "C" fn dsm_model_sparse_pattern(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (m, cp, ri) = unsafe {
+        // SAFETY: handle contract forwarded from the caller.
+        let m = unsafe { handle(m)? };
+        m.expect_len("col_ptr", ncol_ptr, Want::ColPtr)?;
+        m.expect_len("row_idx", nrow_idx, Want::Nnz)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
+        let (cp, ri) = unsafe {
             (
-                handle(m)?,
                 slice_out(col_ptr, ncol_ptr, "col_ptr")?,
                 slice_out(row_idx, nrow_idx, "row_idx")?,
             )
@@ -280,13 +304,12 @@ pub unsafe extern "C" fn dsm_model_sparse_values(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (m, x, v) = unsafe {
-            (
-                handle(m)?,
-                slice_in(x, nx, "x")?,
-                slice_out(values, nvalues, "values")?,
-            )
-        };
+        // SAFETY: handle contract forwarded from the caller.
+        let m = unsafe { handle(m)? };
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("values", nvalues, Want::Nnz)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
+        let (x, v) = unsafe { (slice_in(x, nx, "x")?, slice_out(values, nvalues, "values")?) };
         m.sparse_values(hessian_method(method)?, x, v)
     })
 }
@@ -309,9 +332,14 @@ pub unsafe extern "C" fn dsm_model_hvp(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (m, x, v, o) = unsafe {
+        // SAFETY: handle contract forwarded from the caller.
+        let m = unsafe { handle(m)? };
+        m.expect_len("x", nx, Want::X)?;
+        m.expect_len("v", nv, Want::Ndof)?;
+        m.expect_len("out", nout, Want::Ndof)?;
+        // SAFETY: pointer contract forwarded from the caller; lengths checked.
+        let (x, v, o) = unsafe {
             (
-                handle(m)?,
                 slice_in(x, nx, "x")?,
                 slice_in(v, nv, "v")?,
                 slice_out(out, nout, "out")?,
@@ -334,7 +362,11 @@ pub unsafe extern "C" fn dsm_model_degenerate_count(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (m, x) = unsafe { (handle(m)?, slice_in(x, nx, "x")?) };
+        // SAFETY: handle contract forwarded from the caller.
+        let m = unsafe { handle(m)? };
+        m.expect_len("x", nx, Want::X)?;
+        // SAFETY: pointer contract forwarded from the caller; length checked.
+        let x = unsafe { slice_in(x, nx, "x")? };
         let count = out_ptr(count, "count")?;
         let n = m.degenerate(x)?.len();
         // SAFETY: checked by `out_ptr`.
@@ -363,9 +395,13 @@ pub unsafe extern "C" fn dsm_model_degenerate_list(
 ) -> i32 {
     guard(|| {
         // SAFETY: pointer contract forwarded from the caller.
-        let (m, x, t, e) = unsafe {
+        // SAFETY: handle contract forwarded from the caller.
+        let m = unsafe { handle(m)? };
+        m.expect_len("x", nx, Want::X)?;
+        // SAFETY: pointer contract forwarded from the caller; x's length checked,
+        // terms and elements are caller arrays of `cap` entries.
+        let (x, t, e) = unsafe {
             (
-                handle(m)?,
                 slice_in(x, nx, "x")?,
                 slice_out(terms, cap, "terms")?,
                 slice_out(elements, cap, "elements")?,

@@ -62,6 +62,7 @@ pub fn stop_reason_code(r: StopReason) -> i32 {
         StopReason::MaxIterations => 4,
         StopReason::MaxEvaluations => 5,
         StopReason::LineSearchFailed => 6,
+        StopReason::Stagnated => 7,
     }
 }
 
@@ -246,6 +247,17 @@ fn finite(what: &str, v: &[f64]) -> Result<()> {
     }
 }
 
+/// Rejects a non-finite result before it is written (a success never carries NaN or Inf).
+fn finite_out(what: &str, v: &[f64]) -> Result<()> {
+    match v.iter().position(|a| !a.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(DsmError::non_finite(format!(
+            "result {what}[{i}] = {} is not finite (0-based index; overflow?)",
+            v[i]
+        ))),
+    }
+}
+
 fn nonneg(name: &str, v: f64) -> Result<()> {
     if v >= 0.0 && !v.is_nan() {
         Ok(())
@@ -393,6 +405,8 @@ pub(crate) unsafe fn minimize_on(
     let res = out_ptr(res, "res")?;
     let r = run_minimizer(p, &m, &y0)?;
     let x = p.expand(&r.x)?;
+    finite_out("x_out", &x)?;
+    finite_out("energy", &[r.energy])?;
     // SAFETY: forwarded pointer contract (`ndof` writable doubles); no other
     // borrow of the caller's arrays is alive.
     let x_out = unsafe { slice_out(x_out, ndof, "x_out")? };
@@ -471,10 +485,10 @@ pub unsafe extern "C" fn dsm_problem_free(p: *mut DsmProblem) {
     if p.is_null() {
         return;
     }
-    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    let _ = super::quietly(|| {
         // SAFETY: from `Box::into_raw` in `dsm_problem_new`, not freed before.
         drop(unsafe { Box::from_raw(p) });
-    }));
+    });
 }
 
 /// Number of free DOFs into `*nfree`.
@@ -692,6 +706,7 @@ pub unsafe extern "C" fn dsm_problem_energy_gradient(
         let y = p.restrict(x)?;
         let mut gy = vec![0.0; y.len()];
         let energy = p.value_gradient(&y, &mut gy)?;
+        finite_out("g", &gy)?;
         g.iter_mut().for_each(|v| *v = 0.0);
         for (k, &i) in p.free_dofs().iter().enumerate() {
             g[i] = gy[k];
@@ -898,10 +913,20 @@ unsafe fn path_on(
             },
         )?,
     };
-    let mut full = Vec::with_capacity(total);
+    let Some(&(max_force, _)) = r.history.last() else {
+        return Err(DsmError::new(
+            Status::NumericalFailure,
+            "the path diverged before its first complete iteration",
+        ));
+    };
+    let mut full = Vec::new();
+    crate::error::reserve(&mut full, "the output images", total)?;
     for y in &r.images {
         full.extend(p.expand(y)?);
     }
+    finite_out("images_out", &full)?;
+    finite_out("energies_out", &r.energies)?;
+    finite_out("barrier", &[r.barrier, max_force])?;
     // SAFETY: forwarded pointer contract (`nimages * ndof` and `nimages`
     // writable doubles); the input borrow ended above.
     let (im_out, e_out) = unsafe {
@@ -914,7 +939,7 @@ unsafe fn path_on(
     e_out.copy_from_slice(&r.energies);
     let out = DsmPathResult {
         barrier: r.barrier,
-        max_force: r.history.last().map_or(f64::NAN, |h| h.0),
+        max_force,
         ts_index: r.ts_index,
         iterations: r.iterations,
         converged: r.converged as i32,
@@ -1045,6 +1070,7 @@ pub unsafe extern "C" fn dsm_saddle_check(
                 ),
             ));
         }
+        finite_out("lowest", &s.lowest[..nlowest])?;
         lowest.copy_from_slice(&s.lowest[..nlowest]);
         // SAFETY: checked by `out_ptr`.
         unsafe { write_out(negative, s.negative) };

@@ -45,7 +45,8 @@ unsafe fn build(
     }
     let nnode = x.len() / 3;
     let nt = tri.len() / 3;
-    let mut triangles = Vec::with_capacity(nt);
+    let mut triangles = Vec::new();
+    crate::error::reserve(&mut triangles, "the triangle list", nt)?;
     for t in 0..nt {
         let mut ids = [0usize; 3];
         for (c, slot) in ids.iter_mut().enumerate() {
@@ -61,7 +62,9 @@ unsafe fn build(
         }
         triangles.push(ids);
     }
-    let points: Vec<[f64; 3]> = x.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+    let mut points: Vec<[f64; 3]> = Vec::new();
+    crate::error::reserve(&mut points, "the node list", nnode)?;
+    points.extend(x.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
     let tol = |name: &str, v: f64| -> Result<Option<f64>> {
         if v.is_nan() {
             Err(DsmError::non_finite(format!("{name} is NaN")))
@@ -165,6 +168,21 @@ pub unsafe extern "C" fn dsm_build_topology(
 ) -> i32 {
     guard(|| {
         let material = Some((young, poisson, thickness));
+        // Every output is borrowed (NULL, alignment, byte size) before the
+        // build and before anything is written: a bad later argument leaves
+        // the earlier outputs untouched.
+        // SAFETY: pointer contract forwarded from the caller; the six outputs
+        // are distinct caller arrays.
+        let outs = unsafe {
+            (
+                slice_out(blist, nblist, "blist")?,
+                slice_out(dlist, ndlist, "dlist")?,
+                slice_out(s, ns, "S")?,
+                slice_out(r0, nr0, "r0_")?,
+                slice_out(b, nb, "B")?,
+                slice_out(phi0, nphi0, "phi0_")?,
+            )
+        };
         // SAFETY: pointer contract forwarded from the caller.
         let m = unsafe { build(tri, ntri, x, nx, material, r0_tol, phi0_tol, reorient)? };
         let (bl, dl) = (m.blist_column_major(), m.dlist_column_major());
@@ -183,15 +201,13 @@ pub unsafe extern "C" fn dsm_build_topology(
                 )));
             }
         }
-        // SAFETY: pointer contract forwarded from the caller; lengths checked above.
-        unsafe {
-            slice_out(blist, nblist, "blist")?.copy_from_slice(&bl);
-            slice_out(dlist, ndlist, "dlist")?.copy_from_slice(&dl);
-            slice_out(s, ns, "S")?.copy_from_slice(&m.s);
-            slice_out(r0, nr0, "r0_")?.copy_from_slice(&m.r0);
-            slice_out(b, nb, "B")?.copy_from_slice(&m.b);
-            slice_out(phi0, nphi0, "phi0_")?.copy_from_slice(&m.phi0);
-        }
+        // Lengths checked above: every copy succeeds.
+        outs.0.copy_from_slice(&bl);
+        outs.1.copy_from_slice(&dl);
+        outs.2.copy_from_slice(&m.s);
+        outs.3.copy_from_slice(&m.r0);
+        outs.4.copy_from_slice(&m.b);
+        outs.5.copy_from_slice(&m.phi0);
         Ok(())
     })
 }

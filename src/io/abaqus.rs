@@ -16,7 +16,7 @@
 //! kept; indices into [`AbaqusMesh::points`] / [`AbaqusMesh::triangles`] are
 //! 0-based. Errors name the 1-based line.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::Path;
 
 use super::{parse_f64, parse_i64, read_text};
@@ -174,14 +174,46 @@ enum Block {
     Skip,
 }
 
+/// Set members (labels, expanded set references and generated labels, counted
+/// with repetitions) a file may list per node and element it defines, in
+/// addition to [`SET_MEMBER_ALLOWANCE`]. Far above what ABAQUS/CAE writes (a
+/// few sets of each entity); it bounds the time and memory a small file can
+/// ask for (a set that includes itself on every line doubles per line).
+pub const SET_MEMBERS_PER_ENTITY: usize = 16;
+
+/// Set members every file may list regardless of its size (see [`SET_MEMBERS_PER_ENTITY`]).
+pub const SET_MEMBER_ALLOWANCE: usize = 1_000_000;
+
+/// A set contribution, resolved after all nodes and elements are read, in file order.
+enum SetEvent {
+    /// A `*Node, nset=` or `*Element, elset=` line adds its own node / element.
+    Own {
+        nodes: bool,
+        name: String,
+        index: usize,
+    },
+    /// A `*Nset` / `*Elset` data line.
+    Line {
+        nodes: bool,
+        name: String,
+        generate: bool,
+        line: usize,
+        items: Vec<String>,
+    },
+}
+
 /// Parses the text of an `.inp` file.
+///
+/// A file without nodes or without triangles is an error (no command can use
+/// it). Sets are deduplicated as they are read, and all set lines together may
+/// list at most `SET_MEMBERS_PER_ENTITY * (nodes + elements) +
+/// SET_MEMBER_ALLOWANCE` members (counted with repetitions).
 pub fn parse_inp(text: &str, options: InpOptions) -> Result<AbaqusMesh> {
     let mut mesh = AbaqusMesh::default();
     let mut node_at: HashMap<i64, (usize, usize)> = HashMap::new(); // label -> (index, line)
     let mut elem_seen: HashMap<i64, usize> = HashMap::new(); // label -> line
     let mut raw_elems: Vec<(usize, [i64; 3])> = Vec::new(); // (line, node labels)
-    let mut raw_nsets: Vec<(String, usize, Vec<i64>)> = Vec::new(); // resolved at the end
-    let mut elset_labels: BTreeMap<String, Vec<i64>> = BTreeMap::new();
+    let mut events: Vec<SetEvent> = Vec::new();
     let mut block = Block::None;
     for rec in records(text) {
         let line = rec.line;
@@ -226,11 +258,16 @@ pub fn parse_inp(text: &str, options: InpOptions) -> Result<AbaqusMesh> {
                         "line {line}: node {label} is already defined on line {first}"
                     )));
                 }
-                node_at.insert(label, (mesh.points.len(), line));
+                let index = mesh.points.len();
+                node_at.insert(label, (index, line));
                 mesh.node_labels.push(label);
                 mesh.points.push(p);
                 if let Some(s) = set {
-                    raw_nsets.push((s.clone(), line, vec![label]));
+                    events.push(SetEvent::Own {
+                        nodes: true,
+                        name: s.clone(),
+                        index,
+                    });
                 }
             }
             Block::Element(set) => {
@@ -250,27 +287,24 @@ pub fn parse_inp(text: &str, options: InpOptions) -> Result<AbaqusMesh> {
                         "line {line}: element {label} is already defined on line {first}"
                     )));
                 }
+                if let Some(s) = set {
+                    events.push(SetEvent::Own {
+                        nodes: false,
+                        name: s.clone(),
+                        index: mesh.element_labels.len(),
+                    });
+                }
                 mesh.element_labels.push(label);
                 raw_elems.push((line, n));
-                if let Some(s) = set {
-                    elset_labels.entry(s.clone()).or_default().push(label);
-                }
             }
-            Block::Nset(name, generate) => {
-                let labels = set_labels(&items, *generate, line, name, |s| {
-                    raw_nsets
-                        .iter()
-                        .filter(|(n, _, _)| n == s)
-                        .flat_map(|(_, _, l)| l.clone())
-                        .collect::<Vec<_>>()
-                })?;
-                raw_nsets.push((name.clone(), line, labels));
-            }
-            Block::Elset(name, generate) => {
-                let labels = set_labels(&items, *generate, line, name, |s| {
-                    elset_labels.get(s).cloned().unwrap_or_default()
-                })?;
-                elset_labels.entry(name.clone()).or_default().extend(labels);
+            Block::Nset(name, generate) | Block::Elset(name, generate) => {
+                events.push(SetEvent::Line {
+                    nodes: matches!(block, Block::Nset(..)),
+                    name: name.clone(),
+                    generate: *generate,
+                    line,
+                    items: items.iter().map(|s| s.to_string()).collect(),
+                });
             }
         }
     }
@@ -289,94 +323,175 @@ pub fn parse_inp(text: &str, options: InpOptions) -> Result<AbaqusMesh> {
         }
         mesh.triangles.push(tri);
     }
-    for (name, line, labels) in raw_nsets {
-        let mut idx = Vec::with_capacity(labels.len());
-        for l in labels {
-            match node_at.get(&l) {
-                Some(&(i, _)) => idx.push(i),
-                None => {
-                    return Err(DsmError::invalid(format!(
-                        "line {line}: node set {name} names node {l}, which is not defined"
-                    )))
-                }
-            }
-        }
-        mesh.nsets.entry(name).or_default().extend(idx);
-    }
     let elem_index: HashMap<i64, usize> = mesh
         .element_labels
         .iter()
         .enumerate()
         .map(|(i, &l)| (l, i))
         .collect();
-    for (name, labels) in elset_labels {
-        let mut idx = Vec::with_capacity(labels.len());
-        for l in labels {
-            match elem_index.get(&l) {
-                Some(&i) => idx.push(i),
-                None => {
-                    return Err(DsmError::invalid(format!(
-                        "element set {name} names element {l}, which is not defined"
-                    )))
-                }
+    let node_index: HashMap<i64, usize> = node_at.iter().map(|(&l, &(i, _))| (l, i)).collect();
+    let budget = SET_MEMBERS_PER_ENTITY
+        .saturating_mul(mesh.points.len() + mesh.triangles.len())
+        .saturating_add(SET_MEMBER_ALLOWANCE);
+    let mut sets = SetBuilder {
+        nsets: BTreeMap::new(),
+        elsets: BTreeMap::new(),
+        listed: 0,
+        budget,
+    };
+    for ev in events {
+        match ev {
+            SetEvent::Own { nodes, name, index } => {
+                sets.of(nodes).entry(name).or_default().insert(index);
+            }
+            SetEvent::Line {
+                nodes,
+                name,
+                generate,
+                line,
+                items,
+            } => {
+                let index = if nodes { &node_index } else { &elem_index };
+                sets.add_line(nodes, &name, generate, line, &items, index)?;
             }
         }
-        mesh.elsets.insert(name, idx);
     }
-    for v in mesh.nsets.values_mut().chain(mesh.elsets.values_mut()) {
-        v.sort_unstable();
-        v.dedup();
+    mesh.nsets = sets
+        .nsets
+        .into_iter()
+        .map(|(k, v)| (k, v.into_iter().collect()))
+        .collect();
+    mesh.elsets = sets
+        .elsets
+        .into_iter()
+        .map(|(k, v)| (k, v.into_iter().collect()))
+        .collect();
+    if mesh.points.is_empty() {
+        return Err(DsmError::invalid(
+            "the file defines no nodes: a *Node section with 'label, x, y[, z]' lines is missing",
+        ));
+    }
+    if mesh.triangles.is_empty() {
+        return Err(DsmError::invalid(
+            "the file defines no triangles: an *Element, type=S3 (or S3R, STRI3) section \
+             with 'label, n1, n2, n3' lines is missing",
+        ));
     }
     Ok(mesh)
 }
 
-/// Labels of one `*Nset`/`*Elset` data line: labels or earlier set names, or
-/// `first, last[, step]` under `generate`.
-fn set_labels(
-    items: &[&str],
-    generate: bool,
-    line: usize,
-    name: &str,
-    lookup: impl Fn(&str) -> Vec<i64>,
-) -> Result<Vec<i64>> {
-    if generate {
-        if !(2..=3).contains(&items.len()) {
-            return Err(DsmError::invalid(format!(
-                "line {line}: set {name} with generate needs 'first, last[, step]', found {} fields",
-                items.len()
-            )));
+/// The node and element sets being resolved, and the member budget.
+struct SetBuilder {
+    nsets: BTreeMap<String, BTreeSet<usize>>,
+    elsets: BTreeMap<String, BTreeSet<usize>>,
+    /// Members listed so far (with repetitions).
+    listed: usize,
+    budget: usize,
+}
+
+impl SetBuilder {
+    fn of(&mut self, nodes: bool) -> &mut BTreeMap<String, BTreeSet<usize>> {
+        if nodes {
+            &mut self.nsets
+        } else {
+            &mut self.elsets
         }
-        let first = parse_i64(items[0], line, "generate first")?;
-        let last = parse_i64(items[1], line, "generate last")?;
-        let step = match items.get(2) {
-            Some(s) => parse_i64(s, line, "generate step")?,
-            None => 1,
-        };
-        if step <= 0 || last < first || (last as i128 - first as i128) / step as i128 > 10_000_000 {
-            return Err(DsmError::invalid(format!(
-                "line {line}: set {name}: generate {first}, {last}, {step} needs first <= last, \
-                 step > 0 and at most 1e7 labels"
-            )));
-        }
-        return Ok((first..=last).step_by(step as usize).collect());
     }
-    let mut out = Vec::new();
-    for tok in items {
-        match tok.parse::<i64>() {
-            Ok(l) => out.push(l),
-            Err(_) => {
-                let key = tok.to_uppercase();
-                let members = lookup(&key);
-                if members.is_empty() {
-                    return Err(DsmError::invalid(format!(
-                        "line {line}: set {name}: '{tok}' is neither a label nor an earlier set"
-                    )));
+
+    /// Counts `n` more listed members against the budget.
+    fn spend(&mut self, n: usize, line: usize, name: &str) -> Result<()> {
+        self.listed = self.listed.saturating_add(n);
+        if self.listed > self.budget {
+            return Err(DsmError::invalid(format!(
+                "line {line}: set {name}: the sets of this file list more than {} members \
+                 ({SET_MEMBERS_PER_ENTITY} per node and element defined + {SET_MEMBER_ALLOWANCE}); \
+                 does a set include itself?",
+                self.budget
+            )));
+        }
+        Ok(())
+    }
+
+    /// One `*Nset`/`*Elset` data line: labels or earlier set names, or
+    /// `first, last[, step]` under `generate`; every label must be defined.
+    fn add_line(
+        &mut self,
+        nodes: bool,
+        name: &str,
+        generate: bool,
+        line: usize,
+        items: &[String],
+        index: &HashMap<i64, usize>,
+    ) -> Result<()> {
+        let what = if nodes { "node" } else { "element" };
+        let resolve = |l: i64| {
+            index.get(&l).copied().ok_or_else(|| {
+                DsmError::invalid(format!(
+                    "line {line}: {what} set {name} names {what} {l}, which is not defined"
+                ))
+            })
+        };
+        let mut found = Vec::new();
+        if generate {
+            if !(2..=3).contains(&items.len()) {
+                return Err(DsmError::invalid(format!(
+                    "line {line}: set {name} with generate needs 'first, last[, step]', found {} fields",
+                    items.len()
+                )));
+            }
+            let first = parse_i64(&items[0], line, "generate first")?;
+            let last = parse_i64(&items[1], line, "generate last")?;
+            let step = match items.get(2) {
+                Some(s) => parse_i64(s, line, "generate step")?,
+                None => 1,
+            };
+            if step <= 0
+                || last < first
+                || (last as i128 - first as i128) / step as i128 > 10_000_000
+            {
+                return Err(DsmError::invalid(format!(
+                    "line {line}: set {name}: generate {first}, {last}, {step} needs first <= last, \
+                     step > 0 and at most 1e7 labels"
+                )));
+            }
+            let count = ((last as i128 - first as i128) / step as i128 + 1) as usize;
+            // more labels than the file defines: one of them is undefined, and
+            // the loop below finds it within index.len() + 1 labels
+            if count <= index.len() {
+                self.spend(count, line, name)?;
+            }
+            for l in (first..=last).step_by(step as usize) {
+                found.push(resolve(l)?);
+            }
+        } else {
+            for tok in items {
+                match tok.parse::<i64>() {
+                    Ok(l) => {
+                        self.spend(1, line, name)?;
+                        found.push(resolve(l)?);
+                    }
+                    Err(_) => {
+                        let key = tok.to_uppercase();
+                        let members: Vec<usize> = match self.of(nodes).get(&key) {
+                            Some(m) if !m.is_empty() => m.iter().copied().collect(),
+                            _ => {
+                                return Err(DsmError::invalid(format!(
+                                    "line {line}: set {name}: '{tok}' is neither a label nor an earlier set"
+                                )))
+                            }
+                        };
+                        self.spend(members.len(), line, name)?;
+                        found.extend(members);
+                    }
                 }
-                out.extend(members);
             }
         }
+        self.of(nodes)
+            .entry(name.to_string())
+            .or_default()
+            .extend(found);
+        Ok(())
     }
-    Ok(out)
 }
 
 /// Parses a keyword line (without its `*`): name and `key=value` parameters.

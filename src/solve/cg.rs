@@ -10,7 +10,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 use super::linesearch::{strong_wolfe, WolfeParams};
-use super::{check_start, dot, norms, Counter, MinResult, Objective, StopCriteria, StopReason};
+use super::{
+    check_start, dot, norms, Counter, MinResult, Objective, Stagnation, StopCriteria, StopReason,
+};
 use crate::error::{DsmError, Result};
 
 /// Options of [`minimize`].
@@ -60,6 +62,7 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &CgOptions) -> Result<MinR
     let mut x = x0.to_vec();
     let mut g = vec![0.0; n];
     let mut f = c.eval(&x, &mut g)?;
+    let mut stagnation = Stagnation::new(f, &g);
     let mut p: Vec<f64> = g.iter().map(|v| -v).collect();
     let mut alpha_prev = 1.0 / norms(&p).1.max(1e-300);
     let mut dprev = dot(&g, &p);
@@ -142,6 +145,16 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &CgOptions) -> Result<MinR
                 iterations,
                 c.evaluations,
                 StopReason::EnergyChange,
+            ));
+        }
+        if stagnation.stalled(f, &g) {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::Stagnated,
             ));
         }
     }

@@ -8,7 +8,9 @@
 use std::collections::VecDeque;
 
 use super::linesearch::{strong_wolfe, WolfeParams};
-use super::{check_start, dot, Counter, MinResult, Objective, StopCriteria, StopReason};
+use super::{
+    check_start, dot, Counter, MinResult, Objective, Stagnation, StopCriteria, StopReason,
+};
 use crate::error::{DsmError, Result};
 
 /// Options of [`minimize`].
@@ -54,6 +56,7 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &LbfgsOptions) -> Result<M
     let mut x = x0.to_vec();
     let mut g = vec![0.0; n];
     let mut f = c.eval(&x, &mut g)?;
+    let mut stagnation = Stagnation::new(f, &g);
     let mut pairs: VecDeque<(Vec<f64>, Vec<f64>, f64)> = VecDeque::new();
     let mut iterations = 0;
     let finish = |x, f, g, it, ev, reason| MinResult {
@@ -133,6 +136,16 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &LbfgsOptions) -> Result<M
                 iterations,
                 c.evaluations,
                 StopReason::EnergyChange,
+            ));
+        }
+        if stagnation.stalled(f, &g) {
+            return Ok(finish(
+                x,
+                f,
+                g,
+                iterations,
+                c.evaluations,
+                StopReason::Stagnated,
             ));
         }
     }

@@ -129,6 +129,12 @@ pub enum StopReason {
     /// The line search could not find an acceptable step (not converged; the
     /// point is the best found, often at the limit of floating-point precision).
     LineSearchFailed,
+    /// No progress at the rounding floor (not converged): over
+    /// [`STAGNATION_WINDOW`] accepted steps the energy did not fall by more than
+    /// its rounding (`4 ε |E|`) and `max |g_i|` did not halve. A gradient
+    /// tolerance below what the arithmetic can reach ends here instead of at
+    /// the evaluation limit.
+    Stagnated,
 }
 
 impl StopReason {
@@ -170,6 +176,46 @@ impl MinResult {
     /// `|g|_2` at the final point.
     pub fn grad_norm(&self) -> f64 {
         norms(&self.gradient).1
+    }
+}
+
+/// Accepted steps without progress after which L-BFGS and CG stop with
+/// [`StopReason::Stagnated`].
+pub const STAGNATION_WINDOW: usize = 100;
+
+/// Watches accepted steps for progress (see [`StopReason::Stagnated`]): a step
+/// makes progress when the energy has fallen by more than its rounding
+/// (`4 ε |E|`), or `max |g_i|` has halved, since the last step that did.
+pub(crate) struct Stagnation {
+    /// Energy and `max |g_i|` at the last step that counted as progress.
+    reference_energy: f64,
+    reference_grad: f64,
+    idle: usize,
+}
+
+impl Stagnation {
+    /// Starts from the energy and gradient of the start point.
+    pub fn new(energy: f64, g: &[f64]) -> Self {
+        Self {
+            reference_energy: energy,
+            reference_grad: norms(g).0,
+            idle: 0,
+        }
+    }
+
+    /// Records an accepted step; true when the last [`STAGNATION_WINDOW`]
+    /// steps made no progress.
+    pub fn stalled(&mut self, energy: f64, g: &[f64]) -> bool {
+        let gmax = norms(g).0;
+        let e0 = self.reference_energy;
+        if energy < e0 - 4.0 * f64::EPSILON * e0.abs() || gmax < 0.5 * self.reference_grad {
+            self.reference_energy = energy;
+            self.reference_grad = gmax;
+            self.idle = 0;
+        } else {
+            self.idle += 1;
+        }
+        self.idle >= STAGNATION_WINDOW
     }
 }
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # C link tests against an installed dsm tree: shared and static link through
-# pkg-config, then one run under valgrind memcheck. Usage: run.sh PREFIX OUTDIR
+# pkg-config, the hostile-caller checks under AddressSanitizer and a memory cap,
+# then one run under valgrind memcheck. Usage: run.sh PREFIX OUTDIR
 set -euo pipefail
 prefix=$1
 out=$2
@@ -33,6 +34,19 @@ $CC $cflags "$here/test_solve.c" -o "$out/test_solve_shared" $(pkg-config --cfla
 # shellcheck disable=SC2046
 $CC $cflags "$here/test_solve.c" -o "$out/test_solve_static" $(pkg-config --cflags --libs dsm-static) -lm
 "$out/test_solve_static"
+
+echo "== C: hostile-caller checks under AddressSanitizer: test_limits.c"
+# Every buffer of test_limits.c has exactly the size a correct caller passes:
+# a read past one (e.g. before a shape check) is an ASan error and a failure.
+# shellcheck disable=SC2046
+$CC $cflags -fsanitize=address -fno-omit-frame-pointer "$here/test_limits.c" \
+  -o "$out/test_limits_asan" $(pkg-config --cflags --libs dsm) -lm
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 "$out/test_limits_asan"
+echo "== C: allocation failure is a status, under ulimit -v 2 GB: test_limits --oom"
+# Without ASan (its shadow memory needs more address space than the cap).
+# shellcheck disable=SC2046
+$CC $cflags "$here/test_limits.c" -o "$out/test_limits" $(pkg-config --cflags --libs dsm) -lm
+(ulimit -v 2000000 && "$out/test_limits" --oom)
 
 echo "== C: C++ compiler accepts dsm.h"
 if command -v c++ >/dev/null 2>&1; then
