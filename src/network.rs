@@ -348,6 +348,13 @@ pub fn check_legacy_sizes(
     }
     check_same_size("S", ns, "r0_", nr0)?;
     check_same_size("B", nb, "phi0_", nphi0)?;
+    for (name, n) in [("S", ns), ("B", nb)] {
+        if n > isize::MAX as usize / 8 {
+            return Err(DsmError::shape(format!(
+                "size({name}) = {n} is larger than any array can be"
+            )));
+        }
+    }
     Ok(nnode as usize)
 }
 

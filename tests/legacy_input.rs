@@ -134,3 +134,123 @@ fn non_finite_or_short_coordinates_leave_outputs_untouched() {
     let huge: Vec<f64> = (0..27).map(|i| 1e200 * i as f64).collect();
     assert_eq!(model.energy(&huge).unwrap_err().status, Status::NonFinite);
 }
+
+/// Issue 15: `nnode` is bounded so that `ndof = 3 nnode` fits a 32-bit
+/// (Fortran default) integer; `3 nnode` used to wrap for nnode = 6148914691236517206.
+#[test]
+fn nnode_above_the_bound_is_rejected() {
+    use dsm::network::MAX_NNODE;
+    assert_eq!(MAX_NNODE, i32::MAX as i64 / 3);
+    let empty = LegacyInput {
+        blist: &[],
+        blist_rows: 0,
+        blist_cols: 3,
+        dlist: &[],
+        dlist_rows: 0,
+        dlist_cols: 5,
+        s: &[],
+        r0: &[],
+        b: &[],
+        phi0: &[],
+        nnode: MAX_NNODE,
+    };
+    assert_eq!(empty.build().unwrap().ndof(), 2_147_483_646);
+    for n in [
+        MAX_NNODE + 1,
+        800_000_000,
+        6_148_914_691_236_517_206,
+        i64::MAX,
+    ] {
+        expect_err(
+            LegacyInput { nnode: n, ..empty },
+            Status::InvalidArgument,
+            &format!(
+                "nnode = {n} is too large: at most 715827882, so that ndof = 3 * nnode fits a \
+                 32-bit integer"
+            ),
+        );
+    }
+}
+
+/// Issue 15: a bond (i, i), a dihedral naming a node twice and negative S, r0
+/// or B are meaningless (a constant energy, or the mirror image of a legal
+/// one); the thesis's module accepted them silently, we name the entry.
+#[test]
+fn self_bonds_repeated_nodes_and_negative_parameters() {
+    let mut a = arrays();
+    a.blist[a.nbond + 6] = a.blist[6]; // blist(7,2) = blist(7,1)
+    let v = a.blist[6];
+    expect_err(
+        a.input(),
+        Status::InvalidArgument,
+        &format!("blist(7,2) = {v} repeats blist(7,1): a bond needs two different nodes"),
+    );
+    for (col, first) in [(2, 1), (3, 2), (4, 1)] {
+        let mut a = arrays();
+        let n = a.ndih;
+        a.dlist[(col - 1) * n + 1] = a.dlist[(first - 1) * n + 1]; // row 2
+        let v = a.dlist[(first - 1) * n + 1];
+        // the first repeat found is against the earliest equal column
+        let earliest = (1..col).find(|&c| a.dlist[(c - 1) * n + 1] == v).unwrap();
+        expect_err(
+            a.input(),
+            Status::InvalidArgument,
+            &format!(
+                "dlist(2,{col}) = {v} repeats dlist(2,{earliest}): a dihedral needs four \
+                 different nodes"
+            ),
+        );
+    }
+    let mut a = arrays();
+    a.s[1] = -2.5;
+    expect_err(
+        a.input(),
+        Status::InvalidArgument,
+        "S(2) = -2.5 is negative: a 2-D Young's modulus must be >= 0",
+    );
+    let mut a = arrays();
+    a.r0[0] = -1e-3;
+    expect_err(
+        a.input(),
+        Status::InvalidArgument,
+        "r0_(1) = -0.001 is negative: a rest length must be >= 0",
+    );
+    let mut a = arrays();
+    a.b[1] = -1.0;
+    expect_err(
+        a.input(),
+        Status::InvalidArgument,
+        "B(2) = -1 is negative: a bending rigidity must be >= 0",
+    );
+    // zero S, r0 and B stay legal (a slack spring, a zero-length spring, no bending)
+    let mut a = arrays();
+    a.s[0] = 0.0;
+    a.r0[0] = 0.0;
+    a.b[0] = 0.0;
+    a.input().build().unwrap();
+}
+
+/// Issue 15: `comphdiff` with a step below the rounding of x (x + eps == x)
+/// used to return an all-zero Hessian; it is rejected and h is untouched.
+#[test]
+fn fd_step_below_rounding_is_rejected() {
+    let model = arrays().build();
+    let x = dsm::mesh::rectangle_equilateral(2, 2, 1.0).coordinates();
+    let n = x.len();
+    let mut h = vec![-7.0; n * n];
+    // x(1) = 0 resolves any step; x(4) = 1 is the first entry 5e-324 does not move
+    assert_eq!(x[0], 0.0);
+    assert_eq!(x[3], 1.0);
+    let err = model
+        .hessian_central_difference(&x, 5e-324, &mut h)
+        .unwrap_err();
+    assert_eq!(err.status, Status::InvalidArgument);
+    assert_eq!(
+        err.message,
+        "eps = 5e-324 is below the rounding of x(4) = 1e0: x + eps == x, so the difference \
+         quotient is meaningless"
+    );
+    assert!(h.iter().all(|&v| v == -7.0));
+    // a step that moves every x(i) is accepted
+    model.hessian_central_difference(&x, 1e-15, &mut h).unwrap();
+}

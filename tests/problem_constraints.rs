@@ -230,3 +230,33 @@ fn bad_input_is_a_clear_error() {
         Status::ShapeMismatch
     );
 }
+
+/// Issue 15 item 3: an indenter so stiff that its force overflows (radius 1e5,
+/// K = 1e300, both legal) used to give `f = (NaN, NaN, -inf)` with success;
+/// the force is now rejected like the energy, which always was.
+#[test]
+fn overflowing_indenter_force_is_an_error() {
+    let mut p = cap_problem();
+    let c = [0.3, 0.2, 0.5];
+    p.set_indenter(Some(Indenter::new(c, 1e5, 1e300).unwrap()));
+    let y = p.reference_free();
+    let e = p.indenter_force(&y).unwrap_err();
+    assert_eq!(e.status, Status::NonFinite);
+    assert!(
+        e.message.starts_with("indenter force (x, y, z) = (")
+            && e.message.ends_with(
+                ") is not finite (overflow: the indenter's K or radius is too large for these \
+                 coordinates)"
+            ),
+        "{}",
+        e.message
+    );
+    let mut g = vec![0.0; y.len()];
+    assert_eq!(
+        p.value_gradient(&y, &mut g).unwrap_err().status,
+        Status::NonFinite
+    );
+    // a moderate indenter still gives a finite force
+    p.set_indenter(Some(Indenter::new(c, 1.0, 10.0).unwrap()));
+    assert!(p.indenter_force(&y).unwrap().iter().all(|v| v.is_finite()));
+}

@@ -114,7 +114,7 @@ pub(crate) fn guard(f: impl FnOnce() -> Result<()>) -> i32 {
 
 /// Rejects an array length whose byte size cannot exist (`> isize::MAX`):
 /// a shape error before anything is read.
-fn check_byte_len<T>(len: usize, name: &str) -> Result<()> {
+pub(crate) fn check_byte_len<T>(len: usize, name: &str) -> Result<()> {
     if len > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
         return Err(DsmError::shape(format!(
             "{name}: length {len} is larger than any array can be"
@@ -208,6 +208,56 @@ mod tests {
         // A successful call clears the message.
         assert_eq!(guard(|| Ok(())), 0);
         assert_eq!(error::last_error_string(), "");
+    }
+
+    /// Child half of `panics_inside_the_boundary_are_silent`: panics inside
+    /// `guard` and outside it, then prints the last-error text on stdout.
+    #[test]
+    fn panic_child() {
+        if std::env::var_os("DSM_PANIC_CHILD").is_none() {
+            return;
+        }
+        assert_eq!(guard(|| panic!("inside-boom")), Status::Internal.code());
+        println!("last error: {}", error::last_error_string());
+        let outside = std::panic::catch_unwind(|| panic!("outside-boom"));
+        assert!(outside.is_err());
+    }
+
+    /// Issue 15: a panic caught by `guard` prints nothing (not even with
+    /// RUST_BACKTRACE) and its message and location go into the last-error
+    /// text; a panic outside the boundary still reaches the previous hook.
+    #[test]
+    fn panics_inside_the_boundary_are_silent() {
+        let out = std::process::Command::new(std::env::current_exe().unwrap())
+            .args([
+                "--exact",
+                "ffi::tests::panic_child",
+                "--nocapture",
+                "--test-threads=1",
+            ])
+            .env("DSM_PANIC_CHILD", "1")
+            .env("RUST_BACKTRACE", "1")
+            .output()
+            .unwrap();
+        let (stdout, stderr) = (
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr),
+        );
+        assert!(out.status.success(), "{stdout}\n{stderr}");
+        assert!(!stderr.contains("inside-boom"), "printed: {stderr}");
+        assert!(
+            stderr.contains("outside-boom"),
+            "outside panic not printed: {stderr}"
+        );
+        let at = stdout
+            .find("last error: ")
+            .unwrap_or_else(|| panic!("no message in {stdout}"));
+        let line = stdout[at..].lines().next().unwrap();
+        assert!(
+            line.starts_with("last error: internal error (Rust panic at src/ffi/mod.rs:")
+                && line.ends_with(": inside-boom); please report it"),
+            "{line}"
+        );
     }
 
     #[test]

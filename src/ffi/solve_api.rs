@@ -1044,14 +1044,6 @@ pub unsafe extern "C" fn dsm_saddle_check(
         // SAFETY: forwarded pointer contract.
         let p = unsafe { problem_ref(p)? };
         check_ndof(p, "ndof", ndof)?;
-        // SAFETY: forwarded pointer contract.
-        let (x, lowest) = unsafe {
-            (
-                slice_in(x, ndof, "x")?,
-                slice_out(lowest, nlowest, "lowest")?,
-            )
-        };
-        let negative = out_ptr(negative, "negative")?;
         let cap = 6.min(p.dim());
         if nlowest > cap {
             return Err(DsmError::invalid(format!(
@@ -1059,6 +1051,14 @@ pub unsafe extern "C" fn dsm_saddle_check(
                 p.dim()
             )));
         }
+        // SAFETY: forwarded pointer contract; both lengths checked above.
+        let (x, lowest) = unsafe {
+            (
+                slice_in(x, ndof, "x")?,
+                slice_out(lowest, nlowest, "lowest")?,
+            )
+        };
+        let negative = out_ptr(negative, "negative")?;
         finite("x", x)?;
         let s = saddle::check(p, &p.restrict(x)?, &saddle::SaddleOptions::default())?;
         if s.lowest.len() < nlowest {

@@ -6,7 +6,7 @@
 //! `dsm_build_topology` fills caller-allocated arrays of exactly those sizes.
 //! Both build the same deterministic result from the same inputs.
 
-use super::{guard, out_ptr, slice_in, slice_out, write_out};
+use super::{check_byte_len, guard, out_ptr, slice_in, slice_out, write_out};
 use crate::error::{DsmError, Result};
 use crate::topology::{build_legacy, BuildOptions, LegacyModel, Orientation, ShellMaterial};
 
@@ -29,20 +29,21 @@ unsafe fn build(
     phi0_tol: f64,
     reorient: i32,
 ) -> Result<LegacyModel> {
+    // Shapes first: nothing is read before they are known to be consistent.
+    if !ntri.is_multiple_of(3) {
+        return Err(DsmError::shape(format!(
+            "ntri = {ntri} entries is not ntriangle * 3 (tri is ntriangle x 3, column-major)"
+        )));
+    }
+    if !nx.is_multiple_of(3) {
+        return Err(DsmError::shape(format!(
+            "nx = {nx} is not 3 * nnode (x is node-major, x(3, nnode))"
+        )));
+    }
+    check_byte_len::<i32>(ntri, "tri")?;
+    check_byte_len::<f64>(nx, "x")?;
     // SAFETY: pointer contract forwarded from the caller.
     let (tri, x) = unsafe { (slice_in(tri, ntri, "tri")?, slice_in(x, nx, "x")?) };
-    if !tri.len().is_multiple_of(3) {
-        return Err(DsmError::shape(format!(
-            "ntri = {} entries is not ntriangle * 3 (tri is ntriangle x 3, column-major)",
-            tri.len()
-        )));
-    }
-    if !x.len().is_multiple_of(3) {
-        return Err(DsmError::shape(format!(
-            "nx = {} is not 3 * nnode (x is node-major, x(3, nnode))",
-            x.len()
-        )));
-    }
     let nnode = x.len() / 3;
     let nt = tri.len() / 3;
     let mut triangles = Vec::new();
