@@ -254,6 +254,15 @@ fn malformed_legacy_text_gives_line_numbers() {
             good.replacen("\n1 2 ", "\n1 999 ", 1),
             "blist(1,2) = 999 is outside 1..nnode = 37",
         ),
+        (
+            {
+                // the first triangle row becomes "1 1 2" (issue 15)
+                let at = good.find("triangles 54\n").unwrap() + "triangles 54\n".len();
+                let end = at + good[at..].find('\n').unwrap();
+                format!("{}1 1 2{}", &good[..at], &good[end..])
+            },
+            "triangle (1, 1, 2) repeats a node",
+        ),
     ];
     for (text, want) in &cases {
         let msg = legacy_text::from_str(text).unwrap_err().message;

@@ -212,6 +212,7 @@ pub unsafe extern "C" fn dsm_legacy_sparse_pattern(
 ) -> i32 {
     guard(|| {
         let m = current()?;
+        super::handle::check_base(index_base)?;
         m.expect_len("col_ptr", ncol_ptr, Want::ColPtr)?;
         m.expect_len("row_idx", nrow_idx, Want::Nnz)?;
         // SAFETY: pointer contract forwarded from the caller; lengths checked.

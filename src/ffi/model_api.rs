@@ -276,6 +276,7 @@ pub unsafe extern "C" fn dsm_model_sparse_pattern(
         // SAFETY: pointer contract forwarded from the caller.
         // SAFETY: handle contract forwarded from the caller.
         let m = unsafe { handle(m)? };
+        super::handle::check_base(index_base)?;
         m.expect_len("col_ptr", ncol_ptr, Want::ColPtr)?;
         m.expect_len("row_idx", nrow_idx, Want::Nnz)?;
         // SAFETY: pointer contract forwarded from the caller; lengths checked.

@@ -200,6 +200,12 @@ pub fn from_str(text: &str) -> Result<LegacyModel> {
                         }
                         tri[k] = v as usize - 1;
                     }
+                    if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+                        return Err(DsmError::invalid(format!(
+                            "line {rl}: triangle ({}, {}, {}) repeats a node",
+                            t[0], t[1], t[2]
+                        )));
+                    }
                     m.triangles.push(tri);
                 }
             }
