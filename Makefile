@@ -2,11 +2,15 @@
 #
 #   make                      Rust library (release) + Fortran module into build/
 #   make install PREFIX=DIR   DIR/lib/{libdsm.so,libdsm.a,libdsm_fortran.so,pkgconfig/dsm.pc,
-#                             pkgconfig/dsm-static.pc}, DIR/include/{dsm.h,dsm.mod}
+#                             pkgconfig/dsm-static.pc}, DIR/include/{dsm.h,dsm.mod,dsm_ext.mod,
+#                             dsm_bind.mod}; FC=flang-new-19 installs flang's modules instead
+#                             (a .mod file belongs to the compiler that wrote it)
 #   make test                 the C and Fortran link tests (against a staged install, shared
 #                             and static, and under valgrind), then cargo test --release
 #   make linktest             the link tests alone
 #   make setup                install missing Debian packages (scripts/setup.sh)
+#   make cap                  the main job: `dsm cap` (thesis §3.3 default cap) into out/cap
+#   make figures-cap          the cap figures of docs/ (Table 3.1 scan)
 #   make demo                 cargo run --release --example demo
 #   make bench-ffi            timing table of the C ABI at ~1k, 10k, 100k nodes
 CARGO ?= cargo
@@ -28,7 +32,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all setup lib fortran install test linktest linktest-programs demo snap-through bench-ffi clean-build
+.PHONY: all setup lib fortran install test check-lib-deps linktest linktest-programs demo cap figures-cap bench-ffi clean-build
 
 all: lib fortran
 
@@ -41,20 +45,33 @@ lib:
 
 $(RUSTLIB)/libdsm.so $(RUSTLIB)/libdsm.a: lib
 
-fortran: $(BUILD)/dsm.mod $(BUILD)/libdsm_fortran.so $(BUILD)/libdsm.a
+# The Fortran modules, built per compiler (a .mod file belongs to one compiler):
+# dsm_bind (private C glue), dsm (the thesis's four procedures), dsm_ext (the rest).
+FC_NAME := $(notdir $(firstword $(FC)))
+FBUILD := $(BUILD)/fortran/$(FC_NAME)
+FMODS := dsm_bind dsm dsm_ext
+FOBJS := $(FMODS:%=$(FBUILD)/%.o)
+# -Wall only where the compiler knows it (flang-new ignores it with a warning).
+FWARN := $(if $(findstring gfortran,$(FC_NAME)),-Wall,)
 
-$(BUILD)/dsm.o $(BUILD)/dsm.mod: fortran/dsm.f90
-	@mkdir -p $(BUILD)
-	$(FC) $(FFLAGS) -fPIC -Wall -J$(BUILD) -c fortran/dsm.f90 -o $(BUILD)/dsm.o
+fortran: $(FOBJS) $(FBUILD)/libdsm_fortran.so $(FBUILD)/libdsm.a
+
+$(FBUILD)/dsm_bind.o: fortran/dsm_bind.f90
+	@mkdir -p $(FBUILD)
+	$(FC) $(FFLAGS) -fPIC $(FWARN) -J$(FBUILD) -c $< -o $@
+$(FBUILD)/dsm.o: fortran/dsm.f90 $(FBUILD)/dsm_bind.o
+	$(FC) $(FFLAGS) -fPIC $(FWARN) -J$(FBUILD) -I$(FBUILD) -c $< -o $@
+$(FBUILD)/dsm_ext.o: fortran/dsm_ext.f90 $(FBUILD)/dsm_bind.o
+	$(FC) $(FFLAGS) -fPIC $(FWARN) -J$(FBUILD) -I$(FBUILD) -c $< -o $@
 
 # The Fortran wrappers as a shared library that finds libdsm.so next to it.
-$(BUILD)/libdsm_fortran.so: $(BUILD)/dsm.o lib
-	$(FC) -shared -o $@ $(BUILD)/dsm.o -L$(RUSTLIB) -ldsm -Wl,-rpath,'$$ORIGIN'
+$(FBUILD)/libdsm_fortran.so: $(FOBJS) lib
+	$(FC) -shared -o $@ $(FOBJS) -L$(RUSTLIB) -ldsm -Wl,-rpath,'$$ORIGIN'
 
-# One static archive with the Rust library and the Fortran module object.
-$(BUILD)/libdsm.a: $(BUILD)/dsm.o lib
+# One static archive with the Rust library and the Fortran module objects.
+$(FBUILD)/libdsm.a: $(FOBJS) lib
 	cp $(RUSTLIB)/libdsm.a $@.tmp
-	$(DSM_AR) rs $@.tmp $(BUILD)/dsm.o
+	$(DSM_AR) rs $@.tmp $(FOBJS)
 	mv $@.tmp $@
 
 # Absolute, so that dsm.pc and the rpath stay valid from any directory.
@@ -62,31 +79,53 @@ install: IPREFIX = $(abspath $(PREFIX))
 install: all
 	@test -n "$(PREFIX)"
 	install -d $(IPREFIX)/lib/pkgconfig $(IPREFIX)/include
-	install -m 755 $(RUSTLIB)/libdsm.so $(BUILD)/libdsm_fortran.so $(IPREFIX)/lib/
-	install -m 644 $(BUILD)/libdsm.a $(IPREFIX)/lib/
-	install -m 644 include/dsm.h $(BUILD)/dsm.mod $(IPREFIX)/include/
+	install -m 755 $(RUSTLIB)/libdsm.so $(FBUILD)/libdsm_fortran.so $(IPREFIX)/lib/
+	install -m 644 $(FBUILD)/libdsm.a $(IPREFIX)/lib/
+	install -m 644 include/dsm.h $(FMODS:%=$(FBUILD)/%.mod) $(IPREFIX)/include/
 	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' dsm.pc.in > $(IPREFIX)/lib/pkgconfig/dsm.pc
 	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@NATIVE_LIBS@|$(NATIVE_LIBS)|' \
 	  dsm-static.pc.in > $(IPREFIX)/lib/pkgconfig/dsm-static.pc
 
-# The link programs first: the Fortran one writes the file that the Rust test
+# A second Fortran compiler for the link tests, when installed (make setup installs
+# flang-19); FLANG= (empty) skips it.
+FLANG ?= $(shell command -v flang-new-19 2>/dev/null)
+LINK_DIR := $(abspath $(BUILD)/linktest)
+# The compilers whose Fortran link-test results tests/ffi_link.rs must find.
+LINK_COMPILERS := $(FC_NAME) $(if $(FLANG),$(notdir $(FLANG)))
+LINK_ENV := DSM_LINK_DIR=$(LINK_DIR) DSM_LINK_COMPILERS="$(LINK_COMPILERS)"
+
+# The link programs first: the Fortran ones write the files that the Rust test
 # tests/ffi_link.rs compares with the Rust API inside the one `cargo test` run.
-LINK_OUT := $(abspath $(BUILD)/linktest/fortran/legacy_shared.txt)
 test: all
 	$(MAKE) linktest-programs
-	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release
+	$(MAKE) check-lib-deps
+	$(LINK_ENV) $(CARGO) test --release
+
+# The library alone (a dependency, libdsm.so) must not pull in the CLI's crates.
+check-lib-deps:
+	@if $(CARGO) tree -e normal --no-default-features --prefix none | grep -E '^(clap|plotters|indicatif) '; then \
+	  echo "FAIL: the library without the cli feature depends on the crates above"; exit 1; \
+	else echo "library dependencies: no clap, plotters or indicatif without the cli feature"; fi
 
 # Install into a staging prefix and build/run the C and Fortran programs
-# exactly as a user would, through pkg-config.
+# exactly as a user would, through pkg-config; then the Fortran ones again
+# against a module built by the second compiler (same libdsm.so).
 linktest-programs: all
 	rm -rf $(STAGE)
 	$(MAKE) install PREFIX=$(STAGE)
-	CC="$(CC)" FC="$(FC)" tests/c/run.sh $(STAGE) $(abspath $(BUILD)/linktest/c)
-	CC="$(CC)" FC="$(FC)" tests/fortran/run.sh $(STAGE) $(abspath $(BUILD)/linktest/fortran)
+	CC="$(CC)" FC="$(FC)" tests/c/run.sh $(STAGE) $(LINK_DIR)/c
+	CC="$(CC)" FC="$(FC)" tests/fortran/run.sh $(STAGE) $(LINK_DIR)/fortran-$(FC_NAME)
+ifneq ($(FLANG),)
+	rm -rf $(STAGE)-flang
+	$(MAKE) install FC=$(FLANG) PREFIX=$(STAGE)-flang
+	FC="$(FLANG)" tests/fortran/run.sh $(STAGE)-flang $(LINK_DIR)/fortran-$(notdir $(FLANG))
+else
+	@echo "flang-new-19 not found: the second-compiler Fortran link tests are skipped"
+endif
 
 # The link tests alone (programs + the Rust comparison of the Fortran results).
 linktest: linktest-programs
-	DSM_LINK_OUT=$(LINK_OUT) $(CARGO) test --release --test ffi_link -- --nocapture
+	$(LINK_ENV) $(CARGO) test --release --test ffi_link -- --nocapture
 
 # Install the Debian packages the build and tests need, when missing.
 setup:
@@ -95,9 +134,23 @@ setup:
 demo:
 	$(CARGO) run --release --example demo
 
-# The main job: thesis §3.3 snap-through of the default cap (α = 0.2, λ_d = 5).
-snap-through:
-	$(CARGO) run --release --example snap_through
+# The main job: thesis §3.3 snap-through of the default cap (α = 0.2, λ_d = 5),
+# by the `dsm` binary, into $(CAP_OUT) (CSV, PNG, .vtu).
+CAP_OUT ?= out/cap
+DSM_BIN := $(or $(CARGO_TARGET_DIR),target)/release/dsm
+cap:
+	$(CARGO) build --release --bin dsm
+	$(DSM_BIN) cap --out $(CAP_OUT)
+
+# The figures of docs/ from the Table 3.1 scan (about 3 minutes).
+figures-cap:
+	$(CARGO) build --release --bin dsm
+	$(DSM_BIN) cap --scan --no-vtk --out $(BUILD)/cap-scan
+	cp $(BUILD)/cap-scan/fig3_6_force.png docs/snap_fig3_6.png
+	cp $(BUILD)/cap-scan/fig3_7_regimes.png docs/snap_fig3_7.png
+	cp $(BUILD)/cap-scan/fig3_8_energy_a0.2_l5.png docs/snap_fig3_8.png
+	cp $(BUILD)/cap-scan/fig3_9_states_a0.2_l5.png docs/snap_fig3_9.png
+	cp $(BUILD)/cap-scan/cap.csv docs/snap_scan.csv
 
 # Timing table of the C ABI (not a test), linked like a user program.
 bench-ffi: all

@@ -238,7 +238,7 @@ fn fd_step_below_rounding_is_rejected() {
     let x = dsm::mesh::rectangle_equilateral(2, 2, 1.0).coordinates();
     let n = x.len();
     let mut h = vec![-7.0; n * n];
-    // x(1) = 0 resolves any step; x(4) = 1 is the first entry 5e-324 does not move
+    // x[0] = 0 resolves any step; x[3] = 1 is the first entry 5e-324 does not move
     assert_eq!(x[0], 0.0);
     assert_eq!(x[3], 1.0);
     let err = model
@@ -247,8 +247,7 @@ fn fd_step_below_rounding_is_rejected() {
     assert_eq!(err.status, Status::InvalidArgument);
     assert_eq!(
         err.message,
-        "eps = 5e-324 is below the rounding of x(4) = 1e0: x + eps == x, so the difference \
-         quotient is meaningless"
+        "eps = 5e-324 is below the rounding of x[3] = 1e0: x ± eps == x"
     );
     assert!(h.iter().all(|&v| v == -7.0));
     // a step that moves every x(i) is accepted

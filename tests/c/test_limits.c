@@ -239,7 +239,7 @@ static void fd_step_below_rounding(void) {
     double h[NDOF * NDOF];
     fill(h, NDOF * NDOF);
     EXPECT_ERR(dsm_model_hessian_fd(m, X, NDOF, 5e-324, h, NDOF * NDOF), DSM_INVALID_ARGUMENT,
-               "eps = 5e-324 is below the rounding of x(4) = 1e0: x + eps == x, so the difference quotient is meaningless");
+               "eps = 5e-324 is below the rounding of x[3] = 1e0: x \xc2\xb1 eps == x");
     CHECK(untouched(h, NDOF * NDOF), "h written on failure");
     CHECK(dsm_model_hessian_fd(m, X, NDOF, 1e-5, h, NDOF * NDOF) == DSM_OK, "eps 1e-5: %s", last_msg());
     dsm_model_free(m);
