@@ -331,7 +331,7 @@ static void test_bad_input(void) {
     EXPECT_ERR(dsm_model_hessian(m, 7, x, NDOF, h, NDOF * NDOF), DSM_INVALID_ARGUMENT,
                "method = 7 is not a Hessian method (0 = DSM_HESSIAN_FASTEST, 1 = DSM_HESSIAN_HYPER_DUAL)");
     EXPECT_ERR(dsm_model_hessian_fd(m, x, NDOF, 0.0, h, NDOF * NDOF), DSM_INVALID_ARGUMENT,
-               "eps = 0 must be positive");
+               "eps = 0 must be positive and finite");
     EXPECT_ERR(dsm_model_energy(m, NULL, NDOF, &e), DSM_NULL_POINTER, "x is NULL");
     EXPECT_ERR(dsm_model_energy(m, x, NDOF, NULL), DSM_NULL_POINTER, "e is NULL");
     EXPECT_ERR(dsm_model_energy(NULL, x, NDOF, &e), DSM_NULL_POINTER, "model is NULL");
