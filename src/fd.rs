@@ -49,7 +49,10 @@ pub fn hessian_columns(
         )));
     }
     let n = x.len();
-    let mut dense = vec![0.0; n * n];
+    let len = n
+        .checked_mul(n)
+        .ok_or_else(|| DsmError::shape(format!("a dense {n} x {n} matrix overflows")))?;
+    let mut dense = crate::error::try_vec("the finite-difference Hessian", len, 0.0)?;
     let mut e = vec![0.0; n];
     for i in 0..n {
         e[i] = 1.0;
