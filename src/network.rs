@@ -267,6 +267,56 @@ impl Term for DihedralTerm {
     }
 }
 
+/// The legacy `init` arguments, owned: the one owned form of them (the C ABI
+/// copies the caller's arrays into it, [`crate::topology::LegacyModel::arrays`]
+/// builds it from a mesh, the tests construct it directly). 1-based ids,
+/// column-major lists, exactly as Fortran passes them; [`LegacyArrays::input`]
+/// borrows it as the [`LegacyInput`] that validates and builds.
+#[derive(Clone, Debug, Default)]
+pub struct LegacyArrays {
+    /// Bond list, `blist_rows x blist_cols` column-major.
+    pub blist: Vec<i32>,
+    /// Rows of `blist`.
+    pub blist_rows: usize,
+    /// Columns of `blist` (3 when valid).
+    pub blist_cols: usize,
+    /// Dihedral list, `dlist_rows x dlist_cols` column-major.
+    pub dlist: Vec<i32>,
+    /// Rows of `dlist`.
+    pub dlist_rows: usize,
+    /// Columns of `dlist` (5 when valid).
+    pub dlist_cols: usize,
+    /// 2-D Young's modulus per bond type.
+    pub s: Vec<f64>,
+    /// Rest length per bond type.
+    pub r0: Vec<f64>,
+    /// Bending rigidity per dihedral type.
+    pub b: Vec<f64>,
+    /// Phase per dihedral type (radians).
+    pub phi0: Vec<f64>,
+    /// Number of nodes.
+    pub nnode: i64,
+}
+
+impl LegacyArrays {
+    /// Borrows the arrays as a [`LegacyInput`].
+    pub fn input(&self) -> LegacyInput<'_> {
+        LegacyInput {
+            blist: &self.blist,
+            blist_rows: self.blist_rows,
+            blist_cols: self.blist_cols,
+            dlist: &self.dlist,
+            dlist_rows: self.dlist_rows,
+            dlist_cols: self.dlist_cols,
+            s: &self.s,
+            r0: &self.r0,
+            b: &self.b,
+            phi0: &self.phi0,
+            nnode: self.nnode,
+        }
+    }
+}
+
 /// The arguments of the legacy Fortran `init`, as the caller passed them.
 ///
 /// Lists are column-major with 1-based ids, exactly as Fortran stores them:

@@ -9,9 +9,7 @@ use std::f64::consts::PI;
 use std::ptr;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use dsm::ffi::handle::DsmModel;
-use dsm::ffi::legacy::*;
-use dsm::ffi::model_api::*;
+use dsm::ffi::*;
 use dsm::mesh::cylinder;
 use dsm::topology::{hinge_angle, network_at_rest, Topology};
 use dsm::Status;

@@ -220,7 +220,7 @@ fn status_macros_match_the_rust_enum() {
         let value: i32 = line.split_whitespace().nth(2).unwrap().parse().unwrap();
         assert_eq!(value, status.code(), "{name}");
         // SAFETY: dsm_status_name returns a static NUL-terminated string.
-        let spelled = unsafe { CStr::from_ptr(dsm::ffi::error::dsm_status_name(value)) };
+        let spelled = unsafe { CStr::from_ptr(dsm::ffi::dsm_status_name(value)) };
         assert_eq!(spelled.to_str().unwrap(), name);
     }
 }
@@ -325,7 +325,7 @@ fn macro_value(text: &str, name: &str) -> i32 {
 
 #[test]
 fn solver_codes_match_the_rust_constants() {
-    use dsm::ffi::solve_api::*;
+    use dsm::ffi::*;
     use dsm::solve::StopReason::*;
     let text = fs::read_to_string(root().join("include/dsm.h")).unwrap();
     for (name, v) in [

@@ -19,10 +19,7 @@
 use std::ptr;
 use std::sync::Arc;
 
-use dsm::ffi::error::last_error_string;
-use dsm::ffi::handle::DsmModel;
-use dsm::ffi::model_api::*;
-use dsm::ffi::solve_api::*;
+use dsm::ffi::*;
 use dsm::path::{neb, string, PathOptimizer};
 use dsm::problem::Problem;
 use dsm::scenes::cap::{CapModel, CapScene};
@@ -1151,7 +1148,7 @@ fn prescribed_dofs_in_place_threads_and_the_legacy_global() {
     let mut res_l = DsmMinResult::default_for_test();
     // SAFETY: arrays of the stated lengths; locals.
     unsafe {
-        use dsm::ffi::legacy::*;
+        use dsm::ffi::*;
         assert_eq!(
             dsm_legacy_minimize(
                 MIN_NEWTON,
@@ -1233,4 +1230,12 @@ impl ForTest for DsmMinResult {
             converged: 0,
         }
     }
+}
+
+/// This thread's last C-ABI error message, through the public `dsm_last_error_message`.
+fn last_error_string() -> String {
+    let mut buf = vec![0u8; 4096];
+    // SAFETY: `buf` is writable for its length.
+    let n = unsafe { dsm::ffi::dsm_last_error_message(buf.as_mut_ptr().cast(), buf.len()) };
+    String::from_utf8_lossy(&buf[..n.min(buf.len() - 1)]).into_owned()
 }

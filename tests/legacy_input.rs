@@ -3,12 +3,13 @@
 
 mod legacy_support;
 
+use dsm::network::LegacyArrays;
 use dsm::network::LegacyInput;
 use dsm::Status;
-use legacy_support::LegacyArrays;
+use legacy_support::arrays_from_mesh;
 
 fn arrays() -> LegacyArrays {
-    LegacyArrays::from_mesh(&dsm::mesh::rectangle_equilateral(2, 2, 1.0), 2, 2)
+    arrays_from_mesh(&dsm::mesh::rectangle_equilateral(2, 2, 1.0), 2, 2)
 }
 
 fn expect_err(input: LegacyInput<'_>, status: Status, message: &str) {
@@ -20,14 +21,14 @@ fn expect_err(input: LegacyInput<'_>, status: Status, message: &str) {
 #[test]
 fn node_id_outside_range() {
     let mut a = arrays();
-    a.blist[a.nbond + 2] = 10; // blist(3,2)
+    a.blist[a.blist_rows + 2] = 10; // blist(3,2)
     expect_err(
         a.input(),
         Status::InvalidArgument,
         "blist(3,2) = 10 is outside 1..nnode = 9",
     );
     let mut a = arrays();
-    a.dlist[3 * a.ndih] = 0; // dlist(1,4)
+    a.dlist[3 * a.dlist_rows] = 0; // dlist(1,4)
     expect_err(
         a.input(),
         Status::InvalidArgument,
@@ -38,14 +39,14 @@ fn node_id_outside_range() {
 #[test]
 fn type_id_outside_parameter_arrays() {
     let mut a = arrays();
-    a.blist[2 * a.nbond + 4] = 3; // blist(5,3)
+    a.blist[2 * a.blist_rows + 4] = 3; // blist(5,3)
     expect_err(
         a.input(),
         Status::InvalidArgument,
         "blist(5,3) = 3 is not a type: size(S) = 2",
     );
     let mut a = arrays();
-    a.dlist[4 * a.ndih + 1] = -1;
+    a.dlist[4 * a.dlist_rows + 1] = -1;
     expect_err(
         a.input(),
         Status::InvalidArgument,
@@ -116,7 +117,7 @@ fn non_finite_parameters() {
 
 #[test]
 fn non_finite_or_short_coordinates_leave_outputs_untouched() {
-    let model = arrays().build();
+    let model = arrays().input().build().unwrap();
     let mut x = dsm::mesh::rectangle_equilateral(2, 2, 1.0).coordinates();
     x[4] = f64::NAN;
     let mut g = vec![-7.0; x.len()];
@@ -178,7 +179,7 @@ fn nnode_above_the_bound_is_rejected() {
 #[test]
 fn self_bonds_repeated_nodes_and_negative_parameters() {
     let mut a = arrays();
-    a.blist[a.nbond + 6] = a.blist[6]; // blist(7,2) = blist(7,1)
+    a.blist[a.blist_rows + 6] = a.blist[6]; // blist(7,2) = blist(7,1)
     let v = a.blist[6];
     expect_err(
         a.input(),
@@ -187,7 +188,7 @@ fn self_bonds_repeated_nodes_and_negative_parameters() {
     );
     for (col, first) in [(2, 1), (3, 2), (4, 1)] {
         let mut a = arrays();
-        let n = a.ndih;
+        let n = a.dlist_rows;
         a.dlist[(col - 1) * n + 1] = a.dlist[(first - 1) * n + 1]; // row 2
         let v = a.dlist[(first - 1) * n + 1];
         // the first repeat found is against the earliest equal column
@@ -234,7 +235,7 @@ fn self_bonds_repeated_nodes_and_negative_parameters() {
 /// used to return an all-zero Hessian; it is rejected and h is untouched.
 #[test]
 fn fd_step_below_rounding_is_rejected() {
-    let model = arrays().build();
+    let model = arrays().input().build().unwrap();
     let x = dsm::mesh::rectangle_equilateral(2, 2, 1.0).coordinates();
     let n = x.len();
     let mut h = vec![-7.0; n * n];

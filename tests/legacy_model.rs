@@ -15,8 +15,8 @@ use legacy_support::*;
 #[test]
 fn gradient_matches_central_differences_on_curved_multitype_meshes() {
     for (name, mesh) in fixtures() {
-        let arrays = LegacyArrays::from_mesh(&mesh, 3, 2);
-        let model = arrays.build();
+        let arrays = arrays_from_mesh(&mesh, 3, 2);
+        let model = build(&arrays);
         let mut x = mesh.coordinates();
         Jitter::new(7).perturb(&mut x, 0.05);
         let sweep = gradient_sweep(&model, &x);
@@ -35,7 +35,7 @@ fn gradient_matches_central_differences_on_curved_multitype_meshes() {
 #[test]
 fn exact_hessian_matches_differences_of_the_gradient() {
     for (name, mesh) in fixtures() {
-        let model = LegacyArrays::from_mesh(&mesh, 2, 3).build();
+        let model = build(&arrays_from_mesh(&mesh, 2, 3));
         let mut x = mesh.coordinates();
         Jitter::new(11).perturb(&mut x, 0.05);
         let h = dense_hessian(&model, &x);
@@ -56,7 +56,7 @@ fn exact_hessian_matches_differences_of_the_gradient() {
 #[test]
 fn hessian_is_symmetric_and_both_methods_agree() {
     for (name, mesh) in fixtures() {
-        let mut model = LegacyArrays::from_mesh(&mesh, 2, 2).build();
+        let mut model = build(&arrays_from_mesh(&mesh, 2, 2));
         let mut x = mesh.coordinates();
         Jitter::new(3).perturb(&mut x, 0.1);
         let n = x.len();
@@ -80,7 +80,7 @@ fn hessian_is_symmetric_and_both_methods_agree() {
 #[test]
 fn sparse_hessian_and_hessian_vector_product_equal_the_dense_hessian() {
     let mesh = cylinder_fixture();
-    let model = LegacyArrays::from_mesh(&mesh, 3, 3).build();
+    let model = build(&arrays_from_mesh(&mesh, 3, 3));
     let mut x = mesh.coordinates();
     Jitter::new(5).perturb(&mut x, 0.05);
     let n = x.len();
@@ -114,7 +114,7 @@ fn cylinder_fixture() -> dsm::mesh::TriMesh {
 #[test]
 fn energy_is_invariant_under_rigid_motions() {
     for (name, mesh) in fixtures() {
-        let model = LegacyArrays::from_mesh(&mesh, 2, 2).build();
+        let model = build(&arrays_from_mesh(&mesh, 2, 2));
         let mut x = mesh.coordinates();
         Jitter::new(17).perturb(&mut x, 0.1);
         let rot = nalgebra::Rotation3::from_euler_angles(0.4, -1.1, 2.3);

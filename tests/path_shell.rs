@@ -9,7 +9,7 @@ use dsm::path::order::{relax_to_first_order, PushOptions};
 use dsm::path::{linear_path, neb, saddle, string, PathOptimizer};
 use dsm::problem::Problem;
 use dsm::scenes::cap::{Cap, CapScene};
-use dsm::solve::{newton, norms, Objective, StopCriteria};
+use dsm::solve::{newton, Objective, StopCriteria};
 
 /// The α = 0.2, λ_d = 6 cap of R = 151, ν = −0.3 (eq. 3.40 thickness) on a
 /// coarse 6-ring mesh, built by the library's cap scene.
@@ -138,9 +138,9 @@ fn neb_and_string_agree_on_a_bistable_cap() {
         let mut g = vec![0.0; p.dim()];
         p.value_gradient(&r.images[r.ts_index], &mut g).unwrap();
         assert!(
-            norms(&g).0 <= tol,
+            max_abs(&g) <= tol,
             "{what}: |g| at the climbing image {}",
-            norms(&g).0
+            max_abs(&g)
         );
         // ... with exactly one negative eigenvalue
         let s = saddle::check(&p, &r.images[r.ts_index], &Default::default()).unwrap();
@@ -291,4 +291,9 @@ fn newton_path_optimizer_finds_the_same_saddle() {
         let s = saddle::check(&p, &r.images[r.ts_index], &Default::default()).unwrap();
         assert_eq!(s.negative, 1, "lowest eigenvalues {:?}", s.lowest);
     }
+}
+
+/// `max_i |v_i|`.
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }

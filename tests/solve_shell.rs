@@ -7,7 +7,7 @@ use std::sync::Arc;
 use dsm::kernels::{bond, dihedral};
 use dsm::mesh::spherical_cap;
 use dsm::problem::{boundary_nodes, Problem};
-use dsm::solve::{cg, fire, lbfgs, newton, norms, Objective, StopCriteria};
+use dsm::solve::{cg, fire, lbfgs, newton, Objective, StopCriteria};
 use dsm::topology::network_at_rest;
 
 #[test]
@@ -99,7 +99,7 @@ fn four_minimizers_agree_on_a_loaded_cap() {
         );
         let mut g = vec![0.0; p.dim()];
         let e = p.value_gradient(&r.x, &mut g).unwrap();
-        assert!(norms(&g).0 <= tol, "{name}: gradient {}", norms(&g).0);
+        assert!(max_abs(&g) <= tol, "{name}: gradient {}", max_abs(&g));
         assert_eq!(e, r.energy);
         assert!(
             (r.energy - e_ref).abs() <= 1e-9 * e_ref.abs(),
@@ -115,4 +115,9 @@ fn four_minimizers_agree_on_a_loaded_cap() {
         e_ref < 0.0,
         "the load does work, so the loaded minimum is below the rest energy 0"
     );
+}
+
+/// `max_i |v_i|`.
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }

@@ -23,7 +23,7 @@ pub(crate) fn clear_last_error() {
 }
 
 /// This thread's last error message (empty after a successful call).
-pub fn last_error_string() -> String {
+pub(crate) fn last_error_string() -> String {
     LAST_ERROR.with(|e| e.borrow().clone())
 }
 

@@ -5,55 +5,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::error::{DsmError, Result, Status};
 use crate::model::Model;
-use crate::network::LegacyInput;
+use crate::network::LegacyArrays;
 use crate::sparse::{SparseHessian, SparsePattern};
 use crate::term::HessianMethod;
-
-/// Owned copies of the legacy `init` arrays (1-based ids, column-major lists).
-#[derive(Clone, Debug, Default)]
-pub struct LegacyArrays {
-    /// Bond list, `blist_rows x blist_cols` column-major.
-    pub blist: Vec<i32>,
-    /// Rows of `blist`.
-    pub blist_rows: usize,
-    /// Columns of `blist` (3 when valid).
-    pub blist_cols: usize,
-    /// Dihedral list, `dlist_rows x dlist_cols` column-major.
-    pub dlist: Vec<i32>,
-    /// Rows of `dlist`.
-    pub dlist_rows: usize,
-    /// Columns of `dlist` (5 when valid).
-    pub dlist_cols: usize,
-    /// 2-D Young's modulus per bond type.
-    pub s: Vec<f64>,
-    /// Rest length per bond type.
-    pub r0: Vec<f64>,
-    /// Bending rigidity per dihedral type.
-    pub b: Vec<f64>,
-    /// Phase per dihedral type (radians).
-    pub phi0: Vec<f64>,
-    /// Number of nodes.
-    pub nnode: i64,
-}
-
-impl LegacyArrays {
-    /// Borrows the arrays as a [`LegacyInput`].
-    pub fn input(&self) -> LegacyInput<'_> {
-        LegacyInput {
-            blist: &self.blist,
-            blist_rows: self.blist_rows,
-            blist_cols: self.blist_cols,
-            dlist: &self.dlist,
-            dlist_rows: self.dlist_rows,
-            dlist_cols: self.dlist_cols,
-            s: &self.s,
-            r0: &self.r0,
-            b: &self.b,
-            phi0: &self.phi0,
-            nnode: self.nnode,
-        }
-    }
-}
 
 /// An opaque, immutable model for the C ABI. `Send + Sync`: any number of
 /// threads may evaluate the same handle at once.
@@ -72,7 +26,7 @@ pub struct DsmModel {
 }
 
 /// Decodes the C `method` argument: 0 = fastest exact, 1 = hyper-dual.
-pub fn hessian_method(method: i32) -> Result<HessianMethod> {
+pub(crate) fn hessian_method(method: i32) -> Result<HessianMethod> {
     match method {
         0 => Ok(HessianMethod::Fastest),
         1 => Ok(HessianMethod::HyperDual),
@@ -131,13 +85,13 @@ impl DsmModel {
     }
 
     /// Validates the legacy arrays and builds the model (messages name the Fortran argument).
-    pub fn new(arrays: LegacyArrays) -> Result<Self> {
+    pub(crate) fn new(arrays: LegacyArrays) -> Result<Self> {
         Self::with_threads(arrays, 1)
     }
 
     /// As [`DsmModel::new`], evaluating with `threads` threads (`0` = all cores;
     /// see [`Model::set_threads`] for what is parallel and what is deterministic).
-    pub fn with_threads(arrays: LegacyArrays, threads: usize) -> Result<Self> {
+    pub(crate) fn with_threads(arrays: LegacyArrays, threads: usize) -> Result<Self> {
         let mut model = arrays.input().build()?;
         model.set_threads(threads)?;
         let threads = model.threads();
@@ -152,7 +106,7 @@ impl DsmModel {
     }
 
     /// The model evaluated with `method` (the hyper-dual one is built on first use).
-    pub fn model(&self, method: HessianMethod) -> Result<&Model> {
+    pub(crate) fn model(&self, method: HessianMethod) -> Result<&Model> {
         match method {
             HessianMethod::Fastest => Ok(&*self.fastest),
             HessianMethod::HyperDual => {
@@ -168,22 +122,22 @@ impl DsmModel {
     }
 
     /// Number of threads evaluation uses.
-    pub fn threads(&self) -> usize {
+    pub(crate) fn threads(&self) -> usize {
         self.threads
     }
 
     /// The fastest-method model as a shared pointer (what a `DsmProblem` holds).
-    pub fn shared_model(&self) -> Arc<Model> {
+    pub(crate) fn shared_model(&self) -> Arc<Model> {
         Arc::clone(&self.fastest)
     }
 
     /// Degrees of freedom, `3 nnode`.
-    pub fn ndof(&self) -> usize {
+    pub(crate) fn ndof(&self) -> usize {
         self.fastest.ndof()
     }
 
     /// The Hessian's CSC pattern (built on first use; `OutOfMemory` when it does not fit).
-    pub fn pattern(&self) -> Result<&SparsePattern> {
+    pub(crate) fn pattern(&self) -> Result<&SparsePattern> {
         if let Some(p) = self.pattern.get() {
             return Ok(p);
         }
@@ -192,26 +146,26 @@ impl DsmModel {
     }
 
     /// Energy at `x`.
-    pub fn energy(&self, x: &[f64]) -> Result<f64> {
+    pub(crate) fn energy(&self, x: &[f64]) -> Result<f64> {
         self.fastest.energy(x)
     }
 
     /// Energy and gradient; `g` written only on success.
-    pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> Result<f64> {
+    pub(crate) fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> Result<f64> {
         self.fastest.check_coordinates("x", x)?;
         check_len("gradient", g.len(), self.ndof(), "ndof")?;
         self.fastest.energy_gradient(x, g)
     }
 
     /// Dense exact Hessian, `ndof x ndof` column-major; written only on success.
-    pub fn hessian(&self, method: HessianMethod, x: &[f64], h: &mut [f64]) -> Result<()> {
+    pub(crate) fn hessian(&self, method: HessianMethod, x: &[f64], h: &mut [f64]) -> Result<()> {
         self.fastest.check_coordinates("x", x)?;
         check_len("h", h.len(), self.dense_len()?, "ndof * ndof")?;
         self.model(method)?.hessian_dense(x, h)
     }
 
     /// The legacy central-difference Hessian with step `eps`; written only on success.
-    pub fn hessian_fd(&self, x: &[f64], eps: f64, h: &mut [f64]) -> Result<()> {
+    pub(crate) fn hessian_fd(&self, x: &[f64], eps: f64, h: &mut [f64]) -> Result<()> {
         self.fastest.check_coordinates("x", x)?;
         check_len("h", h.len(), self.dense_len()?, "ndof * ndof")?;
         self.fastest.hessian_central_difference(x, eps, h)
@@ -225,12 +179,12 @@ impl DsmModel {
     }
 
     /// Number of stored entries of the sparse Hessian (both triangles).
-    pub fn sparse_nnz(&self) -> Result<usize> {
+    pub(crate) fn sparse_nnz(&self) -> Result<usize> {
         Ok(self.pattern()?.nnz())
     }
 
     /// Copies the CSC pattern (`col_ptr`: ndof + 1, `row_idx`: nnz) shifted by `index_base`.
-    pub fn sparse_pattern(
+    pub(crate) fn sparse_pattern(
         &self,
         index_base: i32,
         col_ptr: &mut [i64],
@@ -250,7 +204,7 @@ impl DsmModel {
     }
 
     /// Sparse Hessian values aligned with the pattern's `row_idx`; written only on success.
-    pub fn sparse_values(
+    pub(crate) fn sparse_values(
         &self,
         method: HessianMethod,
         x: &[f64],
@@ -273,7 +227,13 @@ impl DsmModel {
     }
 
     /// `out = H(x) v`; written only on success.
-    pub fn hvp(&self, method: HessianMethod, x: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
+    pub(crate) fn hvp(
+        &self,
+        method: HessianMethod,
+        x: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
         self.fastest.check_coordinates("x", x)?;
         check_len("v", v.len(), self.ndof(), "ndof")?;
         check_len("out", out.len(), self.ndof(), "ndof")?;
@@ -282,7 +242,7 @@ impl DsmModel {
 
     /// Degenerate elements at `x` as `(term, element)` 0-based pairs
     /// (term 0 = bonds, 1 = dihedrals).
-    pub fn degenerate(&self, x: &[f64]) -> Result<Vec<(usize, usize)>> {
+    pub(crate) fn degenerate(&self, x: &[f64]) -> Result<Vec<(usize, usize)>> {
         Ok(self
             .fastest
             .degenerate_elements(x)?
@@ -293,7 +253,7 @@ impl DsmModel {
 
     /// Writes the degenerate list shifted by `index_base`; fails with
     /// `BufferTooSmall` (writing nothing) when `cap` is below the count.
-    pub fn degenerate_list(
+    pub(crate) fn degenerate_list(
         &self,
         x: &[f64],
         index_base: i32,

@@ -27,12 +27,20 @@
 #![allow(unsafe_code)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
-pub mod error;
-pub mod handle;
-pub mod legacy;
-pub mod model_api;
-pub mod solve_api;
-pub mod topology;
+mod error;
+mod handle;
+mod legacy;
+mod model_api;
+mod solve_api;
+mod topology;
+
+// The C ABI is flat (`dsm::ffi::dsm_*`, as in `include/dsm.h`); the modules
+// that implement it, and their helpers, are private.
+pub use error::*;
+pub use legacy::*;
+pub use model_api::*;
+pub use solve_api::*;
+pub use topology::*;
 
 use std::cell::{Cell, RefCell};
 use std::panic::{self, AssertUnwindSafe};
@@ -40,7 +48,6 @@ use std::sync::Once;
 
 use crate::error::{DsmError, Result, Status};
 pub use handle::DsmModel;
-pub use solve_api::DsmProblem;
 
 thread_local! {
     /// Depth of [`quietly`] calls on this thread: a panic while it is > 0 is

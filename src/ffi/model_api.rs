@@ -1,8 +1,9 @@
 //! `dsm_model_*`: handle-based calls. See `include/dsm.h` for shapes and index bases.
 
-use super::handle::{hessian_method, DsmModel, LegacyArrays, Want};
+use super::handle::{hessian_method, DsmModel, Want};
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
 use crate::error::{try_copy, DsmError, Result, Status};
+use crate::network::LegacyArrays;
 
 /// Copies the legacy `init` arrays from C pointers (shared with `dsm_legacy_init`).
 ///

@@ -27,13 +27,6 @@ pub struct DsmProblem {
     problem: Problem,
 }
 
-impl DsmProblem {
-    /// The wrapped scene.
-    pub fn problem(&self) -> &Problem {
-        &self.problem
-    }
-}
-
 /// Minimizer codes of `dsm_minimize` (`DSM_MIN_*` in `dsm.h`).
 pub const MIN_LBFGS: i32 = 0;
 /// Polak–Ribière+ conjugate gradients.

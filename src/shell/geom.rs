@@ -7,13 +7,17 @@ use num_dual::{gradient, hessian, Dual2SVec64, DualNum, DualSVec64};
 
 /// `p[3 i + d] - p[3 j + d]` for local nodes `i`, `j`.
 #[inline]
-pub fn sub<T: DualNum<Primitive = f64>, const N: usize>(p: &[T; N], i: usize, j: usize) -> [T; 3] {
+pub(crate) fn sub<T: DualNum<Primitive = f64>, const N: usize>(
+    p: &[T; N],
+    i: usize,
+    j: usize,
+) -> [T; 3] {
     std::array::from_fn(|d| p[3 * i + d].clone() - p[3 * j + d].clone())
 }
 
 /// Cross product.
 #[inline]
-pub fn cross<T: DualNum<Primitive = f64>>(u: &[T; 3], v: &[T; 3]) -> [T; 3] {
+pub(crate) fn cross<T: DualNum<Primitive = f64>>(u: &[T; 3], v: &[T; 3]) -> [T; 3] {
     [
         u[1].clone() * v[2].clone() - u[2].clone() * v[1].clone(),
         u[2].clone() * v[0].clone() - u[0].clone() * v[2].clone(),
@@ -23,7 +27,7 @@ pub fn cross<T: DualNum<Primitive = f64>>(u: &[T; 3], v: &[T; 3]) -> [T; 3] {
 
 /// Dot product.
 #[inline]
-pub fn dot<T: DualNum<Primitive = f64>>(u: &[T; 3], v: &[T; 3]) -> T {
+pub(crate) fn dot<T: DualNum<Primitive = f64>>(u: &[T; 3], v: &[T; 3]) -> T {
     u[0].clone() * v[0].clone() + u[1].clone() * v[1].clone() + u[2].clone() * v[2].clone()
 }
 

@@ -220,7 +220,7 @@ impl Stagnation {
 }
 
 /// `(max_i |v_i|, |v|_2)`.
-pub fn norms(v: &[f64]) -> (f64, f64) {
+pub(crate) fn norms(v: &[f64]) -> (f64, f64) {
     let mut m = 0.0f64;
     let mut s = 0.0;
     for &x in v {
@@ -232,7 +232,7 @@ pub fn norms(v: &[f64]) -> (f64, f64) {
 
 /// Dot product.
 #[inline]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 

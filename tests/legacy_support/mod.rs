@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use dsm::mesh::{cylinder, rectangle_equilateral, spherical_cap, TriMesh};
-use dsm::network::LegacyInput;
+use dsm::network::LegacyArrays;
 use dsm::topology::{hinge_angle, Topology};
 use dsm::Model;
 
@@ -41,20 +41,8 @@ pub fn fixtures() -> Vec<(&'static str, TriMesh)> {
 /// (elements assigned to types round-robin). Each type's `r0` and `phi0` are the
 /// mean rest length / rest angle minus pi of its elements, so the rest state is
 /// curved (`phi0 != 0`) but not exactly energy-free.
-pub struct LegacyArrays {
-    pub blist: Vec<i32>,
-    pub nbond: usize,
-    pub dlist: Vec<i32>,
-    pub ndih: usize,
-    pub s: Vec<f64>,
-    pub r0: Vec<f64>,
-    pub b: Vec<f64>,
-    pub phi0: Vec<f64>,
-    pub nnode: i64,
-}
-
-impl LegacyArrays {
-    pub fn from_mesh(mesh: &TriMesh, nbt: usize, ndt: usize) -> Self {
+pub fn arrays_from_mesh(mesh: &TriMesh, nbt: usize, ndt: usize) -> LegacyArrays {
+    {
         let topo = Topology::new(mesh.nnode(), &mesh.triangles).unwrap();
         let x = mesh.coordinates();
         let nbond = topo.edges.len();
@@ -86,11 +74,13 @@ impl LegacyArrays {
             phi_sum[t].1 += 1;
         }
         let mean = |(s, n): (f64, usize)| if n > 0 { s / n as f64 } else { 0.0 };
-        Self {
+        LegacyArrays {
             blist,
-            nbond,
+            blist_rows: nbond,
+            blist_cols: 3,
             dlist,
-            ndih,
+            dlist_rows: ndih,
+            dlist_cols: 5,
             s: (0..nbt).map(|t| 10.0 + 3.0 * t as f64).collect(),
             r0: r0_sum.into_iter().map(mean).collect(),
             b: (0..ndt).map(|t| 0.5 + 0.25 * t as f64).collect(),
@@ -98,26 +88,11 @@ impl LegacyArrays {
             nnode: mesh.nnode() as i64,
         }
     }
+}
 
-    pub fn input(&self) -> LegacyInput<'_> {
-        LegacyInput {
-            blist: &self.blist,
-            blist_rows: self.nbond,
-            blist_cols: 3,
-            dlist: &self.dlist,
-            dlist_rows: self.ndih,
-            dlist_cols: 5,
-            s: &self.s,
-            r0: &self.r0,
-            b: &self.b,
-            phi0: &self.phi0,
-            nnode: self.nnode,
-        }
-    }
-
-    pub fn build(&self) -> Model {
-        self.input().build().unwrap()
-    }
+/// Builds the model of `arrays` (panics on invalid input: test fixture).
+pub fn build(arrays: &LegacyArrays) -> Model {
+    arrays.input().build().unwrap()
 }
 
 /// Result of a finite-difference sweep: the error at each step, and the best.
