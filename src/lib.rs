@@ -25,6 +25,7 @@ pub mod fd;
 pub mod ffi;
 pub mod io;
 pub mod kernels;
+pub mod landscape;
 pub mod mesh;
 pub mod model;
 pub mod network;
