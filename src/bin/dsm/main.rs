@@ -12,6 +12,7 @@
 
 mod cap;
 mod cap_plots;
+mod disconnectivity;
 mod lame;
 mod progress;
 
@@ -119,6 +120,8 @@ enum Command {
     },
     /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
     Lame(lame::LameArgs),
+    /// Energy-landscape databases: `dsm landscape graph --db DIR --out g.png` draws the disconnectivity graph.
+    Landscape(disconnectivity::LandscapeArgs),
 }
 
 fn main() -> ExitCode {
@@ -136,6 +139,7 @@ fn run(cmd: Command) -> Result<()> {
     match cmd {
         Command::Cap(args) => cap::run(&args),
         Command::Lame(args) => lame::run(args),
+        Command::Landscape(args) => disconnectivity::run(&args),
         Command::Info {
             mesh,
             allow_unknown,
