@@ -425,3 +425,132 @@ fn cross((a, b): (P, P), (c, d): (P, P)) -> bool {
         .count();
     touches > 0
 }
+
+/// Independent oracle: the lowest path energy between two minima (the
+/// highest point on the best path, Floyd–Warshall on the bottleneck
+/// semiring, transition states counted at least at their minima's
+/// energies). Two minima share a superbasin at level `E` exactly when this
+/// energy is `<= E`, and the lowest common ancestor of their leaves splits at
+/// the lowest level `>= ` it.
+#[test]
+fn superbasins_and_splits_match_brute_force_lowest_paths() {
+    let mut s = 987u64;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let n = 25;
+    let minima: Vec<(f64, usize)> = (0..n).map(|_| (5.0 * rnd(), 0)).collect();
+    let mut ts = Vec::new();
+    for _ in 0..40 {
+        let (a, b) = ((rnd() * n as f64) as usize, (rnd() * n as f64) as usize);
+        ts.push((a, b, minima[a].0.max(minima[b].0) + 2.0 * rnd() - 0.2));
+    }
+    let d = db("brute", &minima, &ts);
+    let mut w = vec![vec![f64::INFINITY; n]; n];
+    for (i, row) in w.iter_mut().enumerate() {
+        row[i] = minima[i].0;
+    }
+    for &(a, b, e) in &ts {
+        if a != b {
+            let e = e.max(minima[a].0).max(minima[b].0);
+            w[a][b] = w[a][b].min(e);
+            w[b][a] = w[a][b];
+        }
+    }
+    for k in 0..n {
+        for i in 0..n {
+            for j in 0..n {
+                let via = w[i][k].max(w[k][j]);
+                if via < w[i][j] {
+                    w[i][j] = via;
+                }
+            }
+        }
+    }
+    let g = build(
+        &d,
+        &GraphOptions {
+            levels: 12,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    for lv in &g.levels {
+        for basin in &lv.basins {
+            for &a in basin {
+                assert!(minima[a].0 <= lv.energy);
+                for &b in basin {
+                    assert!(
+                        w[a][b] <= lv.energy,
+                        "{a},{b} joined at {} but path {}",
+                        lv.energy,
+                        w[a][b]
+                    );
+                }
+            }
+        }
+        // minima joined by a path below the level are in one basin
+        let where_is = |m: usize| lv.basins.iter().position(|b| b.contains(&m));
+        for a in 0..n {
+            for b in 0..n {
+                if w[a][b] <= lv.energy {
+                    assert_eq!(where_is(a), where_is(b));
+                    assert_eq!(where_is(a).is_some(), !g.isolated.contains(&a));
+                }
+            }
+        }
+    }
+    let leaf_of = |m: usize| g.nodes.iter().position(|x| x.minimum == Some(m));
+    let ancestors = |mut i: usize| {
+        let mut v = vec![i];
+        while let Some(p) = g.nodes[i].parent {
+            v.push(p);
+            i = p;
+        }
+        v
+    };
+    let mut checked = 0;
+    for a in 0..n {
+        for b in a + 1..n {
+            let (Some(la), Some(lb)) = (leaf_of(a), leaf_of(b)) else {
+                continue;
+            };
+            let (aa, ab) = (ancestors(la), ancestors(lb));
+            let lca = aa.iter().find(|x| ab.contains(x));
+            let want = g.levels.iter().map(|l| l.energy).find(|&e| e >= w[a][b]);
+            match (lca, want) {
+                (Some(&l), Some(e)) => {
+                    assert_eq!(g.nodes[l].bottom, e, "minima {a}, {b}");
+                    checked += 1;
+                }
+                (None, None) => {} // different trees: no path at or below the top
+                (l, e) => panic!("minima {a}, {b}: lca {l:?}, level {e:?}, path {}", w[a][b]),
+            }
+        }
+    }
+    assert!(checked > 50, "only {checked} pairs in one tree");
+}
+
+/// Lowest path energies and escape barriers on the five-minimum landscape,
+/// by hand: E = 0, 1, 2, 2.5, 0.5; TS 0-4 at 3, 1-2 at 4, 2-3 at 5, 4-1 at 6.
+#[test]
+fn lowest_paths_and_escape_barriers_by_hand() {
+    use dsm::landscape::barriers::{escape_barrier, lowest_path_energies};
+    let d = five("barriers");
+    assert_eq!(
+        lowest_path_energies(&d, 3),
+        vec![Some(6.0), Some(5.0), Some(5.0), Some(2.5), Some(6.0)]
+    );
+    // m3 (2.5) escapes over 5 to m1 (lowest below it reachable at 5; m2 also at 5 but higher)
+    let e = escape_barrier(&d, 3).unwrap();
+    assert_eq!((e.barrier, e.saddle_energy, e.to), (2.5, 5.0, 1));
+    // m4 (0.5) escapes over 3 to m0; m1 (1) must climb to 6 to reach m0 or m4
+    assert_eq!(escape_barrier(&d, 4).unwrap().barrier, 2.5);
+    let e = escape_barrier(&d, 1).unwrap();
+    assert_eq!((e.barrier, e.to), (5.0, 0));
+    assert_eq!(escape_barrier(&d, 0), None); // global minimum
+    assert_eq!(escape_barrier(&d, 9), None);
+}

@@ -8,6 +8,7 @@
 //! `usize`, 0-based, assigned in insertion order and never reused.
 //! The on-disk format is documented in `docs/README-landscape.md`.
 
+pub mod barriers;
 pub mod database;
 pub mod disconnectivity;
 mod states;
