@@ -433,6 +433,7 @@ fn cross((a, b): (P, P), (c, d): (P, P)) -> bool {
 /// energy is `<= E`, and the lowest common ancestor of their leaves splits at
 /// the lowest level `>= ` it.
 #[test]
+#[allow(clippy::needless_range_loop)] // w[a][b] reads like the matrix it is
 fn superbasins_and_splits_match_brute_force_lowest_paths() {
     let mut s = 987u64;
     let mut rnd = || {
