@@ -148,6 +148,8 @@ pub struct Database {
     minima: Vec<Minimum>,
     transition_states: Vec<TransitionState>,
     attempts: Vec<Attempt>,
+    /// Connected components of the minima through the transition states.
+    components: crate::landscape::UnionFind,
 }
 
 impl Database {
@@ -164,6 +166,7 @@ impl Database {
             minima: Vec::new(),
             transition_states: Vec::new(),
             attempts: Vec::new(),
+            components: crate::landscape::UnionFind::new(0),
         };
         if let Some(t) = db.read_table("minima.csv", &MINIMA_COLUMNS)? {
             db.minima = parse_minima(&t)?;
@@ -173,6 +176,10 @@ impl Database {
         }
         if let Some(t) = db.read_table("attempts.csv", &ATTEMPT_COLUMNS)? {
             db.attempts = parse_attempts(&t, db.minima.len())?;
+        }
+        db.components = crate::landscape::UnionFind::new(db.minima.len());
+        for t in &db.transition_states {
+            db.components.union(t.min_a, t.min_b);
         }
         Ok(db)
     }
@@ -215,6 +222,7 @@ impl Database {
         check_extra(&m.extra, &MINIMA_COLUMNS)?;
         m.id = self.minima.len();
         self.minima.push(m);
+        self.components.push();
         Ok(self.minima.len() - 1)
     }
 
@@ -238,6 +246,7 @@ impl Database {
         ts.id = self.transition_states.len();
         ts.barrier_from_a = ts.energy_r - self.minima[ts.min_a].energy_r;
         ts.barrier_from_b = ts.energy_r - self.minima[ts.min_b].energy_r;
+        self.components.union(ts.min_a, ts.min_b);
         self.transition_states.push(ts);
         Ok(self.transition_states.len() - 1)
     }
@@ -305,16 +314,13 @@ impl Database {
             .map(|t| t.id)
     }
 
-    /// Whether `a` and `b` are joined by a chain of transition states (at any energy).
+    /// Whether `a` and `b` are joined by a chain of transition states (at any
+    /// energy); `false` for an id out of range. `O(log n)`, kept up to date by
+    /// [`Database::add_transition_state`].
     pub fn connected(&self, a: usize, b: usize) -> bool {
-        if a >= self.minima.len() || b >= self.minima.len() {
-            return false;
-        }
-        let mut uf = crate::landscape::UnionFind::new(self.minima.len());
-        for t in &self.transition_states {
-            uf.union(t.min_a, t.min_b);
-        }
-        uf.find(a) == uf.find(b)
+        a < self.minima.len()
+            && b < self.minima.len()
+            && self.components.root(a) == self.components.root(b)
     }
 
     /// Path of the coordinate file of state `id` of kind `kind`.

@@ -324,8 +324,9 @@ pub fn build(db: &Database, opts: &GraphOptions) -> Result<Graph> {
         let r = ctx.make(&mut g, s, n - 1, energies[n - 1], None);
         g.roots.push(r);
     }
+    let low = subtree_minima(&g, &e);
     for i in 0..g.nodes.len() {
-        order_children(&mut g, i, &e, opts.centre_lowest);
+        order_children(&mut g, i, &low, opts.centre_lowest);
     }
     let mut next = 0.0;
     let roots = g.roots.clone();
@@ -426,23 +427,24 @@ impl Ctx<'_> {
     }
 }
 
-/// Lowest energy in the subtree of node `i` (its minima include every descendant's).
-fn subtree_min(g: &Graph, i: usize, e: &[f64]) -> (f64, usize) {
-    g.nodes[i]
-        .minima
+/// Lowest `(energy, id)` among the minima of every node (a node's minima
+/// include every descendant's).
+fn subtree_minima(g: &Graph, e: &[f64]) -> Vec<(f64, usize)> {
+    g.nodes
         .iter()
-        .map(|&m| (e[m], m))
-        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
-        .unwrap_or((f64::INFINITY, usize::MAX))
+        .map(|n| {
+            n.minima
+                .iter()
+                .map(|&m| (e[m], m))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                .unwrap_or((f64::INFINITY, usize::MAX))
+        })
+        .collect()
 }
 
-fn order_children(g: &mut Graph, i: usize, e: &[f64], centre: bool) {
-    let mut c = g.nodes[i].children.clone();
-    c.sort_by(|&a, &b| {
-        let (ea, ia) = subtree_min(g, a, e);
-        let (eb, ib) = subtree_min(g, b, e);
-        ea.total_cmp(&eb).then(ia.cmp(&ib))
-    });
+fn order_children(g: &mut Graph, i: usize, low: &[(f64, usize)], centre: bool) {
+    let mut c = std::mem::take(&mut g.nodes[i].children);
+    c.sort_by(|&a, &b| low[a].0.total_cmp(&low[b].0).then(low[a].1.cmp(&low[b].1)));
     if centre && c.len() > 2 {
         // lowest in the middle, then alternately right and left of it
         let mut out = std::collections::VecDeque::new();

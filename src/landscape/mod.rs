@@ -32,6 +32,21 @@ impl UnionFind {
         }
     }
 
+    /// Adds a new singleton set `n` (the previous size).
+    pub(crate) fn push(&mut self) {
+        self.parent.push(self.parent.len());
+        self.size.push(1);
+    }
+
+    /// The representative of `i`'s set, without path compression (depth is
+    /// `O(log n)` thanks to union by size).
+    pub(crate) fn root(&self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            i = self.parent[i];
+        }
+        i
+    }
+
     /// The representative of `i`'s set.
     pub(crate) fn find(&mut self, mut i: usize) -> usize {
         while self.parent[i] != i {
