@@ -564,6 +564,69 @@ int32_t dsm_saddle_check(
     double *lowest /* [nlowest] ascending, or NULL with nlowest == 0; nlowest <= 6 and <= nfree */,
     size_t nlowest);
 
+/* ---- Single elements of the Koiter shell models (dsm::shell::element) ----
+ * One element from the rest and current coordinates of its own nodes, as a
+ * distributed engine evaluates it (the LAMMPS plugin, plugins/lammps/).
+ * Coordinates are node-major (x0, y0, z0, x1, ...); young > 0 (force/length^2),
+ * -1 < poisson <= 0.5, thickness > 0 (length). Outputs: the energy and,
+ * unless gradient is NULL with ngradient == 0, its gradient with respect to x
+ * (energy/length; the force is minus it). Node orders:
+ *   membrane  [n0, n1, n2]                     (9 coordinates)
+ *   hinge     [wing1, i, j, wing2]             (12): triangles (wing1, i, j), (wing2, j, i)
+ *   averaged, quadfit  [c0, c1, c2, o0, o1, o2] (18): central triangle (c0, c1, c2),
+ *             o_k opposite edge k = (c_{k+1}, c_{k+2}) in the neighbour triangle;
+ *             weight = the rest area the stencil carries (own + borrowed, > 0).
+ * A degenerate rest element is DSM_INVALID_ARGUMENT, NaN/Inf DSM_NON_FINITE. */
+int32_t dsm_element_membrane(
+    const double *rest /* [nrest = 9] rest coordinates */,
+    size_t nrest,
+    const double *x /* [nx = 9] current coordinates */,
+    size_t nx,
+    double young,
+    double poisson,
+    double thickness,
+    double *energy /* [1] */,
+    double *gradient /* [ngradient = 9], or NULL with ngradient == 0 */,
+    size_t ngradient);
+
+int32_t dsm_element_hinge(
+    const double *rest /* [nrest = 12] */,
+    size_t nrest,
+    const double *x /* [nx = 12] */,
+    size_t nx,
+    double young,
+    double poisson,
+    double thickness,
+    double *energy /* [1] */,
+    double *gradient /* [ngradient = 12], or NULL with ngradient == 0 */,
+    size_t ngradient);
+
+int32_t dsm_element_averaged(
+    const double *rest /* [nrest = 18] */,
+    size_t nrest,
+    const double *x /* [nx = 18] */,
+    size_t nx,
+    double young,
+    double poisson,
+    double thickness,
+    double weight /* area the stencil carries (length^2) */,
+    double *energy /* [1] */,
+    double *gradient /* [ngradient = 18], or NULL with ngradient == 0 */,
+    size_t ngradient);
+
+int32_t dsm_element_quadfit(
+    const double *rest /* [nrest = 18] */,
+    size_t nrest,
+    const double *x /* [nx = 18] */,
+    size_t nx,
+    double young,
+    double poisson,
+    double thickness,
+    double weight /* area the stencil carries (length^2) */,
+    double *energy /* [1] */,
+    double *gradient /* [ngradient = 18], or NULL with ngradient == 0 */,
+    size_t ngradient);
+
 #ifdef __cplusplus
 }
 #endif

@@ -27,6 +27,7 @@
 #![allow(unsafe_code)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
+pub mod element_api;
 pub mod error;
 pub mod handle;
 pub mod legacy;

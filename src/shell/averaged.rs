@@ -74,8 +74,15 @@ impl AveragedTerm {
     /// zero-area rest triangle (naming it), an invalid material, or a mesh with
     /// no interior triangle.
     pub fn new(rest: &[f64], triangles: &[[usize; 3]], material: Koiter) -> Result<Self> {
+        Self::from_stencils(rest, stencils(rest, triangles)?, material)
+    }
+    /// Stencils given directly (as [`stencils`] builds them; each stencil's
+    /// nodes must lie in `rest`, node-major): the constructor of a single
+    /// element (`dsm::shell::element`). Fails on an invalid material.
+    pub fn from_stencils(rest: &[f64], stencils: Vec<Stencil>, material: Koiter) -> Result<Self> {
         material.validate()?;
-        let elements = stencils(rest, triangles)?
+        super::stencil::check_nodes(rest, &stencils)?;
+        let elements = stencils
             .into_iter()
             .map(|st| {
                 let xl: [f64; 18] = gather(rest, &st.nodes);

@@ -65,22 +65,35 @@ impl HingeTerm {
             let [a, b, c] = tri.map(|n| node(rest, n));
             rest_area(t, &a, &b, &c)?;
         }
+        Self::from_hinges(rest, topo.hinges, material)
+    }
+    /// Hinges given directly (0-based `[wing1, i, j, wing2]`, the order of
+    /// [`Topology::hinges`]) with rest shape `rest` (node-major): the
+    /// constructor of a single element (`dsm::shell::element`). Fails on an
+    /// invalid material, an out-of-range node or a zero-area rest wing
+    /// triangle (naming the 1-based hinge).
+    pub fn from_hinges(rest: &[f64], hinges: Vec<[usize; 4]>, material: Koiter) -> Result<Self> {
+        material.validate()?;
+        let nnode = rest.len() / 3;
         let d = material.bending_stiffness();
-        let mut k = Vec::with_capacity(topo.hinges.len());
-        let mut phi0 = Vec::with_capacity(topo.hinges.len());
-        for h in &topo.hinges {
+        let mut k = Vec::with_capacity(hinges.len());
+        let mut phi0 = Vec::with_capacity(hinges.len());
+        for (e, h) in hinges.iter().enumerate() {
+            if h.iter().any(|&n| n >= nnode) {
+                return Err(crate::error::DsmError::invalid(format!(
+                    "hinge {} names a node beyond the {nnode} nodes",
+                    e + 1
+                )));
+            }
             let [w1, i, j, w2] = h.map(|n| node(rest, n));
+            rest_area(e, &w1, &i, &j).and_then(|_| rest_area(e, &w2, &j, &i))?;
             let a1 = 0.5 * (i - w1).cross(&(j - w1)).norm();
             let a2 = 0.5 * (j - w2).cross(&(i - w2)).norm();
             let l2 = (j - i).norm_squared();
             k.push(d * l2 / (a1 + a2));
             phi0.push(hinge_angle(rest, h) - std::f64::consts::PI);
         }
-        Ok(Self {
-            hinges: topo.hinges,
-            k,
-            phi0,
-        })
+        Ok(Self { hinges, k, phi0 })
     }
     /// Stiffness `k` of hinge `e` (energy units).
     pub fn stiffness(&self, e: usize) -> f64 {

@@ -7,6 +7,7 @@
 //! - [`hinge`]: hinge bending `k [1 - cos(theta - theta_rest)]`;
 //! - [`averaged`]: triangle-averaged bending;
 //! - [`quadfit`]: quadratic-fit bending;
+//! - [`element`]: one element of any of these from its own nodes (the LAMMPS plugin's kernels);
 //! - [`linear`]: small-deflection statics `K u = f` by sparse Cholesky;
 //! - [`substrate`]: liquid substrate `½ K ∫ζ² dA` (lumped or consistent area weight);
 //! - [`stencil`]: triangle neighbours and the boundary rule of the 6-node models;
@@ -15,6 +16,7 @@
 
 pub mod averaged;
 pub mod continuum;
+pub mod element;
 pub mod geom;
 pub mod hinge;
 pub mod linear;

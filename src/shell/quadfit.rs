@@ -74,9 +74,17 @@ impl QuadFitTerm {
     /// zero-area rest triangle, a singular fit (naming the 1-based triangle),
     /// an invalid material, or a mesh with no interior triangle.
     pub fn new(rest: &[f64], triangles: &[[usize; 3]], material: Koiter) -> Result<Self> {
+        Self::from_stencils(rest, stencils(rest, triangles)?, material)
+    }
+    /// Stencils given directly (as [`stencils`] builds them; each stencil's
+    /// nodes must lie in `rest`, node-major): the constructor of a single
+    /// element (`dsm::shell::element`). Fails on an invalid material or a
+    /// singular fit (naming the stencil's 1-based triangle).
+    pub fn from_stencils(rest: &[f64], stencils: Vec<Stencil>, material: Koiter) -> Result<Self> {
         material.validate()?;
-        let mut elements = Vec::new();
-        for st in stencils(rest, triangles)? {
+        super::stencil::check_nodes(rest, &stencils)?;
+        let mut elements = Vec::with_capacity(stencils.len());
+        for st in stencils {
             let xl: [f64; 18] = gather(rest, &st.nodes);
             let p = |k: usize| Vector3::new(xl[3 * k], xl[3 * k + 1], xl[3 * k + 2]);
             let eu = (p(1) - p(0)).normalize();

@@ -113,3 +113,26 @@ pub fn stencils(rest: &[f64], triangles: &[[usize; 3]]) -> Result<Vec<Stencil>> 
         })
         .collect())
 }
+
+/// Checks that every stencil names nodes of `rest` (node-major) and has a
+/// positive, finite area and weight; fails naming the 1-based triangle.
+pub fn check_nodes(rest: &[f64], stencils: &[Stencil]) -> Result<()> {
+    let nnode = rest.len() / 3;
+    for st in stencils {
+        if st.nodes.iter().any(|&n| n >= nnode) {
+            return Err(DsmError::invalid(format!(
+                "stencil of triangle {} names a node beyond the {nnode} nodes",
+                st.triangle + 1
+            )));
+        }
+        for (what, v) in [("area", st.area), ("weight", st.weight)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(DsmError::invalid(format!(
+                    "stencil of triangle {}: {what} = {v} must be positive and finite",
+                    st.triangle + 1
+                )));
+            }
+        }
+    }
+    Ok(())
+}
