@@ -13,6 +13,9 @@
 #   make figures-cap          the cap figures of docs/ (Table 3.1 scan)
 #   make demo                 cargo run --release --example demo
 #   make bench-ffi            timing table of the C ABI at ~1k, 10k, 100k nodes
+#   make lammps-venv          build/lammps-venv: the PyPI LAMMPS wheel (PLUGIN, MPI via mpich)
+#   make lammps-plugin        build/lammps/dsmplugin.so (LAMMPS_PYTHON or LAMMPS_INCLUDE)
+#   make lammps-test          the LAMMPS plugin tests (tests/lammps_plugin.rs) against that LAMMPS
 CARGO ?= cargo
 ifeq ($(origin FC),default)
 FC := gfortran
@@ -32,7 +35,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all setup lib fortran install test check-lib-deps linktest linktest-programs demo cap figures-cap bench-ffi clean-build
+.PHONY: all setup lib fortran install test check-lib-deps linktest linktest-programs demo cap figures-cap bench-ffi clean-build lammps-venv lammps-plugin lammps-test
 
 all: lib fortran
 
@@ -159,6 +162,38 @@ bench-ffi: all
 	$(CC) -O2 tests/c/bench.c -o $(BUILD)/bench/bench_ffi \
 	  $$(PKG_CONFIG_PATH=$(STAGE)/lib/pkgconfig pkg-config --cflags --libs dsm) -lm
 	$(BUILD)/bench/bench_ffi
+
+# The LAMMPS plugin (docs/README-lammps.md). LAMMPS_PYTHON: a Python whose
+# `lammps` package is the PyPI wheel (it ships the style headers under
+# lammps/include/lammps and mpicxx next to the interpreter); or LAMMPS_INCLUDE:
+# the src/ directory (or installed include/lammps) of a LAMMPS built with the
+# PLUGIN package, with MPICXX its MPI compiler. The plugin links libdsm.a
+# statically, so dsmplugin.so is self-contained.
+LAMMPS_WHEEL ?= lammps[mpi]==2025.7.22.4.0
+LAMMPS_VENV := $(BUILD)/lammps-venv
+LAMMPS_PYTHON ?= $(if $(wildcard $(LAMMPS_VENV)/bin/python),$(abspath $(LAMMPS_VENV)/bin/python))
+LAMMPS_INCLUDE ?= $(if $(LAMMPS_PYTHON),$(shell $(LAMMPS_PYTHON) -c "import importlib.util as u; print(u.find_spec('lammps').submodule_search_locations[0] + '/include/lammps')"))
+MPICXX ?= $(or $(wildcard $(dir $(LAMMPS_PYTHON))mpicxx),mpicxx)
+LAMMPS_PLUGIN := $(BUILD)/lammps/dsmplugin.so
+PLUGIN_SRC := $(wildcard plugins/lammps/*.cpp)
+PLUGIN_HDR := $(wildcard plugins/lammps/*.h) include/dsm.h
+
+lammps-venv:
+	test -x $(LAMMPS_VENV)/bin/python || python3 -m venv $(LAMMPS_VENV)
+	$(LAMMPS_VENV)/bin/pip install -q '$(LAMMPS_WHEEL)'
+
+lammps-plugin: $(LAMMPS_PLUGIN)
+
+$(LAMMPS_PLUGIN): $(PLUGIN_SRC) $(PLUGIN_HDR) lib
+	@test -n "$(LAMMPS_INCLUDE)" || { echo "lammps-plugin: set LAMMPS_PYTHON or LAMMPS_INCLUDE (or run make lammps-venv)"; exit 1; }
+	@mkdir -p $(dir $@)
+	$(MPICXX) -std=c++17 -O2 -fPIC -shared -Wall -Wextra -DLAMMPS_SMALLBIG \
+	  -I$(LAMMPS_INCLUDE) -Iplugins/lammps -Iinclude $(PLUGIN_SRC) \
+	  $(RUSTLIB)/libdsm.a -Wl,--exclude-libs,ALL -lpthread -ldl -lm -o $@
+
+lammps-test: lammps-plugin
+	DSM_LAMMPS_PLUGIN=$(abspath $(LAMMPS_PLUGIN)) DSM_LAMMPS_PYTHON=$(LAMMPS_PYTHON) \
+	  $(CARGO) test --release --test lammps_plugin -- --nocapture
 
 clean-build:
 	rm -rf $(BUILD)

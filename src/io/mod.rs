@@ -7,6 +7,7 @@
 
 pub mod abaqus;
 pub mod lammps;
+pub mod lammps_shell;
 pub mod legacy_text;
 pub mod vtk;
 

@@ -1,0 +1,206 @@
+//! The dsm LAMMPS plugin (issue 16): energies and forces of the Koiter shell
+//! styles computed by LAMMPS (1 and 2 MPI ranks) against dsm's own model.
+//!
+//! Oracle: `dsm::shell::shell_model` (the assembled Rust model) on the same
+//! mesh and configuration; LAMMPS only sees the data file and script that
+//! `dsm::io::lammps_shell` writes, and evaluates each element through the
+//! plugin and the C ABI, summing over ranks in its own order. Tolerance
+//! 1e-12 relative (energy; forces relative to the largest force).
+//!
+//! Runs when a LAMMPS with the PLUGIN package and the plugin are available:
+//! `DSM_LAMMPS_PYTHON` (a Python whose `lammps` package is the PyPI wheel;
+//! default build/lammps-venv/bin/python) and `DSM_LAMMPS_PLUGIN` (default
+//! build/lammps/dsmplugin.so), i.e. after `make lammps-venv lammps-plugin`.
+//! Otherwise each test prints why it is skipped and passes. `DSM_SKIP_LAMMPS=1`
+//! skips them explicitly.
+
+mod shell_common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use dsm::io::lammps_shell::{shell_lammps, ShellLammpsOptions};
+use dsm::mesh::{annulus, spherical_cap, TriMesh};
+use dsm::shell::{shell_model, Bending, Koiter};
+use shell_common::perturb;
+
+/// Where the LAMMPS binary, its libraries and mpiexec are.
+struct Lammps {
+    lmp: PathBuf,
+    libdir: PathBuf,
+    mpiexec: PathBuf,
+    plugin: PathBuf,
+}
+
+fn lammps() -> Option<Lammps> {
+    if std::env::var_os("DSM_SKIP_LAMMPS").is_some_and(|v| v != "0") {
+        eprintln!("skipped: DSM_SKIP_LAMMPS is set");
+        return None;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let python = std::env::var_os("DSM_LAMMPS_PYTHON")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("build/lammps-venv/bin/python"));
+    let plugin = std::env::var_os("DSM_LAMMPS_PLUGIN")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("build/lammps/dsmplugin.so"));
+    if !python.exists() {
+        eprintln!(
+            "skipped: no LAMMPS Python at {} (make lammps-venv, or set DSM_LAMMPS_PYTHON)",
+            python.display()
+        );
+        return None;
+    }
+    if !plugin.exists() {
+        eprintln!(
+            "skipped: no plugin at {} (make lammps-plugin, or set DSM_LAMMPS_PLUGIN)",
+            plugin.display()
+        );
+        return None;
+    }
+    let out = Command::new(&python)
+        .args([
+            "-c",
+            "import importlib.util as u; print(u.find_spec('lammps').submodule_search_locations[0])",
+        ])
+        .output()
+        .ok()?;
+    let pkg = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    let bin = python.parent()?.to_path_buf();
+    let l = Lammps {
+        lmp: pkg.join("lmp"),
+        libdir: bin.parent()?.join("lib"),
+        mpiexec: bin.join("mpiexec"),
+        plugin,
+    };
+    if !l.lmp.exists() || !l.mpiexec.exists() {
+        eprintln!(
+            "skipped: {} or {} missing (the lammps[mpi] wheel provides both)",
+            l.lmp.display(),
+            l.mpiexec.display()
+        );
+        return None;
+    }
+    Some(l)
+}
+
+/// Energy and forces (node order) of `x` as LAMMPS computes them on `ranks` MPI ranks.
+fn run_lammps(
+    l: &Lammps,
+    dir: &Path,
+    mesh: &TriMesh,
+    mat: Koiter,
+    bending: Bending,
+    x: &[f64],
+    ranks: usize,
+) -> (f64, Vec<f64>) {
+    std::fs::create_dir_all(dir).unwrap();
+    let opts = ShellLammpsOptions {
+        data_file: "shell.data".into(),
+        plugin: l.plugin.to_string_lossy().into(),
+        positions: Some(x.to_vec()),
+        ..Default::default()
+    };
+    let out = shell_lammps(mesh, mat, bending, &opts).unwrap();
+    std::fs::write(dir.join("shell.data"), &out.data).unwrap();
+    let script = format!(
+        "{}variable pev equal pe\nvariable pef format pev %.17e\nprint \"DSM_ENERGY ${{pef}}\"\n\
+         write_dump all custom forces.dump id fx fy fz modify sort id format float %.17e\n",
+        out.script
+    );
+    std::fs::write(dir.join("in.shell"), script).unwrap();
+    let mut cmd = Command::new(&l.mpiexec);
+    cmd.args(["-np", &ranks.to_string()])
+        .arg(&l.lmp)
+        .args(["-in", "in.shell", "-log", "log.lammps", "-nocite"])
+        .current_dir(dir)
+        .env("LD_LIBRARY_PATH", &l.libdir)
+        .env("OMP_NUM_THREADS", "1");
+    let res = cmd.output().expect("mpiexec runs");
+    let stdout = String::from_utf8_lossy(&res.stdout);
+    assert!(
+        res.status.success(),
+        "LAMMPS failed in {}:\n{stdout}\n{}",
+        dir.display(),
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let energy: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("DSM_ENERGY "))
+        .expect("energy line")
+        .trim()
+        .parse()
+        .unwrap();
+    if ranks > 1 {
+        assert!(
+            stdout.contains(&format!("{ranks} by 1 by 1 MPI processor grid"))
+                || stdout.contains(&format!("1 by {ranks} by 1 MPI processor grid"))
+                || stdout.contains(&format!("1 by 1 by {ranks} MPI processor grid")),
+            "not split over {ranks} ranks:\n{stdout}"
+        );
+    }
+    let dump = std::fs::read_to_string(dir.join("forces.dump")).unwrap();
+    let mut f = vec![f64::NAN; x.len()];
+    let body = dump.split("ITEM: ATOMS id fx fy fz").nth(1).unwrap();
+    for line in body.lines().filter(|l| !l.trim().is_empty()) {
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|t| t.parse().unwrap())
+            .collect();
+        let i = v[0] as usize - 1;
+        f[3 * i..3 * i + 3].copy_from_slice(&v[1..4]);
+    }
+    (energy, f)
+}
+
+fn compare(name: &str, mesh: &TriMesh, x: &[f64], mat: Koiter) {
+    let Some(l) = lammps() else { return };
+    let base = std::env::temp_dir().join(format!("dsm-lammps-{}-{name}", std::process::id()));
+    for bending in [Bending::Hinge, Bending::Averaged, Bending::QuadFit] {
+        let model = shell_model(mesh, mat, bending).unwrap();
+        let mut g = vec![0.0; x.len()];
+        let e_ref = model.energy_gradient(x, &mut g).unwrap();
+        let fmax = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for ranks in [1, 2] {
+            let dir = base.join(format!("{}-np{ranks}", bending.name()));
+            let (e, f) = run_lammps(&l, &dir, mesh, mat, bending, x, ranks);
+            let ferr = f
+                .iter()
+                .zip(&g)
+                .fold(0.0f64, |m, (a, b)| m.max((a + b).abs()));
+            println!(
+                "{name} {} np={ranks}: E lammps {e:.16e} dsm {e_ref:.16e} rel {:.2e}; max|f + grad| / max|f| {:.2e}",
+                bending.name(),
+                (e - e_ref).abs() / e_ref.abs(),
+                ferr / fmax
+            );
+            assert!(
+                (e - e_ref).abs() <= 1e-12 * e_ref.abs(),
+                "{name} {} np={ranks}: energy {e} vs {e_ref}",
+                bending.name()
+            );
+            assert!(
+                ferr <= 1e-12 * fmax,
+                "{name} {} np={ranks}: force error {ferr} of {fmax}",
+                bending.name()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn perturbed_cap_energy_and_forces_equal_dsm() {
+    let mesh = spherical_cap(8, 1.0, 0.6);
+    let x = perturb(&mesh.coordinates(), 0.01, 3);
+    compare("cap", &mesh, &x, Koiter::new(1.0, 0.3, 0.02).unwrap());
+}
+
+#[test]
+fn perturbed_lame_annulus_energy_and_forces_equal_dsm() {
+    let (mesh, _, _) = annulus(0.5, 1.0, 6);
+    let x = perturb(&mesh.coordinates(), 0.005, 5);
+    compare("annulus", &mesh, &x, Koiter::new(1.0, 0.4, 0.01).unwrap());
+}
