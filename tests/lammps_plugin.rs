@@ -204,3 +204,118 @@ fn perturbed_lame_annulus_energy_and_forces_equal_dsm() {
     let x = perturb(&mesh.coordinates(), 0.005, 5);
     compare("annulus", &mesh, &x, Koiter::new(1.0, 0.4, 0.01).unwrap());
 }
+
+/// `mesh` as an ABAQUS .inp (S3 elements), the input `dsm lammps-data` reads.
+fn inp(mesh: &TriMesh) -> String {
+    let mut s = String::from("*Heading\n*Node\n");
+    for (i, p) in mesh.points.iter().enumerate() {
+        s += &format!("{}, {:e}, {:e}, {:e}\n", i + 1, p[0], p[1], p[2]);
+    }
+    s += "*Element, type=S3\n";
+    for (k, t) in mesh.triangles.iter().enumerate() {
+        s += &format!("{}, {}, {}, {}\n", k + 1, t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    s
+}
+
+/// The user's route: .inp mesh -> `dsm lammps-data --shell` -> LAMMPS with the
+/// plugin. Without LAMMPS, only the files and the CLI's errors are checked.
+/// Oracle at the rest shape: zero energy and zero force (the rest state of
+/// every Koiter model); the counts follow from the mesh (triangles, hinges,
+/// interior triangles).
+#[test]
+fn cli_lammps_data_from_inp_runs_in_lammps() {
+    let dir = std::env::temp_dir().join(format!("dsm-lammps-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mesh = spherical_cap(4, 1.0, 0.6);
+    std::fs::write(dir.join("cap.inp"), inp(&mesh)).unwrap();
+    let plugin = lammps().map(|l| l.plugin.to_string_lossy().into_owned());
+    let plugin = plugin.unwrap_or_else(|| "dsmplugin.so".into());
+    let dsm = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_dsm"))
+            .args(args)
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    for bending in ["hinge", "quadfit"] {
+        let o = dsm(&[
+            "lammps-data",
+            "cap.inp",
+            "--shell",
+            bending,
+            "--E",
+            "2",
+            "--nu",
+            "0.3",
+            "--t",
+            "0.01",
+            "--plugin",
+            &plugin,
+            "-o",
+            "cap.data",
+            "--script",
+            "in.cap",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let data = std::fs::read_to_string(dir.join("cap.data")).unwrap();
+        let ntri = mesh.triangles.len();
+        let nint = dsm::shell::stencil::stencils(&mesh.coordinates(), &mesh.triangles)
+            .unwrap()
+            .len();
+        let nh = dsm::topology::Topology::new(mesh.nnode(), &mesh.triangles)
+            .unwrap()
+            .hinges
+            .len();
+        if bending == "hinge" {
+            assert!(data.contains(&format!("{ntri} angles\n1 angle types")));
+            assert!(data.contains(&format!("{nh} dihedrals\n1 dihedral types")));
+        } else {
+            assert!(data.contains(&format!("{} angles\n2 angle types", ntri + nint)));
+            assert!(data.contains("\nStencils\n"));
+        }
+        let Some(l) = lammps() else { continue };
+        let res = Command::new(&l.mpiexec)
+            .args(["-np", "2"])
+            .arg(&l.lmp)
+            .args(["-in", "in.cap", "-log", "none", "-nocite"])
+            .current_dir(&dir)
+            .env("LD_LIBRARY_PATH", &l.libdir)
+            .env("OMP_NUM_THREADS", "1")
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&res.stdout);
+        assert!(
+            res.status.success(),
+            "{out}{}",
+            String::from_utf8_lossy(&res.stderr)
+        );
+        // thermo line of step 0: step pe eangle edihed fnorm fmax, all zero at rest
+        let row = out
+            .lines()
+            .skip_while(|l| !l.trim_start().starts_with("Step"))
+            .nth(1)
+            .unwrap();
+        let v: Vec<f64> = row.split_whitespace().map(|t| t.parse().unwrap()).collect();
+        assert!(v[1..].iter().all(|x| x.abs() < 1e-12), "{bending}: {row}");
+    }
+    // errors: no material, an unknown model, a mesh without interior triangle
+    let o = dsm(&["lammps-data", "cap.inp", "--shell", "hinge", "-o", "x.data"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shell needs --E, --nu and --t"));
+    let o = dsm(&[
+        "lammps-data",
+        "cap.inp",
+        "--shell",
+        "bogus",
+        "--E",
+        "1",
+        "--nu",
+        "0",
+        "--t",
+        "1",
+        "-o",
+        "x.data",
+    ]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("expected hinge"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -5,6 +5,7 @@
 //! dsm info mesh.inp                                   # counts, quality, bounding box, sets
 //! dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt
 //! dsm lammps-data model.txt -o shell.data [--script in.shell]
+//! dsm lammps-data mesh.inp --shell hinge --E 1 --nu 0.3 --t 0.01 -o shell.data --script in.shell
 //! dsm vtk model.txt -o shell.vtu [--coords deformed.txt]   # or: dsm vtk mesh.inp -o mesh.vtu
 //! ```
 //!
@@ -91,10 +92,30 @@ enum Command {
         #[arg(long)]
         allow_unknown: bool,
     },
-    /// Write a LAMMPS data file (bond harmonic + dihedral fourier) of a legacy model.
+    /// Write a LAMMPS data file: of a legacy model (bond harmonic + dihedral fourier),
+    /// or, with --shell, of a Koiter shell from an .inp mesh for the dsm LAMMPS plugin.
+    ///
+    /// Shell output (docs/README-lammps.md): membrane + the chosen bending model
+    /// (angle dsm/membrane, dihedral dsm/hinge or angle dsm/averaged|dsm/quadfit),
+    /// rest coordinates and stencils as per-atom data; the script loads the plugin.
     LammpsData {
-        /// Legacy model text file (from `dsm topology`).
+        /// Legacy model text file (from `dsm topology`), or an ABAQUS .inp mesh with --shell.
         model: PathBuf,
+        /// Koiter shell styles from an .inp mesh: bending model hinge, averaged, quadfit or none.
+        #[arg(long, value_name = "BENDING")]
+        shell: Option<String>,
+        /// Young's modulus E (with --shell).
+        #[arg(long = "E", value_name = "E", allow_negative_numbers = true)]
+        young: Option<f64>,
+        /// Poisson's ratio nu (with --shell).
+        #[arg(long = "nu", value_name = "NU", allow_negative_numbers = true)]
+        poisson: Option<f64>,
+        /// Shell thickness t (with --shell).
+        #[arg(long = "t", value_name = "T", allow_negative_numbers = true)]
+        thickness: Option<f64>,
+        /// Path of dsmplugin.so written into the script (with --shell).
+        #[arg(long, value_name = "SO", default_value = "build/lammps/dsmplugin.so")]
+        plugin: String,
         /// Output LAMMPS data file.
         #[arg(short, long)]
         output: PathBuf,
@@ -209,8 +230,26 @@ fn run(cmd: Command) -> Result<()> {
         }
         Command::LammpsData {
             model,
+            shell: Some(bending),
+            young,
+            poisson,
+            thickness,
+            plugin,
             output,
             script,
+        } => shell_lammps_data(
+            &model,
+            &bending,
+            [young, poisson, thickness],
+            plugin,
+            &output,
+            script.as_deref(),
+        ),
+        Command::LammpsData {
+            model,
+            output,
+            script,
+            ..
         } => {
             let legacy = read_model(&model)?;
             write_text(&output, &lammps::to_data_string(&legacy))?;
@@ -287,6 +326,59 @@ fn run(cmd: Command) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `dsm lammps-data mesh.inp --shell BENDING --E --nu --t`: data file and
+/// script of a Koiter shell for the dsm LAMMPS plugin.
+fn shell_lammps_data(
+    mesh: &Path,
+    bending: &str,
+    material: [Option<f64>; 3],
+    plugin: String,
+    output: &Path,
+    script: Option<&Path>,
+) -> Result<()> {
+    use dsm::io::lammps_shell::{shell_lammps, ShellLammpsOptions};
+    use dsm::shell::{Bending, Koiter};
+    let bending = match bending {
+        "hinge" => Bending::Hinge,
+        "averaged" => Bending::Averaged,
+        "quadfit" => Bending::QuadFit,
+        "none" => Bending::None,
+        other => {
+            return Err(DsmError::invalid(format!(
+                "--shell {other}: expected hinge, averaged, quadfit or none"
+            )))
+        }
+    };
+    let [Some(e), Some(nu), Some(t)] = material else {
+        return Err(DsmError::invalid("--shell needs --E, --nu and --t"));
+    };
+    let m = read_inp(mesh, InpOptions::default())?;
+    let tri = dsm::mesh::TriMesh {
+        points: m.points,
+        triangles: m.triangles,
+    };
+    let opts = ShellLammpsOptions {
+        data_file: output.to_string_lossy().into(),
+        plugin,
+        ..Default::default()
+    };
+    let out =
+        shell_lammps(&tri, Koiter::new(e, nu, t)?, bending, &opts).map_err(|e| in_file(mesh, e))?;
+    write_text(output, &out.data)?;
+    if let Some(sc) = script {
+        write_text(sc, &out.script)?;
+    }
+    eprintln!(
+        "dsm: {} nodes, {} triangles, membrane + {} bending; comm cutoff {:e}; wrote {}",
+        tri.points.len(),
+        tri.triangles.len(),
+        bending.name(),
+        out.comm_cutoff,
+        output.display()
+    );
+    Ok(())
 }
 
 fn in_file(path: &Path, e: DsmError) -> DsmError {
