@@ -319,3 +319,107 @@ fn cli_lammps_data_from_inp_runs_in_lammps() {
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("expected hinge"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A LAMMPS minimisation (`min_style hftn`, clamped rim, point load at the apex) reaches the
+/// energy of dsm's Newton on the same problem (`dsm::problem::Problem`, exact
+/// Hessian, converged to max |g| <= 1e-13): elastic energy to 1e-8 relative,
+/// apex deflection to 1e-6 relative. Both sides start from the rest shape.
+#[test]
+fn lammps_minimisation_reaches_dsm_newton_energy() {
+    use dsm::problem::{boundary_nodes, Problem};
+    use dsm::solve::newton::{minimize, NewtonOptions};
+    use std::sync::Arc;
+    let Some(l) = lammps() else { return };
+    let mesh = spherical_cap(6, 1.0, 0.6);
+    let mat = Koiter::new(1.0, 0.3, 0.05).unwrap();
+    let rest = mesh.coordinates();
+    let rim = boundary_nodes(&mesh.triangles);
+    // the apex: the node on the axis
+    let apex = (0..mesh.nnode())
+        .find(|&i| rest[3 * i].abs() < 1e-12 && rest[3 * i + 1].abs() < 1e-12)
+        .unwrap();
+    let load = 1e-4;
+    for bending in [Bending::Hinge, Bending::Averaged, Bending::QuadFit] {
+        let model = Arc::new(shell_model(&mesh, mat, bending).unwrap());
+        let mut p = Problem::new(model, rest.clone()).unwrap();
+        for &n in &rim {
+            p.fix_node(n).unwrap();
+        }
+        p.add_point_force(apex, [0.0, 0.0, -load]).unwrap();
+        let mut opt = NewtonOptions::default();
+        opt.stop.grad_max = 1e-13;
+        let r = minimize(&p, &p.reference_free(), &opt).unwrap();
+        let x = p.expand(&r.x).unwrap();
+        let e_ref = p.elastic_energy(&r.x).unwrap();
+        let w_ref = rest[3 * apex + 2] - x[3 * apex + 2];
+
+        let dir = std::env::temp_dir().join(format!(
+            "dsm-lammps-min-{}-{}",
+            std::process::id(),
+            bending.name()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let opts = ShellLammpsOptions {
+            data_file: "shell.data".into(),
+            plugin: l.plugin.to_string_lossy().into(),
+            ..Default::default()
+        };
+        let out = shell_lammps(&mesh, mat, bending, &opts).unwrap();
+        std::fs::write(dir.join("shell.data"), &out.data).unwrap();
+        let ids: Vec<String> = rim.iter().map(|n| (n + 1).to_string()).collect();
+        let script = out.script.replace("run            0\n", "")
+            + &format!(
+                "group rim id {}\ngroup apex id {}\nfix clamp rim setforce 0.0 0.0 0.0\n\
+                 fix load apex addforce 0.0 0.0 {:e}\nfix_modify load energy yes\n\
+                 min_style hftn\nminimize 0.0 1e-14 2000 20000\n\
+                 variable el equal eangle+edihed\nvariable elf format el %.17e\n\
+                 variable z equal z[{}]\nvariable zf format z %.17e\n\
+                 print \"DSM_ELASTIC ${{elf}} DSM_APEXZ ${{zf}}\"\n",
+                ids.join(" "),
+                apex + 1,
+                -load,
+                apex + 1
+            );
+        std::fs::write(dir.join("in.min"), script).unwrap();
+        let res = Command::new(&l.mpiexec)
+            .args(["-np", "2"])
+            .arg(&l.lmp)
+            .args(["-in", "in.min", "-log", "log.lammps", "-nocite"])
+            .current_dir(&dir)
+            .env("LD_LIBRARY_PATH", &l.libdir)
+            .env("OMP_NUM_THREADS", "1")
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&res.stdout);
+        assert!(
+            res.status.success(),
+            "{stdout}{}",
+            String::from_utf8_lossy(&res.stderr)
+        );
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with("DSM_ELASTIC "))
+            .unwrap();
+        let t: Vec<&str> = line.split_whitespace().collect();
+        let (e, z): (f64, f64) = (t[1].parse().unwrap(), t[3].parse().unwrap());
+        let w = rest[3 * apex + 2] - z;
+        println!(
+            "minimise {}: elastic lammps {e:.12e} dsm newton {e_ref:.12e} rel {:.2e}; apex deflection {w:.10e} vs {w_ref:.10e} rel {:.2e} ({} Newton iterations)",
+            bending.name(),
+            (e - e_ref).abs() / e_ref,
+            (w - w_ref).abs() / w_ref,
+            r.iterations
+        );
+        assert!(
+            (e - e_ref).abs() <= 1e-8 * e_ref,
+            "{}: {e} vs {e_ref}",
+            bending.name()
+        );
+        assert!(
+            (w - w_ref).abs() <= 1e-6 * w_ref,
+            "{}: {w} vs {w_ref}",
+            bending.name()
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
