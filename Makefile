@@ -100,6 +100,7 @@ LINK_ENV := DSM_LINK_DIR=$(LINK_DIR) DSM_LINK_COMPILERS="$(LINK_COMPILERS)"
 # The link programs first: the Fortran ones write the files that the Rust test
 # tests/ffi_link.rs compares with the Rust API inside the one `cargo test` run.
 test: all
+	$(if $(LAMMPS_INCLUDE),$(MAKE) lammps-plugin,@echo "no LAMMPS (make lammps-venv): the LAMMPS plugin tests skip")
 	$(MAKE) linktest-programs
 	$(MAKE) check-lib-deps
 	$(LINK_ENV) $(CARGO) test --release

@@ -24,4 +24,16 @@ if [ ${#need[@]} -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${need[@]}"
 fi
 command -v cargo >/dev/null 2>&1 || { echo "setup: cargo (Rust toolchain) is required" >&2; exit 1; }
+# LAMMPS for the plugin tests (tests/lammps_plugin.rs, docs/README-lammps.md): the
+# PyPI wheel with MPI (mpich) in build/lammps-venv, about 340 MB on disk.
+# DSM_NO_LAMMPS=1 skips it (the plugin tests then print why they skip).
+if [ "${DSM_NO_LAMMPS:-0}" = "0" ] && [ ! -x build/lammps-venv/bin/python ]; then
+  if python3 -m venv --help >/dev/null 2>&1; then
+    echo "setup: installing the LAMMPS wheel into build/lammps-venv (DSM_NO_LAMMPS=1 skips)"
+    python3 -m venv build/lammps-venv && build/lammps-venv/bin/pip install -q 'lammps[mpi]==2025.7.22.4.0' \
+      || { echo "setup: LAMMPS wheel not installed; the LAMMPS plugin tests will skip" >&2; rm -rf build/lammps-venv; }
+  else
+    echo "setup: python3 -m venv unavailable; the LAMMPS plugin tests will skip"
+  fi
+fi
 echo "setup: ok"
