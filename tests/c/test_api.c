@@ -421,8 +421,32 @@ static void test_legacy(void) {
     EXPECT_ERR(dsm_legacy_compev(x, NDOF, &e, v, NDOF), DSM_NOT_INITIALIZED, noinit);
 }
 
+/* dsm_element_membrane on an isotropically stretched triangle (x = (1+s) X),
+ * analytic oracle: strain eps = ((1+s)^2 - 1)/2 on both axes, so
+ * W = Y/2 [(1-nu) 2 eps^2 + nu 4 eps^2] = Y (1+nu) eps^2 with Y = E t/(1-nu^2),
+ * and E = A W. The gradient is checked through dE/ds = sum_i g_i X_i. */
+static void test_element(void) {
+    const double rest[9] = {0, 0, 0, 1.3, 0, 0, 0.4, 0.9, 0};
+    const double s = 0.01, young = 7.0, nu = 0.3, t = 0.05;
+    double x[9], g[9], e = -1.0;
+    for (int k = 0; k < 9; k++) x[k] = (1.0 + s) * rest[k];
+    CHECK(dsm_element_membrane(rest, 9, x, 9, young, nu, t, &e, g, 9) == DSM_OK, "element: %s", last_msg());
+    const double eps = ((1.0 + s) * (1.0 + s) - 1.0) / 2.0, area = 0.5 * 1.3 * 0.9;
+    const double want = area * young * t / (1.0 - nu * nu) * (1.0 + nu) * eps * eps;
+    CHECK(fabs(e - want) <= 1e-13 * want, "membrane energy %.17g, analytic %.17g", e, want);
+    /* dE/ds = sum_i g_i X_i, and E = A Y (1+nu) eps^2 gives dE/ds = 2 A Y (1+nu) eps (1+s) */
+    double dg = 0.0;
+    for (int k = 0; k < 9; k++) dg += g[k] * rest[k];
+    const double dwant = 2.0 * want / eps * (1.0 + s);
+    CHECK(fabs(dg - dwant) <= 1e-12 * dwant, "membrane dE/ds %.17g, analytic %.17g", dg, dwant);
+    double e2 = 42.0;
+    CHECK(dsm_element_hinge(rest, 9, x, 9, young, nu, t, &e2, NULL, 0) == DSM_SHAPE_MISMATCH && e2 == 42.0,
+          "hinge with 9 coordinates: %s", last_msg());
+}
+
 int main(void) {
     test_legacy(); /* first: it checks the calls before any init */
+    test_element();
     test_handle_api();
     test_bad_input();
     printf("test_api: %d checks, %d failures\n", checks, failures);
