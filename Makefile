@@ -16,6 +16,7 @@
 #   make lammps-venv          build/lammps-venv: the PyPI LAMMPS wheel (PLUGIN, MPI via mpich)
 #   make lammps-plugin        build/lammps/dsmplugin.so (LAMMPS_PYTHON or LAMMPS_INCLUDE)
 #   make lammps-test          the LAMMPS plugin tests (tests/lammps_plugin.rs) against that LAMMPS
+#   make lammps-test-neb      the slow one: LAMMPS NEB of the default cap (7 MPI ranks, minutes)
 CARGO ?= cargo
 ifeq ($(origin FC),default)
 FC := gfortran
@@ -35,7 +36,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all setup lib fortran install test check-lib-deps linktest linktest-programs demo cap figures-cap bench-ffi clean-build lammps-venv lammps-plugin lammps-test
+.PHONY: all setup lib fortran install test check-lib-deps linktest linktest-programs demo cap figures-cap bench-ffi clean-build lammps-venv lammps-plugin lammps-test lammps-test-neb
 
 all: lib fortran
 
@@ -195,6 +196,11 @@ $(LAMMPS_PLUGIN): $(PLUGIN_SRC) $(PLUGIN_HDR) lib
 lammps-test: lammps-plugin
 	DSM_LAMMPS_PLUGIN=$(abspath $(LAMMPS_PLUGIN)) DSM_LAMMPS_PYTHON=$(LAMMPS_PYTHON) \
 	  $(CARGO) test --release --test lammps_plugin -- --nocapture
+
+# The slow LAMMPS NEB test of the default cap (7 MPI ranks, minutes).
+lammps-test-neb: lammps-plugin
+	DSM_LAMMPS_NEB=1 DSM_LAMMPS_PLUGIN=$(abspath $(LAMMPS_PLUGIN)) DSM_LAMMPS_PYTHON=$(LAMMPS_PYTHON) \
+	  $(CARGO) test --release --test lammps_plugin neb -- --nocapture
 
 clean-build:
 	rm -rf $(BUILD)

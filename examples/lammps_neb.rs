@@ -10,9 +10,9 @@
 //! dsm runs the cap protocol (indent, release, NEB with `IMAGES` intervals);
 //! its initial band (natural state, probing states, inverted state, with the
 //! symmetry-breaking bump) is written as one coordinate file per replica, and
-//! LAMMPS runs `neb` (`min_style fire`, climbing image in the second stage)
-//! from it with the cap's constraints as `fix setforce` (rim z, apex x y,
-//! the rim node on +x y). Prints both barriers. Needs the LAMMPS of
+//! LAMMPS runs `neb` (`min_style fire`, 1500 steps, then 3000 with the
+//! climbing image) from it with the cap's constraints as `fix setforce` (rim
+//! z, apex x y, the rim node on +x y). Prints both barriers. Needs the LAMMPS of
 //! `make lammps-venv` (or `DSM_LAMMPS_PYTHON`) and `build/lammps/dsmplugin.so`
 //! (or `DSM_LAMMPS_PLUGIN`); without them it writes the files only.
 
@@ -20,7 +20,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use dsm::io::lammps_shell::{shell_lammps, ShellLammpsOptions};
+use dsm::io::lammps_shell::{
+    neb_input, neb_progress, shell_lammps, NebOptions, ShellLammpsOptions,
+};
 use dsm::progress::Silent;
 use dsm::scenes::cap::{self, CapScene};
 use dsm::shell::{Bending, Koiter};
@@ -63,43 +65,23 @@ fn main() -> dsm::Result<()> {
         ..Default::default()
     };
     let files = shell_lammps(&cap.mesh, material, Bending::Hinge, &opts)?;
+    let full: Vec<Vec<f64>> = band
+        .iter()
+        .map(|y| cap.problem.expand(y))
+        .collect::<dsm::Result<_>>()?;
+    let neb = NebOptions {
+        ftol: 0.0245,
+        ..Default::default()
+    };
+    let (script, coords) = neb_input(&files, &full, &cap.constraints, &neb)?;
     let write = |name: &str, text: &str| {
         std::fs::write(out.join(name), text).map_err(|e| dsm::DsmError::invalid(e.to_string()))
     };
     write("cap.data", &files.data)?;
-    for (k, y) in band.iter().enumerate() {
-        let x = cap.problem.expand(y)?;
-        let mut s = format!("{}\n", cap.mesh.nnode());
-        for (i, p) in x.chunks(3).enumerate() {
-            s += &format!("{} {:e} {:e} {:e}\n", i + 1, p[0], p[1], p[2]);
-        }
-        write(&format!("coords.{}", k + 1), &s)?;
+    write("in.neb", &script)?;
+    for (k, c) in coords.iter().enumerate() {
+        write(&format!("coords.{}", k + 1), c)?;
     }
-    let rim: Vec<String> = cap.boundary.iter().map(|n| (n + 1).to_string()).collect();
-    let script = files.script.replace("run            0\n", "")
-        + &format!(
-            "atom_modify    map array\n\
-             group rim id {}\ngroup apex id {}\ngroup xaxis id {}\n\
-             fix rimz rim setforce NULL NULL 0.0\nfix apexxy apex setforce 0.0 0.0 NULL\n\
-             fix xaxisy xaxis setforce NULL 0.0 NULL\n\
-             fix band all neb 100.0 parallel ideal\n\
-             timestep 0.002\nmin_style fire\nmin_modify norm max\n\
-             thermo 500\nvariable u uloop {}\n\
-             neb 0.0 0.0245 1500 3000 250 each coords.${{u}}\n",
-            rim.join(" "),
-            cap.apex + 1,
-            cap.xaxis + 1,
-            band.len()
-        );
-    write(
-        "in.neb",
-        &script
-            .replace(
-                "atom_modify    sort 0 0.0\n",
-                "atom_modify    sort 0 0.0 map array\n",
-            )
-            .replace("atom_modify    map array\n", ""),
-    )?;
     let Some(pkg) = lammps_pkg(&python) else {
         println!(
             "no LAMMPS at {}: wrote the NEB files into {}",
@@ -133,21 +115,8 @@ fn main() -> dsm::Result<()> {
             String::from_utf8_lossy(&res.stderr)
         )));
     }
-    // universe output: Step MaxReplicaForce MaxAtomForce GradV0 GradV1 GradVc EBF EBR RDT ...
-    let last = stdout
-        .lines()
-        .rfind(|l| {
-            l.split_whitespace().count() > 8
-                && l.split_whitespace()
-                    .next()
-                    .is_some_and(|t| t.parse::<u64>().is_ok())
-        })
+    let (steps, fmax, ebf) = neb_progress(&stdout)
         .ok_or_else(|| dsm::DsmError::invalid(format!("no NEB output:\n{stdout}")))?;
-    let v: Vec<f64> = last
-        .split_whitespace()
-        .map(|t| t.parse().unwrap_or(f64::NAN))
-        .collect();
-    let (steps, fmax, ebf) = (v[0], v[1], v[6]);
     println!(
         "lammps: NEB barrier (EBF) {ebf:.6} after {steps} steps, max replica force {fmax:.3e}, {:.1} s on {} ranks",
         t_lmp,

@@ -423,3 +423,82 @@ fn lammps_minimisation_reaches_dsm_newton_energy() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// NEB of the default cap (thesis §3.3, α = 0.2, λ_d = 5; membrane + hinge)
+/// in LAMMPS, one partition per replica, from dsm's initial band: the barrier
+/// agrees with dsm's own NEB (Newton image steps, converged) within 1 %.
+/// Oracle: dsm's barrier, itself checked by the string method and a saddle
+/// check (docs/README-solvers.md). Slow (7 ranks, a few minutes on 2 cores):
+/// runs only with `DSM_LAMMPS_NEB=1` (`make lammps-test-neb`).
+#[test]
+fn lammps_neb_barrier_of_the_default_cap_within_one_percent() {
+    use dsm::io::lammps_shell::{neb_input, neb_progress, NebOptions};
+    use dsm::scenes::cap::{self, CapScene};
+    if std::env::var_os("DSM_LAMMPS_NEB").is_none_or(|v| v == "0") {
+        eprintln!("skipped: slow (minutes); set DSM_LAMMPS_NEB=1 to run");
+        return;
+    }
+    let Some(l) = lammps() else { return };
+    let scene = CapScene {
+        images: 6,
+        string: false,
+        ..CapScene::default()
+    };
+    let (cap, report) = cap::run(&scene, &dsm::progress::Silent).unwrap();
+    let ours = report.transition.as_ref().unwrap().barrier().unwrap();
+    let band = cap::initial_band(
+        &cap,
+        &report.samples,
+        &report.release.state,
+        &dsm::progress::Silent,
+    )
+    .unwrap();
+    let full: Vec<Vec<f64>> = band
+        .iter()
+        .map(|y| cap.problem.expand(y).unwrap())
+        .collect();
+    let mat = Koiter::new(scene.young, scene.poisson, cap.thickness).unwrap();
+    let opts = ShellLammpsOptions {
+        data_file: "cap.data".into(),
+        plugin: l.plugin.to_string_lossy().into(),
+        ..Default::default()
+    };
+    let shell = shell_lammps(&cap.mesh, mat, Bending::Hinge, &opts).unwrap();
+    let neb = NebOptions {
+        ftol: 0.0245,
+        steps: [250, 250],
+        every: 50,
+        ..Default::default()
+    };
+    let (script, coords) = neb_input(&shell, &full, &cap.constraints, &neb).unwrap();
+    let dir = std::env::temp_dir().join(format!("dsm-lammps-neb-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("cap.data"), &shell.data).unwrap();
+    std::fs::write(dir.join("in.neb"), script).unwrap();
+    for (k, c) in coords.iter().enumerate() {
+        std::fs::write(dir.join(format!("coords.{}", k + 1)), c).unwrap();
+    }
+    let r = band.len().to_string();
+    let res = Command::new(&l.mpiexec)
+        .args(["-np", &r])
+        .arg(&l.lmp)
+        .args(["-partition", &format!("{r}x1"), "-in", "in.neb", "-nocite"])
+        .current_dir(&dir)
+        .env("LD_LIBRARY_PATH", &l.libdir)
+        .env("OMP_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&res.stdout);
+    assert!(
+        res.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let (steps, fmax, ebf) = neb_progress(&stdout).expect("NEB progress lines");
+    println!(
+        "NEB default cap: LAMMPS EBF {ebf:.6} after {steps} steps (max replica force {fmax:.3e}), dsm {ours:.6}, rel {:.2e}",
+        (ebf - ours).abs() / ours
+    );
+    assert!((ebf - ours).abs() <= 1e-2 * ours, "{ebf} vs {ours}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

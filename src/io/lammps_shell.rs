@@ -314,3 +314,123 @@ fn script(s: &ShellScript) -> String {
     );
     o
 }
+
+/// Settings of a LAMMPS NEB run ([`neb_input`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NebOptions {
+    /// `fix neb` spring constant (force / length).
+    pub spring: f64,
+    /// FIRE timestep (LAMMPS `timestep`, lj units).
+    pub timestep: f64,
+    /// Stop when the largest replica force is below this (force).
+    pub ftol: f64,
+    /// Steps without, then with the climbing image.
+    pub steps: [usize; 2],
+    /// Output every this many steps.
+    pub every: usize,
+}
+
+impl Default for NebOptions {
+    fn default() -> Self {
+        Self {
+            spring: 100.0,
+            timestep: 0.002,
+            ftol: 1e-3,
+            steps: [1500, 3000],
+            every: 250,
+        }
+    }
+}
+
+/// The input of a LAMMPS NEB with one partition per replica
+/// (`mpiexec -np R lmp -partition Rx1 -in in.neb`): the script (the shell
+/// script `shell` minus its `run 0`, plus one `fix setforce` per set of
+/// constrained components, `fix neb`, `min_style fire`, `neb … each
+/// coords.${u}`) and one coordinate file per replica (`coords.1` …, text:
+/// the atom count, then `id x y z`). `band` holds full node-major
+/// coordinates, first and last replica the end states; `constraints` are
+/// fixed `(node, component)` pairs, 0-based. Fails on fewer than 3
+/// replicas, a wrong length or an out-of-range constraint.
+pub fn neb_input(
+    shell: &ShellLammps,
+    band: &[Vec<f64>],
+    constraints: &[(usize, usize)],
+    opts: &NebOptions,
+) -> Result<(String, Vec<String>)> {
+    let nnode = band.first().map_or(0, |b| b.len() / 3);
+    if band.len() < 3 || band.iter().any(|b| b.len() != 3 * nnode) || nnode == 0 {
+        return Err(DsmError::shape(
+            "neb_input: need at least 3 replicas of the same 3 nnode coordinates",
+        ));
+    }
+    let mut mask = vec![0u8; nnode];
+    for &(n, c) in constraints {
+        if n >= nnode || c > 2 {
+            return Err(DsmError::invalid(format!(
+                "neb_input: constraint (node {}, component {c}) out of range",
+                n + 1
+            )));
+        }
+        mask[n] |= 1 << c;
+    }
+    let mut s = shell.script.replace("run            0\n", "").replace(
+        "atom_modify    sort 0 0.0",
+        "atom_modify    sort 0 0.0 map array",
+    );
+    for m in 1u8..8 {
+        let ids: Vec<String> = (0..nnode)
+            .filter(|&i| mask[i] == m)
+            .map(|i| (i + 1).to_string())
+            .collect();
+        if ids.is_empty() {
+            continue;
+        }
+        let comp = |b: u8| if m & b != 0 { "0.0" } else { "NULL" };
+        let _ = writeln!(s, "group          fixed{m} id {}", ids.join(" "));
+        let _ = writeln!(
+            s,
+            "fix            fixed{m} fixed{m} setforce {} {} {}",
+            comp(1),
+            comp(2),
+            comp(4)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "fix            band all neb {:e} parallel ideal\n\
+         timestep       {:e}\n\
+         min_style      fire\n\
+         min_modify     norm max\n\
+         variable       u uloop {}\n\
+         neb            0.0 {:e} {} {} {} each coords.${{u}}",
+        opts.spring,
+        opts.timestep,
+        band.len(),
+        opts.ftol,
+        opts.steps[0],
+        opts.steps[1],
+        opts.every
+    );
+    let coords = band
+        .iter()
+        .map(|x| {
+            let mut c = format!("{nnode}\n");
+            for (i, p) in x.chunks(3).enumerate() {
+                let _ = writeln!(c, "{} {:e} {:e} {:e}", i + 1, p[0], p[1], p[2]);
+            }
+            c
+        })
+        .collect();
+    Ok((s, coords))
+}
+
+/// The last NEB progress line of LAMMPS's universe output (screen):
+/// `(step, largest replica force, forward barrier EBF)`; `None` if absent.
+pub fn neb_progress(stdout: &str) -> Option<(usize, f64, f64)> {
+    let line = stdout.lines().rfind(|l| {
+        let t: Vec<&str> = l.split_whitespace().collect();
+        t.len() > 8 && t[0].parse::<usize>().is_ok() && t[6].parse::<f64>().is_ok()
+    })?;
+    let t: Vec<&str> = line.split_whitespace().collect();
+    Some((t[0].parse().ok()?, t[1].parse().ok()?, t[6].parse().ok()?))
+}
