@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! make lammps-venv lammps-plugin
-//! cargo run --release --example lammps_scale -- [N_RADIAL=150] [OUT=build/lammps-scale]
+//! cargo run --release --example lammps_scale -- [N_RADIAL=150] [OUT=build/lammps-scale] [hinge|averaged|quadfit]
 //! ```
 //!
 //! Per rank count it runs `run 0` (one energy + force evaluation) and
@@ -24,6 +24,16 @@ fn main() -> dsm::Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let n_radial: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(150);
     let out = PathBuf::from(args.get(2).cloned().unwrap_or("build/lammps-scale".into()));
+    let bending = match args.get(3).map(String::as_str) {
+        None | Some("hinge") => Bending::Hinge,
+        Some("averaged") => Bending::Averaged,
+        Some("quadfit") => Bending::QuadFit,
+        Some(other) => {
+            return Err(dsm::DsmError::invalid(format!(
+                "bending {other}: hinge, averaged or quadfit"
+            )))
+        }
+    };
     std::fs::create_dir_all(&out).map_err(|e| dsm::DsmError::invalid(e.to_string()))?;
     let (mesh, _, _) = annulus(50.0, 500.0, n_radial);
     let h = 450.0 / n_radial as f64;
@@ -34,13 +44,14 @@ fn main() -> dsm::Result<()> {
         let (r, th) = ((p[0] * p[0] + p[1] * p[1]).sqrt(), p[1].atan2(p[0]));
         p[2] = 0.1 * h * (20.0 * th).cos() * ((r - 50.0) / 450.0 * std::f64::consts::PI).sin();
     }
-    let model = shell_model(&mesh, material, Bending::Hinge)?;
+    let model = shell_model(&mesh, material, bending)?;
     let mut g = vec![0.0; x.len()];
     let t0 = Instant::now();
     let e_dsm = model.energy_gradient(&x, &mut g)?;
     let t_dsm = t0.elapsed().as_secs_f64();
     println!(
-        "annulus: {} nodes, {} triangles, h = {h:.3}; dsm energy {e_dsm:.15e} (energy+gradient {:.3} s, dsm's threads)",
+        "annulus ({}): {} nodes, {} triangles, h = {h:.3}; dsm energy {e_dsm:.15e} (energy+gradient {:.3} s, dsm's threads)",
+        bending.name(),
         mesh.nnode(),
         mesh.triangles.len(),
         t_dsm
@@ -58,7 +69,7 @@ fn main() -> dsm::Result<()> {
         positions: Some(x.clone()),
         ..Default::default()
     };
-    let files = shell_lammps(&mesh, material, Bending::Hinge, &opts)?;
+    let files = shell_lammps(&mesh, material, bending, &opts)?;
     std::fs::write(out.join("annulus.data"), &files.data)
         .map_err(|e| dsm::DsmError::invalid(e.to_string()))?;
     let script = files.script
