@@ -27,6 +27,7 @@
 #![allow(unsafe_code)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
+mod element_api;
 mod error;
 mod handle;
 mod legacy;
@@ -36,6 +37,7 @@ mod topology;
 
 // The C ABI is flat (`dsm::ffi::dsm_*`, as in `include/dsm.h`); the modules
 // that implement it, and their helpers, are private.
+pub use element_api::*;
 pub use error::*;
 pub use legacy::*;
 pub use model_api::*;
