@@ -1,18 +1,18 @@
 //! The C ABI declared in `include/dsm.h` (the only module with `unsafe`).
 //!
-//! Two families of calls:
-//! - [`handle`]-based calls (`dsm_model_*`): an opaque [`DsmModel`] built from
+//! Three families of calls (plus the per-element kernels `dsm_element_*`):
+//! - handle-based calls (`dsm_model_*`): an opaque [`DsmModel`] built from
 //!   the legacy arrays; many may coexist and be used from different threads at
 //!   once (evaluation is read-only, the handle is `Send + Sync`).
-//! - [`solve_api`] scene calls (`dsm_problem_*` on a [`DsmProblem`] made from a
+//! - scene calls (`dsm_problem_*` on a [`DsmProblem`] made from a
 //!   model handle) and the minimizers, NEB, string and saddle check on them.
-//! - [`legacy`] global-state calls (`dsm_legacy_*`) on which the Fortran module
+//! - global-state calls (`dsm_legacy_*`) on which the Fortran module
 //!   `fortran/dsm.f90` sits: `init` replaces the one global model.
 //!
 //! Rules every entry point follows:
 //! - it returns a stable [`Status`] code (`0` = success);
 //! - on failure a message naming the argument and entry is kept per thread and
-//!   retrievable with [`error::dsm_last_error_message`]; a successful call clears it;
+//!   retrievable with [`dsm_last_error_message`]; a successful call clears it;
 //! - outputs are written only on success (no partial results);
 //! - NULL pointers are rejected with `Status::NullPointer` (a NULL is accepted
 //!   only for a zero-length array);

@@ -3,7 +3,7 @@
 //! A force-driven L-BFGS or FIRE stepper on a non-conservative NEB or string
 //! force can run away on stiff shells: the largest force component grows by
 //! orders of magnitude, or an image is crushed until its energy overflows.
-//! [`Rollback`] remembers the state with the smallest force seen so far. The
+//! `Rollback` remembers the state with the smallest force seen so far. The
 //! run has diverged when
 //! - the highest image energy rises above the initial band's highest energy by
 //!   more than `energy_margin ×` the initial barrier (a relaxation lowers the

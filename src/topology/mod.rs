@@ -1,7 +1,7 @@
 //! Connectivity of a triangle mesh: its edges (bonds) and interior-edge hinges
 //! (dihedrals) in the node order the dihedral kernel needs, orientation, and the
 //! mesh checks every builder runs. The legacy spring network built on it lives
-//! in [`legacy`] (re-exported here, so `dsm::topology::build_legacy` etc. keep
+//! in the private `legacy` submodule (re-exported here, so `dsm::topology::build_legacy` etc. keep
 //! their paths).
 
 use std::collections::HashMap;
