@@ -12,6 +12,7 @@
 
 mod cap;
 mod cap_plots;
+mod cylinder;
 mod lame;
 mod progress;
 
@@ -47,6 +48,8 @@ enum Command {
     /// the charts of Figs. 3.6–3.9 as PNG and the natural / transition /
     /// inverted states as .vtu into --out. Progress goes to stderr.
     Cap(cap::CapArgs),
+    /// Axially compressed cylinder (thesis §3.4): linear buckling, stable states, landscape survey.
+    Cylinder(cylinder::CylinderArgs),
     /// Print counts, mesh quality, bounding box and sets of an ABAQUS .inp mesh.
     Info {
         /// ABAQUS input file with *Node and S3/S3R/STRI3 *Element blocks.
@@ -135,6 +138,7 @@ fn main() -> ExitCode {
 fn run(cmd: Command) -> Result<()> {
     match cmd {
         Command::Cap(args) => cap::run(&args),
+        Command::Cylinder(args) => cylinder::run(args),
         Command::Lame(args) => lame::run(args),
         Command::Info {
             mesh,

@@ -1,0 +1,390 @@
+//! The axially compressed cylinder of thesis §3.4: stable states, transition
+//! paths and energy landscapes (Figs. 3.10–3.13).
+//!
+//! Scene ([`CylinderScene`] → [`Cylinder`]): a cylinder of radius R0, length
+//! L0 = 2 A0 R0 and thickness t = R0 / (R0/t), as the thesis's legacy spring
+//! network (edge springs `ks (r − r0)²`, `ks = S √3 / 4`, and dihedrals
+//! `kb (1 + cos(φ − φ0))`, `kb = 2B/√3`) with `S = E t` and
+//! `B = E t³ / (12 (1 − ν²))`, ν = 1/3 (the Poisson ratio of a
+//! near-equilateral spring network, Seung & Nelson 1988; it enters `B`, the
+//! classical buckling strain and `E_r`). The mesh is the staggered
+//! near-equilateral tube of [`crate::mesh::cylinder`] with `resolution`
+//! element edges per classical buckling wavelength
+//! `λ_cl = 2π √(R0 t) / (12 (1 − ν²))^{1/4}` around the circumference and an
+//! odd number of rings (so the mirror z → L0 − z maps the lattice onto itself).
+//!
+//! Loading is rigid ([`Cylinder::lambda`], shortening ratio λ = L / L0): **all
+//! three coordinates of every node of the two end rings are prescribed**, at
+//! `(R0 cos θ, R0 sin θ, λ z0)`. Axial: the rigid end displacement. Radial and
+//! tangential: the end rings cannot expand, ovalise or twist, the clamped end
+//! of the thesis's "prescribing the displacements at the top and bottom ends".
+//! The end slope is not held (a single ring of nodes carries no rotation in
+//! the network model), so the ends are clamped in displacement and free in
+//! rotation; holding the end rings also removes all six rigid-body modes, so
+//! every Hessian on the free DOFs is nonsingular at a strict minimum.
+//!
+//! Energies are reported as the thesis's dimensionless
+//! `E_r = 6√3 (1 − ν²) E / (Y t³)` (Y = Young's modulus, E = energy), which is
+//! `E / kb` with `kb = 2B/√3 = Y t³ / (6√3 (1 − ν²))`: the energy in units of
+//! the dihedral constant ([`Cylinder::energy_r`]).
+//!
+//! Submodules: [`buckling`] (linear buckling: lowest Hessian eigenvalue of the
+//! unbuckled state against λ), [`label`] (dimple labels and symmetry-aware
+//! shape distance), [`states`] (seeding and relaxing stable states).
+
+// `!(a > b)` deliberately rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod buckling;
+pub mod label;
+pub mod states;
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use super::bad_value;
+use crate::error::{DsmError, Result};
+use crate::mesh::{cylinder as tube, TriMesh};
+use crate::problem::Problem;
+use crate::solve::{newton, MinResult, StopCriteria};
+use crate::topology::{build_legacy, BuildOptions, LegacyModel, ShellMaterial};
+
+/// Poisson's ratio of the near-equilateral spring network (Seung & Nelson).
+pub const NU: f64 = 1.0 / 3.0;
+
+/// The cylinder scene, as a scene file gives it (TOML keys = field names).
+/// `Default` is the thesis's short cylinder A0 = 0.8, R0/t = 247, λ = 0.9986.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CylinderScene {
+    /// Radius R0 (length; default 247, so t = 1).
+    pub radius: f64,
+    /// Relative thickness R0 / t (> 1).
+    pub rt: f64,
+    /// Aspect ratio A0 = L0 / (2 R0) (> 0).
+    pub aspect: f64,
+    /// Young's modulus Y (force / length²; default 1). Energies in `E_r` do not depend on it.
+    pub young: f64,
+    /// Shortening ratio λ = L / L0, in (0.9, 1].
+    pub lambda: f64,
+    /// Element edges per classical buckling wavelength around the circumference (≥ 2).
+    pub resolution: f64,
+    /// Threads of the model's assembly (≥ 1).
+    pub threads: usize,
+}
+
+impl Default for CylinderScene {
+    fn default() -> Self {
+        Self {
+            radius: 247.0,
+            rt: 247.0,
+            aspect: 0.8,
+            young: 1.0,
+            lambda: 0.9986,
+            resolution: 5.0,
+            threads: 1,
+        }
+    }
+}
+
+/// Classical buckling wavelength `2π √(R t) / (12 (1 − ν²))^{1/4}` (length).
+pub fn classical_wavelength(radius: f64, thickness: f64) -> f64 {
+    2.0 * PI * (radius * thickness).sqrt() / (12.0 * (1.0 - NU * NU)).powf(0.25)
+}
+
+/// Classical critical shortening ratio `λ_c = 1 − t / (R √(3 (1 − ν²)))`.
+pub fn classical_lambda(rt: f64) -> f64 {
+    1.0 - 1.0 / (rt * (3.0 * (1.0 - NU * NU)).sqrt())
+}
+
+impl CylinderScene {
+    /// Rejects bad values with a message naming the key (before any computation).
+    pub fn validate(&self) -> Result<()> {
+        let positive = |key: &str, v: f64| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(bad_value(key, "a finite number > 0", v))
+            }
+        };
+        positive("radius", self.radius)?;
+        positive("young", self.young)?;
+        positive("aspect", self.aspect)?;
+        if !(self.rt > 1.0 && self.rt.is_finite()) {
+            return Err(bad_value("rt", "a finite number > 1", self.rt));
+        }
+        if !(self.lambda > 0.9 && self.lambda <= 1.0) {
+            return Err(bad_value("lambda", "in (0.9, 1]", self.lambda));
+        }
+        if !(self.resolution >= 2.0 && self.resolution <= 64.0) {
+            return Err(bad_value("resolution", "in [2, 64]", self.resolution));
+        }
+        if self.threads == 0 {
+            return Err(bad_value("threads", ">= 1", self.threads));
+        }
+        let (n_around, n_along) = self.mesh_size();
+        if n_around.saturating_mul(n_along) > 2_000_000 {
+            return Err(bad_value(
+                "resolution",
+                "small enough for at most 2e6 nodes",
+                format!("{} ({n_around} x {n_along} nodes)", self.resolution),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Thickness t = R0 / (R0/t).
+    pub fn thickness(&self) -> f64 {
+        self.radius / self.rt
+    }
+
+    /// Rest length L0 = 2 A0 R0.
+    pub fn length(&self) -> f64 {
+        2.0 * self.aspect * self.radius
+    }
+
+    /// Nodes per ring and number of rings (odd, ≥ 3) of the mesh.
+    pub fn mesh_size(&self) -> (usize, usize) {
+        let a = classical_wavelength(self.radius, self.thickness()) / self.resolution;
+        let n_around = ((2.0 * PI * self.radius / a).round() as usize).max(6);
+        let spacing = 2.0 * PI * self.radius / n_around as f64;
+        let h = spacing * 3f64.sqrt() / 2.0;
+        let mut intervals = ((self.length() / h).round() as usize).max(2);
+        if intervals % 2 == 1 {
+            intervals += 1;
+        }
+        (n_around, intervals + 1)
+    }
+
+    /// Builds the scene at `self.lambda` (validates first).
+    pub fn build(&self) -> Result<Cylinder> {
+        self.validate()?;
+        let t = self.thickness();
+        let (n_around, n_along) = self.mesh_size();
+        let mesh = tube(n_around, n_along, self.radius, self.length());
+        let (s, b) = ShellMaterial::new(self.young, NU, t)?.legacy_parameters();
+        let legacy = build_legacy(
+            &mesh.points,
+            &mesh.triangles,
+            s,
+            b,
+            &BuildOptions::default(),
+        )?;
+        let mut cyl = Cylinder {
+            scene: self.clone(),
+            thickness: t,
+            kb: 2.0 * b / 3f64.sqrt(),
+            n_around,
+            n_along,
+            mesh,
+            legacy,
+            problem: None,
+        };
+        cyl.set_model(None)?;
+        cyl.set_lambda(self.lambda)?;
+        Ok(cyl)
+    }
+}
+
+/// A built cylinder scene.
+#[derive(Debug)]
+pub struct Cylinder {
+    /// The description it was built from (`scene.lambda` is the current λ).
+    pub scene: CylinderScene,
+    /// Shell thickness t (length).
+    pub thickness: f64,
+    /// Dihedral constant `kb = 2B/√3` of the uniform shell (the unit of `E_r`).
+    pub kb: f64,
+    /// Nodes per ring.
+    pub n_around: usize,
+    /// Rings (odd): node `(i, j)` (i around, j along) has id `j n_around + i`.
+    pub n_along: usize,
+    /// The rest mesh (unloaded, stress-free), z from 0 to L0.
+    pub mesh: TriMesh,
+    /// The legacy init arrays (one bond type per bond, one dihedral type per
+    /// dihedral: `s[k]` and `b[k]` may be set per element, see [`Cylinder::set_model`]).
+    pub legacy: LegacyModel,
+    problem: Option<Problem>,
+}
+
+impl Cylinder {
+    /// The problem (model + fixed end rings) at the current λ.
+    pub fn problem(&self) -> &Problem {
+        self.problem.as_ref().expect("built with a problem")
+    }
+
+    /// The problem, mutable (e.g. to set an indenter).
+    pub fn problem_mut(&mut self) -> &mut Problem {
+        self.problem.as_mut().expect("built with a problem")
+    }
+
+    /// Current shortening ratio λ.
+    pub fn lambda(&self) -> f64 {
+        self.scene.lambda
+    }
+
+    /// Number of nodes.
+    pub fn nnode(&self) -> usize {
+        self.mesh.nnode()
+    }
+
+    /// Nodes of the two end rings (held), ring 0 first.
+    pub fn end_nodes(&self) -> Vec<usize> {
+        let last = (self.n_along - 1) * self.n_around;
+        (0..self.n_around)
+            .chain(last..last + self.n_around)
+            .collect()
+    }
+
+    /// Replaces the bond `S` and dihedral `B` per element (one entry per
+    /// bond / dihedral of [`Cylinder::legacy`], in its order), e.g. from a
+    /// thickness field; `None` restores the uniform shell. Keeps λ.
+    pub fn set_model(&mut self, params: Option<(Vec<f64>, Vec<f64>)>) -> Result<()> {
+        let mut lm = self.legacy.clone();
+        if let Some((s, b)) = params {
+            if s.len() != lm.s.len() || b.len() != lm.b.len() {
+                return Err(DsmError::shape(format!(
+                    "per-element parameters: {} S and {} B given, the mesh has {} bonds and {} dihedrals",
+                    s.len(),
+                    b.len(),
+                    lm.s.len(),
+                    lm.b.len()
+                )));
+            }
+            lm.s = s;
+            lm.b = b;
+        }
+        let mut model = lm.to_model()?;
+        model.set_threads(self.scene.threads)?;
+        let x_ref = self.loaded_reference(self.scene.lambda);
+        let mut problem = Problem::new(Arc::new(model), x_ref)?;
+        for n in self.end_nodes() {
+            problem.fix_node(n)?;
+        }
+        self.problem = Some(problem);
+        Ok(())
+    }
+
+    /// Rest coordinates with z scaled by λ (the end rings' prescribed positions).
+    fn loaded_reference(&self, lambda: f64) -> Vec<f64> {
+        self.mesh
+            .points
+            .iter()
+            .flat_map(|p| [p[0], p[1], lambda * p[2]])
+            .collect()
+    }
+
+    /// Sets the shortening ratio λ (in (0.9, 1]): the end rings move to `λ z0`.
+    pub fn set_lambda(&mut self, lambda: f64) -> Result<()> {
+        if !(lambda > 0.9 && lambda <= 1.0) {
+            return Err(bad_value("lambda", "in (0.9, 1]", lambda));
+        }
+        self.scene.lambda = lambda;
+        let old = self.problem.take();
+        let model = match old {
+            Some(p) => p.model().clone(),
+            None => {
+                let mut m = self.legacy.to_model()?;
+                m.set_threads(self.scene.threads)?;
+                Arc::new(m)
+            }
+        };
+        let mut problem = Problem::new(model, self.loaded_reference(lambda))?;
+        for n in self.end_nodes() {
+            problem.fix_node(n)?;
+        }
+        self.problem = Some(problem);
+        Ok(())
+    }
+
+    /// The affinely compressed state on the free DOFs: z scaled by λ and the
+    /// radius raised by the free Poisson expansion `ν (1 − λ) R0`, tapered to
+    /// zero at the end rings (a start for the unbuckled state).
+    pub fn affine_state(&self) -> Vec<f64> {
+        let lam = self.lambda();
+        let l0 = self.scene.length();
+        let mut x = self.loaded_reference(lam);
+        for (n, p) in self.mesh.points.iter().enumerate() {
+            let f = 1.0 + NU * (1.0 - lam) * (PI * p[2] / l0).sin();
+            x[3 * n] *= f;
+            x[3 * n + 1] *= f;
+        }
+        self.problem()
+            .restrict(&x)
+            .expect("coordinates of the problem's size")
+    }
+
+    /// Force tolerance of the relaxations: `1e-9 Y t a` (a membrane force of
+    /// strain 1e-9 on one element of edge a).
+    pub fn gtol(&self) -> f64 {
+        1e-9 * self.scene.young * self.thickness * self.edge()
+    }
+
+    /// Mean element edge a (length).
+    pub fn edge(&self) -> f64 {
+        2.0 * PI * self.scene.radius / self.n_around as f64
+    }
+
+    /// Newton minimisation from `y0` (free DOFs) to [`Cylinder::gtol`] (≤ 300
+    /// iterations, steps capped at one thickness).
+    pub fn minimise(&self, y0: &[f64]) -> Result<MinResult> {
+        let opt = newton::NewtonOptions {
+            max_step: self.thickness,
+            stop: StopCriteria {
+                grad_max: self.gtol(),
+                max_iterations: 300,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        newton::minimize(self.problem(), y0, &opt)
+    }
+
+    /// The relaxed unbuckled (axisymmetric) state at the current λ, from
+    /// [`Cylinder::affine_state`]. Below the buckling load it is a saddle; the
+    /// symmetric start keeps Newton on the symmetric branch.
+    pub fn unbuckled(&self) -> Result<MinResult> {
+        self.minimise(&self.affine_state())
+    }
+
+    /// `E_r = E / kb` of an energy.
+    pub fn energy_r(&self, energy: f64) -> f64 {
+        energy / self.kb
+    }
+
+    /// Full coordinates of free-DOF state `y`.
+    pub fn expand(&self, y: &[f64]) -> Result<Vec<f64>> {
+        self.problem().expand(y)
+    }
+
+    /// Radial displacement `w = √(x² + y²) − R0` of every node of state `y` (free DOFs).
+    pub fn radial_displacement(&self, y: &[f64]) -> Result<Vec<f64>> {
+        let x = self.expand(y)?;
+        Ok(x.chunks_exact(3)
+            .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt() - self.scene.radius)
+            .collect())
+    }
+
+    /// The thesis's path coordinate (eq. 3.4) `s = Σ_i |a_i − a_i⁰|` between
+    /// two free-DOF states (Euclidean node distances summed over nodes).
+    pub fn path_s(&self, y: &[f64], y0: &[f64]) -> Result<f64> {
+        let (a, b) = (self.expand(y)?, self.expand(y0)?);
+        Ok(a.chunks_exact(3)
+            .zip(b.chunks_exact(3))
+            .map(|(p, q)| {
+                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+            })
+            .sum())
+    }
+
+    /// The lattice geometry for [`label`]: rings, nodes per ring, the stagger of every ring.
+    pub fn lattice(&self) -> label::Lattice {
+        label::Lattice {
+            n_around: self.n_around,
+            n_along: self.n_along,
+            length: self.scene.length(),
+        }
+    }
+}
