@@ -17,6 +17,7 @@ pub mod neb;
 pub mod newton_step;
 pub mod order;
 pub mod pipeline;
+pub mod refine;
 pub mod rollback;
 pub mod saddle;
 pub mod spline;

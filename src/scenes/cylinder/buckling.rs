@@ -95,13 +95,18 @@ pub fn lowest_at(
     cyl.set_lambda(lambda)?;
     let u = cyl.unbuckled()?;
     if !u.converged() {
-        return Err(DsmError::new(
-            Status::NumericalFailure,
-            format!(
-                "unbuckled state at lambda = {lambda} did not converge ({:?}, |g|max {:.2e})",
-                u.reason,
-                u.grad_max()
-            ),
+        // Newton from the symmetric start left the symmetric branch: the
+        // shifted Newton found descent directions off it, which happens only
+        // when the unbuckled state is unstable (a stable one is reached
+        // quadratically from the affine start).
+        return Ok((
+            BucklingSample {
+                lambda,
+                stable: false,
+                eigenvalue: f64::NAN,
+                energy_r: f64::NAN,
+            },
+            u.x,
         ));
     }
     let h = cyl.problem().hessian(&u.x)?;
@@ -146,7 +151,13 @@ pub fn critical_lambda(
         let (s, _) = lowest_at(cyl, lam, opt.eigenvalues)?;
         progress.note(&format!(
             "lambda = {lam:.7}: {} (lowest eigenvalue {:.4e}, E_r = {:.4})",
-            if s.stable { "stable" } else { "unstable" },
+            if s.stable {
+                "stable"
+            } else if s.energy_r.is_nan() {
+                "unstable (Newton left the unbuckled branch)"
+            } else {
+                "unstable"
+            },
             s.eigenvalue,
             s.energy_r
         ));

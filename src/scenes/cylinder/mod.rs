@@ -30,7 +30,8 @@
 //!
 //! Submodules: [`buckling`] (linear buckling: lowest Hessian eigenvalue of the
 //! unbuckled state against λ), [`label`] (dimple labels and symmetry-aware
-//! shape distance), [`states`] (seeding and relaxing stable states).
+//! shape distance), [`states`] (seeding and relaxing stable states),
+//! [`survey`] (transition paths and the landscape database).
 
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -38,6 +39,7 @@
 pub mod buckling;
 pub mod label;
 pub mod states;
+pub mod survey;
 
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -344,9 +346,19 @@ impl Cylinder {
 
     /// The relaxed unbuckled (axisymmetric) state at the current λ, from
     /// [`Cylinder::affine_state`]. Below the buckling load it is a saddle; the
-    /// symmetric start keeps Newton on the symmetric branch.
+    /// symmetric start keeps Newton on the symmetric branch (≤ 60 iterations:
+    /// far beyond the buckling load Newton may leave it and not converge).
     pub fn unbuckled(&self) -> Result<MinResult> {
-        self.minimise(&self.affine_state())
+        let opt = newton::NewtonOptions {
+            max_step: self.thickness,
+            stop: StopCriteria {
+                grad_max: self.gtol(),
+                max_iterations: 60,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        newton::minimize(self.problem(), &self.affine_state(), &opt)
     }
 
     /// `E_r = E / kb` of an energy.

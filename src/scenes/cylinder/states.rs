@@ -200,6 +200,7 @@ pub fn probe(
                 ind.move_to(centre(travel));
             }
             let r = cyl.minimise(&y)?;
+            let (its, reason) = (r.iterations, r.reason);
             y = r.x;
             let f = cyl.problem().indenter_force(&y)?;
             let force = -(f[0] * c + f[1] * s);
@@ -209,7 +210,10 @@ pub fn probe(
                 energy_r: cyl.energy_r(cyl.problem().elastic_energy(&y)?),
                 state: y.clone(),
             });
-            progress.update(step, &format!("travel {travel:.2}, force {force:.3e}"));
+            progress.update(
+                step,
+                &format!("travel {travel:.2}, force {force:.3e}, Newton {its} ({reason:?})"),
+            );
             if force > 0.0 {
                 pushed = true;
             } else if pushed {

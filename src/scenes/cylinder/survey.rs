@@ -1,0 +1,685 @@
+//! A landscape survey of the compressed cylinder (thesis §3.4.2–3.4.4):
+//! minima from seeds, transition states from minimum energy paths, all in a
+//! restartable [`Database`].
+//!
+//! Order of work (each step saved to the database as soon as it is done, so
+//! an interrupted survey resumes where it stopped; seeds already run are
+//! listed in `DIR/seeds_done.txt`, paths already tried in `attempts.csv`):
+//! 1. the unbuckled state (relaxed axisymmetric state);
+//! 2. local probes of the unbuckled state at the heights `probe_z` (fractions
+//!    of L0), each followed by a chain of `chain` probes, every one pushing
+//!    the last minimum of the chain at the height of its dimple row and the
+//!    azimuth of the widest gap between its dimples (dimple-adding steps,
+//!    the thesis's path A);
+//! 3. `modes` low buckling modes of the unbuckled state, ± `mode_amplitude` t;
+//! 4. `random` random dimple fields;
+//! 5. for every new minimum, a path from its parent (probe: the probed state,
+//!    with the probing states as the initial band; other seeds: the nearest
+//!    known minimum up to symmetry, aligned by [`transform`]).
+//!
+//! A path ([`connect`]) is relaxed by the string method (and NEB too on the
+//! first path, as a cross-check) through [`pipeline::run`]. A path whose
+//! profile has an interior local minimum deeper than `split_tol` below both
+//! neighbouring maxima is split there: the image is relaxed to a minimum and
+//! both halves are connected recursively (at most `split_depth` levels). The
+//! highest image of an elementary path is refined to a stationary point
+//! ([`refine`], to 100× the minimiser's force tolerance); a first-order
+//! saddle (exactly one negative eigenvalue) whose largest force component is
+//! at most the band tolerance is stored (columns `grad_max`, and `refined` =
+//! 1 when the refinement met its own tolerance) with the two minima it
+//! descends to along ± its unstable mode (which may differ from the path's
+//! ends; new ones are added). Transition states that duplicate known ones
+//! (same minima, `E_r` within `energy_tol`) are not stored twice.
+
+// `!(a > b)` deliberately rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::label::{shape_distance, Symmetry};
+use super::states::{self, eig_options, State};
+use super::Cylinder;
+use crate::error::{DsmError, Result};
+use crate::landscape::{Database, Minimum, StateKind, TransitionState};
+use crate::path::pipeline::{self, Methods, TransitionOptions};
+use crate::path::refine::{refine, RefineOptions};
+use crate::path::saddle::lowest_modes;
+use crate::path::{PathOptimizer, RollbackOptions};
+use crate::progress::Progress;
+use crate::solve::Objective;
+
+/// Options of [`survey`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurveyOptions {
+    /// Heights (fractions of L0) of the probes of the unbuckled state.
+    pub probe_z: Vec<f64>,
+    /// Dimple-adding probes after each probe of the unbuckled state.
+    pub chain: usize,
+    /// Low buckling modes used as seeds (each with both signs).
+    pub modes: usize,
+    /// Largest radial component of a mode seed, in thicknesses.
+    pub mode_amplitude: f64,
+    /// Random dimple-field seeds.
+    pub random: usize,
+    /// Intervals of a band (images − 1).
+    pub images: usize,
+    /// Run NEB beside the string method on the first path (cross-check).
+    pub neb_check: bool,
+    /// Iteration limit of each band relaxation.
+    pub path_iterations: usize,
+    /// Levels of path splitting at intermediate minima.
+    pub split_depth: usize,
+    /// Least depth (`E_r`) of an intermediate minimum in a path profile.
+    pub split_tol: f64,
+    /// Largest `|ΔE_r|` of duplicate states.
+    pub energy_tol: f64,
+    /// Largest symmetry-reduced RMS radial difference of duplicate minima (thicknesses).
+    pub shape_tol: f64,
+}
+
+impl Default for SurveyOptions {
+    fn default() -> Self {
+        Self {
+            probe_z: vec![0.5, 0.3],
+            chain: 8,
+            modes: 3,
+            mode_amplitude: 4.0,
+            random: 4,
+            images: 12,
+            neb_check: true,
+            path_iterations: 60,
+            split_depth: 2,
+            split_tol: 1e-3,
+            energy_tol: 1e-4,
+            shape_tol: 0.05,
+        }
+    }
+}
+
+/// One stored or attempted path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathRecord {
+    /// Minima at the ends of the band (database ids).
+    pub a: usize,
+    /// See `a`.
+    pub b: usize,
+    /// Eq. 3.4 coordinate `s` of every image, from the unbuckled state.
+    pub s: Vec<f64>,
+    /// `E_r` of every image.
+    pub energy_r: Vec<f64>,
+    /// String barrier `E_r(ts) − E_r(a)` on the band.
+    pub string_barrier: f64,
+    /// NEB barrier on the band, when run.
+    pub neb_barrier: Option<f64>,
+    /// Stored transition state (database id), if the refinement gave one.
+    pub ts: Option<usize>,
+    /// Outcome (`"ts"`, `"split"`, `"no-saddle"`, …).
+    pub outcome: String,
+    /// Wall-clock seconds (band relaxation, refinement, descent).
+    pub seconds: f64,
+}
+
+/// A probe curve (for the energy-vs-s plot).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeRecord {
+    /// Seed name.
+    pub name: String,
+    /// Probed minimum and released minimum (database ids).
+    pub from: usize,
+    /// See `from`.
+    pub to: usize,
+    /// Eq. 3.4 coordinate `s` (from the unbuckled state) of every probing state.
+    pub s: Vec<f64>,
+    /// `E_r` of every probing state (elastic energy only).
+    pub energy_r: Vec<f64>,
+    /// Indenter force (inward) of every probing state.
+    pub force: Vec<f64>,
+}
+
+/// Outcome of [`survey`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SurveyReport {
+    /// Paths run in this call.
+    pub paths: Vec<PathRecord>,
+    /// Probe curves run in this call.
+    pub probes: Vec<ProbeRecord>,
+    /// Seeds skipped because already done.
+    pub skipped_seeds: usize,
+    /// Wall-clock seconds: seeds (relaxations, probes), paths, total.
+    pub seconds_seeds: f64,
+    /// See `seconds_seeds`.
+    pub seconds_paths: f64,
+    /// See `seconds_seeds`.
+    pub seconds_total: f64,
+}
+
+/// `x` (full coordinates) under lattice symmetry `g`: node `n` moves to
+/// `image(n, g)` with its position rotated by `g.shift` spacings, reflected
+/// y → −y (`flip_theta`) and z → λ L0 − z (`flip_z`).
+pub fn transform(cyl: &Cylinder, x: &[f64], g: Symmetry) -> Vec<f64> {
+    let lat = cyl.lattice();
+    let phi = 2.0 * PI * g.shift as f64 / cyl.n_around as f64;
+    let (c, s) = (phi.cos(), phi.sin());
+    let zl = cyl.lambda() * cyl.scene.length();
+    let mut out = vec![0.0; x.len()];
+    for n in 0..cyl.nnode() {
+        let p = &x[3 * n..3 * n + 3];
+        let mut q = [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]];
+        if g.flip_theta {
+            q[1] = -q[1];
+        }
+        if g.flip_z {
+            q[2] = zl - q[2];
+        }
+        let m = lat.image(n, g);
+        out[3 * m..3 * m + 3].copy_from_slice(&q);
+    }
+    out
+}
+
+/// The survey's working state: the scene, the database and the known minima.
+struct Survey<'a> {
+    cyl: &'a mut Cylinder,
+    db: &'a mut Database,
+    opt: &'a SurveyOptions,
+    progress: &'a dyn Progress,
+    /// Radial fields of the database's minima (by id).
+    w: Vec<Vec<f64>>,
+    /// Unbuckled state (free DOFs), the origin of `s`.
+    origin: Vec<f64>,
+    report: SurveyReport,
+    first_path: bool,
+}
+
+impl Survey<'_> {
+    fn load_minimum(&self, id: usize) -> Result<Vec<f64>> {
+        self.db.load_coordinates(StateKind::Minimum, id)
+    }
+
+    /// Adds `st` unless a known minimum equals it up to symmetry; returns its id and whether new.
+    fn add_minimum(&mut self, st: &State, origin: &str) -> Result<(usize, bool)> {
+        let lat = self.cyl.lattice();
+        let tol = self.opt.shape_tol * self.cyl.thickness;
+        let w = &self.w;
+        let found = self
+            .db
+            .find_by(st.energy_r, self.opt.energy_tol, tol, |m| {
+                Ok(shape_distance(&lat, &w[m.id], &st.w).0)
+            })?;
+        if let Some(id) = found {
+            return Ok((id, false));
+        }
+        let mut m = Minimum::new(st.energy_r, st.energy_r * self.cyl.kb, st.label.text.clone());
+        m.rows = st.label.rows;
+        m.dimples = st.label.dimples;
+        m.negative_eigenvalues = st.negative;
+        m.extra.insert("lowest_eigenvalue".into(), st.lowest);
+        m.extra
+            .insert("max_inward".into(), st.w.iter().fold(0.0f64, |a, &v| a.max(-v)));
+        let id = self.db.add_minimum(m)?;
+        self.db.save_coordinates(StateKind::Minimum, id, &st.x)?;
+        self.db.save()?;
+        self.w.push(st.w.clone());
+        self.progress.note(&format!(
+            "minimum {id}: E_r = {:.5}, {} ({} negative eigenvalues; from {origin})",
+            st.energy_r, st.label.text, st.negative
+        ));
+        Ok((id, true))
+    }
+
+    fn s_of(&self, y: &[f64]) -> Result<f64> {
+        self.cyl.path_s(y, &self.origin)
+    }
+
+    fn transition_options(&self, neb: bool) -> TransitionOptions {
+        let t = self.cyl.thickness;
+        // a loose band: its top image only seeds the Newton–Raphson refinement
+        let tol = 2e-3 * self.cyl.kb / t;
+        TransitionOptions {
+            methods: Methods { neb, string: true },
+            optimizer: PathOptimizer::Newton { max_step: t },
+            tol,
+            climb_threshold: Some(20.0 * tol),
+            spring: None,
+            max_iterations: self.opt.path_iterations,
+            rollback: RollbackOptions {
+                patience: 100,
+                ..Default::default()
+            },
+            push_amplitude: t,
+            saddle: eig_options(),
+        }
+    }
+
+    /// Relaxes the band from minimum `a` to minimum `b` (ends: `band[0]`,
+    /// `band[last]`), splitting at intermediate minima; stores what it finds.
+    fn connect(&mut self, a: usize, b: usize, band: Vec<Vec<f64>>, depth: usize) -> Result<()> {
+        if a == b {
+            return Ok(());
+        }
+        if depth == 0 && self.db.attempted(a, b).is_some() {
+            return Ok(());
+        }
+        let start = Instant::now();
+        let neb = self.opt.neb_check && self.first_path;
+        self.first_path = false;
+        let opt = self.transition_options(neb);
+        let band = pipeline::resample(&band, self.opt.images)?;
+        self.progress.note(&format!("path {a} -> {b} (depth {depth})"));
+        let rep = pipeline::run(self.cyl.problem(), band, &opt, self.progress)?;
+        let string = rep.string.as_ref().expect("string ran");
+        let path = &string.path;
+        let e: Vec<f64> = path.energies.iter().map(|&v| self.cyl.energy_r(v)).collect();
+        let s: Vec<f64> = path
+            .images
+            .iter()
+            .map(|im| self.s_of(im))
+            .collect::<Result<_>>()?;
+        let mut record = PathRecord {
+            a,
+            b,
+            s,
+            energy_r: e.clone(),
+            string_barrier: self.cyl.energy_r(path.barrier),
+            neb_barrier: rep.neb.as_ref().map(|r| self.cyl.energy_r(r.path.barrier)),
+            ts: None,
+            outcome: String::new(),
+            seconds: 0.0,
+        };
+        // an interior local minimum deep enough below its neighbouring maxima?
+        let m = e.len() - 1;
+        let split = (1..m).find(|&k| {
+            let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            e[k] <= e[k - 1]
+                && e[k] <= e[k + 1]
+                && left - e[k] > self.opt.split_tol
+                && right - e[k] > self.opt.split_tol
+        });
+        if let (Some(k), true) = (split, depth < self.opt.split_depth) {
+            let st = states::relax(self.cyl, &path.images[k])?;
+            if st.negative == 0 && st.converged {
+                let (mid, _) = self.add_minimum(&st, &format!("path {a} -> {b}"))?;
+                if mid != a && mid != b {
+                    record.outcome = format!("split at {mid}");
+                    record.seconds = start.elapsed().as_secs_f64();
+                    self.report.paths.push(record);
+                    let mut left = path.images[..=k].to_vec();
+                    left[k] = st.x.clone();
+                    let mut right = path.images[k..].to_vec();
+                    right[0] = st.x.clone();
+                    self.connect(a, mid, left, depth + 1)?;
+                    self.connect(mid, b, right, depth + 1)?;
+                    self.db.record_attempt(a, b, &format!("split-at-{mid}"))?;
+                    self.db.save()?;
+                    return Ok(());
+                }
+            }
+        }
+        let outcome = self.store_saddle(&path.images[path.ts_index], a, b, &mut record)?;
+        record.outcome = outcome.clone();
+        record.seconds = start.elapsed().as_secs_f64();
+        self.progress.note(&format!(
+            "path {a} -> {b}: string barrier {:.5} E_r{}; {outcome} ({:.1} s)",
+            record.string_barrier,
+            record
+                .neb_barrier
+                .map(|v| format!(", NEB {v:.5}"))
+                .unwrap_or_default(),
+            record.seconds
+        ));
+        self.report.paths.push(record);
+        self.db.record_attempt(a, b, &outcome)?;
+        self.db.save()?;
+        Ok(())
+    }
+
+    /// Refines `guess` to a stationary point; when first order, descends
+    /// along ± its unstable mode and stores it between the minima reached.
+    fn store_saddle(
+        &mut self,
+        guess: &[f64],
+        a: usize,
+        b: usize,
+        record: &mut PathRecord,
+    ) -> Result<String> {
+        let t = self.cyl.thickness;
+        let ropt = RefineOptions {
+            tol: 100.0 * self.cyl.gtol(),
+            max_step: 0.5 * t,
+            max_iterations: 40,
+            saddle: eig_options(),
+        };
+        let r = refine(self.cyl.problem(), guess, &ropt)?;
+        // stored when first order and at least as stationary as the band's tolerance
+        let band_tol = self.transition_options(false).tol;
+        if !(r.saddle.is_first_order_saddle() && r.grad_max <= band_tol) {
+            return Ok(format!(
+                "no-saddle-gmax-{:.1e}-negative-{}",
+                r.grad_max, r.saddle.negative
+            ));
+        }
+        let modes = lowest_modes(self.cyl.problem(), &r.x, 1, &eig_options())?;
+        let Some(v) = modes.first() else {
+            return Ok("no-mode".into());
+        };
+        let vmax = v.vector.iter().fold(0.0f64, |m, a| m.max(a.abs())).max(1e-300);
+        let mut ends = Vec::new();
+        for sign in [-1.0, 1.0] {
+            let y: Vec<f64> = r
+                .x
+                .iter()
+                .zip(&v.vector)
+                .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
+                .collect();
+            let st = states::relax(self.cyl, &y)?;
+            if st.negative != 0 || !st.converged {
+                return Ok("descent-not-minimum".into());
+            }
+            ends.push(self.add_minimum(&st, "descent")?.0);
+        }
+        let (ma, mb) = (ends[0], ends[1]);
+        if ma == mb {
+            return Ok(format!("descends-to-one-minimum-{ma}"));
+        }
+        let energy_r = self.cyl.energy_r(r.energy);
+        let dup = self.db.transition_states().iter().find(|ts| {
+            ((ts.min_a == ma && ts.min_b == mb) || (ts.min_a == mb && ts.min_b == ma))
+                && (ts.energy_r - energy_r).abs() <= self.opt.energy_tol
+        });
+        if let Some(ts) = dup {
+            record.ts = Some(ts.id);
+            return Ok(format!("ts-known-{}", ts.id));
+        }
+        let mut ts = TransitionState::new(ma, mb, energy_r, r.energy);
+        ts.negative_eigenvalues = r.saddle.negative;
+        ts.path_length = self.cyl.path_s(&r.x, &self.load_minimum(ma)?)?;
+        ts.extra.insert("s_from_unbuckled".into(), self.s_of(&r.x)?);
+        ts.extra.insert("grad_max".into(), r.grad_max);
+        ts.extra.insert("refined".into(), if r.converged { 1.0 } else { 0.0 });
+        ts.extra.insert(
+            "negative_eigenvalue".into(),
+            r.saddle.lowest.first().copied().unwrap_or(f64::NAN),
+        );
+        let id = self.db.add_transition_state(ts)?;
+        self.db.save_coordinates(StateKind::TransitionState, id, &r.x)?;
+        self.db.save()?;
+        record.ts = Some(id);
+        self.progress.note(&format!(
+            "transition state {id}: {ma} <-> {mb}, E_r = {energy_r:.5} (band {a} -> {b})"
+        ));
+        Ok(if (ma, mb) == (a, b) || (ma, mb) == (b, a) {
+            "ts".into()
+        } else {
+            format!("ts-between-{ma}-{mb}")
+        })
+    }
+
+    /// The known minimum nearest to `w` up to symmetry (excluding `not`), with the symmetry.
+    fn nearest(&self, w: &[f64], not: usize) -> Option<(usize, Symmetry)> {
+        let lat = self.cyl.lattice();
+        self.w
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != not)
+            .map(|(i, wi)| {
+                let (d, g) = shape_distance(&lat, wi, w);
+                (i, d, g)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _, g)| (i, g))
+    }
+
+    /// Relaxes a seed and connects it to its nearest known minimum.
+    fn seed(&mut self, name: &str, y0: &[f64], done: &mut Seeds) -> Result<()> {
+        if done.contains(name) {
+            self.report.skipped_seeds += 1;
+            return Ok(());
+        }
+        let t0 = Instant::now();
+        let st = states::relax(self.cyl, y0)?;
+        self.report.seconds_seeds += t0.elapsed().as_secs_f64();
+        if st.negative != 0 || !st.converged {
+            self.progress.note(&format!(
+                "seed {name}: not a minimum ({} negative, converged {})",
+                st.negative, st.converged
+            ));
+            done.add(name, None)?;
+            return Ok(());
+        }
+        let (id, new) = self.add_minimum(&st, name)?;
+        if new {
+            if let Some((p, g)) = self.nearest(&st.w, id) {
+                let xp = self.cyl.expand(&self.load_minimum(p)?)?;
+                let aligned = self.cyl.problem().restrict(&transform(self.cyl, &xp, g))?;
+                let t1 = Instant::now();
+                self.connect(p, id, vec![aligned, st.x.clone()], 0)?;
+                self.report.seconds_paths += t1.elapsed().as_secs_f64();
+            }
+        }
+        done.add(name, Some(id))
+    }
+
+    /// A probe of minimum `from` at (θ, z); connects it to the released state.
+    fn probe(
+        &mut self,
+        name: &str,
+        from: usize,
+        theta: f64,
+        z: f64,
+        done: &mut Seeds,
+    ) -> Result<Option<usize>> {
+        if done.contains(name) {
+            self.report.skipped_seeds += 1;
+            return Ok(done.child(name));
+        }
+        let t0 = Instant::now();
+        let y = self.load_minimum(from)?;
+        let pr = states::probe(self.cyl, &y, theta, z, self.progress)?;
+        self.report.seconds_seeds += t0.elapsed().as_secs_f64();
+        let st = &pr.released;
+        if st.negative != 0 || !st.converged {
+            done.add(name, None)?;
+            return Ok(None);
+        }
+        let (id, _) = self.add_minimum(st, name)?;
+        let s = pr
+            .samples
+            .iter()
+            .map(|p| self.s_of(&p.state))
+            .collect::<Result<Vec<_>>>()?;
+        self.report.probes.push(ProbeRecord {
+            name: name.into(),
+            from,
+            to: id,
+            s,
+            energy_r: pr.samples.iter().map(|p| p.energy_r).collect(),
+            force: pr.samples.iter().map(|p| p.force).collect(),
+        });
+        if id != from {
+            let mut band: Vec<Vec<f64>> = pr.samples.iter().map(|p| p.state.clone()).collect();
+            band.push(st.x.clone());
+            // drop probing states that coincide with the released state
+            let t1 = Instant::now();
+            self.connect(from, id, band, 0)?;
+            self.report.seconds_paths += t1.elapsed().as_secs_f64();
+        }
+        done.add(name, Some(id))?;
+        Ok(Some(id))
+    }
+}
+
+/// The seeds already run (`DIR/seeds_done.txt`: `name child_id|-` per line).
+struct Seeds {
+    path: PathBuf,
+    done: BTreeMap<String, Option<usize>>,
+}
+
+impl Seeds {
+    fn open(dir: &std::path::Path) -> Result<Self> {
+        let path = dir.join("seeds_done.txt");
+        let mut done = BTreeMap::new();
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            for line in text.lines() {
+                let mut it = line.split_whitespace();
+                if let (Some(n), Some(c)) = (it.next(), it.next()) {
+                    done.insert(n.to_string(), c.parse().ok());
+                }
+            }
+        }
+        Ok(Self { path, done })
+    }
+    fn contains(&self, name: &str) -> bool {
+        self.done.contains_key(name)
+    }
+    fn child(&self, name: &str) -> Option<usize> {
+        self.done.get(name).copied().flatten()
+    }
+    fn add(&mut self, name: &str, child: Option<usize>) -> Result<()> {
+        self.done.insert(name.to_string(), child);
+        let text: String = self
+            .done
+            .iter()
+            .map(|(n, c)| match c {
+                Some(c) => format!("{n} {c}\n"),
+                None => format!("{n} -\n"),
+            })
+            .collect();
+        std::fs::write(&self.path, text).map_err(|e| {
+            DsmError::invalid(format!("cannot write {}: {e}", self.path.display()))
+        })
+    }
+}
+
+/// Where to probe a buckled minimum next: the height of its row nearest
+/// mid-length and the middle of the widest azimuthal gap between its dimples.
+pub fn next_probe_site(cyl: &Cylinder, st: &State) -> Option<(f64, f64)> {
+    let dimples = &st.label.found;
+    if dimples.is_empty() {
+        return None;
+    }
+    let mid = 0.5 * cyl.scene.length();
+    let zrow = dimples
+        .iter()
+        .map(|d| d.z)
+        .min_by(|a, b| (a - mid).abs().total_cmp(&(b - mid).abs()))?;
+    let size = 0.25 * cyl.scene.length();
+    let mut th: Vec<f64> = dimples
+        .iter()
+        .filter(|d| (d.z - zrow).abs() < size)
+        .map(|d| d.theta)
+        .collect();
+    th.sort_by(|a, b| a.total_cmp(b));
+    let mut best = (th[0] + PI, 2.0 * PI); // one dimple: opposite side
+    if th.len() > 1 {
+        best = (0.0, 0.0);
+        for k in 0..th.len() {
+            let (a, b) = (th[k], if k + 1 < th.len() { th[k + 1] } else { th[0] + 2.0 * PI });
+            if b - a > best.1 {
+                best = (0.5 * (a + b), b - a);
+            }
+        }
+    }
+    if th.len() == 1 {
+        // next to the dimple, one dimple width away, rather than opposite
+        best.0 = th[0] + 2.0 * PI / 9.0;
+    }
+    Some((best.0.rem_euclid(2.0 * PI), zrow))
+}
+
+/// Runs (or resumes) a survey of `cyl` at its λ into `db` (see the module docs).
+pub fn survey(
+    cyl: &mut Cylinder,
+    db: &mut Database,
+    opt: &SurveyOptions,
+    progress: &dyn Progress,
+) -> Result<SurveyReport> {
+    let start = Instant::now();
+    let mut done = Seeds::open(db.dir())?;
+    let lat = cyl.lattice();
+    let mut w = Vec::new();
+    for m in db.minima() {
+        let x = db.load_coordinates(StateKind::Minimum, m.id)?;
+        if x.len() != cyl.problem().dim() {
+            return Err(DsmError::invalid(format!(
+                "database {}: minimum {} has {} coordinates, this scene has {} free DOFs \
+                 (another mesh or scene?)",
+                db.dir().display(),
+                m.id,
+                x.len(),
+                cyl.problem().dim()
+            )));
+        }
+        w.push(cyl.radial_displacement(&x)?);
+    }
+    let _ = lat;
+    let unb = cyl.unbuckled()?;
+    let origin = unb.x.clone();
+    let mut sv = Survey {
+        cyl,
+        db,
+        opt,
+        progress,
+        w,
+        origin,
+        report: SurveyReport::default(),
+        first_path: true,
+    };
+    let st0 = states::describe(sv.cyl, &unb)?;
+    let (u, _) = sv.add_minimum(&st0, "unbuckled")?;
+    // probes and dimple-adding chains
+    for (k, &zf) in opt.probe_z.iter().enumerate() {
+        let z = zf * sv.cyl.scene.length();
+        let mut cur = sv.probe(&format!("probe{k}"), u, 0.0, z, &mut done)?;
+        for c in 0..opt.chain {
+            let Some(from) = cur else { break };
+            if from == u {
+                break;
+            }
+            let y = sv.load_minimum(from)?;
+            let st = State {
+                label: super::label::label(
+                    &sv.cyl.lattice(),
+                    &sv.w[from],
+                    &states::label_options(sv.cyl),
+                ),
+                x: y,
+                energy_r: 0.0,
+                w: sv.w[from].clone(),
+                negative: 0,
+                lowest: 0.0,
+                converged: true,
+            };
+            let Some((theta, zrow)) = next_probe_site(sv.cyl, &st) else { break };
+            let next = sv.probe(&format!("probe{k}-chain{c}"), from, theta, zrow, &mut done)?;
+            if next == Some(from) {
+                break;
+            }
+            cur = next;
+        }
+    }
+    // buckling-mode seeds
+    if opt.modes > 0 {
+        let seeds = states::mode_seeds(
+            sv.cyl,
+            &sv.origin,
+            opt.modes,
+            opt.mode_amplitude * sv.cyl.thickness,
+        )?;
+        for (k, y) in seeds.iter().enumerate() {
+            sv.seed(&format!("mode{}{}", k / 2, ["+", "-"][k % 2]), y, &mut done)?;
+        }
+    }
+    // random seeds
+    for k in 0..opt.random {
+        let bumps = 1 + (k * 4) % 9;
+        let y = states::random_seed(sv.cyl, &sv.origin, bumps, 1000 + k as u64);
+        sv.seed(&format!("random{k}"), &y, &mut done)?;
+    }
+    let mut report = sv.report;
+    report.seconds_total = start.elapsed().as_secs_f64();
+    Ok(report)
+}
