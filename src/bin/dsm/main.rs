@@ -13,6 +13,7 @@
 mod cap;
 mod cap_plots;
 mod cylinder;
+mod disconnectivity;
 mod lame;
 mod progress;
 
@@ -122,6 +123,8 @@ enum Command {
     },
     /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
     Lame(lame::LameArgs),
+    /// Energy-landscape databases: `dsm landscape graph --db DIR --out g.png` draws the disconnectivity graph.
+    Landscape(disconnectivity::LandscapeArgs),
 }
 
 fn main() -> ExitCode {
@@ -140,6 +143,7 @@ fn run(cmd: Command) -> Result<()> {
         Command::Cap(args) => cap::run(&args),
         Command::Cylinder(args) => cylinder::run(args),
         Command::Lame(args) => lame::run(args),
+        Command::Landscape(args) => disconnectivity::run(&args),
         Command::Info {
             mesh,
             allow_unknown,
