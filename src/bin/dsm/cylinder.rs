@@ -3,16 +3,30 @@
 //!
 //! ```text
 //! dsm cylinder buckling --aspect 0.8 --rt 247 [--resolution 5]   # CSV: aspect,rt,nodes,critical_lambda,classical_lambda
+//! dsm cylinder survey --aspect 0.8 --lambda 0.9986 --out DIR      # landscape database + graph + paths + .vtu
 //! ```
 //!
-//! Progress goes to stderr.
+//! `survey` writes into DIR: `minima.csv`, `transition_states.csv`,
+//! `attempts.csv`, `states/` (the database, resumable), `seeds_done.txt`,
+//! `paths.csv` (`a,b,image,s,energy_r` per band image, appended per run),
+//! `probes.csv` (`name,from,to,step,s,energy_r,force`, appended),
+//! `graph.png` (disconnectivity graph), `energy_vs_s.png` (band and probe
+//! profiles against the eq. 3.4 coordinate s) and `vtk/min_<id>.vtu`,
+//! `vtk/ts_<id>.vtu` (point data `radial_displacement`). Progress goes to stderr.
 
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
-use dsm::scenes::cylinder::{buckling, CylinderScene};
-use dsm::Result;
+use dsm::io::vtk::VtuWriter;
+use dsm::landscape::disconnectivity::{build, GraphOptions};
+use dsm::landscape::{Database, StateKind};
+use dsm::scenes::cylinder::survey::{self, SurveyOptions, SurveyReport};
+use dsm::scenes::cylinder::{buckling, Cylinder, CylinderScene};
+use dsm::{DsmError, Result};
+use plotters::prelude::*;
 
+use super::disconnectivity::{draw, GraphStyle};
 use super::progress::CliProgress;
 
 /// Arguments of `dsm cylinder`.
@@ -83,6 +97,44 @@ enum CylinderCommand {
         #[arg(long)]
         no_header: bool,
     },
+    /// Landscape survey at one λ: minima, transition states, graph, paths (resumable from --out).
+    Survey {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Shortening ratio λ = L / L0.
+        #[arg(long)]
+        lambda: f64,
+        /// Output and database directory.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Heights of the probes of the unbuckled state (fractions of L0, comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "0.5,0.3")]
+        probe_z: Vec<f64>,
+        /// Dimple-adding probes after each probe of the unbuckled state.
+        #[arg(long, default_value_t = 8)]
+        chain: usize,
+        /// Low buckling modes used as seeds (each with both signs).
+        #[arg(long, default_value_t = 3)]
+        modes: usize,
+        /// Random dimple-field seeds.
+        #[arg(long, default_value_t = 4)]
+        random: usize,
+        /// Band intervals (images − 1).
+        #[arg(long, default_value_t = 12)]
+        images: usize,
+        /// Iteration limit of each band relaxation.
+        #[arg(long, default_value_t = 60)]
+        path_iterations: usize,
+        /// Skip the NEB cross-check of the first path.
+        #[arg(long)]
+        no_neb: bool,
+        /// Skip the .vtu files.
+        #[arg(long)]
+        no_vtk: bool,
+        /// Start no new seed after this many seconds (resume later with the same --out).
+        #[arg(long, value_name = "SECONDS")]
+        time_limit: Option<f64>,
+    },
 }
 
 /// Runs `dsm cylinder`.
@@ -110,5 +162,234 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             );
             Ok(())
         }
+        CylinderCommand::Survey {
+            scene,
+            lambda,
+            out,
+            probe_z,
+            chain,
+            modes,
+            random,
+            images,
+            path_iterations,
+            no_neb,
+            no_vtk,
+            time_limit,
+        } => {
+            let mut sc = scene.scene()?;
+            sc.lambda = lambda;
+            let opt = SurveyOptions {
+                probe_z,
+                chain,
+                modes,
+                random,
+                images,
+                path_iterations,
+                neb_check: !no_neb,
+                time_limit,
+                ..Default::default()
+            };
+            run_survey(&sc, &opt, &out, !no_vtk)
+        }
     }
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> DsmError {
+    DsmError::invalid(format!("cannot write {}: {e}", path.display()))
+}
+
+/// Appends `rows` to the CSV `path`, writing `header` first when the file is new.
+fn append_csv(path: &Path, header: &str, rows: &[String]) -> Result<()> {
+    let new = !path.exists();
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .map_err(|e| io_err(path, e))?;
+    if new {
+        writeln!(f, "{header}").map_err(|e| io_err(path, e))?;
+    }
+    for r in rows {
+        writeln!(f, "{r}").map_err(|e| io_err(path, e))?;
+    }
+    Ok(())
+}
+
+fn run_survey(sc: &CylinderScene, opt: &SurveyOptions, out: &Path, vtk: bool) -> Result<()> {
+    let start = std::time::Instant::now();
+    let mut cyl = sc.build()?;
+    let progress = CliProgress::new();
+    eprintln!(
+        "dsm: cylinder A0 = {}, R0/t = {}, lambda = {}: {} x {} nodes ({} free DOFs)",
+        sc.aspect,
+        sc.rt,
+        sc.lambda,
+        cyl.n_around,
+        cyl.n_along,
+        dsm::solve::Objective::dim(cyl.problem())
+    );
+    let mut db = Database::open_or_create(out)?;
+    let report = survey::survey(&mut cyl, &mut db, opt, &progress)?;
+    write_outputs(&cyl, &db, &report, out, vtk)?;
+    eprintln!(
+        "dsm: survey: {} minima, {} transition states; this run: {} paths, {} probes, {} seeds skipped; \
+         seeds {:.0} s, paths {:.0} s, total {:.0} s (with outputs {:.0} s)",
+        db.minima().len(),
+        db.transition_states().len(),
+        report.paths.len(),
+        report.probes.len(),
+        report.skipped_seeds,
+        report.seconds_seeds,
+        report.seconds_paths,
+        report.seconds_total,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn write_outputs(
+    cyl: &Cylinder,
+    db: &Database,
+    report: &SurveyReport,
+    out: &Path,
+    vtk: bool,
+) -> Result<()> {
+    let rows: Vec<String> = report
+        .paths
+        .iter()
+        .flat_map(|p| {
+            p.s.iter()
+                .zip(&p.energy_r)
+                .enumerate()
+                .map(move |(k, (s, e))| format!("{},{},{k},{s:.6},{e:.8}", p.a, p.b))
+        })
+        .collect();
+    append_csv(&out.join("paths.csv"), "a,b,image,s,energy_r", &rows)?;
+    let rows: Vec<String> = report
+        .probes
+        .iter()
+        .flat_map(|p| {
+            (0..p.s.len()).map(move |k| {
+                format!(
+                    "{},{},{},{k},{:.6},{:.8},{:.6e}",
+                    p.name, p.from, p.to, p.s[k], p.energy_r[k], p.force[k]
+                )
+            })
+        })
+        .collect();
+    append_csv(
+        &out.join("probes.csv"),
+        "name,from,to,step,s,energy_r,force",
+        &rows,
+    )?;
+    if !db.transition_states().is_empty() {
+        let g = build(
+            db,
+            &GraphOptions {
+                include_isolated: true,
+                ..Default::default()
+            },
+        )?;
+        let style = GraphStyle::from_database(
+            db,
+            format!(
+                "A0 = {}, lambda = {}, R0/t = {}",
+                cyl.scene.aspect, cyl.scene.lambda, cyl.scene.rt
+            ),
+        );
+        draw(&out.join("graph.png"), &g, &style)?;
+    }
+    plot_profiles(&out.join("energy_vs_s.png"), report)
+        .map_err(|e| io_err(&out.join("energy_vs_s.png"), e))?;
+    if vtk {
+        let dir = out.join("vtk");
+        std::fs::create_dir_all(&dir).map_err(|e| io_err(&dir, e))?;
+        let tris = &cyl.mesh.triangles;
+        for (kind, n, tag) in [
+            (StateKind::Minimum, db.minima().len(), "min"),
+            (
+                StateKind::TransitionState,
+                db.transition_states().len(),
+                "ts",
+            ),
+        ] {
+            for id in 0..n {
+                let y = db.load_coordinates(kind, id)?;
+                let x = cyl.expand(&y)?;
+                let w = cyl.radial_displacement(&y)?;
+                VtuWriter::from_coordinates(&x, tris)
+                    .point_scalar("radial_displacement", &w)
+                    .write(&dir.join(format!("{tag}_{id}.vtu")))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+type PlotResult = std::result::Result<(), Box<dyn std::error::Error>>;
+
+/// E_r against s (eq. 3.4, from the unbuckled state): bands solid, probes dashed.
+fn plot_profiles(path: &Path, report: &SurveyReport) -> PlotResult {
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let pts = report
+        .paths
+        .iter()
+        .flat_map(|p| p.s.iter().copied().zip(p.energy_r.iter().copied()))
+        .chain(
+            report
+                .probes
+                .iter()
+                .flat_map(|p| p.s.iter().copied().zip(p.energy_r.iter().copied())),
+        );
+    let (mut x0, mut x1, mut y0, mut y1) = (0.0f64, 1.0f64, f64::INFINITY, f64::NEG_INFINITY);
+    for (s, e) in pts {
+        x0 = x0.min(s);
+        x1 = x1.max(s);
+        y0 = y0.min(e);
+        y1 = y1.max(e);
+    }
+    if !y0.is_finite() {
+        (y0, y1) = (0.0, 1.0);
+    }
+    let pad = 0.05 * (y1 - y0).max(1e-6);
+    let mut ch = ChartBuilder::on(&root)
+        .caption(
+            "E_r along the bands (solid) and probes (dashed)",
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1 * 1.02, (y0 - pad)..(y1 + pad))?;
+    ch.configure_mesh()
+        .x_desc("s = sum_i |a_i - a_i^0| (from the unbuckled state)")
+        .y_desc("E_r")
+        .draw()?;
+    for (k, p) in report.paths.iter().enumerate() {
+        let c = Palette99::pick(k).to_rgba();
+        ch.draw_series(LineSeries::new(
+            p.s.iter().copied().zip(p.energy_r.iter().copied()),
+            c.stroke_width(2),
+        ))?
+        .label(format!("band {} -> {}", p.a, p.b))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    for p in &report.probes {
+        ch.draw_series(DashedLineSeries::new(
+            p.s.iter().copied().zip(p.energy_r.iter().copied()),
+            5,
+            4,
+            BLACK.into(),
+        ))?
+        .label(format!("probe {}", p.name))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+    }
+    ch.configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
 }

@@ -147,17 +147,28 @@ impl CylinderScene {
         2.0 * self.aspect * self.radius
     }
 
-    /// Nodes per ring and number of rings (odd, ≥ 3) of the mesh.
+    /// Nodes per ring and number of rings (odd, ≥ 3) of the mesh: among
+    /// `n_around` within ±15% of `2π R0 / (λ_cl / resolution)` and an even
+    /// number of ring intervals, the pair whose ring spacing `L0 / intervals`
+    /// is closest to the equilateral `(√3/2) 2π R0 / n_around` (the spring
+    /// network's moduli are those of the continuum only on equilateral triangles).
     pub fn mesh_size(&self) -> (usize, usize) {
         let a = classical_wavelength(self.radius, self.thickness()) / self.resolution;
-        let n_around = ((2.0 * PI * self.radius / a).round() as usize).max(6);
-        let spacing = 2.0 * PI * self.radius / n_around as f64;
-        let h = spacing * 3f64.sqrt() / 2.0;
-        let mut intervals = ((self.length() / h).round() as usize).max(2);
-        if intervals % 2 == 1 {
-            intervals += 1;
+        let target = (2.0 * PI * self.radius / a).max(6.0);
+        let lo = ((0.85 * target).floor() as usize).max(6);
+        let hi = ((1.15 * target).ceil() as usize).max(lo);
+        let mut best = (f64::INFINITY, 6, 3);
+        for n_around in lo..=hi {
+            let h = 2.0 * PI * self.radius / n_around as f64 * 3f64.sqrt() / 2.0;
+            let mut intervals = ((self.length() / h / 2.0).round() as usize).max(1) * 2;
+            intervals = intervals.max(2);
+            let mismatch = (self.length() / intervals as f64 / h - 1.0).abs()
+                + 0.01 * (n_around as f64 / target - 1.0).abs();
+            if mismatch < best.0 {
+                best = (mismatch, n_around, intervals + 1);
+            }
         }
-        (n_around, intervals + 1)
+        (best.1, best.2)
     }
 
     /// Builds the scene at `self.lambda` (validates first).

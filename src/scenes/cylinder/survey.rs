@@ -26,7 +26,9 @@
 //! ([`refine`], to 100× the minimiser's force tolerance); a first-order
 //! saddle (exactly one negative eigenvalue) whose largest force component is
 //! at most the band tolerance is stored (columns `grad_max`, and `refined` =
-//! 1 when the refinement met its own tolerance) with the two minima it
+//! 1 when the refinement met its own tolerance; when Newton–Raphson lands on
+//! another stationary point, e.g. of index 2, the climbing image itself is
+//! stored if it qualifies, with `refined` = 0) with the two minima it
 //! descends to along ± its unstable mode (which may differ from the path's
 //! ends; new ones are added). Transition states that duplicate known ones
 //! (same minima, `E_r` within `energy_tol`) are not stored twice.
@@ -78,6 +80,9 @@ pub struct SurveyOptions {
     pub energy_tol: f64,
     /// Largest symmetry-reduced RMS radial difference of duplicate minima (thicknesses).
     pub shape_tol: f64,
+    /// Start no new seed after this many seconds (`None`: no limit); the
+    /// survey can be resumed later.
+    pub time_limit: Option<f64>,
 }
 
 impl Default for SurveyOptions {
@@ -95,6 +100,7 @@ impl Default for SurveyOptions {
             split_tol: 1e-3,
             energy_tol: 1e-4,
             shape_tol: 0.05,
+            time_limit: None,
         }
     }
 }
@@ -192,9 +198,17 @@ struct Survey<'a> {
     origin: Vec<f64>,
     report: SurveyReport,
     first_path: bool,
+    start: Instant,
 }
 
 impl Survey<'_> {
+    /// True when the time limit is reached (no new seed is started).
+    fn out_of_time(&self) -> bool {
+        self.opt
+            .time_limit
+            .is_some_and(|t| self.start.elapsed().as_secs_f64() > t)
+    }
+
     fn load_minimum(&self, id: usize) -> Result<Vec<f64>> {
         self.db.load_coordinates(StateKind::Minimum, id)
     }
@@ -212,13 +226,19 @@ impl Survey<'_> {
         if let Some(id) = found {
             return Ok((id, false));
         }
-        let mut m = Minimum::new(st.energy_r, st.energy_r * self.cyl.kb, st.label.text.clone());
+        let mut m = Minimum::new(
+            st.energy_r,
+            st.energy_r * self.cyl.kb,
+            st.label.text.clone(),
+        );
         m.rows = st.label.rows;
         m.dimples = st.label.dimples;
         m.negative_eigenvalues = st.negative;
         m.extra.insert("lowest_eigenvalue".into(), st.lowest);
-        m.extra
-            .insert("max_inward".into(), st.w.iter().fold(0.0f64, |a, &v| a.max(-v)));
+        m.extra.insert(
+            "max_inward".into(),
+            st.w.iter().fold(0.0f64, |a, &v| a.max(-v)),
+        );
         let id = self.db.add_minimum(m)?;
         self.db.save_coordinates(StateKind::Minimum, id, &st.x)?;
         self.db.save()?;
@@ -267,12 +287,45 @@ impl Survey<'_> {
         let neb = self.opt.neb_check && self.first_path;
         self.first_path = false;
         let opt = self.transition_options(neb);
-        let band = pipeline::resample(&band, self.opt.images)?;
-        self.progress.note(&format!("path {a} -> {b} (depth {depth})"));
+        // drop states that coincide with the previous one (a probe's last
+        // state may already be the released minimum)
+        let t = self.cyl.thickness;
+        let mut kept: Vec<Vec<f64>> = Vec::with_capacity(band.len());
+        let last = band.len() - 1;
+        for (k, im) in band.into_iter().enumerate() {
+            let close = |a: &Vec<f64>| {
+                a.iter()
+                    .zip(&im)
+                    .map(|(p, q)| (p - q) * (p - q))
+                    .sum::<f64>()
+                    .sqrt()
+                    < 1e-3 * t
+            };
+            match kept.last() {
+                Some(prev) if close(prev) => {
+                    if k == last {
+                        *kept.last_mut().expect("kept") = im;
+                    }
+                }
+                _ => kept.push(im),
+            }
+        }
+        if kept.len() < 2 {
+            self.db.record_attempt(a, b, "ends-coincide")?;
+            self.db.save()?;
+            return Ok(());
+        }
+        let band = pipeline::resample(&kept, self.opt.images)?;
+        self.progress
+            .note(&format!("path {a} -> {b} (depth {depth})"));
         let rep = pipeline::run(self.cyl.problem(), band, &opt, self.progress)?;
         let string = rep.string.as_ref().expect("string ran");
         let path = &string.path;
-        let e: Vec<f64> = path.energies.iter().map(|&v| self.cyl.energy_r(v)).collect();
+        let e: Vec<f64> = path
+            .energies
+            .iter()
+            .map(|&v| self.cyl.energy_r(v))
+            .collect();
         let s: Vec<f64> = path
             .images
             .iter()
@@ -319,7 +372,11 @@ impl Survey<'_> {
                 }
             }
         }
-        let outcome = self.store_saddle(&path.images[path.ts_index], a, b, &mut record)?;
+        let outcome = if path.ts_index == 0 || path.ts_index == m {
+            "no-interior-maximum".to_string()
+        } else {
+            self.store_saddle(&path.images[path.ts_index], a, b, &mut record)?
+        };
         record.outcome = outcome.clone();
         record.seconds = start.elapsed().as_secs_f64();
         self.progress.note(&format!(
@@ -353,28 +410,47 @@ impl Survey<'_> {
             max_iterations: 40,
             saddle: eig_options(),
         };
-        let r = refine(self.cyl.problem(), guess, &ropt)?;
+        let mut r = refine(self.cyl.problem(), guess, &ropt)?;
         // stored when first order and at least as stationary as the band's tolerance
         let band_tol = self.transition_options(false).tol;
         if !(r.saddle.is_first_order_saddle() && r.grad_max <= band_tol) {
-            return Ok(format!(
-                "no-saddle-gmax-{:.1e}-negative-{}",
-                r.grad_max, r.saddle.negative
-            ));
+            // Newton–Raphson went to another stationary point (e.g. of index 2):
+            // fall back on the climbing image itself when it qualifies
+            let mut g = vec![0.0; guess.len()];
+            let e = self.cyl.problem().value_gradient(guess, &mut g)?;
+            let gm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let check = crate::path::saddle::check(self.cyl.problem(), guess, &eig_options())?;
+            if !(check.is_first_order_saddle() && gm <= band_tol) {
+                return Ok(format!(
+                    "no-saddle-refined-gmax-{:.1e}-negative-{}-image-gmax-{gm:.1e}-negative-{}",
+                    r.grad_max, r.saddle.negative, check.negative
+                ));
+            }
+            r = crate::path::refine::Refined {
+                x: guess.to_vec(),
+                energy: e,
+                grad_max: gm,
+                iterations: 0,
+                converged: false,
+                saddle: check,
+            };
         }
         let modes = lowest_modes(self.cyl.problem(), &r.x, 1, &eig_options())?;
         let Some(v) = modes.first() else {
             return Ok("no-mode".into());
         };
-        let vmax = v.vector.iter().fold(0.0f64, |m, a| m.max(a.abs())).max(1e-300);
+        let vmax = v
+            .vector
+            .iter()
+            .fold(0.0f64, |m, a| m.max(a.abs()))
+            .max(1e-300);
         let mut ends = Vec::new();
         for sign in [-1.0, 1.0] {
-            let y: Vec<f64> = r
-                .x
-                .iter()
-                .zip(&v.vector)
-                .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
-                .collect();
+            let y: Vec<f64> =
+                r.x.iter()
+                    .zip(&v.vector)
+                    .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
+                    .collect();
             let st = states::relax(self.cyl, &y)?;
             if st.negative != 0 || !st.converged {
                 return Ok("descent-not-minimum".into());
@@ -399,13 +475,15 @@ impl Survey<'_> {
         ts.path_length = self.cyl.path_s(&r.x, &self.load_minimum(ma)?)?;
         ts.extra.insert("s_from_unbuckled".into(), self.s_of(&r.x)?);
         ts.extra.insert("grad_max".into(), r.grad_max);
-        ts.extra.insert("refined".into(), if r.converged { 1.0 } else { 0.0 });
+        ts.extra
+            .insert("refined".into(), if r.converged { 1.0 } else { 0.0 });
         ts.extra.insert(
             "negative_eigenvalue".into(),
             r.saddle.lowest.first().copied().unwrap_or(f64::NAN),
         );
         let id = self.db.add_transition_state(ts)?;
-        self.db.save_coordinates(StateKind::TransitionState, id, &r.x)?;
+        self.db
+            .save_coordinates(StateKind::TransitionState, id, &r.x)?;
         self.db.save()?;
         record.ts = Some(id);
         self.progress.note(&format!(
@@ -435,7 +513,7 @@ impl Survey<'_> {
 
     /// Relaxes a seed and connects it to its nearest known minimum.
     fn seed(&mut self, name: &str, y0: &[f64], done: &mut Seeds) -> Result<()> {
-        if done.contains(name) {
+        if done.contains(name) || self.out_of_time() {
             self.report.skipped_seeds += 1;
             return Ok(());
         }
@@ -472,6 +550,9 @@ impl Survey<'_> {
         z: f64,
         done: &mut Seeds,
     ) -> Result<Option<usize>> {
+        if self.out_of_time() && !done.contains(name) {
+            return Ok(None);
+        }
         if done.contains(name) {
             self.report.skipped_seeds += 1;
             return Ok(done.child(name));
@@ -548,9 +629,8 @@ impl Seeds {
                 None => format!("{n} -\n"),
             })
             .collect();
-        std::fs::write(&self.path, text).map_err(|e| {
-            DsmError::invalid(format!("cannot write {}: {e}", self.path.display()))
-        })
+        std::fs::write(&self.path, text)
+            .map_err(|e| DsmError::invalid(format!("cannot write {}: {e}", self.path.display())))
     }
 }
 
@@ -577,7 +657,14 @@ pub fn next_probe_site(cyl: &Cylinder, st: &State) -> Option<(f64, f64)> {
     if th.len() > 1 {
         best = (0.0, 0.0);
         for k in 0..th.len() {
-            let (a, b) = (th[k], if k + 1 < th.len() { th[k + 1] } else { th[0] + 2.0 * PI });
+            let (a, b) = (
+                th[k],
+                if k + 1 < th.len() {
+                    th[k + 1]
+                } else {
+                    th[0] + 2.0 * PI
+                },
+            );
             if b - a > best.1 {
                 best = (0.5 * (a + b), b - a);
             }
@@ -627,6 +714,7 @@ pub fn survey(
         origin,
         report: SurveyReport::default(),
         first_path: true,
+        start,
     };
     let st0 = states::describe(sv.cyl, &unb)?;
     let (u, _) = sv.add_minimum(&st0, "unbuckled")?;
@@ -653,7 +741,9 @@ pub fn survey(
                 lowest: 0.0,
                 converged: true,
             };
-            let Some((theta, zrow)) = next_probe_site(sv.cyl, &st) else { break };
+            let Some((theta, zrow)) = next_probe_site(sv.cyl, &st) else {
+                break;
+            };
             let next = sv.probe(&format!("probe{k}-chain{c}"), from, theta, zrow, &mut done)?;
             if next == Some(from) {
                 break;

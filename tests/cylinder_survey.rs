@@ -1,0 +1,107 @@
+//! A small end-to-end landscape survey (`dsm::scenes::cylinder::survey`) on a
+//! coarse short cylinder (A0 = 0.4, 3 edges per classical wavelength, 85 x 13
+//! nodes, λ = 0.9984): it must find the unbuckled state, a dimpled minimum
+//! and a first-order saddle between them, store them in the landscape
+//! database, and skip everything on a resumed run. The oracles are
+//! independent of the survey's own checks: a dense eigen-decomposition of
+//! the exact Hessian at the stored coordinates (index 0 at minima, exactly 1
+//! at the saddle), the gradient there, and the energy ordering a saddle
+//! between two minima must have.
+
+use dsm::landscape::{Database, StateKind};
+use dsm::progress::Silent;
+use dsm::scenes::cylinder::survey::{survey, SurveyOptions};
+use dsm::scenes::cylinder::CylinderScene;
+use dsm::solve::Objective;
+
+fn dense_negative_count(h: faer::sparse::SparseColMat<usize, f64>) -> (usize, f64) {
+    let eigs = h
+        .to_dense()
+        .self_adjoint_eigenvalues(faer::Side::Lower)
+        .unwrap();
+    let scale = eigs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    (
+        eigs.iter().filter(|&&l| l < -1e-10 * scale).count(),
+        eigs[0],
+    )
+}
+
+#[test]
+fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
+    let scene = CylinderScene {
+        aspect: 0.4,
+        resolution: 3.0,
+        lambda: 0.9984,
+        ..Default::default()
+    };
+    let mut cyl = scene.build().unwrap();
+    let dir = std::env::temp_dir().join(format!("dsm_cyl_survey_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opt = SurveyOptions {
+        probe_z: vec![0.5],
+        chain: 1,
+        modes: 0,
+        random: 0,
+        images: 8,
+        neb_check: false,
+        ..Default::default()
+    };
+    let mut db = Database::open_or_create(&dir).unwrap();
+    let report = survey(&mut cyl, &mut db, &opt, &Silent).unwrap();
+    assert!(!report.paths.is_empty() && !report.probes.is_empty());
+    let minima = db.minima().to_vec();
+    let unbuckled = minima
+        .iter()
+        .find(|m| m.label == "0")
+        .expect("unbuckled state");
+    assert!(minima.iter().any(|m| m.dimples >= 1), "{minima:?}");
+    let p = cyl.problem();
+    for m in &minima {
+        let x = db.load_coordinates(StateKind::Minimum, m.id).unwrap();
+        let (neg, low) = dense_negative_count(p.hessian(&x).unwrap());
+        assert_eq!(
+            neg, 0,
+            "minimum {} ({}) has {neg} negative eigenvalues",
+            m.id, m.label
+        );
+        assert!(low > 0.0);
+        assert_eq!(m.negative_eigenvalues, 0);
+    }
+    // a first-order saddle between the unbuckled state and a dimpled minimum
+    let ts = db
+        .transition_states()
+        .iter()
+        .find(|t| {
+            let other = if t.min_a == unbuckled.id {
+                t.min_b
+            } else {
+                t.min_a
+            };
+            (t.min_a == unbuckled.id || t.min_b == unbuckled.id) && minima[other].dimples >= 1
+        })
+        .expect("a transition state from the unbuckled state to a dimpled one")
+        .clone();
+    let x = db
+        .load_coordinates(StateKind::TransitionState, ts.id)
+        .unwrap();
+    let (neg, _) = dense_negative_count(p.hessian(&x).unwrap());
+    assert_eq!(neg, 1, "saddle index");
+    let mut g = vec![0.0; x.len()];
+    let e = p.value_gradient(&x, &mut g).unwrap();
+    let gmax = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    // band tolerance 2e-3 kb / t
+    assert!(gmax <= 2e-3 * cyl.kb / cyl.thickness, "saddle force {gmax}");
+    assert!((cyl.energy_r(e) - ts.energy_r).abs() < 1e-9);
+    assert!(ts.energy_r > minima[ts.min_a].energy_r && ts.energy_r > minima[ts.min_b].energy_r);
+    assert!((ts.barrier_from_a - (ts.energy_r - minima[ts.min_a].energy_r)).abs() < 1e-12);
+    // resume: the same survey again does no new work and adds nothing
+    let (nm, nt) = (db.minima().len(), db.transition_states().len());
+    drop(db);
+    let mut db = Database::open_or_create(&dir).unwrap();
+    assert_eq!((db.minima().len(), db.transition_states().len()), (nm, nt));
+    let again = survey(&mut cyl, &mut db, &opt, &Silent).unwrap();
+    assert_eq!(again.skipped_seeds, 2);
+    assert!(again.paths.is_empty());
+    assert_eq!((db.minima().len(), db.transition_states().len()), (nm, nt));
+    let _ = std::fs::remove_dir_all(&dir);
+}
