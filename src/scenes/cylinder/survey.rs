@@ -27,8 +27,10 @@
 //! saddle (exactly one negative eigenvalue) whose largest force component is
 //! at most the band tolerance is stored (columns `grad_max`, and `refined` =
 //! 1 when the refinement met its own tolerance; when Newton–Raphson lands on
-//! another stationary point, e.g. of index 2, the climbing image itself is
-//! stored if it qualifies, with `refined` = 0) with the two minima it
+//! another stationary point, e.g. of index 2, it is pushed off along the
+//! second unstable mode (± t/2) and refined again, and failing that the
+//! climbing image itself is stored if it qualifies, with `refined` = 0)
+//! with the two minima it
 //! descends to along ± its unstable mode (which may differ from the path's
 //! ends; new ones are added). Transition states that duplicate known ones
 //! (same minima, `E_r` within `energy_tol`) are not stored twice.
@@ -413,6 +415,30 @@ impl Survey<'_> {
         let mut r = refine(self.cyl.problem(), guess, &ropt)?;
         // stored when first order and at least as stationary as the band's tolerance
         let band_tol = self.transition_options(false).tol;
+        if r.saddle.negative == 2 && r.converged {
+            // a second, soft unstable mode (a dimple pinned on a lattice site
+            // that is a saddle for sliding): push off along it (± t/2) and refine again
+            let modes = lowest_modes(self.cyl.problem(), &r.x, 2, &eig_options())?;
+            if let Some(v) = modes.get(1) {
+                let vmax = v
+                    .vector
+                    .iter()
+                    .fold(0.0f64, |m, a| m.max(a.abs()))
+                    .max(1e-300);
+                for sign in [1.0, -1.0] {
+                    let y: Vec<f64> =
+                        r.x.iter()
+                            .zip(&v.vector)
+                            .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
+                            .collect();
+                    let r2 = refine(self.cyl.problem(), &y, &ropt)?;
+                    if r2.saddle.is_first_order_saddle() && r2.grad_max <= band_tol {
+                        r = r2;
+                        break;
+                    }
+                }
+            }
+        }
         if !(r.saddle.is_first_order_saddle() && r.grad_max <= band_tol) {
             // Newton–Raphson went to another stationary point (e.g. of index 2):
             // fall back on the climbing image itself when it qualifies
