@@ -17,7 +17,7 @@
 //!    with the probing states as the initial band; other seeds: the nearest
 //!    known minimum up to symmetry, aligned by [`transform`]).
 //!
-//! A path ([`connect`]) is relaxed by the string method (and NEB too on the
+//! A path is relaxed by the string method (and NEB too on the
 //! first path, as a cross-check) through [`pipeline::run`]. A path whose
 //! profile has an interior local minimum deeper than `split_tol` below both
 //! neighbouring maxima is split there: the image is relaxed to a minimum and
