@@ -199,8 +199,8 @@ lammps-test: lammps-plugin
 
 # The slow LAMMPS NEB test of the default cap (7 MPI ranks, minutes).
 lammps-test-neb: lammps-plugin
-	DSM_LAMMPS_NEB=1 DSM_LAMMPS_PLUGIN=$(abspath $(LAMMPS_PLUGIN)) DSM_LAMMPS_PYTHON=$(LAMMPS_PYTHON) \
-	  $(CARGO) test --release --test lammps_plugin neb -- --nocapture
+	DSM_LAMMPS_PLUGIN=$(abspath $(LAMMPS_PLUGIN)) DSM_LAMMPS_PYTHON=$(LAMMPS_PYTHON) \
+	  $(CARGO) test --release --test lammps_plugin neb -- --ignored --nocapture
 
 clean-build:
 	rm -rf $(BUILD)

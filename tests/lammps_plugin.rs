@@ -429,15 +429,12 @@ fn lammps_minimisation_reaches_dsm_newton_energy() {
 /// agrees with dsm's own NEB (Newton image steps, converged) within 1 %.
 /// Oracle: dsm's barrier, itself checked by the string method and a saddle
 /// check (docs/README-solvers.md). Slow (7 ranks, a few minutes on 2 cores):
-/// runs only with `DSM_LAMMPS_NEB=1` (`make lammps-test-neb`).
+/// ignored by default; `make lammps-test-neb` runs it.
 #[test]
+#[ignore = "slow (minutes, 7 MPI ranks): make lammps-test-neb"]
 fn lammps_neb_barrier_of_the_default_cap_within_one_percent() {
     use dsm::io::lammps_shell::{neb_input, neb_progress, NebOptions};
     use dsm::scenes::cap::{self, CapScene};
-    if std::env::var_os("DSM_LAMMPS_NEB").is_none_or(|v| v == "0") {
-        eprintln!("skipped: slow (minutes); set DSM_LAMMPS_NEB=1 to run");
-        return;
-    }
     let Some(l) = lammps() else { return };
     let scene = CapScene {
         images: 6,
