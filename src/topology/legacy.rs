@@ -6,9 +6,8 @@ use crate::error::{check_finite, DsmError, Result};
 use crate::mesh::TriMesh;
 use crate::model::Model;
 use crate::network::{BondTerm, DihedralTerm, LegacyArrays};
-use crate::term::node;
 
-use super::{check_mesh, hinge_angle, Orientation, Topology};
+use super::{check_mesh, Orientation, Topology};
 
 /// The legacy spring network whose rest state (zero energy, a minimum) is
 /// `mesh`'s shape: every bond its own type with `r0` its rest length, every
@@ -18,15 +17,11 @@ use super::{check_mesh, hinge_angle, Orientation, Topology};
 pub fn network_at_rest(mesh: &TriMesh, ks: f64, kb: f64) -> Result<Model> {
     let topo = Topology::new(mesh.nnode(), &mesh.triangles)?;
     let x = mesh.coordinates();
-    let r0: Vec<f64> = topo
-        .edges
-        .iter()
-        .map(|&[i, j]| (node(&x, i) - node(&x, j)).norm())
-        .collect();
+    let r0 = topo.edge_lengths(&x);
     let phi0: Vec<f64> = topo
-        .hinges
-        .iter()
-        .map(|h| hinge_angle(&x, h) - std::f64::consts::PI)
+        .hinge_angles(&x)
+        .into_iter()
+        .map(|phi| phi - std::f64::consts::PI)
         .collect();
     let nb = topo.edges.len();
     let nh = topo.hinges.len();
@@ -240,15 +235,11 @@ pub fn build_legacy(
     )?;
     let topo = Topology::new(points.len(), &tris)?;
     let x: Vec<f64> = points.iter().flatten().copied().collect();
-    let r0: Vec<f64> = topo
-        .edges
-        .iter()
-        .map(|&[i, j]| (node(&x, i) - node(&x, j)).norm())
-        .collect();
+    let r0 = topo.edge_lengths(&x);
     let phi0: Vec<f64> = topo
-        .hinges
-        .iter()
-        .map(|h| wrap_angle(hinge_angle(&x, h) - std::f64::consts::PI))
+        .hinge_angles(&x)
+        .into_iter()
+        .map(|phi| wrap_angle(phi - std::f64::consts::PI))
         .collect();
     let (btype, r0_types) = assign_types(&r0, options.r0_tolerance);
     let (dtype, phi0_types) = assign_types(&phi0, options.phi0_tolerance);

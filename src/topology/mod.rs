@@ -26,26 +26,26 @@ pub struct Topology {
 }
 
 impl Topology {
+    /// Length of every edge of [`Topology::edges`] at coordinates `x` (node-major, length `3 nnode`).
+    pub fn edge_lengths(&self, x: &[f64]) -> Vec<f64> {
+        self.edges
+            .iter()
+            .map(|&[i, j]| (node(x, i) - node(x, j)).norm())
+            .collect()
+    }
+
+    /// Dihedral angle `phi` (radians, `(-pi, pi]`, flat = `pi`) of every hinge at `x`.
+    pub fn hinge_angles(&self, x: &[f64]) -> Vec<f64> {
+        self.hinges.iter().map(|h| hinge_angle(x, h)).collect()
+    }
+
     /// Builds edges and hinges. Fails (naming the 1-based triangle) on a node id
     /// out of range, a repeated node within a triangle, an edge shared by more than
     /// two triangles, or two neighbours with inconsistent orientation.
     pub fn new(nnode: usize, triangles: &[[usize; 3]]) -> Result<Self> {
         let mut directed: HashMap<(usize, usize), (usize, usize)> = HashMap::new();
         for (t, tri) in triangles.iter().enumerate() {
-            if let Some(&n) = tri.iter().find(|&&n| n >= nnode) {
-                return Err(DsmError::invalid(format!(
-                    "triangle {} names node {} but the mesh has {nnode} nodes",
-                    t + 1,
-                    n + 1
-                )));
-            }
-            if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-                return Err(DsmError::invalid(format!(
-                    "triangle {} = {:?} repeats a node",
-                    t + 1,
-                    tri.map(|n| n + 1)
-                )));
-            }
+            check_triangle_nodes(t, tri, nnode)?;
             for k in 0..3 {
                 let (i, j, w) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
                 if let Some(&(other, _)) = directed.get(&(i, j)) {
@@ -98,6 +98,26 @@ pub enum Orientation {
     Reorient,
 }
 
+/// Checks triangle `t` (0-based, named 1-based in messages) of a mesh with
+/// `nnode` nodes: every node id in range and no node repeated.
+fn check_triangle_nodes(t: usize, tri: &[usize; 3], nnode: usize) -> Result<()> {
+    if let Some(&n) = tri.iter().find(|&&n| n >= nnode) {
+        return Err(DsmError::invalid(format!(
+            "triangle {} names node {} but the mesh has {nnode} nodes",
+            t + 1,
+            n + 1
+        )));
+    }
+    if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+        return Err(DsmError::invalid(format!(
+            "triangle {} = {:?} repeats a node",
+            t + 1,
+            tri.map(|n| n + 1)
+        )));
+    }
+    Ok(())
+}
+
 /// Checks a triangle list (0-based ids) for the defects the builder rejects and
 /// returns it consistently oriented, with the number of flipped triangles.
 ///
@@ -121,20 +141,7 @@ pub fn check_mesh(
     // the (at most two) triangles on each edge; NONE marks a free slot
     let mut edge_use: HashMap<[usize; 2], [usize; 2]> = HashMap::with_capacity(2 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
-        if let Some(&n) = tri.iter().find(|&&n| n >= nnode) {
-            return Err(DsmError::invalid(format!(
-                "triangle {} names node {} but the mesh has {nnode} nodes",
-                t + 1,
-                n + 1
-            )));
-        }
-        if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-            return Err(DsmError::invalid(format!(
-                "triangle {} = {:?} repeats a node",
-                t + 1,
-                tri.map(|n| n + 1)
-            )));
-        }
+        check_triangle_nodes(t, tri, nnode)?;
         let p = tri.map(|n| nalgebra::Vector3::from(points[n]));
         let area2 = (p[1] - p[0]).cross(&(p[2] - p[0])).norm();
         let longest = [(p[1] - p[0]), (p[2] - p[1]), (p[0] - p[2])]
