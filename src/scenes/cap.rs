@@ -165,13 +165,7 @@ pub fn table_3_1_cases() -> Vec<(f64, f64)> {
 impl CapScene {
     /// Rejects bad values with a message naming the key (before any computation).
     pub fn validate(&self) -> Result<()> {
-        let positive = |key: &str, v: f64| {
-            if v > 0.0 && v.is_finite() {
-                Ok(())
-            } else {
-                Err(bad_value(key, "a finite number > 0", v))
-            }
-        };
+        let positive = super::require_positive;
         positive("radius", self.radius)?;
         positive("young", self.young)?;
         if !(self.poisson > -1.0 && self.poisson < 0.5) {

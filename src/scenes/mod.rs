@@ -44,3 +44,12 @@ pub fn from_toml_file<T: DeserializeOwned>(path: &std::path::Path) -> Result<T> 
 pub fn bad_value(key: &str, rule: &str, value: impl std::fmt::Display) -> DsmError {
     DsmError::invalid(format!("scene key `{key}` must be {rule} (got {value})"))
 }
+
+/// A `validate()` check: `value` must be finite and `> 0`, else [`bad_value`] naming `key`.
+pub fn require_positive(key: &str, value: f64) -> Result<()> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(bad_value(key, "a finite number > 0", value))
+    }
+}

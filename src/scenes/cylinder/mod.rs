@@ -104,13 +104,7 @@ pub fn classical_lambda(rt: f64) -> f64 {
 impl CylinderScene {
     /// Rejects bad values with a message naming the key (before any computation).
     pub fn validate(&self) -> Result<()> {
-        let positive = |key: &str, v: f64| {
-            if v > 0.0 && v.is_finite() {
-                Ok(())
-            } else {
-                Err(bad_value(key, "a finite number > 0", v))
-            }
-        };
+        let positive = crate::scenes::require_positive;
         positive("radius", self.radius)?;
         positive("young", self.young)?;
         positive("aspect", self.aspect)?;
