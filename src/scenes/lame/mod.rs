@@ -186,9 +186,7 @@ impl LameScene {
             ("mesh.h_max", self.mesh.h_max),
         ];
         for (key, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad_value(key, "finite and > 0", v));
-            }
+            crate::scenes::require_positive(key, v)?;
         }
         if !(self.r_out.is_finite() && self.r_out > self.r_in) {
             return Err(bad_value("r_out", "finite and > r_in", self.r_out));
