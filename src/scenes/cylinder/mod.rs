@@ -37,6 +37,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod buckling;
+pub mod design;
 pub mod label;
 pub mod states;
 pub mod survey;

@@ -188,6 +188,103 @@ pub fn transform(cyl: &Cylinder, x: &[f64], g: Symmetry) -> Vec<f64> {
     out
 }
 
+/// The band options of the survey's paths: the string method (and NEB when
+/// `neb`) with Newton-preconditioned images, a loose tolerance `2e-3 kb/t`
+/// (the top image only seeds [`refine_saddle`]), at most `path_iterations`
+/// iterations per round, pushed off higher-order saddles by amplitude t.
+pub(crate) fn transition_options(
+    cyl: &Cylinder,
+    neb: bool,
+    path_iterations: usize,
+) -> TransitionOptions {
+    let t = cyl.thickness;
+    // a loose band: its top image only seeds the Newton–Raphson refinement
+    let tol = 2e-3 * cyl.kb / t;
+    TransitionOptions {
+        methods: Methods { neb, string: true },
+        optimizer: PathOptimizer::Newton { max_step: t },
+        tol,
+        climb_threshold: Some(20.0 * tol),
+        spring: None,
+        max_iterations: path_iterations,
+        rollback: RollbackOptions {
+            patience: 100,
+            ..Default::default()
+        },
+        push_amplitude: t,
+        saddle: eig_options(),
+    }
+}
+
+/// Refines a band's top image `guess` to a first-order saddle of `cyl`
+/// (Newton–Raphson by [`refine`] to 100× the minimiser's force tolerance; an
+/// index-2 result is pushed off along its second unstable mode, ± t/2, and
+/// refined again; failing both, the image itself when it is a first-order
+/// saddle within the band tolerance of [`transition_options`]). `Ok(Err(why))`
+/// when no first-order saddle qualifies.
+pub(crate) fn refine_saddle(
+    cyl: &Cylinder,
+    guess: &[f64],
+) -> Result<std::result::Result<crate::path::refine::Refined, String>> {
+    let t = cyl.thickness;
+    let ropt = RefineOptions {
+        tol: 100.0 * cyl.gtol(),
+        max_step: 0.5 * t,
+        max_iterations: 40,
+        saddle: eig_options(),
+    };
+    let mut r = refine(cyl.problem(), guess, &ropt)?;
+    // stored when first order and at least as stationary as the band's tolerance
+    let band_tol = transition_options(cyl, false, 0).tol;
+    if r.saddle.negative == 2 && r.converged {
+        // a second, soft unstable mode (a dimple pinned on a lattice site
+        // that is a saddle for sliding): push off along it (± t/2) and refine again
+        let modes = lowest_modes(cyl.problem(), &r.x, 2, &eig_options())?;
+        if let Some(v) = modes.get(1) {
+            let vmax = v
+                .vector
+                .iter()
+                .fold(0.0f64, |m, a| m.max(a.abs()))
+                .max(1e-300);
+            for sign in [1.0, -1.0] {
+                let y: Vec<f64> =
+                    r.x.iter()
+                        .zip(&v.vector)
+                        .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
+                        .collect();
+                let r2 = refine(cyl.problem(), &y, &ropt)?;
+                if r2.saddle.is_first_order_saddle() && r2.grad_max <= band_tol {
+                    r = r2;
+                    break;
+                }
+            }
+        }
+    }
+    if !(r.saddle.is_first_order_saddle() && r.grad_max <= band_tol) {
+        // Newton–Raphson went to another stationary point (e.g. of index 2):
+        // fall back on the climbing image itself when it qualifies
+        let mut g = vec![0.0; guess.len()];
+        let e = cyl.problem().value_gradient(guess, &mut g)?;
+        let gm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let check = crate::path::saddle::check(cyl.problem(), guess, &eig_options())?;
+        if !(check.is_first_order_saddle() && gm <= band_tol) {
+            return Ok(Err(format!(
+                "no-saddle-refined-gmax-{:.1e}-negative-{}-image-gmax-{gm:.1e}-negative-{}",
+                r.grad_max, r.saddle.negative, check.negative
+            )));
+        }
+        r = crate::path::refine::Refined {
+            x: guess.to_vec(),
+            energy: e,
+            grad_max: gm,
+            iterations: 0,
+            converged: false,
+            saddle: check,
+        };
+    }
+    Ok(Ok(r))
+}
+
 /// The survey's working state: the scene, the database and the known minima.
 struct Survey<'a> {
     cyl: &'a mut Cylinder,
@@ -257,23 +354,7 @@ impl Survey<'_> {
     }
 
     fn transition_options(&self, neb: bool) -> TransitionOptions {
-        let t = self.cyl.thickness;
-        // a loose band: its top image only seeds the Newton–Raphson refinement
-        let tol = 2e-3 * self.cyl.kb / t;
-        TransitionOptions {
-            methods: Methods { neb, string: true },
-            optimizer: PathOptimizer::Newton { max_step: t },
-            tol,
-            climb_threshold: Some(20.0 * tol),
-            spring: None,
-            max_iterations: self.opt.path_iterations,
-            rollback: RollbackOptions {
-                patience: 100,
-                ..Default::default()
-            },
-            push_amplitude: t,
-            saddle: eig_options(),
-        }
+        transition_options(self.cyl, neb, self.opt.path_iterations)
     }
 
     /// Relaxes the band from minimum `a` to minimum `b` (ends: `band[0]`,
@@ -406,61 +487,10 @@ impl Survey<'_> {
         record: &mut PathRecord,
     ) -> Result<String> {
         let t = self.cyl.thickness;
-        let ropt = RefineOptions {
-            tol: 100.0 * self.cyl.gtol(),
-            max_step: 0.5 * t,
-            max_iterations: 40,
-            saddle: eig_options(),
+        let r = match refine_saddle(self.cyl, guess)? {
+            Ok(r) => r,
+            Err(outcome) => return Ok(outcome),
         };
-        let mut r = refine(self.cyl.problem(), guess, &ropt)?;
-        // stored when first order and at least as stationary as the band's tolerance
-        let band_tol = self.transition_options(false).tol;
-        if r.saddle.negative == 2 && r.converged {
-            // a second, soft unstable mode (a dimple pinned on a lattice site
-            // that is a saddle for sliding): push off along it (± t/2) and refine again
-            let modes = lowest_modes(self.cyl.problem(), &r.x, 2, &eig_options())?;
-            if let Some(v) = modes.get(1) {
-                let vmax = v
-                    .vector
-                    .iter()
-                    .fold(0.0f64, |m, a| m.max(a.abs()))
-                    .max(1e-300);
-                for sign in [1.0, -1.0] {
-                    let y: Vec<f64> =
-                        r.x.iter()
-                            .zip(&v.vector)
-                            .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
-                            .collect();
-                    let r2 = refine(self.cyl.problem(), &y, &ropt)?;
-                    if r2.saddle.is_first_order_saddle() && r2.grad_max <= band_tol {
-                        r = r2;
-                        break;
-                    }
-                }
-            }
-        }
-        if !(r.saddle.is_first_order_saddle() && r.grad_max <= band_tol) {
-            // Newton–Raphson went to another stationary point (e.g. of index 2):
-            // fall back on the climbing image itself when it qualifies
-            let mut g = vec![0.0; guess.len()];
-            let e = self.cyl.problem().value_gradient(guess, &mut g)?;
-            let gm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let check = crate::path::saddle::check(self.cyl.problem(), guess, &eig_options())?;
-            if !(check.is_first_order_saddle() && gm <= band_tol) {
-                return Ok(format!(
-                    "no-saddle-refined-gmax-{:.1e}-negative-{}-image-gmax-{gm:.1e}-negative-{}",
-                    r.grad_max, r.saddle.negative, check.negative
-                ));
-            }
-            r = crate::path::refine::Refined {
-                x: guess.to_vec(),
-                energy: e,
-                grad_max: gm,
-                iterations: 0,
-                converged: false,
-                saddle: check,
-            };
-        }
         let modes = lowest_modes(self.cyl.problem(), &r.x, 1, &eig_options())?;
         let Some(v) = modes.first() else {
             return Ok("no-mode".into());
