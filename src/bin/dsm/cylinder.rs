@@ -485,13 +485,13 @@ enum DesignCommand {
 }
 
 const DESIGN_HEADER: &str = "design,mass_ratio,beta,barrier_r,change_percent,nodes,from,to,\
-from_energy_r,string_barrier_r,saddle_energy_r,refined,outcome,descends_to_a,descends_to_b,seconds,probe_z,lowest";
+from_energy_r,string_barrier_r,saddle_energy_r,refined,outcome,descends_to_a,descends_to_b,seconds,probe_z,lowest,intermediate_energy_r,intermediate_label";
 
 fn design_row(r: &design::DesignRow, nodes: (usize, usize)) -> String {
     let b = &r.barrier;
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.8}")).unwrap_or_default();
     format!(
-        "{},{:.8},{:.6},{:.8},{:.3},{}x{},{},{},{:.8},{:.8},{},{},{},{},{},{:.1},{},{}",
+        "{},{:.8},{:.6},{:.8},{:.3},{}x{},{},{},{:.8},{:.8},{},{},{},{},{},{:.1},{},{},{},{}",
         r.design,
         r.mass_ratio,
         r.beta,
@@ -510,7 +510,12 @@ fn design_row(r: &design::DesignRow, nodes: (usize, usize)) -> String {
         opt(b.descends_to.map(|d| d.1)),
         b.seconds,
         r.probe_z.map(|z| format!("{z}")).unwrap_or_default(),
-        u8::from(r.lowest)
+        u8::from(r.lowest),
+        opt(b.intermediate.as_ref().map(|i| i.0)),
+        b.intermediate
+            .as_ref()
+            .map(|i| i.1.clone())
+            .unwrap_or_default()
     )
 }
 

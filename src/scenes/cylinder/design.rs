@@ -342,6 +342,14 @@ pub struct BarrierOptions {
     /// Descend from the saddle along ± its unstable mode (two relaxations)
     /// to report the minima it joins.
     pub descend: bool,
+    /// Levels of splitting at intermediate minima (default 1): a relaxed
+    /// profile with an interior local minimum deeper than `split_tol` below
+    /// the maxima on both sides is cut there, the image relaxed to a minimum
+    /// and the barrier taken over the first part only (the escape out of the
+    /// band's first end).
+    pub split_depth: usize,
+    /// Least depth (`E_r`) of an intermediate minimum (default 1e-3).
+    pub split_tol: f64,
 }
 
 impl Default for BarrierOptions {
@@ -350,6 +358,8 @@ impl Default for BarrierOptions {
             images: 10,
             path_iterations: 60,
             descend: true,
+            split_depth: 1,
+            split_tol: 1e-3,
         }
     }
 }
@@ -375,10 +385,14 @@ pub struct Barrier {
     pub refined: bool,
     /// `E_r` of the minima reached by descending along ± the unstable mode.
     pub descends_to: Option<(f64, f64)>,
-    /// The relaxed band (free DOFs) and its `E_r` profile.
+    /// The relaxed band (free DOFs) and its `E_r` profile (the whole band,
+    /// also when the barrier was taken over a part of it).
     pub path: Vec<Vec<f64>>,
     /// See `path`.
     pub path_energy_r: Vec<f64>,
+    /// The intermediate minimum the band was cut at (`E_r`, label), if any;
+    /// the barrier is then over the part before it.
+    pub intermediate: Option<(f64, String)>,
     /// `"saddle"`, `"no-interior-maximum"` or why no saddle qualified.
     pub outcome: String,
     /// Wall-clock seconds.
@@ -395,6 +409,16 @@ pub fn barrier(
     cyl: &Cylinder,
     band: &[Vec<f64>],
     opt: &BarrierOptions,
+    progress: &dyn Progress,
+) -> Result<Barrier> {
+    barrier_at(cyl, band, opt, 0, progress)
+}
+
+fn barrier_at(
+    cyl: &Cylinder,
+    band: &[Vec<f64>],
+    opt: &BarrierOptions,
+    depth: usize,
     progress: &dyn Progress,
 ) -> Result<Barrier> {
     let start = Instant::now();
@@ -432,6 +456,33 @@ pub fn barrier(
     let path = rep.checked().path.clone();
     let e: Vec<f64> = path.energies.iter().map(|&v| cyl.energy_r(v)).collect();
     let m = e.len() - 1;
+    let split = (1..m).find(|&k| {
+        let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        e[k] <= e[k - 1]
+            && e[k] <= e[k + 1]
+            && left - e[k] > opt.split_tol
+            && right - e[k] > opt.split_tol
+    });
+    if let (Some(k), true) = (split, depth < opt.split_depth) {
+        let st = states::relax(cyl, &path.images[k])?;
+        let distinct = (st.energy_r - e[0]).abs() > 1e-4 && (st.energy_r - e[m]).abs() > 1e-4;
+        if st.negative == 0 && st.converged && distinct {
+            progress.note(&format!(
+                "band cut at an intermediate minimum {} (E_r {:.6}, image {k} of {m})",
+                st.label.text, st.energy_r
+            ));
+            let mut sub = path.images[..=k].to_vec();
+            sub[k] = st.x.clone();
+            let mut inner = barrier_at(cyl, &sub, opt, depth + 1, progress)?;
+            inner.intermediate = Some((st.energy_r, st.label.text.clone()));
+            inner.outcome = format!("split;{}", inner.outcome);
+            inner.path = path.images.clone();
+            inner.path_energy_r = e.clone();
+            inner.seconds = start.elapsed().as_secs_f64();
+            return Ok(inner);
+        }
+    }
     let mut out = Barrier {
         from_energy_r: e[0],
         to_energy_r: e[m],
@@ -443,6 +494,7 @@ pub fn barrier(
         descends_to: None,
         path: path.images.clone(),
         path_energy_r: e.clone(),
+        intermediate: None,
         outcome: String::new(),
         seconds: 0.0,
     };
@@ -860,17 +912,26 @@ pub fn stabilising_design(
         if opt.neighbour_escape {
             pairs.push((2, 1));
         }
+        let mut last_path: Vec<Vec<f64>> = Vec::new();
         for (a, b) in pairs {
             progress.note(&format!(
                 "beta {beta}: path {} -> {}",
                 mins[a].label.text, mins[b].label.text
             ));
-            let bar = barrier(
-                &cyl,
-                &[mins[a].x.clone(), mins[b].x.clone()],
-                &opt.barrier,
-                progress,
-            )?;
+            // 1x(n+1) -> 1xn starts from the relaxed 1xn -> 1x(n+1) band, reversed
+            let band = if (a, b) == (2, 1) && !last_path.is_empty() {
+                let mut r: Vec<Vec<f64>> = last_path.iter().rev().cloned().collect();
+                r[0] = mins[a].x.clone();
+                let l = r.len() - 1;
+                r[l] = mins[b].x.clone();
+                r
+            } else {
+                vec![mins[a].x.clone(), mins[b].x.clone()]
+            };
+            let bar = barrier(&cyl, &band, &opt.barrier, progress)?;
+            if (a, b) == (1, 2) {
+                last_path = bar.path.clone();
+            }
             let key = format!("{a}-{b}");
             let b0 = *base.entry(key).or_insert(bar.barrier_r);
             rows.push(DesignRow {
