@@ -630,22 +630,24 @@ pub fn biasing_amplitude(thickness: &[f64]) -> f64 {
     hi / lo - 1.0
 }
 
-/// One 0 → 1 path of [`single_dimple_paths`].
+/// One buckling path of [`single_dimple_paths`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct DimplePath {
     /// Probe height (fraction of L0).
     pub probe_z: f64,
-    /// The released single-dimple minimum.
+    /// The released minimum (label `1x1` on the 0 → 1 path).
     pub dimple: State,
     /// The barrier from the unbuckled state over the band through the probing states.
     pub barrier: Barrier,
 }
 
-/// The 0 → 1 dimple paths of `cyl`'s current model from the unbuckled
+/// The buckling paths of `cyl`'s current model out of the unbuckled
 /// minimum `unbuckled`: a probe at θ = 0 and each height of `probe_z`
-/// (fractions of L0); a probe that releases a single-dimple minimum gives a
-/// band (unbuckled, probing states, released minimum) and its barrier; other
-/// probes are reported and skipped.
+/// (fractions of L0); a probe that releases a buckled minimum (usually a
+/// single dimple, the 0 → 1 path; a design without a single-dimple minimum
+/// at that height may release into more dimples) gives a band (unbuckled,
+/// probing states, released minimum) and its barrier; probes that return to
+/// the unbuckled state are reported and skipped.
 pub fn single_dimple_paths(
     cyl: &mut Cylinder,
     unbuckled: &State,
@@ -661,10 +663,10 @@ pub fn single_dimple_paths(
         let z = zf * cyl.scene.length();
         let probe = states::probe(cyl, &unbuckled.x, 0.0, z, progress)?;
         let d = probe.released;
-        if d.negative != 0 || !d.converged || d.label.dimples != 1 {
+        if d.negative != 0 || !d.converged || d.label.dimples == 0 {
             progress.note(&format!(
-                "probe at z = {zf} L0 released into {} ({} negative eigenvalues): no 0 -> 1 path",
-                d.label.text, d.negative
+                "probe at z = {zf} L0 released into {} ({} negative eigenvalues, converged {}): no path",
+                d.label.text, d.negative, d.converged
             ));
             continue;
         }
@@ -725,9 +727,15 @@ pub fn buckling_design(
                 .total_cmp(&paths[b].barrier.barrier_r)
         });
         let Some(low) = low else {
-            return Err(DsmError::invalid(format!(
-                "{name}: no probe height released a single-dimple minimum"
-            )));
+            if name == "original" {
+                return Err(DsmError::invalid(
+                    "original: no probe height released a buckled minimum",
+                ));
+            }
+            progress.note(&format!(
+                "{name}: no probe height released a buckled minimum (no row)"
+            ));
+            continue;
         };
         if name == "original" {
             reference = paths[low].barrier.barrier_r;
