@@ -693,7 +693,8 @@ pub fn single_dimple_paths(
 /// original cylinder, then the designed field (from the original's lowest
 /// 0 → 1 saddle, [`buckling_field`]) and the uniform field of the same mass,
 /// the unbuckled state (re-relaxed on every design) and the 0 → 1 paths of
-/// [`single_dimple_paths`]; a design's barrier is its lowest path's.
+/// [`single_dimple_paths`]; a design's barrier is its lowest first-order
+/// saddle (the lowest band maximum when no path gave one).
 pub fn buckling_design(
     scene: &CylinderScene,
     opt: &BucklingDesignOptions,
@@ -720,7 +721,16 @@ pub fn buckling_design(
         };
         progress.note(&format!("{name}: unbuckled E_r {:.6}", u.energy_r));
         let paths = single_dimple_paths(&mut cyl, &u, &opt.probe_z, &opt.barrier, progress)?;
-        let low = (0..paths.len()).min_by(|&a, &b| {
+        // the lowest first-order saddle; band maxima only when no path has one
+        let with_saddle: Vec<usize> = (0..paths.len())
+            .filter(|&i| paths[i].barrier.saddle.is_some())
+            .collect();
+        let pool = if with_saddle.is_empty() {
+            (0..paths.len()).collect()
+        } else {
+            with_saddle
+        };
+        let low = pool.into_iter().min_by(|&a, &b| {
             paths[a]
                 .barrier
                 .barrier_r
