@@ -6,45 +6,60 @@ use std::f64::consts::PI;
 
 use dsm::progress::Silent;
 use dsm::scenes::cylinder::label::{label, shape_distance, LabelOptions, Lattice, Symmetry};
-use dsm::scenes::cylinder::{buckling, classical_lambda, CylinderScene};
+use dsm::scenes::cylinder::{buckling, classical_lambda, CylinderScene, EndRings};
 
-/// A short coarse cylinder (A0 = 0.3, 3 edges per classical wavelength)
-/// buckles at a strain between 0.85 and 1.0 of the classical
-/// `t / (R0 √(3 (1 − ν²)))` (theory, not a previous run). Why this window:
-/// the classical value assumes a uniform membrane state; the held end rings
-/// (no radial expansion) add a bending boundary layer to the nonlinear
-/// prebuckling state, which lowers the bifurcation strain of clamped
-/// cylinders to about 0.84–0.92 of the classical one (Almroth 1966; Yamaki
-/// 1984); at 4 and 5 edges per wavelength and A0 = 0.8 we measure 0.91 and
-/// 0.90. A wrong constant (S, kb or ν) moves the ratio by √2 or more for a
-/// factor 2 (the strain scales as √(B/S)/R), far outside the window.
+/// Linear buckling of a short coarse cylinder (A0 = 0.3, 3 edges per
+/// classical wavelength) against the classical strain
+/// `t / (R0 √(3 (1 − ν²)))` (theory, not a previous run), with both end-ring
+/// conditions.
+///
+/// - `ends = "membrane"` (end rings held at the Poisson-expanded radius): the
+///   unbuckled state is the uniform membrane state the classical analysis
+///   assumes, so the ratio must be 0.96–1.02. Below 1: the discrete bending
+///   stiffness of the long-wave modes on Koiter's circle (which the lowest
+///   mode picks) is a few per cent soft at this mesh; above 1: the finite
+///   length quantises the axial wavenumber (< 2 % at 5 half-waves).
+/// - `ends = "clamped"` (the thesis's loading, end rings at R0): the ends
+///   cannot expand, the nonlinear pre-buckling state has a bending boundary
+///   layer, and clamped cylinders bifurcate at 0.84–0.92 of the classical
+///   strain (Almroth 1966; Yamaki 1984). Window 0.85–0.95, which excludes the
+///   membrane value: the two conditions must differ by the boundary layer.
+///
+/// A wrong constant (S, kb or ν) moves the ratio by √2 or more for a factor 2
+/// (the strain scales as √(B/S)/R), far outside both windows.
 #[test]
 fn linear_buckling_near_classical_strain() {
-    let scene = CylinderScene {
-        aspect: 0.3,
-        resolution: 3.0,
-        ..Default::default()
-    };
-    let opt = buckling::BucklingOptions {
-        rel_tol: 2e-3,
-        eigenvalues: false,
-    };
-    let r = buckling::critical_lambda(&scene, &opt, &Silent).unwrap();
-    assert_eq!(r.classical_lambda, classical_lambda(247.0));
-    let ratio = r.strain_ratio();
-    assert!(
-        ratio > 0.85 && ratio < 1.0,
-        "buckling strain / classical = {ratio} (lambda_c = {}, classical {})",
-        r.critical_lambda,
-        r.classical_lambda
-    );
-    // below the bracket the state is stable, above it unstable (bisection consistency)
-    for s in &r.samples {
-        if s.lambda > r.critical_lambda + r.bracket {
-            assert!(s.stable, "lambda = {} should be stable", s.lambda);
-        }
-        if s.lambda < r.critical_lambda - r.bracket {
-            assert!(!s.stable, "lambda = {} should be unstable", s.lambda);
+    for (ends, lo, hi) in [
+        (EndRings::Membrane, 0.96, 1.02),
+        (EndRings::Clamped, 0.85, 0.95),
+    ] {
+        let scene = CylinderScene {
+            aspect: 0.3,
+            resolution: 3.0,
+            ends,
+            ..Default::default()
+        };
+        let opt = buckling::BucklingOptions {
+            rel_tol: 2e-3,
+            eigenvalues: false,
+        };
+        let r = buckling::critical_lambda(&scene, &opt, &Silent).unwrap();
+        assert_eq!(r.classical_lambda, classical_lambda(247.0));
+        let ratio = r.strain_ratio();
+        assert!(
+            ratio > lo && ratio < hi,
+            "{ends:?}: buckling strain / classical = {ratio} (lambda_c = {}, classical {})",
+            r.critical_lambda,
+            r.classical_lambda
+        );
+        // below the bracket the state is stable, above it unstable (bisection consistency)
+        for s in &r.samples {
+            if s.lambda > r.critical_lambda + r.bracket {
+                assert!(s.stable, "lambda = {} should be stable", s.lambda);
+            }
+            if s.lambda < r.critical_lambda - r.bracket {
+                assert!(!s.stable, "lambda = {} should be unstable", s.lambda);
+            }
         }
     }
 }
@@ -93,6 +108,10 @@ fn scene_rejects_bad_values_by_key() {
     }
     let e = dsm::scenes::from_toml_str::<CylinderScene>("aspekt = 1.0", "t").unwrap_err();
     assert!(e.message.contains("aspekt"), "{}", e.message);
+    let s = dsm::scenes::from_toml_str::<CylinderScene>("ends = \"membrane\"", "t").unwrap();
+    assert_eq!(s.ends, EndRings::Membrane);
+    let e = dsm::scenes::from_toml_str::<CylinderScene>("ends = \"free\"", "t").unwrap_err();
+    assert!(e.message.contains("free"), "{}", e.message);
 }
 
 fn lattice() -> Lattice {

@@ -22,7 +22,7 @@ use dsm::io::vtk::VtuWriter;
 use dsm::landscape::disconnectivity::{build, GraphOptions};
 use dsm::landscape::{Database, StateKind};
 use dsm::scenes::cylinder::survey::{self, SurveyOptions, SurveyReport};
-use dsm::scenes::cylinder::{buckling, Cylinder, CylinderScene};
+use dsm::scenes::cylinder::{buckling, Cylinder, CylinderScene, EndRings};
 use dsm::{DsmError, Result};
 use plotters::prelude::*;
 
@@ -55,6 +55,18 @@ struct SceneArgs {
     /// Threads of the model's assembly.
     #[arg(long)]
     threads: Option<usize>,
+    /// Radius of the held end rings: clamped (R0) or membrane (Poisson-expanded).
+    #[arg(long, value_parser = parse_ends)]
+    ends: Option<EndRings>,
+}
+
+/// `--ends clamped|membrane`.
+fn parse_ends(s: &str) -> std::result::Result<EndRings, String> {
+    match s {
+        "clamped" => Ok(EndRings::Clamped),
+        "membrane" => Ok(EndRings::Membrane),
+        _ => Err(format!("expected clamped or membrane, got {s:?}")),
+    }
 }
 
 impl SceneArgs {
@@ -74,6 +86,9 @@ impl SceneArgs {
         }
         if let Some(v) = self.threads {
             s.threads = v;
+        }
+        if let Some(v) = self.ends {
+            s.ends = v;
         }
         s.validate()?;
         Ok(s)

@@ -149,18 +149,24 @@ pub fn critical_lambda(
     let mut samples = Vec::new();
     let eval = |cyl: &mut Cylinder, lam: f64, samples: &mut Vec<BucklingSample>| {
         let (s, _) = lowest_at(cyl, lam, opt.eigenvalues)?;
-        progress.note(&format!(
-            "lambda = {lam:.7}: {} (lowest eigenvalue {:.4e}, E_r = {:.4})",
-            if s.stable {
-                "stable"
-            } else if s.energy_r.is_nan() {
-                "unstable (Newton left the unbuckled branch)"
-            } else {
-                "unstable"
-            },
-            s.eigenvalue,
-            s.energy_r
-        ));
+        let verdict = if s.stable {
+            "stable"
+        } else if s.energy_r.is_nan() {
+            "unstable (Newton left the unbuckled branch)"
+        } else {
+            "unstable"
+        };
+        let eigenvalue = if s.eigenvalue.is_nan() {
+            String::new()
+        } else {
+            format!(", lowest eigenvalue {:.4e}", s.eigenvalue)
+        };
+        let energy = if s.energy_r.is_nan() {
+            String::new()
+        } else {
+            format!(", E_r = {:.4}", s.energy_r)
+        };
+        progress.note(&format!("lambda = {lam:.7}: {verdict}{eigenvalue}{energy}"));
         samples.push(s);
         Ok::<_, DsmError>(s.stable)
     };

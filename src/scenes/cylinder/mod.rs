@@ -22,6 +22,10 @@
 //! the network model), so the ends are clamped in displacement and free in
 //! rotation; holding the end rings also removes all six rigid-body modes, so
 //! every Hessian on the free DOFs is nonsingular at a strict minimum.
+//! The scene key `ends = "membrane"` ([`EndRings::Membrane`]) holds the end
+//! rings at the free Poisson-expanded radius instead, which removes the
+//! pre-buckling boundary layer: a check that the linear buckling strain of the
+//! discretisation is the classical one.
 //!
 //! Energies are reported as the thesis's dimensionless
 //! `E_r = 6√3 (1 − ν²) E / (Y t³)` (Y = Young's modulus, E = energy), which is
@@ -56,6 +60,23 @@ use crate::topology::{build_legacy, BuildOptions, LegacyModel, ShellMaterial};
 /// Poisson's ratio of the near-equilateral spring network (Seung & Nelson).
 pub const NU: f64 = 1.0 / 3.0;
 
+/// Radius at which the end rings are held (all three coordinates of every end
+/// node are prescribed either way; only the prescribed radius differs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EndRings {
+    /// At the rest radius R0: the ends cannot expand, so the compressed shell
+    /// bulges between them (the nonlinear pre-buckling boundary layer of a
+    /// clamped cylinder; the thesis's "prescribing the displacements").
+    #[default]
+    Clamped,
+    /// At the free Poisson-expanded radius `R0 (1 + ν (1 − λ))`: the ends move
+    /// with the membrane solution, the unbuckled state is (nearly) the uniform
+    /// membrane state and the classical buckling analysis applies. A check of
+    /// the discretisation, not the thesis's loading.
+    Membrane,
+}
+
 /// The cylinder scene, as a scene file gives it (TOML keys = field names).
 /// `Default` is the thesis's short cylinder A0 = 0.8, R0/t = 247, λ = 0.9986.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -75,6 +96,8 @@ pub struct CylinderScene {
     pub resolution: f64,
     /// Threads of the model's assembly (≥ 1).
     pub threads: usize,
+    /// Radius of the held end rings: `"clamped"` (R0, default) or `"membrane"`.
+    pub ends: EndRings,
 }
 
 impl Default for CylinderScene {
@@ -87,6 +110,7 @@ impl Default for CylinderScene {
             lambda: 0.9986,
             resolution: 5.0,
             threads: 1,
+            ends: EndRings::Clamped,
         }
     }
 }
@@ -274,13 +298,23 @@ impl Cylinder {
         Ok(())
     }
 
-    /// Rest coordinates with z scaled by λ (the end rings' prescribed positions).
+    /// Rest coordinates with z scaled by λ and, for [`EndRings::Membrane`],
+    /// the radius by `1 + ν (1 − λ)` (the end rings' prescribed positions).
     fn loaded_reference(&self, lambda: f64) -> Vec<f64> {
+        let f = self.end_radius_factor(lambda);
         self.mesh
             .points
             .iter()
-            .flat_map(|p| [p[0], p[1], lambda * p[2]])
+            .flat_map(|p| [f * p[0], f * p[1], lambda * p[2]])
             .collect()
+    }
+
+    /// Prescribed end-ring radius over R0 at shortening ratio λ.
+    fn end_radius_factor(&self, lambda: f64) -> f64 {
+        match self.scene.ends {
+            EndRings::Clamped => 1.0,
+            EndRings::Membrane => 1.0 + NU * (1.0 - lambda),
+        }
     }
 
     /// Sets the shortening ratio λ (in (0.9, 1]): the end rings move to `λ z0`.
@@ -308,13 +342,16 @@ impl Cylinder {
 
     /// The affinely compressed state on the free DOFs: z scaled by λ and the
     /// radius raised by the free Poisson expansion `ν (1 − λ) R0`, tapered to
-    /// zero at the end rings (a start for the unbuckled state).
+    /// the prescribed end radius at the end rings (a start for the unbuckled state).
     pub fn affine_state(&self) -> Vec<f64> {
         let lam = self.lambda();
         let l0 = self.scene.length();
         let mut x = self.loaded_reference(lam);
+        let expansion = NU * (1.0 - lam);
+        let at_ends = self.end_radius_factor(lam) - 1.0;
         for (n, p) in self.mesh.points.iter().enumerate() {
-            let f = 1.0 + NU * (1.0 - lam) * (PI * p[2] / l0).sin();
+            let f = 1.0 + at_ends + (expansion - at_ends) * (PI * p[2] / l0).sin();
+            let f = f / (1.0 + at_ends);
             x[3 * n] *= f;
             x[3 * n + 1] *= f;
         }
