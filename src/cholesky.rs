@@ -62,6 +62,15 @@ impl Shifts {
 #[derive(Default)]
 pub struct SymbolicCache(Mutex<Option<CachedSymbolic>>);
 
+impl std::fmt::Debug for SymbolicCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let held = self.0.lock().map(|s| s.is_some()).unwrap_or(false);
+        f.debug_struct("SymbolicCache")
+            .field("held", &held)
+            .finish()
+    }
+}
+
 /// A pattern (column pointers, row indices) and its symbolic factorisation.
 type CachedSymbolic = (Vec<usize>, Vec<usize>, SymbolicLlt<usize>);
 

@@ -12,6 +12,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 
 use super::saddle::{self, SaddleCheck, SaddleOptions};
 use crate::error::{DsmError, Result};
@@ -69,10 +70,28 @@ pub fn refine(obj: &dyn Objective, x0: &[f64], opt: &RefineOptions) -> Result<Re
     let mut g = vec![0.0; n];
     let mut e = obj.value_gradient(&x, &mut g)?;
     let mut it = 0;
+    // the symbolic LU of the Hessian's pattern, reused while the pattern stays
+    let mut symbolic: Option<(Vec<usize>, Vec<usize>, SymbolicLu<usize>)> = None;
     while gmax(&g) > opt.tol && it < opt.max_iterations {
         it += 1;
         let h = obj.hessian(&x)?;
-        let Ok(lu) = h.sp_lu() else { break };
+        let sym = h.symbolic();
+        let same = symbolic.as_ref().is_some_and(|(cp, ri, _)| {
+            cp.as_slice() == sym.col_ptr() && ri.as_slice() == sym.row_idx()
+        });
+        if !same {
+            let Ok(s) = SymbolicLu::try_new(sym) else {
+                break;
+            };
+            symbolic = Some((sym.col_ptr().to_vec(), sym.row_idx().to_vec(), s));
+        }
+        let s = symbolic
+            .as_ref()
+            .map(|(_, _, s)| s.clone())
+            .expect("set above");
+        let Ok(lu) = Lu::try_new_with_symbolic(s, h.as_ref()) else {
+            break;
+        };
         let mut p = faer::Mat::<f64>::from_fn(n, 1, |i, _| -g[i]);
         lu.solve_in_place(p.as_mut());
         let mut p: Vec<f64> = (0..n).map(|i| p[(i, 0)]).collect();

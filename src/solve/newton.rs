@@ -13,7 +13,7 @@ use faer::sparse::SparseColMat;
 
 use super::linesearch::{strong_wolfe, WolfeParams};
 use super::{check_start, dot, norms, Counter, MinResult, Objective, StopCriteria, StopReason};
-use crate::cholesky;
+use crate::cholesky::{self, SymbolicCache};
 use crate::error::{DsmError, Result};
 
 /// Options of [`minimize`].
@@ -41,7 +41,7 @@ impl Default for NewtonOptions {
 }
 
 /// A descent direction from the (shifted) Newton system, or steepest descent.
-fn direction(h: &SparseColMat<usize, f64>, g: &[f64]) -> Vec<f64> {
+fn direction(h: &SparseColMat<usize, f64>, g: &[f64], cache: &SymbolicCache) -> Vec<f64> {
     let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
     // τ = 0, then τ from 1e-3 max|H_ii| by factors of 10 up to 1e10 max|H_ii|
     let shifts = cholesky::Shifts {
@@ -49,14 +49,29 @@ fn direction(h: &SparseColMat<usize, f64>, g: &[f64]) -> Vec<f64> {
         first: 1e-3,
         last: 1e10,
     };
-    cholesky::first_accepted(h, &shifts, None, |f, _| {
+    cholesky::first_accepted(h, &shifts, Some(cache), |f, _| {
         cholesky::solve(f, &rhs).filter(|p| dot(p, g) < 0.0)
     })
     .unwrap_or(rhs)
 }
 
 /// Minimises `obj` from `x0` with (shifted) Newton steps. `x0` is not modified.
+/// The symbolic Cholesky factorisation of the Hessian's pattern is computed
+/// once and reused by every step and shift of this call.
 pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &NewtonOptions) -> Result<MinResult> {
+    minimize_with_cache(obj, x0, opt, &SymbolicCache::default())
+}
+
+/// [`minimize`] with a caller-held symbolic factorisation `cache`, for many
+/// minimisations of one sparsity pattern (a probe sequence, a survey): the
+/// fill-reducing ordering is computed on the first call and whenever the
+/// pattern changes, and results do not depend on the cache's history.
+pub fn minimize_with_cache(
+    obj: &dyn Objective,
+    x0: &[f64],
+    opt: &NewtonOptions,
+    cache: &SymbolicCache,
+) -> Result<MinResult> {
     check_start(obj, x0)?;
     opt.stop.validate()?;
     if !(opt.max_step > 0.0) {
@@ -87,7 +102,7 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &NewtonOptions) -> Result<
             return Ok(finish(x, f, g, iterations, c.evaluations, r));
         }
         let h = obj.hessian(&x)?;
-        let p = direction(&h, &g);
+        let p = direction(&h, &g, cache);
         let d0 = dot(&g, &p);
         let alpha_max = (opt.max_step / norms(&p).0).min(1e20);
         let ls = strong_wolfe(&mut c, &x, f, d0, &p, 1.0, alpha_max, &opt.wolfe)?;

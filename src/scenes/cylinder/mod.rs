@@ -51,6 +51,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::bad_value;
+use crate::cholesky::SymbolicCache;
 use crate::error::{DsmError, Result};
 use crate::mesh::{cylinder as tube, TriMesh};
 use crate::problem::Problem;
@@ -212,6 +213,7 @@ impl CylinderScene {
             mesh,
             legacy,
             problem: None,
+            symbolic: SymbolicCache::default(),
         };
         cyl.set_model(None)?;
         cyl.set_lambda(self.lambda)?;
@@ -238,6 +240,9 @@ pub struct Cylinder {
     /// dihedral: `s[k]` and `b[k]` may be set per element, see [`Cylinder::set_model`]).
     pub legacy: LegacyModel,
     problem: Option<Problem>,
+    /// Symbolic Cholesky factorisation of the free-DOF Hessian pattern, shared
+    /// by every [`Cylinder::minimise`] (recomputed when the pattern changes).
+    symbolic: SymbolicCache,
 }
 
 impl Cylinder {
@@ -383,7 +388,7 @@ impl Cylinder {
             },
             ..Default::default()
         };
-        newton::minimize(self.problem(), y0, &opt)
+        newton::minimize_with_cache(self.problem(), y0, &opt, &self.symbolic)
     }
 
     /// The relaxed unbuckled (axisymmetric) state at the current λ, from
@@ -400,7 +405,7 @@ impl Cylinder {
             },
             ..Default::default()
         };
-        newton::minimize(self.problem(), &self.affine_state(), &opt)
+        newton::minimize_with_cache(self.problem(), &self.affine_state(), &opt, &self.symbolic)
     }
 
     /// `E_r = E / kb` of an energy.
