@@ -105,3 +105,71 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
     assert_eq!((db.minima().len(), db.transition_states().len()), (nm, nt));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A one-point phase diagram (paths off) with a ring-pattern seed: the point's
+/// lowest minimum is the lowest of its database, every stored minimum is a
+/// true minimum (an unshifted sparse Cholesky of its exact Hessian succeeds,
+/// i.e. the Hessian is positive definite; independent of the survey's
+/// Lanczos check), the pattern seed of a
+/// ring of dimples relaxes to a dimpled minimum, no transition state is
+/// stored, `phase.csv` holds the row, and a resumed run adds nothing.
+#[test]
+fn phase_point_reports_lowest_minimum_without_paths_and_resumes() {
+    use dsm::scenes::cylinder::phase::{phase_diagram, point_dir, PHASE_HEADER};
+    let base = CylinderScene {
+        resolution: 3.0,
+        ..Default::default()
+    };
+    let dir = std::env::temp_dir().join(format!("dsm_cyl_phase_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opt = SurveyOptions {
+        probe_z: vec![],
+        chain: 0,
+        modes: 0,
+        random: 0,
+        patterns: vec![(1, 8)],
+        ..Default::default()
+    };
+    let points = phase_diagram(&base, &[0.4], &[0.9984], &opt, &dir, &Silent).unwrap();
+    assert_eq!(points.len(), 1);
+    let pt = &points[0];
+    let db = Database::open_or_create(point_dir(&dir, 0.4, 0.9984)).unwrap();
+    assert!(db.transition_states().is_empty(), "paths were off");
+    let minima = db.minima().to_vec();
+    assert!(minima.iter().any(|m| m.label == "0"));
+    assert!(
+        minima.iter().any(|m| m.dimples >= 1),
+        "the ring seed relaxed to a dimpled minimum: {minima:?}"
+    );
+    let lowest = minima
+        .iter()
+        .map(|m| m.energy_r)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(pt.global_energy_r, lowest);
+    assert_eq!(pt.minima, minima.len());
+    let cyl = CylinderScene {
+        aspect: 0.4,
+        lambda: 0.9984,
+        ..base.clone()
+    }
+    .build()
+    .unwrap();
+    for m in &minima {
+        let x = db.load_coordinates(StateKind::Minimum, m.id).unwrap();
+        let h = cyl.problem().hessian(&x).unwrap();
+        assert!(
+            dsm::cholesky::factor(&h, 0.0, None).is_some(),
+            "minimum {} ({}) is not positive definite",
+            m.id,
+            m.label
+        );
+    }
+    let csv = std::fs::read_to_string(dir.join("phase.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some(PHASE_HEADER));
+    assert_eq!(csv.lines().nth(1), Some(pt.csv_row().as_str()));
+    drop(db);
+    let again = phase_diagram(&base, &[0.4], &[0.9984], &opt, &dir, &Silent).unwrap();
+    assert_eq!(again[0].minima, pt.minima);
+    assert_eq!(again[0].global_label, pt.global_label);
+    let _ = std::fs::remove_dir_all(&dir);
+}

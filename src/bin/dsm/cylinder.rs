@@ -4,6 +4,7 @@
 //! ```text
 //! dsm cylinder buckling --aspect 0.8 --rt 247 [--resolution 5]   # CSV: aspect,rt,nodes,critical_lambda,classical_lambda
 //! dsm cylinder survey --aspect 0.8 --lambda 0.9986 --out DIR      # landscape database + graph + paths + .vtu
+//! dsm cylinder phase --aspects 0.4,0.8 --lambdas 0.9986,0.998 --out DIR   # lowest minima: phase.csv, phase.png
 //! ```
 //!
 //! `survey` writes into DIR: `minima.csv`, `transition_states.csv`,
@@ -26,6 +27,7 @@ use dsm::scenes::cylinder::{buckling, Cylinder, CylinderScene, EndRings};
 use dsm::{DsmError, Result};
 use plotters::prelude::*;
 
+use super::cylinder_phase::{parse_pattern, run_phase};
 use super::disconnectivity::{draw, GraphStyle};
 use super::progress::CliProgress;
 
@@ -134,6 +136,9 @@ enum CylinderCommand {
         /// Random dimple-field seeds.
         #[arg(long, default_value_t = 4)]
         random: usize,
+        /// Regular dimple-pattern seeds, ROWSxPER_ROW (comma-separated, e.g. 1x8,2x9).
+        #[arg(long, value_delimiter = ',', value_parser = parse_pattern)]
+        patterns: Vec<(usize, usize)>,
         /// Band intervals (images − 1).
         #[arg(long, default_value_t = 12)]
         images: usize,
@@ -147,6 +152,40 @@ enum CylinderCommand {
         #[arg(long)]
         no_vtk: bool,
         /// Start no new seed after this many seconds (resume later with the same --out).
+        #[arg(long, value_name = "SECONDS")]
+        time_limit: Option<f64>,
+    },
+    /// Coarse phase diagram of the lowest minimum found over a grid of A0 × λ
+    /// (minima only, no paths; resumable from --out). Writes DIR/phase.csv, DIR/phase.png.
+    Phase {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Aspect ratios A0 (comma-separated).
+        #[arg(long, value_delimiter = ',', required = true)]
+        aspects: Vec<f64>,
+        /// Shortening ratios λ (comma-separated).
+        #[arg(long, value_delimiter = ',', required = true)]
+        lambdas: Vec<f64>,
+        /// Output directory (one database per point, phase.csv, phase.png).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Heights of the probes of the unbuckled state (fractions of L0).
+        #[arg(long, value_delimiter = ',', default_value = "0.5")]
+        probe_z: Vec<f64>,
+        /// Dimple-adding probes after each probe.
+        #[arg(long, default_value_t = 10)]
+        chain: usize,
+        /// Regular dimple-pattern seeds, ROWSxPER_ROW (comma-separated).
+        #[arg(long, value_delimiter = ',', value_parser = parse_pattern,
+              default_value = "1x6,1x7,1x8,1x9,1x10,2x6,2x7,2x8,2x9")]
+        patterns: Vec<(usize, usize)>,
+        /// Low buckling modes used as seeds (each with both signs).
+        #[arg(long, default_value_t = 0)]
+        modes: usize,
+        /// Random dimple-field seeds.
+        #[arg(long, default_value_t = 0)]
+        random: usize,
+        /// Start no new seed at a point after this many seconds there.
         #[arg(long, value_name = "SECONDS")]
         time_limit: Option<f64>,
     },
@@ -185,6 +224,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             chain,
             modes,
             random,
+            patterns,
             images,
             path_iterations,
             no_neb,
@@ -198,6 +238,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 chain,
                 modes,
                 random,
+                patterns,
                 images,
                 path_iterations,
                 neb_check: !no_neb,
@@ -205,6 +246,31 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 ..Default::default()
             };
             run_survey(&sc, &opt, &out, !no_vtk)
+        }
+        CylinderCommand::Phase {
+            scene,
+            aspects,
+            lambdas,
+            out,
+            probe_z,
+            chain,
+            patterns,
+            modes,
+            random,
+            time_limit,
+        } => {
+            let sc = scene.scene()?;
+            let opt = SurveyOptions {
+                probe_z,
+                chain,
+                modes,
+                random,
+                patterns,
+                time_limit,
+                paths: false,
+                ..Default::default()
+            };
+            run_phase(&sc, &aspects, &lambdas, &opt, &out)
         }
     }
 }

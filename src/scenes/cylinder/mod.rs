@@ -42,6 +42,7 @@
 
 pub mod buckling;
 pub mod label;
+pub mod phase;
 pub mod states;
 pub mod survey;
 

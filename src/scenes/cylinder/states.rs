@@ -282,7 +282,7 @@ pub fn mode_seeds(
 /// (θ uniform, z in the middle half), depth 2–5 t, width 0.15 R0.
 pub fn random_seed(cyl: &Cylinder, unbuckled: &[f64], bumps: usize, seed: u64) -> Vec<f64> {
     let mut rng = XorShift::new(seed);
-    let (r0, l0, t) = (cyl.scene.radius, cyl.scene.length(), cyl.thickness);
+    let (l0, t) = (cyl.scene.length(), cyl.thickness);
     let centres: Vec<(f64, f64, f64)> = (0..bumps)
         .map(|_| {
             (
@@ -292,13 +292,44 @@ pub fn random_seed(cyl: &Cylinder, unbuckled: &[f64], bumps: usize, seed: u64) -
             )
         })
         .collect();
+    with_dimples(cyl, unbuckled, &centres)
+}
+
+/// The unbuckled state plus a regular dimple pattern: `rows` rings of
+/// `per_row` inward Gaussian dimples (depth `depth`, width 0.15 R0), ring `k`
+/// at height `L0 (k + 1) / (rows + 1)`, successive rings staggered by half a
+/// spacing (the Yoshimura-like arrangement); seeds for labels such as `1x8`
+/// or `2x9`.
+pub fn pattern_seed(
+    cyl: &Cylinder,
+    unbuckled: &[f64],
+    rows: usize,
+    per_row: usize,
+    depth: f64,
+) -> Vec<f64> {
+    let l0 = cyl.scene.length();
+    let spacing = 2.0 * PI / per_row.max(1) as f64;
+    let centres: Vec<(f64, f64, f64)> = (0..rows)
+        .flat_map(|k| {
+            let z = l0 * (k + 1) as f64 / (rows + 1) as f64;
+            let offset = 0.5 * spacing * (k % 2) as f64;
+            (0..per_row).map(move |i| (offset + spacing * i as f64, z, depth))
+        })
+        .collect();
+    with_dimples(cyl, unbuckled, &centres)
+}
+
+/// `unbuckled` plus inward Gaussian dimples `(θ, z, depth)` of width 0.15 R0,
+/// tapered to zero at the held ends (free DOFs).
+fn with_dimples(cyl: &Cylinder, unbuckled: &[f64], centres: &[(f64, f64, f64)]) -> Vec<f64> {
+    let (r0, l0) = (cyl.scene.radius, cyl.scene.length());
     let width = 0.15 * r0;
     let lat = cyl.lattice();
     let mut x = cyl.expand(unbuckled).expect("a state of the problem");
     for n in 0..cyl.nnode() {
         let (th, z) = (lat.theta(n), lat.z(n));
         let mut dw = 0.0;
-        for &(tc, zc, depth) in &centres {
+        for &(tc, zc, depth) in centres {
             let dth = (th - tc + PI).rem_euclid(2.0 * PI) - PI;
             let d2 = (r0 * dth).powi(2) + (z - zc).powi(2);
             dw -= depth * (-d2 / (2.0 * width * width)).exp();

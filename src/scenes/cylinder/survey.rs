@@ -12,10 +12,12 @@
 //!    azimuth of the widest gap between its dimples (dimple-adding steps,
 //!    the thesis's path A);
 //! 3. `modes` low buckling modes of the unbuckled state, ± `mode_amplitude` t;
-//! 4. `random` random dimple fields;
-//! 5. for every new minimum, a path from its parent (probe: the probed state,
-//!    with the probing states as the initial band; other seeds: the nearest
-//!    known minimum up to symmetry, aligned by [`transform`]).
+//! 4. regular dimple `patterns` (`rows` rings of `per_row` dimples, e.g. `1x8`);
+//! 5. `random` random dimple fields;
+//! 6. unless `paths` is false, for every new minimum, a path from its parent
+//!    (probe: the probed state, with the probing states as the initial band;
+//!    other seeds: the nearest known minimum up to symmetry, aligned by
+//!    [`transform`]).
 //!
 //! A path is relaxed by the string method (and NEB too on the
 //! first path, as a cross-check) through [`pipeline::run`]. A path whose
@@ -68,6 +70,11 @@ pub struct SurveyOptions {
     pub mode_amplitude: f64,
     /// Random dimple-field seeds.
     pub random: usize,
+    /// Regular dimple-pattern seeds `(rows, per_row)` (see [`states::pattern_seed`]).
+    pub patterns: Vec<(usize, usize)>,
+    /// Connect new minima by transition paths (false: minima only, e.g. for
+    /// a phase diagram of global minima).
+    pub paths: bool,
     /// Intervals of a band (images − 1).
     pub images: usize,
     /// Run NEB beside the string method on the first path (cross-check).
@@ -95,6 +102,8 @@ impl Default for SurveyOptions {
             modes: 3,
             mode_amplitude: 4.0,
             random: 4,
+            patterns: Vec::new(),
+            paths: true,
             images: 12,
             neb_check: true,
             path_iterations: 60,
@@ -279,7 +288,7 @@ impl Survey<'_> {
     /// Relaxes the band from minimum `a` to minimum `b` (ends: `band[0]`,
     /// `band[last]`), splitting at intermediate minima; stores what it finds.
     fn connect(&mut self, a: usize, b: usize, band: Vec<Vec<f64>>, depth: usize) -> Result<()> {
-        if a == b {
+        if a == b || !self.opt.paths {
             return Ok(());
         }
         if depth == 0 && self.db.attempted(a, b).is_some() {
@@ -788,6 +797,11 @@ pub fn survey(
         for (k, y) in seeds.iter().enumerate() {
             sv.seed(&format!("mode{}{}", k / 2, ["+", "-"][k % 2]), y, &mut done)?;
         }
+    }
+    // regular dimple patterns
+    for &(rows, per_row) in &opt.patterns {
+        let y = states::pattern_seed(sv.cyl, &sv.origin, rows, per_row, 3.0 * sv.cyl.thickness);
+        sv.seed(&format!("pattern{rows}x{per_row}"), &y, &mut done)?;
     }
     // random seeds
     for k in 0..opt.random {

@@ -1,0 +1,144 @@
+//! A coarse phase diagram of the lowest minimum found (thesis Fig. 3.11F):
+//! at every (A0, λ) of a grid, a paths-free [`survey`] (probes, probe chains,
+//! dimple patterns, modes, random seeds; minima only) into its own database
+//! `DIR/a<A0>_l<λ>/`, then the lowest minimum it holds.
+//!
+//! Restartable: each point's survey resumes from its database (seeds already
+//! run are skipped), and `DIR/phase.csv` is rewritten after every point.
+//! "Global minimum" here means the lowest minimum the seeds reached: the
+//! search is not exhaustive, and the note of each point says how many minima
+//! it found.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::survey::{survey, SurveyOptions};
+use super::CylinderScene;
+use crate::error::{DsmError, Result};
+use crate::landscape::Database;
+use crate::progress::Progress;
+
+/// One grid point of [`phase_diagram`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhasePoint {
+    /// Aspect ratio A0.
+    pub aspect: f64,
+    /// Shortening ratio λ.
+    pub lambda: f64,
+    /// Mesh nodes.
+    pub nodes: usize,
+    /// Distinct minima in the point's database.
+    pub minima: usize,
+    /// Label of the lowest minimum (`0`, `1x9`, `2x6`, …).
+    pub global_label: String,
+    /// Its `E_r`.
+    pub global_energy_r: f64,
+    /// `E_r` of the unbuckled state.
+    pub unbuckled_energy_r: f64,
+    /// Wall-clock seconds of this run of the point (a resumed point only
+    /// rebuilds the unbuckled state and skips the seeds already run).
+    pub seconds: f64,
+}
+
+/// CSV header of `phase.csv`.
+pub const PHASE_HEADER: &str =
+    "aspect,lambda,nodes,minima,global_label,global_energy_r,unbuckled_energy_r,seconds";
+
+impl PhasePoint {
+    /// The point as a `phase.csv` row (without newline).
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{},{:.6},{:.6},{:.1}",
+            self.aspect,
+            self.lambda,
+            self.nodes,
+            self.minima,
+            self.global_label,
+            self.global_energy_r,
+            self.unbuckled_energy_r,
+            self.seconds
+        )
+    }
+}
+
+/// The database directory of grid point (A0, λ) under `dir`.
+pub fn point_dir(dir: &Path, aspect: f64, lambda: f64) -> PathBuf {
+    dir.join(format!("a{aspect}_l{lambda}"))
+}
+
+/// Runs (or resumes) the grid `aspects × lambdas` of `base` (its other keys:
+/// R0/t, resolution, threads, ends) with `opt` (its `paths` is ignored: no
+/// paths are computed), writing `dir/phase.csv` after every point.
+pub fn phase_diagram(
+    base: &CylinderScene,
+    aspects: &[f64],
+    lambdas: &[f64],
+    opt: &SurveyOptions,
+    dir: &Path,
+    progress: &dyn Progress,
+) -> Result<Vec<PhasePoint>> {
+    if aspects.is_empty() || lambdas.is_empty() {
+        return Err(DsmError::invalid(
+            "phase diagram: give at least one aspect ratio and one lambda",
+        ));
+    }
+    let opt = SurveyOptions {
+        paths: false,
+        ..opt.clone()
+    };
+    std::fs::create_dir_all(dir)
+        .map_err(|e| DsmError::invalid(format!("cannot create {}: {e}", dir.display())))?;
+    let mut points = Vec::new();
+    let total = aspects.len() * lambdas.len();
+    for &aspect in aspects {
+        for &lambda in lambdas {
+            let scene = CylinderScene {
+                aspect,
+                lambda,
+                ..base.clone()
+            };
+            scene.validate()?;
+            progress.note(&format!(
+                "phase point {}/{total}: A0 = {aspect}, lambda = {lambda}",
+                points.len() + 1
+            ));
+            let t0 = Instant::now();
+            let mut cyl = scene.build()?;
+            let mut db = Database::open_or_create(point_dir(dir, aspect, lambda))?;
+            survey(&mut cyl, &mut db, &opt, progress)?;
+            let unbuckled = db
+                .minima()
+                .iter()
+                .find(|m| m.label == "0")
+                .map_or(f64::NAN, |m| m.energy_r);
+            let lowest = db
+                .minima()
+                .iter()
+                .min_by(|a, b| a.energy_r.total_cmp(&b.energy_r))
+                .ok_or_else(|| DsmError::invalid("phase diagram: a survey stored no minimum"))?;
+            let point = PhasePoint {
+                aspect,
+                lambda,
+                nodes: cyl.nnode(),
+                minima: db.minima().len(),
+                global_label: lowest.label.clone(),
+                global_energy_r: lowest.energy_r,
+                unbuckled_energy_r: unbuckled,
+                seconds: t0.elapsed().as_secs_f64(),
+            };
+            progress.note(&format!(
+                "A0 = {aspect}, lambda = {lambda}: lowest {} (E_r = {:.5}) of {} minima",
+                point.global_label, point.global_energy_r, point.minima
+            ));
+            points.push(point);
+            let mut text = String::from(PHASE_HEADER);
+            text.push('\n');
+            for p in &points {
+                text.push_str(&p.csv_row());
+                text.push('\n');
+            }
+            crate::landscape::table::write_atomic(&dir.join("phase.csv"), text.as_bytes())?;
+        }
+    }
+    Ok(points)
+}
