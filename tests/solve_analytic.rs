@@ -378,3 +378,53 @@ fn unreachable_tolerance_stops_at_the_rounding_floor() {
         );
     }
 }
+
+/// A stiff direction (curvature 1e6) beside a soft double well
+/// `f = ½·1e6·y² + x⁴/4 − x²/2`: minima at (±1, 0) with f = −1/4 (by
+/// inspection), a saddle at the origin with curvature −1. Started next to the
+/// saddle, where the Hessian is indefinite and shifted steps are needed, both
+/// the default first shift (1e-3 max|H_ii|, σ = 1e3) and 1e-8 reach the
+/// minimum on the start's side. `first_shift` outside (0, 1e10] is rejected
+/// by name.
+#[test]
+fn newton_first_shift_on_a_stiff_soft_saddle() {
+    let f = FnObjective::new(2, |x, g| {
+        let (a, b) = (x[0], x[1]);
+        g[0] = a * a * a - a;
+        g[1] = 1e6 * b;
+        0.5e6 * b * b + 0.25 * a.powi(4) - 0.5 * a * a
+    })
+    .with_hessian(|x, h| {
+        h[0] = 3.0 * x[0] * x[0] - 1.0;
+        h[1] = 0.0;
+        h[2] = 0.0;
+        h[3] = 1e6;
+    });
+    let x0 = [1e-3, 0.1];
+    let run = |first_shift: f64| {
+        newton::minimize(
+            &f,
+            &x0,
+            &newton::NewtonOptions {
+                first_shift,
+                stop: StopCriteria {
+                    grad_max: 1e-10,
+                    max_iterations: 100_000,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+        )
+    };
+    let slow = run(1e-3).unwrap();
+    let fast = run(1e-8).unwrap();
+    for r in [&slow, &fast] {
+        check(r, &[1.0, 0.0], 1e-8, "Newton");
+        assert!((r.energy + 0.25).abs() < 1e-12);
+    }
+    assert!(fast.iterations < 30, "{} iterations", fast.iterations);
+    for bad in [0.0, -1.0, f64::NAN, 1e11] {
+        let e = run(bad).unwrap_err();
+        assert!(e.message.contains("first_shift"), "{}", e.message);
+    }
+}

@@ -25,11 +25,20 @@ pub struct NewtonOptions {
     pub wolfe: WolfeParams,
     /// Stop criteria.
     pub stop: StopCriteria,
+    /// First shift σ tried when the Hessian is not positive definite, times
+    /// `max|H_ii|` (then ×10 up to `1e10 max|H_ii|`; default 1e-3). On a thin
+    /// shell the bending eigenvalues are ~(t/a)² of the membrane ones that set
+    /// `max|H_ii|`, so a large first shift turns every step through an
+    /// unstable region into a short steepest-descent step in the soft
+    /// directions; 1e-8 lands within a factor 10 of the smallest shift that
+    /// works, for up to five more factorisations.
+    pub first_shift: f64,
 }
 
 impl Default for NewtonOptions {
     fn default() -> Self {
         Self {
+            first_shift: 1e-3,
             max_step: f64::INFINITY,
             wolfe: WolfeParams::new(0.9),
             stop: StopCriteria {
@@ -41,12 +50,17 @@ impl Default for NewtonOptions {
 }
 
 /// A descent direction from the (shifted) Newton system, or steepest descent.
-fn direction(h: &SparseColMat<usize, f64>, g: &[f64], cache: &SymbolicCache) -> Vec<f64> {
+fn direction(
+    h: &SparseColMat<usize, f64>,
+    g: &[f64],
+    first_shift: f64,
+    cache: &SymbolicCache,
+) -> Vec<f64> {
     let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
-    // τ = 0, then τ from 1e-3 max|H_ii| by factors of 10 up to 1e10 max|H_ii|
+    // τ = 0, then τ from first_shift max|H_ii| by factors of 10 up to 1e10 max|H_ii|
     let shifts = cholesky::Shifts {
         zero_first: true,
-        first: 1e-3,
+        first: first_shift,
         last: 1e10,
     };
     cholesky::first_accepted(h, &shifts, Some(cache), |f, _| {
@@ -74,6 +88,12 @@ pub fn minimize_with_cache(
 ) -> Result<MinResult> {
     check_start(obj, x0)?;
     opt.stop.validate()?;
+    if !(opt.first_shift > 0.0 && opt.first_shift <= 1e10) {
+        return Err(DsmError::invalid(format!(
+            "Newton first_shift = {} must be in (0, 1e10]",
+            opt.first_shift
+        )));
+    }
     if !(opt.max_step > 0.0) {
         return Err(DsmError::invalid(format!(
             "Newton max_step = {} must be > 0",
@@ -102,7 +122,7 @@ pub fn minimize_with_cache(
             return Ok(finish(x, f, g, iterations, c.evaluations, r));
         }
         let h = obj.hessian(&x)?;
-        let p = direction(&h, &g, cache);
+        let p = direction(&h, &g, opt.first_shift, cache);
         let d0 = dot(&g, &p);
         let alpha_max = (opt.max_step / norms(&p).0).min(1e20);
         let ls = strong_wolfe(&mut c, &x, f, d0, &p, 1.0, alpha_max, &opt.wolfe)?;

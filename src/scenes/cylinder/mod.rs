@@ -378,9 +378,11 @@ impl Cylinder {
     }
 
     /// Newton minimisation from `y0` (free DOFs) to [`Cylinder::gtol`] (≤ 300
-    /// iterations, steps capped at one thickness).
+    /// iterations, steps capped at one thickness, shifts from 1e-8 max|H_ii|
+    /// where the Hessian is indefinite: see [`newton::NewtonOptions::first_shift`]).
     pub fn minimise(&self, y0: &[f64]) -> Result<MinResult> {
         let opt = newton::NewtonOptions {
+            first_shift: 1e-8,
             max_step: self.thickness,
             stop: StopCriteria {
                 grad_max: self.gtol(),
