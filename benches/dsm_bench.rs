@@ -404,6 +404,115 @@ fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>,
     }
 }
 
+/// The round-2 energy+gradient loops (scalar kernel per element, scattered
+/// in element order), rebuilt here from the public scalar kernels so that the
+/// lane loops can be timed against them in the same run. Returns the energy;
+/// `g` is overwritten.
+fn scalar_loops(scene: &Scene, parts: Parts, g: &mut [f64]) -> f64 {
+    use dsm::kernels::dihedral_fast;
+    g.fill(0.0);
+    let x = &scene.x;
+    let p = |i: usize| [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
+    let (mut eb, mut eh) = (0.0, 0.0);
+    if parts != Parts::Hinges {
+        // one type per bond, as in the model: parameters through the type index
+        let ks = vec![bond::spring_constant(scene.s); scene.bonds.len()];
+        for (e, &[i, j]) in scene.bonds.iter().enumerate() {
+            let t = std::hint::black_box(e);
+            let (ks, r0) = (ks[t], scene.r0[t]);
+            let (xi, xj) = (p(i), p(j));
+            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+            let r = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt();
+            let dr = r - r0;
+            eb += ks * dr * dr;
+            if r > 0.0 {
+                let f = 2.0 * ks * dr / r;
+                for d in 0..3 {
+                    g[3 * i + d] += f * del[d];
+                    g[3 * j + d] -= f * del[d];
+                }
+            }
+        }
+    }
+    if parts != Parts::Bonds {
+        let kb = vec![dihedral::bending_constant(scene.b); scene.hinges.len()];
+        let sc: Vec<(f64, f64)> = scene.phi0.iter().map(|p| p.sin_cos()).collect();
+        for (e, n) in scene.hinges.iter().enumerate() {
+            let t = std::hint::black_box(e);
+            let ((sin0, cos0), kb) = (sc[t], kb[t]);
+            let xs = [p(n[0]), p(n[1]), p(n[2]), p(n[3])];
+            let (en, gl) = dihedral_fast::energy_gradient(&xs, kb, sin0, cos0);
+            eh += en;
+            for (k, &nk) in n.iter().enumerate() {
+                for d in 0..3 {
+                    g[3 * nk + d] += gl[k][d];
+                }
+            }
+        }
+    }
+    eb + eh
+}
+
+/// CPU time of the calling thread (seconds, `CLOCK_THREAD_CPUTIME_ID`):
+/// unlike wall time it does not count the time other processes hold the
+/// core, which on this shared machine is most of the noise (cache and memory
+/// contention remain).
+fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return f64::NAN;
+    }
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Energy+gradient, 1 thread: the round-2 scalar loops against the model's
+/// lane loops, repetitions interleaved (A, B, A, B, …) so both see the same
+/// machine state; minimum thread CPU time per side. Also checks that both give the same bits.
+fn lanes_table(scenes: &[Scene]) {
+    println!("\n## Energy + gradient, 1 thread: round-2 scalar loops vs lane loops (ns of thread CPU time per element)\n");
+    println!("| mesh | parts | elements | scalar loops (round 2) | lane loops (Model) | ratio | same bits |");
+    println!("|---|---|---:|---:|---:|---:|---|");
+    for scene in scenes {
+        for parts in [Parts::All, Parts::Bonds, Parts::Hinges] {
+            let model = scene.model(parts);
+            let n = model.ndof();
+            let (mut ga, mut gb) = (vec![0.0; n], vec![0.0; n]);
+            let (mut ta, mut tb) = (f64::INFINITY, f64::INFINITY);
+            let (mut ea, mut eb) = (0.0, 0.0);
+            for _ in 0..15 {
+                let t = thread_cpu_seconds();
+                ea = scalar_loops(scene, parts, &mut ga);
+                ta = ta.min(thread_cpu_seconds() - t);
+                let t = thread_cpu_seconds();
+                eb = model.energy_gradient(&scene.x, &mut gb).unwrap();
+                tb = tb.min(thread_cpu_seconds() - t);
+            }
+            let same = ea.to_bits() == eb.to_bits()
+                && ga.iter().zip(&gb).all(|(a, b)| a.to_bits() == b.to_bits());
+            let count = scene.elements(parts);
+            println!(
+                "| {} | {} | {} | {:.2} | {:.2} | {:.3} | {} |",
+                scene.name,
+                match parts {
+                    Parts::All => "all",
+                    Parts::Bonds => "bonds only",
+                    Parts::Hinges => "hinges only",
+                },
+                count,
+                ns(ta, count),
+                ns(tb, count),
+                tb / ta,
+                if same { "yes" } else { "NO" }
+            );
+        }
+    }
+}
+
 fn sparse_table(scenes: &[Scene], hyper_dual_max_nodes: usize) {
     println!("\n## Sparse exact Hessian (pattern built once, values refilled)\n");
     println!(
@@ -578,6 +687,11 @@ fn main() {
         let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
         scenes.extend(eg_sizes.iter().map(|&n| sheet(n)));
         energy_gradient_table(baseline.as_ref(), module.as_ref(), &scenes);
+    }
+    if only.as_deref() == Some("lanes") {
+        let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
+        scenes.extend(eg_sizes.iter().map(|&n| sheet(n)));
+        lanes_table(&scenes);
     }
     if run("sparse") {
         let scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();

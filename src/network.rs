@@ -96,38 +96,62 @@ impl Term for BondTerm {
         node(x, i) == node(x, j)
     }
     fn sum_energy(&self, elements: Range<usize>, x: &[f64]) -> f64 {
-        let mut energy = 0.0;
-        for e in elements {
-            let [i, j] = self.nodes[e];
-            let (ks, r0) = self.params(e);
-            let (xi, xj) = (xyz(x, i), xyz(x, j));
-            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-            let dr = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt() - r0;
-            energy += ks * dr * dr;
-        }
-        energy
+        pulp::Arch::new().dispatch(|| self.lanes_loop::<false>(elements, x, &mut []))
     }
     fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
+        pulp::Arch::new().dispatch(|| self.lanes_loop::<true>(elements, x, g))
+    }
+}
+
+impl BondTerm {
+    /// The energy (and with `GRAD` the gradient, added into `g`) of
+    /// `elements`, [`bond_fast::LANES`] bonds at a time: gathered into lanes,
+    /// evaluated by the vectorised kernel, then added in element order (the
+    /// same sums, in the same order, as a scalar loop). Inlined into the
+    /// caller's `pulp` dispatch so that the lane loop uses AVX2 where present.
+    #[inline(always)]
+    fn lanes_loop<const GRAD: bool>(
+        &self,
+        elements: Range<usize>,
+        x: &[f64],
+        g: &mut [f64],
+    ) -> f64 {
+        use bond_fast::{BondLanes, LANES};
         let mut energy = 0.0;
-        for e in elements {
-            let [i, j] = self.nodes[e];
-            let (ks, r0) = self.params(e);
-            let (xi, xj) = (xyz(x, i), xyz(x, j));
-            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-            let r = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt();
-            let dr = r - r0;
-            energy += ks * dr * dr;
-            if r > 0.0 {
-                let f = 2.0 * ks * dr / r;
-                let gi = xyz_mut(g, i);
+        let mut lanes = BondLanes::default();
+        let (mut e, mut f) = ([0.0; LANES], [0.0; LANES]);
+        let (pts, gs) = (x.as_chunks::<3>().0, g.as_chunks_mut::<3>().0);
+        let mut start = elements.start;
+        while start < elements.end {
+            let used = (elements.end - start).min(LANES);
+            for l in 0..used {
+                let [i, j] = self.nodes[start + l];
+                let t = self.types[start + l];
+                lanes.ks[l] = self.ks[t];
+                lanes.r0[l] = self.r0[t];
+                let (xi, xj) = (&pts[i], &pts[j]);
                 for d in 0..3 {
-                    gi[d] += f * del[d];
-                }
-                let gj = xyz_mut(g, j);
-                for d in 0..3 {
-                    gj[d] -= f * del[d];
+                    lanes.del[d][l] = xi[d] - xj[d];
                 }
             }
+            // lanes past `used` keep the previous chunk's (finite, unused) values
+            bond_fast::energy_gradient_lanes(&lanes, &mut e, &mut f);
+            let del = &lanes.del;
+            for l in 0..used {
+                energy += e[l];
+                if GRAD {
+                    let [i, j] = self.nodes[start + l];
+                    let gi = &mut gs[i];
+                    for d in 0..3 {
+                        gi[d] += f[l] * del[d][l];
+                    }
+                    let gj = &mut gs[j];
+                    for d in 0..3 {
+                        gj[d] -= f[l] * del[d][l];
+                    }
+                }
+            }
+            start += used;
         }
         energy
     }
@@ -137,12 +161,6 @@ impl Term for BondTerm {
 #[inline(always)]
 fn xyz(x: &[f64], i: usize) -> &[f64; 3] {
     x[3 * i..3 * i + 3].try_into().expect("3 entries")
-}
-
-/// Mutable 3-array view of node `i`'s entries of a global vector.
-#[inline(always)]
-fn xyz_mut(g: &mut [f64], i: usize) -> &mut [f64; 3] {
-    (&mut g[3 * i..3 * i + 3]).try_into().expect("3 entries")
 }
 
 /// Dihedral bending `E = kb (1 + cos(phi - phi0))`, with per-type `kb` and `phi0`.
@@ -237,31 +255,62 @@ impl Term for DihedralTerm {
         dihedral::is_degenerate(&self.gather(e, x))
     }
     fn sum_energy(&self, elements: Range<usize>, x: &[f64]) -> f64 {
-        let mut energy = 0.0;
-        for e in elements {
-            let n = self.nodes[e];
-            let t = self.types[e];
-            let (sin0, cos0) = self.sin_cos_phi0[t];
-            let xs = [xyz(x, n[0]), xyz(x, n[1]), xyz(x, n[2]), xyz(x, n[3])].map(|p| *p);
-            energy += dihedral_fast::energy_gradient(&xs, self.kb[t], sin0, cos0).0;
-        }
-        energy
+        pulp::Arch::new().dispatch(|| self.lanes_loop::<false>(elements, x, &mut []))
     }
     fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
+        pulp::Arch::new().dispatch(|| self.lanes_loop::<true>(elements, x, g))
+    }
+}
+
+impl DihedralTerm {
+    /// The energy (and with `GRAD` the gradient, added into `g`) of
+    /// `elements`, [`dihedral_fast::LANES`] hinges at a time: gathered into
+    /// lanes, evaluated by the vectorised kernel, then added in element order
+    /// (the same sums, in the same order, as a scalar loop). Inlined into the
+    /// caller's `pulp` dispatch so that the lane loop uses AVX2 where present.
+    #[inline(always)]
+    fn lanes_loop<const GRAD: bool>(
+        &self,
+        elements: Range<usize>,
+        x: &[f64],
+        g: &mut [f64],
+    ) -> f64 {
+        use dihedral_fast::{HingeLanes, LANES};
         let mut energy = 0.0;
-        for e in elements {
-            let n = self.nodes[e];
-            let t = self.types[e];
-            let (sin0, cos0) = self.sin_cos_phi0[t];
-            let xs = [xyz(x, n[0]), xyz(x, n[1]), xyz(x, n[2]), xyz(x, n[3])].map(|p| *p);
-            let (en, gl) = dihedral_fast::energy_gradient(&xs, self.kb[t], sin0, cos0);
-            energy += en;
-            for (k, &nk) in n.iter().enumerate() {
-                let gk = xyz_mut(g, nk);
-                for d in 0..3 {
-                    gk[d] += gl[k][d];
+        let mut lanes = HingeLanes::default();
+        let mut e = [0.0; LANES];
+        let mut grad = [[[0.0; LANES]; 3]; 4];
+        let (pts, gs) = (x.as_chunks::<3>().0, g.as_chunks_mut::<3>().0);
+        let mut start = elements.start;
+        while start < elements.end {
+            let used = (elements.end - start).min(LANES);
+            for l in 0..used {
+                let n = self.nodes[start + l];
+                let t = self.types[start + l];
+                let (sin0, cos0) = self.sin_cos_phi0[t];
+                lanes.kb[l] = self.kb[t];
+                lanes.sin0[l] = sin0;
+                lanes.cos0[l] = cos0;
+                for (k, &nk) in n.iter().enumerate() {
+                    for (d, &v) in pts[nk].iter().enumerate() {
+                        lanes.x[k][d][l] = v;
+                    }
                 }
             }
+            // lanes past `used` keep the previous chunk's (finite, unused) values
+            dihedral_fast::energy_gradient_lanes(&lanes, &mut e, &mut grad);
+            for l in 0..used {
+                energy += e[l];
+                if GRAD {
+                    for (k, &nk) in self.nodes[start + l].iter().enumerate() {
+                        let gk = &mut gs[nk];
+                        for d in 0..3 {
+                            gk[d] += grad[k][d][l];
+                        }
+                    }
+                }
+            }
+            start += used;
         }
         energy
     }

@@ -55,3 +55,45 @@ pub fn energy_gradient(x: &[[f64; 3]; 4], kb: f64, sin0: f64, cos0: f64) -> (f64
     }
     (e, grad)
 }
+
+/// Hinges per chunk of the structure-of-arrays loop ([`energy_gradient_lanes`]).
+pub const LANES: usize = 32;
+
+/// `LANES` hinges side by side (structure of arrays): `x[k][d][l]` is
+/// coordinate `d` of node `k` of hinge `l`; `kb`, `sin0 = sin(phi0)`,
+/// `cos0 = cos(phi0)` per hinge. Unused lanes may hold anything finite.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct HingeLanes {
+    /// Node coordinates, `x[node][component][lane]`.
+    pub x: [[[f64; LANES]; 3]; 4],
+    /// Bending constant per lane.
+    pub kb: [f64; LANES],
+    /// `sin(phi0)` per lane.
+    pub sin0: [f64; LANES],
+    /// `cos(phi0)` per lane.
+    pub cos0: [f64; LANES],
+}
+
+/// [`energy_gradient`] of `LANES` hinges at once: writes lane `l`'s energy to
+/// `e[l]` and its gradient to `grad[k][d][l]`. Each lane runs exactly the
+/// operations of [`energy_gradient`] (no reassociation, no fused multiply-add),
+/// so the results are the scalar kernel's bit for bit; the loop over lanes is
+/// written so that the compiler vectorises it (SSE2, or AVX2/AVX-512 when the
+/// caller is compiled for them, e.g. under `pulp` runtime dispatch).
+#[inline(always)]
+pub fn energy_gradient_lanes(
+    h: &HingeLanes,
+    e: &mut [f64; LANES],
+    grad: &mut [[[f64; LANES]; 3]; 4],
+) {
+    for l in 0..LANES {
+        let xs: [[f64; 3]; 4] = std::array::from_fn(|k| std::array::from_fn(|d| h.x[k][d][l]));
+        let (en, gl) = energy_gradient(&xs, h.kb[l], h.sin0[l], h.cos0[l]);
+        e[l] = en;
+        for k in 0..4 {
+            for d in 0..3 {
+                grad[k][d][l] = gl[k][d];
+            }
+        }
+    }
+}
