@@ -336,7 +336,14 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("n/a".into(), |v| format!("{v:.digits$}"))
 }
 
-fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>, scenes: &[Scene]) {
+/// The energy+gradient table; returns dsm's timings of the full scenes (for
+/// the LAMMPS table).
+fn energy_gradient_table(
+    baseline: Option<&Baseline>,
+    module: Option<&Baseline>,
+    scenes: &[Scene],
+) -> Vec<DsmTimes> {
+    let mut all = Vec::new();
     println!("\n## Energy + gradient (compev), ns per element (bonds + hinges)\n");
     println!(
         "| mesh | nodes | elements | parts | Fortran baseline | dsm 1 thread | ratio | dsm 2 threads | ratio | dsm via Fortran module | ratio | Fortran module, DSM_NUM_THREADS=2 | ratio | rel. energy diff |"
@@ -374,6 +381,15 @@ fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>,
                 .and_then(|b| b.run_threads(scene, parts, "ev", nrep, 2))
                 .map(|(t, _)| t);
             let ediff = base.map(|(_, eb)| (eb - e).abs() / e.abs().max(1e-300));
+            if parts == Parts::All {
+                all.push(DsmTimes {
+                    one: t1,
+                    two: t2,
+                    module: tm,
+                    module2: tm2,
+                    energy: e,
+                });
+            }
             let label = match parts {
                 Parts::All => "all",
                 Parts::Bonds => "bonds only",
@@ -402,6 +418,7 @@ fn energy_gradient_table(baseline: Option<&Baseline>, module: Option<&Baseline>,
             );
         }
     }
+    all
 }
 
 /// The round-2 energy+gradient loops (scalar kernel per element, scattered
@@ -509,6 +526,291 @@ fn lanes_table(scenes: &[Scene]) {
                 tb / ta,
                 if same { "yes" } else { "NO" }
             );
+        }
+    }
+}
+
+/// A LAMMPS executable for the LAMMPS column: the PyPI wheel in
+/// `build/lammps-venv` (`make lammps-venv`; OPENMP, MPICH) or a `lmp` on the
+/// `PATH` (Debian's `lammps` package: OpenMPI, no OPENMP). Found at run time;
+/// when there is none the column is skipped with a message.
+struct Lammps {
+    label: String,
+    exe: PathBuf,
+    /// Extra library path (the wheel's `libmpi`).
+    lib_dir: Option<PathBuf>,
+    /// MPI launcher and its arguments before the rank count.
+    mpi: Option<(PathBuf, Vec<String>)>,
+    /// The build has the OPENMP package (`-sf omp -pk omp N`).
+    omp: bool,
+}
+
+/// One LAMMPS measurement: seconds per step of the `Bond` section
+/// (bond + dihedral styles; max over ranks), minimum over the repeated
+/// `run`s (as dsm's figures are minima over repetitions), the CPU use LAMMPS
+/// reports for that run, and the energy at step 0.
+struct LammpsRun {
+    bond_seconds_per_step: f64,
+    cpu_use: f64,
+    pe: f64,
+}
+
+impl Lammps {
+    /// Every LAMMPS found: `DSM_BENCH_LMP` (a path to `lmp`), the wheel under
+    /// `DSM_LAMMPS_VENV` or `<repo>/build/lammps-venv`, and `lmp` on the `PATH`.
+    fn find() -> Vec<Lammps> {
+        let mut out = Vec::new();
+        let venv = std::env::var_os("DSM_LAMMPS_VENV")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("build/lammps-venv"));
+        let wheel = std::fs::read_dir(venv.join("lib")).ok().and_then(|dir| {
+            dir.flatten()
+                .map(|e| e.path().join("site-packages/lammps/lmp"))
+                .find(|p| p.exists())
+        });
+        let mut candidates: Vec<(String, PathBuf, Option<PathBuf>)> = Vec::new();
+        if let Some(p) = std::env::var_os("DSM_BENCH_LMP") {
+            candidates.push(("LAMMPS (DSM_BENCH_LMP)".into(), PathBuf::from(p), None));
+        }
+        if let Some(p) = wheel {
+            candidates.push(("LAMMPS wheel".into(), p, Some(venv.join("lib"))));
+        }
+        candidates.push(("LAMMPS Debian".into(), PathBuf::from("lmp"), None));
+        for (label, exe, lib_dir) in candidates {
+            let mut cmd = Command::new(&exe);
+            cmd.arg("-h");
+            if let Some(d) = &lib_dir {
+                cmd.env("LD_LIBRARY_PATH", d);
+            }
+            let Ok(help) = cmd.output() else { continue };
+            if !help.status.success() {
+                continue;
+            }
+            let text = String::from_utf8_lossy(&help.stdout);
+            if !text.split_whitespace().any(|w| w == "fourier") {
+                println!(
+                    "\n({label} at {} has no `dihedral_style fourier` (package EXTRA-MOLECULE): skipped)",
+                    exe.display()
+                );
+                continue;
+            }
+            let packages = text
+                .split("Installed packages:")
+                .nth(1)
+                .and_then(|t| t.split("List of individual style").next())
+                .unwrap_or("");
+            let omp = packages.split_whitespace().any(|p| p == "OPENMP");
+            let mpi = if lib_dir.is_some() {
+                // the wheel's MPICH launcher sits next to its python
+                let m = venv.join("bin/mpiexec");
+                m.exists().then(|| (m, vec!["-n".to_string()]))
+            } else {
+                Some((
+                    PathBuf::from("mpirun"),
+                    ["--allow-run-as-root", "--oversubscribe", "-np"]
+                        .map(String::from)
+                        .to_vec(),
+                ))
+            };
+            out.push(Lammps {
+                label,
+                exe,
+                lib_dir,
+                mpi,
+                omp,
+            });
+        }
+        out
+    }
+
+    /// Runs `repeats` times `run steps` of zero-timestep NVE on the scene's
+    /// data file, with energy tallied every step (`fix ave/time 1 1 1
+    /// c_thermo_pe`), serially (`threads = ranks = 1`), with OpenMP threads or
+    /// with MPI ranks.
+    fn run(
+        &self,
+        dir: &Path,
+        steps: usize,
+        repeats: usize,
+        omp_threads: usize,
+        ranks: usize,
+    ) -> Option<LammpsRun> {
+        let script = dir.join("in.bench");
+        let mut text = dsm::io::lammps::input_script("scene.data");
+        text = text.replace("run            0\n", "");
+        text.push_str(&format!(
+            "neigh_modify   every 100000 delay 0 check no\n\
+             timestep       0.0\n\
+             fix            nve all nve\n\
+             fix            tally all ave/time 1 1 1 c_thermo_pe\n\
+             thermo         {steps}\n"
+        ));
+        for _ in 0..repeats {
+            text.push_str(&format!("run            {steps} pre no post yes\n"));
+        }
+        std::fs::write(&script, text).ok()?;
+        let mut cmd = if ranks > 1 {
+            let (launcher, args) = self.mpi.as_ref()?;
+            let mut c = Command::new(launcher);
+            c.args(args).arg(ranks.to_string()).arg(&self.exe);
+            c
+        } else {
+            Command::new(&self.exe)
+        };
+        cmd.current_dir(dir)
+            .args(["-in", "in.bench", "-log", "none", "-echo", "none"]);
+        if omp_threads > 1 {
+            cmd.args(["-sf", "omp", "-pk", "omp", &omp_threads.to_string()]);
+        }
+        cmd.env("OMP_NUM_THREADS", omp_threads.to_string());
+        if let Some(d) = &self.lib_dir {
+            cmd.env("LD_LIBRARY_PATH", d);
+        }
+        let out = cmd.output().ok()?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        if !out.status.success() {
+            eprintln!(
+                "{} failed: {}",
+                self.label,
+                String::from_utf8_lossy(&out.stderr)
+                    .lines()
+                    .chain(text.lines())
+                    .filter(|l| l.contains("ERROR"))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            );
+            return None;
+        }
+        // per run: "NN% CPU use with ..." then the breakdown's "Bond | min | avg | max |"
+        let (mut best, mut cpu_use, mut cpu) = (f64::INFINITY, f64::NAN, f64::NAN);
+        for l in text.lines() {
+            if l.contains("% CPU use") {
+                cpu = l.split('%').next()?.trim().parse().ok()?;
+            }
+            if l.starts_with("Bond ") {
+                let t: f64 = l.split('|').nth(3)?.trim().parse().ok()?;
+                if t < best {
+                    (best, cpu_use) = (t, cpu);
+                }
+            }
+        }
+        let mut lines = text.lines();
+        lines.find(|l| l.trim_start().starts_with("Step"))?;
+        let pe = lines.next()?.split_whitespace().nth(1)?.parse().ok()?;
+        best.is_finite().then_some(LammpsRun {
+            bond_seconds_per_step: best / steps as f64,
+            cpu_use,
+            pe,
+        })
+    }
+}
+
+/// Writes the scene (evaluation point, one type per element) as a LAMMPS
+/// data file `dir/scene.data` through `dsm::io::lammps` (what `dsm lammps-data` writes).
+fn write_lammps_data(scene: &Scene, dir: &Path) -> bool {
+    let model = dsm::topology::LegacyModel {
+        nnode: scene.nnode,
+        coordinates: scene.x.clone(),
+        blist: scene
+            .bonds
+            .iter()
+            .enumerate()
+            .map(|(e, &[i, j])| [i as i32 + 1, j as i32 + 1, e as i32 + 1])
+            .collect(),
+        dlist: scene
+            .hinges
+            .iter()
+            .enumerate()
+            .map(|(e, h)| {
+                [
+                    h[0] as i32 + 1,
+                    h[1] as i32 + 1,
+                    h[2] as i32 + 1,
+                    h[3] as i32 + 1,
+                    e as i32 + 1,
+                ]
+            })
+            .collect(),
+        s: vec![scene.s; scene.bonds.len()],
+        r0: scene.r0.clone(),
+        b: vec![scene.b; scene.hinges.len()],
+        phi0: scene.phi0.clone(),
+        triangles: Vec::new(),
+        node_sets: Vec::new(),
+        flipped: 0,
+    };
+    std::fs::create_dir_all(dir).is_ok()
+        && std::fs::write(
+            dir.join("scene.data"),
+            dsm::io::lammps::to_data_string(&model),
+        )
+        .is_ok()
+}
+
+/// dsm timings of one scene (all elements) for the LAMMPS table.
+struct DsmTimes {
+    one: f64,
+    two: f64,
+    module: Option<f64>,
+    module2: Option<f64>,
+    energy: f64,
+}
+
+/// Separate `run`s per LAMMPS measurement (the minimum is reported).
+const LAMMPS_REPEATS: usize = 20;
+
+/// LAMMPS (bond harmonic + dihedral fourier, the legacy energy exactly) on
+/// the same scenes, right after dsm's own timings of them.
+fn lammps_table(scenes: &[Scene], dsm: &[DsmTimes]) {
+    let found = Lammps::find();
+    if found.is_empty() {
+        println!("\n(no LAMMPS found: set DSM_BENCH_LMP, run `make lammps-venv`, or install `lmp`; LAMMPS column skipped)");
+        return;
+    }
+    println!("\n## LAMMPS, same scenes and run: Bond-section time per step (max over ranks; minimum over {LAMMPS_REPEATS} runs) per element, ns\n");
+    println!("| mesh | LAMMPS | mode | steps x runs | LAMMPS ns/element | LAMMPS CPU use % | dsm 1 thread / LAMMPS | dsm 2 threads / LAMMPS | Fortran module / LAMMPS | module DSM_NUM_THREADS=2 / LAMMPS | rel. energy diff |");
+    println!("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for (scene, t) in scenes.iter().zip(dsm) {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("lammps-bench");
+        if !write_lammps_data(scene, &dir) {
+            eprintln!("cannot write the LAMMPS data file in {}", dir.display());
+            return;
+        }
+        let count = scene.elements(Parts::All);
+        // short runs, about as long as a few of dsm's timed calls, so that the
+        // minimum over runs sees the same machine noise as dsm's minimum
+        let steps = (1e6 / count as f64).clamp(3.0, 100.0) as usize;
+        for l in &found {
+            let mut modes = vec![("serial", 1, 1)];
+            if l.omp {
+                modes.push(("2 OpenMP threads", 2, 1));
+            }
+            if l.mpi.is_some() {
+                modes.push(("2 MPI ranks", 1, 2));
+            }
+            for (mode, threads, ranks) in modes {
+                let Some(r) = l.run(&dir, steps, LAMMPS_REPEATS, threads, ranks) else {
+                    println!(
+                        "| {} | {} | {mode} | {steps} x {LAMMPS_REPEATS} | failed | | | | | | |",
+                        scene.name, l.label
+                    );
+                    continue;
+                };
+                let tl = r.bond_seconds_per_step;
+                let ratio = |v: Option<f64>| fmt_opt(v.map(|v| v / tl), 3);
+                println!(
+                    "| {} | {} | {mode} | {steps} x {LAMMPS_REPEATS} | {:.2} | {:.0} | {} | {} | {} | {} | {:.1e} |",
+                    scene.name,
+                    l.label,
+                    ns(tl, count),
+                    r.cpu_use,
+                    ratio(Some(t.one)),
+                    ratio(Some(t.two)),
+                    ratio(t.module),
+                    ratio(t.module2),
+                    (r.pe - t.energy).abs() / t.energy.abs(),
+                );
+            }
         }
     }
 }
@@ -664,7 +966,9 @@ fn main() {
     };
     // --only eg|sparse|dense, --sizes 1000,100000 (energy+gradient / sparse sizes),
     // --hd-max N (largest mesh for the hyper-dual sparse column; default 100000),
-    // --dense-sizes 100,400 (dense Hessian sizes), --only breakdown (sparse refill parts)
+    // --dense-sizes 100,400 (dense Hessian sizes), --only breakdown (sparse refill parts),
+    // --only lanes (1-thread lane loops vs the round-2 scalar loops), --no-lammps
+    // (skip the LAMMPS table of the eg section; see `Lammps::find` for where it looks)
     let only = value("--only");
     let run = |section: &str| only.as_deref().is_none_or(|o| o == section);
     let custom_sizes: Option<Vec<usize>> =
@@ -686,7 +990,10 @@ fn main() {
     if run("eg") {
         let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
         scenes.extend(eg_sizes.iter().map(|&n| sheet(n)));
-        energy_gradient_table(baseline.as_ref(), module.as_ref(), &scenes);
+        let times = energy_gradient_table(baseline.as_ref(), module.as_ref(), &scenes);
+        if !args.iter().any(|a| a == "--no-lammps") {
+            lammps_table(&scenes, &times);
+        }
     }
     if only.as_deref() == Some("lanes") {
         let mut scenes: Vec<Scene> = eg_sizes.iter().map(|&n| cylinder(n)).collect();
