@@ -150,6 +150,9 @@ impl Model {
     }
 
     fn check_output(&self, what: &str, values: &[f64]) -> Result<()> {
+        if all_finite(values) {
+            return Ok(());
+        }
         check_finite(what, values).map_err(|e| {
             DsmError::new(
                 Status::NonFinite,
@@ -402,6 +405,18 @@ impl Model {
             )))
         }
     }
+}
+
+/// True when every entry is finite: a branch-free scan in blocks of 8 (it
+/// vectorises, unlike a search that stops at the first bad entry); the
+/// caller finds the first bad entry only when this says there is one.
+fn all_finite(values: &[f64]) -> bool {
+    let (blocks, rest) = values.as_chunks::<8>();
+    blocks.chunks(512).all(|run| {
+        !run.iter().fold(false, |bad, b| {
+            b.iter().fold(bad, |bad, v| bad | !v.is_finite())
+        })
+    }) && rest.iter().all(|v| v.is_finite())
 }
 
 /// `n * n` entries of a dense `n x n` matrix, or a shape error when that overflows.

@@ -167,9 +167,21 @@ impl Net {
     /// The round-2 scalar loops (scalar kernels, element order, term by term).
     fn scalar(&self) -> (f64, Vec<f64>) {
         let mut g = vec![0.0; self.x.len()];
+        let (eb, eh) = self.scalar_ranges(0..self.bonds.len(), 0..self.hinges.len(), &mut g);
+        (eb + eh, g)
+    }
+    /// The scalar loops over a bond range and a hinge range, adding into `g`;
+    /// returns the two energies.
+    fn scalar_ranges(
+        &self,
+        bonds: std::ops::Range<usize>,
+        hinges: std::ops::Range<usize>,
+        g: &mut [f64],
+    ) -> (f64, f64) {
         let p = |i: usize| [self.x[3 * i], self.x[3 * i + 1], self.x[3 * i + 2]];
         let mut eb = 0.0;
-        for (k, &[i, j]) in self.bonds.iter().enumerate() {
+        for k in bonds {
+            let [i, j] = self.bonds[k];
             let (xi, xj) = (p(i), p(j));
             let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
             let r = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt();
@@ -186,7 +198,8 @@ impl Net {
             }
         }
         let mut eh = 0.0;
-        for (k, h) in self.hinges.iter().enumerate() {
+        for k in hinges {
+            let h = &self.hinges[k];
             let (sin0, cos0) = self.phi0[k].sin_cos();
             let xs = [p(h[0]), p(h[1]), p(h[2]), p(h[3])];
             let (en, gl) = dihedral_fast::energy_gradient(&xs, self.kb[k], sin0, cos0);
@@ -197,7 +210,7 @@ impl Net {
                 }
             }
         }
-        (eb + eh, g)
+        (eb, eh)
     }
 }
 
@@ -296,6 +309,19 @@ fn two_thread_energy_and_gradient_are_deterministic() {
     let e2 = model.energy_gradient(&net.x, &mut g2).unwrap();
     assert_eq!(e1.to_bits(), e2.to_bits());
     assert!(g1.iter().zip(&g2).all(|(a, b)| a.to_bits() == b.to_bits()));
+    // the documented split (round 2 and now): range t = len*t/n..len*(t+1)/n of
+    // every term into buffer t, buffers added in task order
+    let half = |len: usize, t: usize| len * t / 2..len * (t + 1) / 2;
+    let (nb, nh) = (net.bonds.len(), net.hinges.len());
+    let mut b0 = vec![0.0; model.ndof()];
+    let mut b1 = vec![0.0; model.ndof()];
+    let (e0b, e0h) = net.scalar_ranges(half(nb, 0), half(nh, 0), &mut b0);
+    let (e1b, e1h) = net.scalar_ranges(half(nb, 1), half(nh, 1), &mut b1);
+    let e_split = (e0b + e0h) + (e1b + e1h);
+    assert_eq!(e1.to_bits(), e_split.to_bits(), "{e1} vs {e_split}");
+    for (k, (a, (p, q))) in g1.iter().zip(b0.iter().zip(&b1)).enumerate() {
+        assert_eq!(a.to_bits(), (p + q).to_bits(), "entry {k}");
+    }
 }
 
 #[test]
@@ -347,4 +373,41 @@ fn sparse_refill_matches_hyper_dual_assembly_and_is_thread_independent() {
             ),
         }
     }
+}
+
+#[test]
+fn two_thread_buffers_follow_a_model_that_grows() {
+    // the per-thread gradient buffers and spans are cached between calls;
+    // adding a term afterwards must not reuse stale spans
+    let net = network(110, 13);
+    let nb = net.bonds.len();
+    let mut grown = Model::new(net.nnode())
+        .with_term(BondTerm::new(
+            net.bonds.clone(),
+            (0..nb).collect(),
+            net.ks.clone(),
+            net.r0.clone(),
+        ))
+        .unwrap();
+    grown.set_threads(2).unwrap();
+    let mut g = vec![0.0; grown.ndof()];
+    grown.energy_gradient(&net.x, &mut g).unwrap();
+    let nh = net.hinges.len();
+    grown
+        .add_term(Box::new(DihedralTerm::new(
+            net.hinges.clone(),
+            (0..nh).collect(),
+            net.kb.clone(),
+            net.phi0.clone(),
+        )))
+        .unwrap();
+    let e = grown.energy_gradient(&net.x, &mut g).unwrap();
+    let fresh = net.model(2);
+    let mut g2 = vec![0.0; fresh.ndof()];
+    let e2 = fresh.energy_gradient(&net.x, &mut g2).unwrap();
+    assert_eq!(e.to_bits(), e2.to_bits());
+    assert!(g.iter().zip(&g2).all(|(a, b)| a.to_bits() == b.to_bits()));
+    let (e_ref, g_ref) = net.reference();
+    assert!((e - e_ref).abs() <= 1e-13 * e_ref.abs());
+    assert!(max_diff(&g, &g_ref) <= 1e-13 * max_abs(&g_ref));
 }

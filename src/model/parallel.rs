@@ -8,7 +8,7 @@
 //! never on scheduling: results are deterministic.
 
 use std::ops::Range;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -27,6 +27,62 @@ const REDUCE_BLOCK: usize = 1 << 14;
 #[derive(Debug, Default)]
 pub(crate) struct Threads {
     pool: Option<Arc<rayon::ThreadPool>>,
+    /// Gradient work arrays of tasks `1..n`, kept between calls (taken with
+    /// `try_lock`; concurrent callers make their own).
+    scratch: Mutex<GradientScratch>,
+}
+
+/// Per-task gradient buffers and the degrees of freedom each task touches.
+#[derive(Debug, Default)]
+struct GradientScratch {
+    /// Element count of every term when `spans` was computed (the terms of a
+    /// model only grow, so equal counts mean the same elements).
+    key: Vec<usize>,
+    /// For tasks `1..n`: the range of degrees of freedom its elements touch
+    /// (only that part of its buffer is zeroed and added).
+    spans: Vec<Range<usize>>,
+    /// For tasks `1..n`: an `ndof` buffer, zero outside its span.
+    buffers: Vec<Vec<f64>>,
+}
+
+impl GradientScratch {
+    /// Makes the spans and buffers fit `n` tasks over `terms` and `ndof`.
+    fn prepare(&mut self, terms: &[Box<dyn Term>], n: usize, ndof: usize) -> Result<()> {
+        let key: Vec<usize> = terms.iter().map(|t| t.len()).collect();
+        if self.key != key
+            || self.spans.len() != n - 1
+            || self.buffers.iter().any(|b| b.len() != ndof)
+        {
+            self.spans = (1..n)
+                .map(|tid| {
+                    let (mut lo, mut hi) = (usize::MAX, 0usize);
+                    for t in terms {
+                        for e in chunk(t.len(), n, tid) {
+                            for &node in t.nodes(e) {
+                                lo = lo.min(node);
+                                hi = hi.max(node + 1);
+                            }
+                        }
+                    }
+                    if lo < hi {
+                        3 * lo..3 * hi
+                    } else {
+                        0..0
+                    }
+                })
+                .collect();
+            self.buffers.clear();
+            for _ in 1..n {
+                self.buffers.push(crate::error::try_vec(
+                    "a per-thread gradient buffer",
+                    ndof,
+                    0.0,
+                )?);
+            }
+            self.key = key;
+        }
+        Ok(())
+    }
 }
 
 impl Threads {
@@ -38,7 +94,7 @@ impl Threads {
             n
         };
         if n == 1 {
-            return Ok(Self { pool: None });
+            return Ok(Self::default());
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -46,6 +102,7 @@ impl Threads {
             .map_err(|e| DsmError::invalid(format!("cannot start {n} threads: {e}")))?;
         Ok(Self {
             pool: Some(Arc::new(pool)),
+            scratch: Mutex::default(),
         })
     }
 
@@ -105,29 +162,50 @@ pub(crate) fn energy_gradient(
     };
     let n = pool.current_num_threads();
     let ndof = grad.len();
-    let mut extra: Vec<Vec<f64>> = Vec::with_capacity(n - 1);
+    let mut guard = threads.scratch.try_lock().ok();
+    let mut own = GradientScratch::default();
+    let scratch: &mut GradientScratch = guard.as_deref_mut().unwrap_or(&mut own);
+    if let Err(e) = scratch.prepare(terms, n, ndof) {
+        // out of memory for the buffers: evaluate serially instead
+        log::warn!("{}; energy+gradient runs on one thread", e.message);
+        return terms
+            .iter()
+            .map(|t| t.add_energy_gradient(0..t.len(), x, grad))
+            .sum();
+    }
+    let GradientScratch { spans, buffers, .. } = scratch;
+    let spans: &[Range<usize>] = spans;
     let mut parts = vec![0.0; n];
     pool.install(|| {
-        extra = (1..n).into_par_iter().map(|_| vec![0.0; ndof]).collect();
-        let buffers = std::iter::once(&mut *grad).chain(extra.iter_mut().map(|b| b.as_mut_slice()));
-        let jobs: Vec<(usize, &mut [f64], &mut f64)> = buffers
+        // task t's buffer is zero outside its span: only the span is cleared
+        let all = std::iter::once(&mut *grad).chain(buffers.iter_mut().map(|b| b.as_mut_slice()));
+        let jobs: Vec<(usize, &mut [f64], &mut f64)> = all
             .zip(parts.iter_mut())
             .enumerate()
             .map(|(tid, (b, e))| (tid, b, e))
             .collect();
         jobs.into_par_iter().for_each(|(tid, buf, e)| {
+            if tid > 0 {
+                buf[spans[tid - 1].clone()].fill(0.0);
+            }
             *e = terms
                 .iter()
                 .map(|t| t.add_energy_gradient(chunk(t.len(), n, tid), x, buf))
                 .sum();
         });
+        let extra: &[Vec<f64>] = &buffers[..];
         grad.par_chunks_mut(REDUCE_BLOCK)
             .enumerate()
             .for_each(|(blk, out)| {
-                let (lo, len) = (blk * REDUCE_BLOCK, out.len());
-                for b in &extra {
-                    for (o, v) in out.iter_mut().zip(&b[lo..lo + len]) {
-                        *o += v;
+                let (lo, hi) = (blk * REDUCE_BLOCK, blk * REDUCE_BLOCK + out.len());
+                // added in task order, as before; outside a task's span its
+                // buffer holds zeros, which would not change the sum
+                for (b, span) in extra.iter().zip(spans) {
+                    let (a, z) = (lo.max(span.start), hi.min(span.end));
+                    if a < z {
+                        for (o, v) in out[a - lo..z - lo].iter_mut().zip(&b[a..z]) {
+                            *o += v;
+                        }
                     }
                 }
             });
