@@ -328,6 +328,21 @@ impl Baseline {
     }
 }
 
+/// As [`time_min`], timing thread CPU time (for 1-thread measurements on a
+/// shared machine).
+fn time_min_cpu(min_reps: usize, budget: f64, mut f: impl FnMut()) -> f64 {
+    let start = Instant::now();
+    let mut best = f64::INFINITY;
+    let mut reps = 0;
+    while reps < min_reps || (start.elapsed().as_secs_f64() < budget && reps < 50) {
+        let t = thread_cpu_seconds();
+        f();
+        best = best.min(thread_cpu_seconds() - t);
+        reps += 1;
+    }
+    best
+}
+
 fn ns(seconds: f64, count: usize) -> f64 {
     seconds * 1e9 / count.max(1) as f64
 }
@@ -816,24 +831,24 @@ fn lammps_table(scenes: &[Scene], dsm: &[DsmTimes]) {
 }
 
 fn sparse_table(scenes: &[Scene], hyper_dual_max_nodes: usize) {
-    println!("\n## Sparse exact Hessian (pattern built once, values refilled)\n");
+    println!("\n## Sparse exact Hessian (pattern built once, values refilled; 1 thread, thread CPU time)\n");
     println!(
         "| mesh | nodes | nnz | pattern build ms | refill ms | ns/bond | ns/hinge | hyper-dual ns/hinge | HVP ms | HVP ns/element |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for scene in scenes {
         let model = scene.model(Parts::All);
-        let t_pat = time_min(1, 0.0, || {
+        let t_pat = time_min_cpu(1, 0.0, || {
             std::hint::black_box(model.sparse_pattern());
         });
         let mut sp = SparseHessian::new(model.sparse_pattern());
         let nnz = sp.values().len();
-        let t_all = time_min(4, 0.5, || model.hessian_sparse(&scene.x, &mut sp).unwrap());
+        let t_all = time_min_cpu(4, 0.5, || model.hessian_sparse(&scene.x, &mut sp).unwrap());
         let per = |parts: Parts, method: HessianMethod| {
             let mut m = scene.model(parts);
             m.set_hessian_method(method);
             let mut h = SparseHessian::new(m.sparse_pattern());
-            let t = time_min(4, 0.5, || m.hessian_sparse(&scene.x, &mut h).unwrap());
+            let t = time_min_cpu(4, 0.5, || m.hessian_sparse(&scene.x, &mut h).unwrap());
             ns(t, scene.elements(parts))
         };
         let bond_ns = per(Parts::Bonds, HessianMethod::Fastest);
@@ -842,7 +857,7 @@ fn sparse_table(scenes: &[Scene], hyper_dual_max_nodes: usize) {
             .then(|| per(Parts::Hinges, HessianMethod::HyperDual));
         let v: Vec<f64> = (0..model.ndof()).map(|k| (k as f64 * 0.77).cos()).collect();
         let mut hv = vec![0.0; model.ndof()];
-        let t_hvp = time_min(2, 0.5, || {
+        let t_hvp = time_min_cpu(2, 0.5, || {
             model.hessian_vector_product(&scene.x, &v, &mut hv).unwrap()
         });
         println!(
@@ -864,14 +879,14 @@ fn sparse_table(scenes: &[Scene], hyper_dual_max_nodes: usize) {
 /// Where the sparse refill spends its time: element kernels alone (no
 /// scatter), zeroing an `nnz` array, the finiteness scan, and the whole refill.
 fn sparse_breakdown(scenes: &[Scene]) {
-    println!("\n## Sparse refill breakdown (1 thread), ms\n");
-    println!("| mesh | nodes | kernels only | zero nnz values | finiteness scan | full refill |");
-    println!("|---|---:|---:|---:|---:|---:|");
+    println!("\n## Sparse refill breakdown (1 thread), ms of thread CPU time (minimum over repetitions)\n");
+    println!("| mesh | nodes | nnz | kernels only | zero nnz values | finiteness scan, round 2 | finiteness scan, round 3 | full refill | write bandwidth of the zeroing GB/s |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for scene in scenes {
         let model = scene.model(Parts::All);
         let mut sp = SparseHessian::new(model.sparse_pattern());
         let nnz = sp.values().len();
-        let t_kernel = time_min(2, 0.5, || {
+        let t_kernel = time_min_cpu(2, 0.5, || {
             let mut g = [0.0; 12];
             let mut h = [0.0; 144];
             let mut acc = 0.0;
@@ -891,22 +906,35 @@ fn sparse_breakdown(scenes: &[Scene]) {
             std::hint::black_box(acc);
         });
         let mut buf = vec![1.0f64; nnz];
-        let t_zero = time_min(2, 0.5, || {
+        let t_zero = time_min_cpu(2, 0.5, || {
             buf.fill(0.0);
             std::hint::black_box(&buf);
         });
-        let t_scan = time_min(2, 0.5, || {
-            std::hint::black_box(buf.iter().all(|v| v.is_finite()));
+        let t_scan2 = time_min_cpu(2, 0.5, || {
+            // round 2: stop at the first non-finite entry (`check_finite`)
+            std::hint::black_box(buf.iter().position(|v| !v.is_finite()));
         });
-        let t_all = time_min(4, 0.5, || model.hessian_sparse(&scene.x, &mut sp).unwrap());
+        let t_scan = time_min_cpu(2, 0.5, || {
+            // the refill's scan (`all_finite` in src/model.rs): branch-free blocks of 8
+            let (blocks, _) = buf.as_chunks::<8>();
+            std::hint::black_box(blocks.chunks(512).all(|run| {
+                !run.iter().fold(false, |bad, b| {
+                    b.iter().fold(bad, |bad, v| bad | !v.is_finite())
+                })
+            }));
+        });
+        let t_all = time_min_cpu(4, 0.5, || model.hessian_sparse(&scene.x, &mut sp).unwrap());
         println!(
-            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} |",
             scene.name,
             scene.nnode,
+            nnz,
             t_kernel * 1e3,
             t_zero * 1e3,
+            t_scan2 * 1e3,
             t_scan * 1e3,
-            t_all * 1e3
+            t_all * 1e3,
+            nnz as f64 * 8.0 / t_zero * 1e-9,
         );
     }
 }

@@ -96,62 +96,43 @@ impl Term for BondTerm {
         node(x, i) == node(x, j)
     }
     fn sum_energy(&self, elements: Range<usize>, x: &[f64]) -> f64 {
-        pulp::Arch::new().dispatch(|| self.lanes_loop::<false>(elements, x, &mut []))
-    }
-    fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
-        pulp::Arch::new().dispatch(|| self.lanes_loop::<true>(elements, x, g))
-    }
-}
-
-impl BondTerm {
-    /// The energy (and with `GRAD` the gradient, added into `g`) of
-    /// `elements`, [`bond_fast::LANES`] bonds at a time: gathered into lanes,
-    /// evaluated by the vectorised kernel, then added in element order (the
-    /// same sums, in the same order, as a scalar loop). Inlined into the
-    /// caller's `pulp` dispatch so that the lane loop uses AVX2 where present.
-    #[inline(always)]
-    fn lanes_loop<const GRAD: bool>(
-        &self,
-        elements: Range<usize>,
-        x: &[f64],
-        g: &mut [f64],
-    ) -> f64 {
-        use bond_fast::{BondLanes, LANES};
+        let pts = x.as_chunks::<3>().0;
         let mut energy = 0.0;
-        let mut lanes = BondLanes::default();
-        let (mut e, mut f) = ([0.0; LANES], [0.0; LANES]);
+        for e in elements {
+            let [i, j] = self.nodes[e];
+            let (ks, r0) = self.params(e);
+            let (xi, xj) = (&pts[i], &pts[j]);
+            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+            let dr = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt() - r0;
+            energy += ks * dr * dr;
+        }
+        energy
+    }
+    /// A straight scalar loop: a lane (structure-of-arrays) version of it,
+    /// vectorised under AVX2, measured no faster (issue 14: the bond is one
+    /// `sqrt` and one division; gathering into lanes costs as much as it saves).
+    fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
         let (pts, gs) = (x.as_chunks::<3>().0, g.as_chunks_mut::<3>().0);
-        let mut start = elements.start;
-        while start < elements.end {
-            let used = (elements.end - start).min(LANES);
-            for l in 0..used {
-                let [i, j] = self.nodes[start + l];
-                let t = self.types[start + l];
-                lanes.ks[l] = self.ks[t];
-                lanes.r0[l] = self.r0[t];
-                let (xi, xj) = (&pts[i], &pts[j]);
+        let mut energy = 0.0;
+        for e in elements {
+            let [i, j] = self.nodes[e];
+            let (ks, r0) = self.params(e);
+            let (xi, xj) = (&pts[i], &pts[j]);
+            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+            let r = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt();
+            let dr = r - r0;
+            energy += ks * dr * dr;
+            if r > 0.0 {
+                let f = 2.0 * ks * dr / r;
+                let gi = &mut gs[i];
                 for d in 0..3 {
-                    lanes.del[d][l] = xi[d] - xj[d];
+                    gi[d] += f * del[d];
+                }
+                let gj = &mut gs[j];
+                for d in 0..3 {
+                    gj[d] -= f * del[d];
                 }
             }
-            // lanes past `used` keep the previous chunk's (finite, unused) values
-            bond_fast::energy_gradient_lanes(&lanes, &mut e, &mut f);
-            let del = &lanes.del;
-            for l in 0..used {
-                energy += e[l];
-                if GRAD {
-                    let [i, j] = self.nodes[start + l];
-                    let gi = &mut gs[i];
-                    for d in 0..3 {
-                        gi[d] += f[l] * del[d][l];
-                    }
-                    let gj = &mut gs[j];
-                    for d in 0..3 {
-                        gj[d] -= f[l] * del[d][l];
-                    }
-                }
-            }
-            start += used;
         }
         energy
     }

@@ -59,36 +59,3 @@ pub fn energy_gradient_hessian_into(
     }
     ks * dr * dr
 }
-
-/// Bonds per chunk of the structure-of-arrays loop ([`energy_gradient_lanes`]).
-pub const LANES: usize = 32;
-
-/// `LANES` bonds side by side (structure of arrays): `del[d][l]` is
-/// component `d` of `xi - xj` for bond `l` (node i minus node j); `ks`, `r0`
-/// per bond. Unused lanes may hold anything finite.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct BondLanes {
-    /// Bond vectors `xi - xj`, `del[component][lane]`.
-    pub del: [[f64; LANES]; 3],
-    /// Spring constant per lane.
-    pub ks: [f64; LANES],
-    /// Rest length per lane.
-    pub r0: [f64; LANES],
-}
-
-/// Energy `ks (r - r0)²` and gradient factor of `LANES` bonds: `e[l]` is the
-/// energy, and node i's gradient is `f[l] * del[d][l]` (node j's its
-/// negative), with `f = 2 ks (r - r0) / r` (0 at `r = 0`, the legacy guard).
-/// The same operations as the scalar loops of [`crate::network::BondTerm`],
-/// lane by lane, so the results are equal bit for bit; the lane loop
-/// vectorises.
-#[inline(always)]
-pub fn energy_gradient_lanes(b: &BondLanes, e: &mut [f64; LANES], f: &mut [f64; LANES]) {
-    for l in 0..LANES {
-        let dl = [b.del[0][l], b.del[1][l], b.del[2][l]];
-        let r = (dl[0] * dl[0] + dl[1] * dl[1] + dl[2] * dl[2]).sqrt();
-        let dr = r - b.r0[l];
-        e[l] = b.ks[l] * dr * dr;
-        f[l] = if r > 0.0 { 2.0 * b.ks[l] * dr / r } else { 0.0 };
-    }
-}
