@@ -65,7 +65,9 @@ impl Model {
     /// buffer and energy, and the buffers are then added in order `0, 1, …, n-1`.
     /// The result is deterministic for a given `n`, and differs from the
     /// one-thread result only by rounding (≤ 1e-12 relative in our tests).
-    /// Memory: one extra `ndof`-sized gradient buffer per extra thread, per call.
+    /// Memory: one extra `ndof`-sized gradient buffer per extra thread, kept
+    /// by the model between calls (each call clears and adds back only the
+    /// degrees of freedom that thread's elements touch).
     ///
     /// Hessians (dense, sparse) and Hessian-vector products use the same
     /// threads by owner-computes (each thread owns the columns/rows of a range
