@@ -65,7 +65,9 @@ impl Model {
     /// buffer and energy, and the buffers are then added in order `0, 1, …, n-1`.
     /// The result is deterministic for a given `n`, and differs from the
     /// one-thread result only by rounding (≤ 1e-12 relative in our tests).
-    /// Memory: one extra `ndof`-sized gradient buffer per extra thread, per call.
+    /// Memory: one extra `ndof`-sized gradient buffer per extra thread, kept
+    /// by the model between calls (each call clears and adds back only the
+    /// degrees of freedom that thread's elements touch).
     ///
     /// Hessians (dense, sparse) and Hessian-vector products use the same
     /// threads by owner-computes (each thread owns the columns/rows of a range
@@ -150,6 +152,9 @@ impl Model {
     }
 
     fn check_output(&self, what: &str, values: &[f64]) -> Result<()> {
+        if all_finite(values) {
+            return Ok(());
+        }
         check_finite(what, values).map_err(|e| {
             DsmError::new(
                 Status::NonFinite,
@@ -402,6 +407,18 @@ impl Model {
             )))
         }
     }
+}
+
+/// True when every entry is finite: a branch-free scan in blocks of 8 (it
+/// vectorises, unlike a search that stops at the first bad entry); the
+/// caller finds the first bad entry only when this says there is one.
+fn all_finite(values: &[f64]) -> bool {
+    let (blocks, rest) = values.as_chunks::<8>();
+    blocks.chunks(512).all(|run| {
+        !run.iter().fold(false, |bad, b| {
+            b.iter().fold(bad, |bad, v| bad | !v.is_finite())
+        })
+    }) && rest.iter().all(|v| v.is_finite())
 }
 
 /// `n * n` entries of a dense `n x n` matrix, or a shape error when that overflows.
