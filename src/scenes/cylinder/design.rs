@@ -311,25 +311,17 @@ pub fn ring_seed(
             "ring seed: width {width} must be > 0 and amplitude {amplitude}, z {z}, theta0 {theta0} finite"
         )));
     }
-    let (r0, l0) = (cyl.scene.radius, cyl.scene.length());
-    let lat = cyl.lattice();
-    let mut x = cyl.expand(unbuckled)?;
-    for node in 0..cyl.nnode() {
-        let (th, zn) = (lat.theta(node), lat.z(node));
-        let mut dw = 0.0;
-        for k in 0..n {
-            let tc = theta0 + 2.0 * PI * k as f64 / n as f64;
-            let dth = (th - tc + PI).rem_euclid(2.0 * PI) - PI;
-            let d2 = (r0 * dth).powi(2) + (zn - z).powi(2);
-            dw -= amplitude * (-d2 / (2.0 * width * width)).exp();
-        }
-        dw *= (PI * zn / l0).sin();
-        let (px, py) = (x[3 * node], x[3 * node + 1]);
-        let r = (px * px + py * py).sqrt();
-        x[3 * node] += dw * px / r;
-        x[3 * node + 1] += dw * py / r;
+    if unbuckled.len() != cyl.problem().free_dofs().len() {
+        return Err(DsmError::shape(format!(
+            "ring seed: {} coordinates given, the problem has {} free DOFs",
+            unbuckled.len(),
+            cyl.problem().free_dofs().len()
+        )));
     }
-    cyl.problem().restrict(&x)
+    let centres: Vec<(f64, f64, f64)> = (0..n)
+        .map(|k| (theta0 + 2.0 * PI * k as f64 / n as f64, z, amplitude))
+        .collect();
+    Ok(super::states::with_dimples(cyl, unbuckled, &centres, width))
 }
 
 /// Options of [`barrier`].

@@ -292,7 +292,7 @@ pub fn random_seed(cyl: &Cylinder, unbuckled: &[f64], bumps: usize, seed: u64) -
             )
         })
         .collect();
-    with_dimples(cyl, unbuckled, &centres)
+    with_dimples(cyl, unbuckled, &centres, 0.15 * cyl.scene.radius)
 }
 
 /// The unbuckled state plus a regular dimple pattern: `rows` rings of
@@ -316,14 +316,19 @@ pub fn pattern_seed(
             (0..per_row).map(move |i| (offset + spacing * i as f64, z, depth))
         })
         .collect();
-    with_dimples(cyl, unbuckled, &centres)
+    with_dimples(cyl, unbuckled, &centres, 0.15 * cyl.scene.radius)
 }
 
-/// `unbuckled` plus inward Gaussian dimples `(θ, z, depth)` of width 0.15 R0,
-/// tapered to zero at the held ends (free DOFs).
-fn with_dimples(cyl: &Cylinder, unbuckled: &[f64], centres: &[(f64, f64, f64)]) -> Vec<f64> {
+/// `unbuckled` plus inward Gaussian dimples `(θ, z, depth)` of width (standard
+/// deviation, length) `width`, tapered to zero at the held ends by
+/// `sin(π z / L0)` (free DOFs).
+pub(crate) fn with_dimples(
+    cyl: &Cylinder,
+    unbuckled: &[f64],
+    centres: &[(f64, f64, f64)],
+    width: f64,
+) -> Vec<f64> {
     let (r0, l0) = (cyl.scene.radius, cyl.scene.length());
-    let width = 0.15 * r0;
     let lat = cyl.lattice();
     let mut x = cyl.expand(unbuckled).expect("a state of the problem");
     for n in 0..cyl.nnode() {
