@@ -78,12 +78,16 @@ fn plot_phase(path: &Path, points: &[PhasePoint]) -> PlotResult {
         .x_desc("ln A0")
         .y_desc("1 - lambda")
         .draw()?;
+    // unbuckled blue, one ring red, two rings green, anything else (more
+    // rings, irregular `a+b+c` patterns) purple
     let colour = |label: &str| -> RGBColor {
+        if label == "0" {
+            return BLUE;
+        }
         match label.split_once('x').map(|(r, _)| r) {
-            None => BLUE,
             Some("1") => RED,
             Some("2") => RGBColor(0, 140, 0),
-            Some(_) => RGBColor(150, 0, 150),
+            _ => RGBColor(150, 0, 150),
         }
     };
     for p in points {
