@@ -112,7 +112,9 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
 /// i.e. the Hessian is positive definite; independent of the survey's
 /// Lanczos check), the pattern seed of a
 /// ring of dimples relaxes to a dimpled minimum, no transition state is
-/// stored, `phase.csv` holds the row, and a resumed run adds nothing.
+/// stored, `phase.csv` holds the row beside a row of another grid point that
+/// was already there, a resumed run adds nothing and replaces its row in
+/// place, and a foreign file named `phase.csv` is refused.
 #[test]
 fn phase_point_reports_lowest_minimum_without_paths_and_resumes() {
     use dsm::scenes::cylinder::phase::{phase_diagram, point_dir, PHASE_HEADER};
@@ -130,6 +132,14 @@ fn phase_point_reports_lowest_minimum_without_paths_and_resumes() {
         patterns: vec![(1, 8)],
         ..Default::default()
     };
+    // a row of another grid point, already in the file, must survive the run
+    std::fs::create_dir_all(&dir).unwrap();
+    let foreign = "9,0.95,10,1,0,1.000000,1.000000,1.0";
+    std::fs::write(
+        dir.join("phase.csv"),
+        format!("{PHASE_HEADER}\n{foreign}\n"),
+    )
+    .unwrap();
     let points = phase_diagram(&base, &[0.4], &[0.9984], &opt, &dir, &Silent).unwrap();
     assert_eq!(points.len(), 1);
     let pt = &points[0];
@@ -165,11 +175,19 @@ fn phase_point_reports_lowest_minimum_without_paths_and_resumes() {
         );
     }
     let csv = std::fs::read_to_string(dir.join("phase.csv")).unwrap();
-    assert_eq!(csv.lines().next(), Some(PHASE_HEADER));
-    assert_eq!(csv.lines().nth(1), Some(pt.csv_row().as_str()));
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines, [PHASE_HEADER, foreign, pt.csv_row().as_str()]);
     drop(db);
     let again = phase_diagram(&base, &[0.4], &[0.9984], &opt, &dir, &Silent).unwrap();
     assert_eq!(again[0].minima, pt.minima);
     assert_eq!(again[0].global_label, pt.global_label);
+    // the resumed point's row is replaced in place, not appended
+    let csv = std::fs::read_to_string(dir.join("phase.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines, [PHASE_HEADER, foreign, again[0].csv_row().as_str()]);
+    // a file that is not a phase table is not overwritten
+    std::fs::write(dir.join("phase.csv"), "something,else\n").unwrap();
+    let e = phase_diagram(&base, &[0.4], &[0.9984], &opt, &dir, &Silent).unwrap_err();
+    assert!(e.message.contains("header"), "{}", e.message);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -68,7 +68,9 @@ pub fn point_dir(dir: &Path, aspect: f64, lambda: f64) -> PathBuf {
 
 /// Runs (or resumes) the grid `aspects × lambdas` of `base` (its other keys:
 /// R0/t, resolution, threads, ends) with `opt` (its `paths` is ignored: no
-/// paths are computed), writing `dir/phase.csv` after every point.
+/// paths are computed), writing `dir/phase.csv` after every point: the rows
+/// of points outside this grid that the file already holds are kept, in
+/// their order, and a point's row is replaced in place or appended.
 pub fn phase_diagram(
     base: &CylinderScene,
     aspects: &[f64],
@@ -88,6 +90,8 @@ pub fn phase_diagram(
     };
     std::fs::create_dir_all(dir)
         .map_err(|e| DsmError::invalid(format!("cannot create {}: {e}", dir.display())))?;
+    let csv = dir.join("phase.csv");
+    let mut rows = existing_rows(&csv)?;
     let mut points = Vec::new();
     let total = aspects.len() * lambdas.len();
     for &aspect in aspects {
@@ -130,15 +134,59 @@ pub fn phase_diagram(
                 "A0 = {aspect}, lambda = {lambda}: lowest {} (E_r = {:.5}) of {} minima",
                 point.global_label, point.global_energy_r, point.minima
             ));
+            upsert_row(&mut rows, &point);
             points.push(point);
             let mut text = String::from(PHASE_HEADER);
             text.push('\n');
-            for p in &points {
-                text.push_str(&p.csv_row());
+            for (_, row) in &rows {
+                text.push_str(row);
                 text.push('\n');
             }
-            crate::landscape::table::write_atomic(&dir.join("phase.csv"), text.as_bytes())?;
+            crate::landscape::table::write_atomic(&csv, text.as_bytes())?;
         }
     }
     Ok(points)
+}
+
+/// The `(aspect, lambda)` key of a `phase.csv` row: its first two fields.
+fn row_key(row: &str) -> (String, String) {
+    let mut it = row.split(',');
+    (
+        it.next().unwrap_or("").to_string(),
+        it.next().unwrap_or("").to_string(),
+    )
+}
+
+/// The data rows of an existing `phase.csv` (none when the file is absent),
+/// keyed by `(aspect, lambda)` as written; a file with another header is an
+/// error (it is not ours to overwrite).
+fn existing_rows(csv: &Path) -> Result<Vec<((String, String), String)>> {
+    let Ok(text) = std::fs::read_to_string(csv) else {
+        return Ok(Vec::new());
+    };
+    let mut lines = text.lines();
+    match lines.next() {
+        None => return Ok(Vec::new()),
+        Some(h) if h == PHASE_HEADER => {}
+        Some(h) => {
+            return Err(DsmError::invalid(format!(
+                "{}: header {h:?} is not {PHASE_HEADER:?}",
+                csv.display()
+            )))
+        }
+    }
+    Ok(lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| (row_key(l), l.to_string()))
+        .collect())
+}
+
+/// Replaces the row of `p`'s (aspect, lambda) in `rows`, or appends it.
+fn upsert_row(rows: &mut Vec<((String, String), String)>, p: &PhasePoint) {
+    let row = p.csv_row();
+    let key = row_key(&row);
+    match rows.iter_mut().find(|(k, _)| *k == key) {
+        Some(slot) => slot.1 = row,
+        None => rows.push((key, row)),
+    }
 }
