@@ -14,6 +14,7 @@
 mod cap;
 mod cap_plots;
 mod cylinder;
+mod cylinder_design;
 mod cylinder_phase;
 mod disconnectivity;
 mod lame;
