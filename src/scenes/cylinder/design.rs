@@ -48,7 +48,7 @@ use std::f64::consts::PI;
 use std::time::Instant;
 
 use super::states::{self, eig_options, State};
-use super::survey::{refine_saddle, transition_options};
+use super::survey::{drop_coincident, interior_minimum, refine_saddle, transition_options};
 use super::{Cylinder, CylinderScene, NU};
 use crate::error::{DsmError, Result};
 use crate::path::pipeline;
@@ -423,22 +423,7 @@ fn barrier_at(
     }
     let t = cyl.thickness;
     // drop states that coincide with the previous one (keeping the last end)
-    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(band.len());
-    for (k, im) in band.iter().enumerate() {
-        let close = kept.last().is_some_and(|p: &Vec<f64>| {
-            p.iter()
-                .zip(im)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-                < 1e-3 * t
-        });
-        if !close {
-            kept.push(im.clone());
-        } else if k == band.len() - 1 {
-            *kept.last_mut().expect("kept") = im.clone();
-        }
-    }
+    let kept = drop_coincident(band, 1e-3 * t);
     if kept.len() < 2 {
         return Err(DsmError::invalid("the band's ends coincide"));
     }
@@ -448,14 +433,7 @@ fn barrier_at(
     let path = rep.checked().path.clone();
     let e: Vec<f64> = path.energies.iter().map(|&v| cyl.energy_r(v)).collect();
     let m = e.len() - 1;
-    let split = (1..m).find(|&k| {
-        let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        e[k] <= e[k - 1]
-            && e[k] <= e[k + 1]
-            && left - e[k] > opt.split_tol
-            && right - e[k] > opt.split_tol
-    });
+    let split = interior_minimum(&e, opt.split_tol);
     if let (Some(k), true) = (split, depth < opt.split_depth) {
         let st = states::relax(cyl, &path.images[k])?;
         let distinct = (st.energy_r - e[0]).abs() > 1e-4 && (st.energy_r - e[m]).abs() > 1e-4;

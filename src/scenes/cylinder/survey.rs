@@ -201,6 +201,41 @@ pub fn transform(cyl: &Cylinder, x: &[f64], g: Symmetry) -> Vec<f64> {
 /// `neb`) with Newton-preconditioned images, a loose tolerance `2e-3 kb/t`
 /// (the top image only seeds [`refine_saddle`]), at most `path_iterations`
 /// iterations per round, pushed off higher-order saddles by amplitude t.
+/// `band` without the states that lie within `tol` (Euclidean distance) of
+/// the previous kept one; the last state always ends the band (it replaces a
+/// coinciding predecessor), so both ends are kept.
+pub(crate) fn drop_coincident(band: &[Vec<f64>], tol: f64) -> Vec<Vec<f64>> {
+    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(band.len());
+    for (k, im) in band.iter().enumerate() {
+        let close = kept.last().is_some_and(|p: &Vec<f64>| {
+            p.iter()
+                .zip(im)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+                < tol
+        });
+        if !close {
+            kept.push(im.clone());
+        } else if k == band.len() - 1 {
+            *kept.last_mut().expect("kept") = im.clone();
+        }
+    }
+    kept
+}
+
+/// The first interior image `k` of an energy profile `e` that is a local
+/// minimum lying more than `tol` below the highest energy on each side of it
+/// (where a band is split at an intermediate minimum).
+pub(crate) fn interior_minimum(e: &[f64], tol: f64) -> Option<usize> {
+    let m = e.len().checked_sub(1)?;
+    (1..m).find(|&k| {
+        let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        e[k] <= e[k - 1] && e[k] <= e[k + 1] && left - e[k] > tol && right - e[k] > tol
+    })
+}
+
 pub(crate) fn transition_options(
     cyl: &Cylinder,
     neb: bool,
@@ -381,27 +416,7 @@ impl Survey<'_> {
         let opt = self.transition_options(neb);
         // drop states that coincide with the previous one (a probe's last
         // state may already be the released minimum)
-        let t = self.cyl.thickness;
-        let mut kept: Vec<Vec<f64>> = Vec::with_capacity(band.len());
-        let last = band.len() - 1;
-        for (k, im) in band.into_iter().enumerate() {
-            let close = |a: &Vec<f64>| {
-                a.iter()
-                    .zip(&im)
-                    .map(|(p, q)| (p - q) * (p - q))
-                    .sum::<f64>()
-                    .sqrt()
-                    < 1e-3 * t
-            };
-            match kept.last() {
-                Some(prev) if close(prev) => {
-                    if k == last {
-                        *kept.last_mut().expect("kept") = im;
-                    }
-                }
-                _ => kept.push(im),
-            }
-        }
+        let kept = drop_coincident(&band, 1e-3 * self.cyl.thickness);
         if kept.len() < 2 {
             self.db.record_attempt(a, b, "ends-coincide")?;
             self.db.save()?;
@@ -436,14 +451,7 @@ impl Survey<'_> {
         };
         // an interior local minimum deep enough below its neighbouring maxima?
         let m = e.len() - 1;
-        let split = (1..m).find(|&k| {
-            let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            e[k] <= e[k - 1]
-                && e[k] <= e[k + 1]
-                && left - e[k] > self.opt.split_tol
-                && right - e[k] > self.opt.split_tol
-        });
+        let split = interior_minimum(&e, self.opt.split_tol);
         if let (Some(k), true) = (split, depth < self.opt.split_depth) {
             let st = states::relax(self.cyl, &path.images[k])?;
             if st.negative == 0 && st.converged {
@@ -842,4 +850,38 @@ pub fn survey(
     let mut report = sv.report;
     report.seconds_total = start.elapsed().as_secs_f64();
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{drop_coincident, interior_minimum};
+
+    /// Hand-made profiles: a dip of 0.5 between maxima 2 and 3 is found at its
+    /// index; a dip shallower than the tolerance, a monotone profile and a
+    /// too-short profile give none.
+    #[test]
+    fn interior_minimum_of_hand_made_profiles() {
+        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.4), Some(2));
+        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.6), None);
+        assert_eq!(interior_minimum(&[0.0, 1.0, 2.0, 3.0], 0.0), None);
+        assert_eq!(interior_minimum(&[1.0], 0.0), None);
+        assert_eq!(interior_minimum(&[], 0.0), None);
+    }
+
+    /// States within the tolerance of the previous kept one are dropped; the
+    /// last state replaces a coinciding predecessor, so both ends survive.
+    #[test]
+    fn drop_coincident_keeps_both_ends() {
+        let band = vec![
+            vec![0.0],
+            vec![1e-6],
+            vec![1.0],
+            vec![2.0],
+            vec![2.0 + 1e-6],
+        ];
+        assert_eq!(
+            drop_coincident(&band, 1e-3),
+            vec![vec![0.0], vec![1.0], vec![2.0 + 1e-6]]
+        );
+    }
 }
