@@ -94,6 +94,33 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
     assert!((cyl.energy_r(e) - ts.energy_r).abs() < 1e-9);
     assert!(ts.energy_r > minima[ts.min_a].energy_r && ts.energy_r > minima[ts.min_b].energy_r);
     assert!((ts.barrier_from_a - (ts.energy_r - minima[ts.min_a].energy_r)).abs() < 1e-12);
+    // eigenvector following (a second, single-ended method) from the middle
+    // of the straight band between the saddle's minima, along the band: it
+    // must end on a first-order saddle too (dense oracle as above)
+    let xa = db.load_coordinates(StateKind::Minimum, ts.min_a).unwrap();
+    let xb = db.load_coordinates(StateKind::Minimum, ts.min_b).unwrap();
+    let mid: Vec<f64> = xa.iter().zip(&xb).map(|(a, b)| 0.5 * (a + b)).collect();
+    let d: Vec<f64> = xb.iter().zip(&xa).map(|(b, a)| b - a).collect();
+    let opt_f = dsm::scenes::cylinder::saddles::follow_options(&cyl, 150);
+    let f = dsm::path::follow::follow(p, &mid, &d, &opt_f).unwrap();
+    assert!(
+        f.converged,
+        "follow: {} iterations, gmax {:.1e}, {} negative",
+        f.iterations, f.grad_max, f.saddle.negative
+    );
+    let (neg, _) = dense_negative_count(p.hessian(&f.x).unwrap());
+    assert_eq!(neg, 1, "followed saddle index");
+    let mut gf = vec![0.0; f.x.len()];
+    p.value_gradient(&f.x, &mut gf).unwrap();
+    assert!(gf.iter().all(|v| v.abs() <= opt_f.tol));
+    // the same saddle as the band's (measured: 3.621245 against 3.621271; the
+    // band's is refined only to the band tolerance when Newton-Raphson fails)
+    assert!(
+        (cyl.energy_r(f.energy) - ts.energy_r).abs() < 1e-3,
+        "band saddle E_r {:.6}, followed saddle E_r {:.6}",
+        ts.energy_r,
+        cyl.energy_r(f.energy)
+    );
     // resume: the same survey again does no new work and adds nothing
     let (nm, nt) = (db.minima().len(), db.transition_states().len());
     drop(db);

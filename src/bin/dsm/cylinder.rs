@@ -35,6 +35,7 @@ use dsm::{DsmError, Result};
 use plotters::prelude::*;
 
 use super::cylinder_design::{run_design, DesignCommand};
+use super::cylinder_escape::{run_escape, EscapeArgs};
 use super::cylinder_phase::{parse_pattern, run_phase};
 use super::disconnectivity::{draw, GraphStyle};
 use super::progress::CliProgress;
@@ -162,6 +163,9 @@ enum CylinderCommand {
         /// Start no new seed after this many seconds (resume later with the same --out).
         #[arg(long, value_name = "SECONDS")]
         time_limit: Option<f64>,
+        /// Run again the paths whose last attempt found no first-order saddle.
+        #[arg(long)]
+        retry_failed: bool,
     },
     /// Coarse phase diagram of the lowest minimum found over a grid of A0 × λ
     /// (minima only, no paths; resumable from --out). Writes DIR/phase.csv, DIR/phase.png.
@@ -197,6 +201,9 @@ enum CylinderCommand {
         #[arg(long, value_name = "SECONDS")]
         time_limit: Option<f64>,
     },
+    /// Single-ended saddle searches out of a survey's minima (eigenvector
+    /// following along their softest modes); adds what it finds to the database.
+    Escape(EscapeArgs),
     /// Landscape design by thickness (thesis §3.4.5–3.4.6): barrier tables as CSV.
     Design {
         #[command(subcommand)]
@@ -243,6 +250,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             no_neb,
             no_vtk,
             time_limit,
+            retry_failed,
         } => {
             let mut sc = scene.scene()?;
             sc.lambda = lambda;
@@ -256,6 +264,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 path_iterations,
                 neb_check: !no_neb,
                 time_limit,
+                retry_failed,
                 ..Default::default()
             };
             run_survey(&sc, &opt, &out, !no_vtk)
@@ -285,6 +294,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             };
             run_phase(&sc, &aspects, &lambdas, &opt, &out)
         }
+        CylinderCommand::Escape(args) => run_escape(args),
         CylinderCommand::Design { what } => run_design(what),
     }
 }
@@ -377,23 +387,7 @@ fn write_outputs(
         "name,from,to,step,s,energy_r,force",
         &rows,
     )?;
-    if !db.transition_states().is_empty() {
-        let g = build(
-            db,
-            &GraphOptions {
-                include_isolated: true,
-                ..Default::default()
-            },
-        )?;
-        let style = GraphStyle::from_database(
-            db,
-            format!(
-                "A0 = {}, lambda = {}, R0/t = {}",
-                cyl.scene.aspect, cyl.scene.lambda, cyl.scene.rt
-            ),
-        );
-        draw(&out.join("graph.png"), &g, &style)?;
-    }
+    draw_graph(cyl, db, out)?;
     plot_profiles(&out.join("energy_vs_s.png"), report)
         .map_err(|e| io_err(&out.join("energy_vs_s.png"), e))?;
     if vtk {
@@ -417,6 +411,29 @@ fn write_outputs(
                     .write(&dir.join(format!("{tag}_{id}.vtu")))?;
             }
         }
+    }
+    Ok(())
+}
+
+/// Draws the database's disconnectivity graph into `DIR/graph.png` (nothing
+/// without transition states).
+pub(super) fn draw_graph(cyl: &Cylinder, db: &Database, out: &Path) -> Result<()> {
+    if !db.transition_states().is_empty() {
+        let g = build(
+            db,
+            &GraphOptions {
+                include_isolated: true,
+                ..Default::default()
+            },
+        )?;
+        let style = GraphStyle::from_database(
+            db,
+            format!(
+                "A0 = {}, lambda = {}, R0/t = {}",
+                cyl.scene.aspect, cyl.scene.lambda, cyl.scene.rt
+            ),
+        );
+        draw(&out.join("graph.png"), &g, &style)?;
     }
     Ok(())
 }

@@ -15,6 +15,7 @@ mod cap;
 mod cap_plots;
 mod cylinder;
 mod cylinder_design;
+mod cylinder_escape;
 mod cylinder_phase;
 mod disconnectivity;
 mod lame;

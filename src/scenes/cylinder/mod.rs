@@ -44,6 +44,7 @@ pub mod buckling;
 pub mod design;
 pub mod label;
 pub mod phase;
+pub mod saddles;
 pub mod states;
 pub mod survey;
 

@@ -46,12 +46,14 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::label::{shape_distance, Symmetry};
+pub(crate) use super::saddles::refine_saddle;
+use super::saddles::{escape_search, refine_saddle_along};
 use super::states::{self, eig_options, State};
 use super::Cylinder;
 use crate::error::{DsmError, Result};
 use crate::landscape::{Database, Minimum, StateKind, TransitionState};
 use crate::path::pipeline::{self, Methods, TransitionOptions};
-use crate::path::refine::{refine, RefineOptions};
+use crate::path::refine::Refined;
 use crate::path::saddle::lowest_modes;
 use crate::path::{PathOptimizer, RollbackOptions};
 use crate::progress::Progress;
@@ -92,6 +94,12 @@ pub struct SurveyOptions {
     /// Start no new seed after this many seconds (`None`: no limit); the
     /// survey can be resumed later.
     pub time_limit: Option<f64>,
+    /// After the seeds, run again every path whose last attempt found no
+    /// first-order saddle (outcome `no-saddle…`), from the straight band
+    /// between its minima aligned by symmetry (a database made before the
+    /// eigenvector-following fallback of [`super::saddles`] gains the
+    /// saddles that fallback finds).
+    pub retry_failed: bool,
 }
 
 impl Default for SurveyOptions {
@@ -112,6 +120,7 @@ impl Default for SurveyOptions {
             energy_tol: 1e-4,
             shape_tol: 0.05,
             time_limit: None,
+            retry_failed: false,
         }
     }
 }
@@ -197,10 +206,6 @@ pub fn transform(cyl: &Cylinder, x: &[f64], g: Symmetry) -> Vec<f64> {
     out
 }
 
-/// The band options of the survey's paths: the string method (and NEB when
-/// `neb`) with Newton-preconditioned images, a loose tolerance `2e-3 kb/t`
-/// (the top image only seeds [`refine_saddle`]), at most `path_iterations`
-/// iterations per round, pushed off higher-order saddles by amplitude t.
 /// `band` without the states that lie within `tol` (Euclidean distance) of
 /// the previous kept one; the last state always ends the band (it replaces a
 /// coinciding predecessor), so both ends are kept.
@@ -236,6 +241,10 @@ pub(crate) fn interior_minimum(e: &[f64], tol: f64) -> Option<usize> {
     })
 }
 
+/// The band options of the survey's paths: the string method (and NEB when
+/// `neb`) with Newton-preconditioned images, a loose tolerance `2e-3 kb/t`
+/// (the top image only seeds [`refine_saddle`]), at most `path_iterations`
+/// iterations per round, pushed off higher-order saddles by amplitude t.
 pub(crate) fn transition_options(
     cyl: &Cylinder,
     neb: bool,
@@ -260,75 +269,6 @@ pub(crate) fn transition_options(
     }
 }
 
-/// Refines a band's top image `guess` to a first-order saddle of `cyl`
-/// (Newton–Raphson by [`refine`] to 100× the minimiser's force tolerance; an
-/// index-2 result is pushed off along its second unstable mode, ± t/2, and
-/// refined again; failing both, the image itself when it is a first-order
-/// saddle within the band tolerance of [`transition_options`]). `Ok(Err(why))`
-/// when no first-order saddle qualifies.
-pub(crate) fn refine_saddle(
-    cyl: &Cylinder,
-    guess: &[f64],
-) -> Result<std::result::Result<crate::path::refine::Refined, String>> {
-    let t = cyl.thickness;
-    let ropt = RefineOptions {
-        tol: 100.0 * cyl.gtol(),
-        max_step: 0.5 * t,
-        max_iterations: 40,
-        saddle: eig_options(),
-    };
-    let mut r = refine(cyl.problem(), guess, &ropt)?;
-    // stored when first order and at least as stationary as the band's tolerance
-    let band_tol = transition_options(cyl, false, 0).tol;
-    if r.saddle.negative == 2 && r.converged {
-        // a second, soft unstable mode (a dimple pinned on a lattice site
-        // that is a saddle for sliding): push off along it (± t/2) and refine again
-        let modes = lowest_modes(cyl.problem(), &r.x, 2, &eig_options())?;
-        if let Some(v) = modes.get(1) {
-            let vmax = v
-                .vector
-                .iter()
-                .fold(0.0f64, |m, a| m.max(a.abs()))
-                .max(1e-300);
-            for sign in [1.0, -1.0] {
-                let y: Vec<f64> =
-                    r.x.iter()
-                        .zip(&v.vector)
-                        .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
-                        .collect();
-                let r2 = refine(cyl.problem(), &y, &ropt)?;
-                if r2.saddle.is_first_order_saddle() && r2.grad_max <= band_tol {
-                    r = r2;
-                    break;
-                }
-            }
-        }
-    }
-    if !(r.saddle.is_first_order_saddle() && r.grad_max <= band_tol) {
-        // Newton–Raphson went to another stationary point (e.g. of index 2):
-        // fall back on the climbing image itself when it qualifies
-        let mut g = vec![0.0; guess.len()];
-        let e = cyl.problem().value_gradient(guess, &mut g)?;
-        let gm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let check = crate::path::saddle::check(cyl.problem(), guess, &eig_options())?;
-        if !(check.is_first_order_saddle() && gm <= band_tol) {
-            return Ok(Err(format!(
-                "no-saddle-refined-gmax-{:.1e}-negative-{}-image-gmax-{gm:.1e}-negative-{}",
-                r.grad_max, r.saddle.negative, check.negative
-            )));
-        }
-        r = crate::path::refine::Refined {
-            x: guess.to_vec(),
-            energy: e,
-            grad_max: gm,
-            iterations: 0,
-            converged: false,
-            saddle: check,
-        };
-    }
-    Ok(Ok(r))
-}
-
 /// The survey's working state: the scene, the database and the known minima.
 struct Survey<'a> {
     cyl: &'a mut Cylinder,
@@ -342,6 +282,53 @@ struct Survey<'a> {
     report: SurveyReport,
     first_path: bool,
     start: Instant,
+    /// Run paths again whose last attempt found no saddle.
+    retrying: bool,
+}
+
+impl<'a> Survey<'a> {
+    /// Loads the database's minima (checked against the scene's DOFs) and
+    /// adds the unbuckled state; returns the survey and the unbuckled id.
+    fn open(
+        cyl: &'a mut Cylinder,
+        db: &'a mut Database,
+        opt: &'a SurveyOptions,
+        progress: &'a dyn Progress,
+        start: Instant,
+    ) -> Result<(Self, usize)> {
+        let mut w = Vec::new();
+        for m in db.minima() {
+            let x = db.load_coordinates(StateKind::Minimum, m.id)?;
+            if x.len() != cyl.problem().dim() {
+                return Err(DsmError::invalid(format!(
+                    "database {}: minimum {} has {} coordinates, this scene has {} free DOFs \
+                     (another mesh or scene?)",
+                    db.dir().display(),
+                    m.id,
+                    x.len(),
+                    cyl.problem().dim()
+                )));
+            }
+            w.push(cyl.radial_displacement(&x)?);
+        }
+        let unb = cyl.unbuckled()?;
+        let origin = unb.x.clone();
+        let mut sv = Survey {
+            cyl,
+            db,
+            opt,
+            progress,
+            w,
+            origin,
+            report: SurveyReport::default(),
+            first_path: true,
+            start,
+            retrying: false,
+        };
+        let st0 = states::describe(sv.cyl, &unb)?;
+        let (u, _) = sv.add_minimum(&st0, "unbuckled")?;
+        Ok((sv, u))
+    }
 }
 
 impl Survey<'_> {
@@ -407,8 +394,10 @@ impl Survey<'_> {
         if a == b || !self.opt.paths {
             return Ok(());
         }
-        if depth == 0 && self.db.attempted(a, b).is_some() {
-            return Ok(());
+        if let (0, Some(t)) = (depth, self.db.attempted(a, b)) {
+            if !(self.retrying && t.outcome.starts_with("no-saddle")) {
+                return Ok(());
+            }
         }
         let start = Instant::now();
         let neb = self.opt.neb_check && self.first_path;
@@ -475,7 +464,13 @@ impl Survey<'_> {
         let outcome = if path.ts_index == 0 || path.ts_index == m {
             "no-interior-maximum".to_string()
         } else {
-            self.store_saddle(&path.images[path.ts_index], a, b, &mut record)?
+            let k = path.ts_index;
+            let tangent: Vec<f64> = path.images[k + 1]
+                .iter()
+                .zip(&path.images[k - 1])
+                .map(|(p, q)| p - q)
+                .collect();
+            self.store_saddle(&path.images[k], &tangent, a, b, &mut record)?
         };
         record.outcome = outcome.clone();
         record.seconds = start.elapsed().as_secs_f64();
@@ -494,20 +489,34 @@ impl Survey<'_> {
         Ok(())
     }
 
-    /// Refines `guess` to a stationary point; when first order, descends
-    /// along ± its unstable mode and stores it between the minima reached.
+    /// Refines `guess` (band tangent `tangent`) to a first-order saddle and
+    /// stores it ([`Self::store_refined`]).
     fn store_saddle(
         &mut self,
         guess: &[f64],
+        tangent: &[f64],
         a: usize,
         b: usize,
         record: &mut PathRecord,
     ) -> Result<String> {
+        match refine_saddle_along(self.cyl, guess, Some(tangent))? {
+            Ok(r) => self.store_refined(r, a, b, &mut record.ts, "band"),
+            Err(outcome) => Ok(outcome),
+        }
+    }
+
+    /// Descends from the first-order saddle `r` along ± its unstable mode
+    /// and stores it between the minima reached (found from minima `a`, `b`
+    /// by `how`); sets `ts` to its id.
+    fn store_refined(
+        &mut self,
+        r: Refined,
+        a: usize,
+        b: usize,
+        ts_id: &mut Option<usize>,
+        how: &str,
+    ) -> Result<String> {
         let t = self.cyl.thickness;
-        let r = match refine_saddle(self.cyl, guess)? {
-            Ok(r) => r,
-            Err(outcome) => return Ok(outcome),
-        };
         let modes = lowest_modes(self.cyl.problem(), &r.x, 1, &eig_options())?;
         let Some(v) = modes.first() else {
             return Ok("no-mode".into());
@@ -540,7 +549,7 @@ impl Survey<'_> {
                 && (ts.energy_r - energy_r).abs() <= self.opt.energy_tol
         });
         if let Some(ts) = dup {
-            record.ts = Some(ts.id);
+            *ts_id = Some(ts.id);
             return Ok(format!("ts-known-{}", ts.id));
         }
         let mut ts = TransitionState::new(ma, mb, energy_r, r.energy);
@@ -558,9 +567,9 @@ impl Survey<'_> {
         self.db
             .save_coordinates(StateKind::TransitionState, id, &r.x)?;
         self.db.save()?;
-        record.ts = Some(id);
+        *ts_id = Some(id);
         self.progress.note(&format!(
-            "transition state {id}: {ma} <-> {mb}, E_r = {energy_r:.5} (band {a} -> {b})"
+            "transition state {id}: {ma} <-> {mb}, E_r = {energy_r:.5} ({how} {a} -> {b})"
         ));
         Ok(if (ma, mb) == (a, b) || (ma, mb) == (b, a) {
             "ts".into()
@@ -582,6 +591,41 @@ impl Survey<'_> {
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(i, _, g)| (i, g))
+    }
+
+    /// Runs again every path whose last attempt found no first-order saddle,
+    /// from the straight band between its minima (the first aligned to the
+    /// second by the symmetry of least shape distance).
+    fn retry_failed(&mut self) -> Result<()> {
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for t in self.db.attempts() {
+            let key = (t.min_a.min(t.min_b), t.min_a.max(t.min_b));
+            if !pairs.contains(&key) {
+                pairs.push(key);
+            }
+        }
+        pairs.retain(|&(a, b)| {
+            self.db
+                .attempted(a, b)
+                .is_some_and(|t| t.outcome.starts_with("no-saddle"))
+        });
+        self.retrying = true;
+        for (a, b) in pairs {
+            if self.out_of_time() {
+                break;
+            }
+            let lat = self.cyl.lattice();
+            let (_, g) = shape_distance(&lat, &self.w[a], &self.w[b]);
+            let xa = self.cyl.expand(&self.load_minimum(a)?)?;
+            let aligned = self.cyl.problem().restrict(&transform(self.cyl, &xa, g))?;
+            let xb = self.load_minimum(b)?;
+            let t1 = Instant::now();
+            self.progress.note(&format!("retrying path {a} -> {b}"));
+            self.connect(a, b, vec![aligned, xb], 0)?;
+            self.report.seconds_paths += t1.elapsed().as_secs_f64();
+        }
+        self.retrying = false;
+        Ok(())
     }
 
     /// Relaxes a seed and connects it to its nearest known minimum.
@@ -759,38 +803,7 @@ pub fn survey(
 ) -> Result<SurveyReport> {
     let start = Instant::now();
     let mut done = Seeds::open(db.dir())?;
-    let lat = cyl.lattice();
-    let mut w = Vec::new();
-    for m in db.minima() {
-        let x = db.load_coordinates(StateKind::Minimum, m.id)?;
-        if x.len() != cyl.problem().dim() {
-            return Err(DsmError::invalid(format!(
-                "database {}: minimum {} has {} coordinates, this scene has {} free DOFs \
-                 (another mesh or scene?)",
-                db.dir().display(),
-                m.id,
-                x.len(),
-                cyl.problem().dim()
-            )));
-        }
-        w.push(cyl.radial_displacement(&x)?);
-    }
-    let _ = lat;
-    let unb = cyl.unbuckled()?;
-    let origin = unb.x.clone();
-    let mut sv = Survey {
-        cyl,
-        db,
-        opt,
-        progress,
-        w,
-        origin,
-        report: SurveyReport::default(),
-        first_path: true,
-        start,
-    };
-    let st0 = states::describe(sv.cyl, &unb)?;
-    let (u, _) = sv.add_minimum(&st0, "unbuckled")?;
+    let (mut sv, u) = Survey::open(cyl, db, opt, progress, start)?;
     // probes and dimple-adding chains
     for (k, &zf) in opt.probe_z.iter().enumerate() {
         let z = zf * sv.cyl.scene.length();
@@ -847,9 +860,129 @@ pub fn survey(
         let y = states::random_seed(sv.cyl, &sv.origin, bumps, 1000 + k as u64);
         sv.seed(&format!("random{k}"), &y, &mut done)?;
     }
+    if opt.retry_failed && opt.paths {
+        sv.retry_failed()?;
+    }
     let mut report = sv.report;
     report.seconds_total = start.elapsed().as_secs_f64();
     Ok(report)
+}
+
+/// Options of [`escape`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct EscapeOptions {
+    /// Database ids of the minima to search out of (empty: every minimum).
+    pub minima: Vec<usize>,
+    /// Softest Hessian modes of each minimum followed (each on both sides).
+    pub modes: usize,
+    /// Iteration limit of each eigenvector-following search.
+    pub max_iterations: usize,
+}
+
+impl Default for EscapeOptions {
+    fn default() -> Self {
+        Self {
+            minima: Vec::new(),
+            modes: 3,
+            max_iterations: 100,
+        }
+    }
+}
+
+/// One single-ended search of [`escape`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct EscapeRecord {
+    /// Minimum searched out of (database id).
+    pub minimum: usize,
+    /// Mode followed (0-based, ascending eigenvalue) and its side (±1).
+    pub mode: usize,
+    /// See `mode`.
+    pub sign: f64,
+    /// `E_r` of the search's end point and its number of negative eigenvalues.
+    pub energy_r: f64,
+    /// See `energy_r`.
+    pub negative: usize,
+    /// Iterations of the search.
+    pub iterations: usize,
+    /// Outcome (`"ts"`, `"ts-between-3-7"`, `"ts-known-2"`, `"not-converged-…"`, …).
+    pub outcome: String,
+    /// Transition state stored or matched (database id).
+    pub ts: Option<usize>,
+    /// Wall-clock seconds of the search and descent.
+    pub seconds: f64,
+}
+
+/// Single-ended saddle searches out of known minima (eigenvector following
+/// along each minimum's `modes` softest modes, both sides,
+/// [`super::saddles::escape_search`]); every first-order saddle found is
+/// descended along ± its unstable mode and stored between the minima
+/// reached, as a band's is (new minima are added). The lowest stored
+/// transition state adjacent to a minimum bounds its escape barrier from
+/// above. Searches already run are listed in `DIR/seeds_done.txt`
+/// (`escape<id>-mode<k><+|->`) and skipped on a rerun; `opt` gives the
+/// duplicate tolerances and the time limit (no search starts after it).
+pub fn escape(
+    cyl: &mut Cylinder,
+    db: &mut Database,
+    opt: &SurveyOptions,
+    esc: &EscapeOptions,
+    progress: &dyn Progress,
+) -> Result<Vec<EscapeRecord>> {
+    let start = Instant::now();
+    let mut done = Seeds::open(db.dir())?;
+    let (mut sv, _) = Survey::open(cyl, db, opt, progress, start)?;
+    let ids: Vec<usize> = if esc.minima.is_empty() {
+        sv.db.minima().iter().map(|m| m.id).collect()
+    } else {
+        esc.minima.clone()
+    };
+    let known = sv.db.minima().len();
+    if let Some(&bad) = ids.iter().find(|&&id| id >= known) {
+        return Err(DsmError::invalid(format!(
+            "minimum {bad} is not in the database (it holds {known})"
+        )));
+    }
+    let band_tol = transition_options(sv.cyl, false, 0).tol;
+    let mut out = Vec::new();
+    for id in ids {
+        let x = sv.load_minimum(id)?;
+        let modes = lowest_modes(sv.cyl.problem(), &x, esc.modes, &eig_options())?;
+        for (k, m) in modes.iter().enumerate() {
+            for sign in [1.0, -1.0] {
+                let name = format!("escape{id}-mode{k}{}", if sign > 0.0 { "+" } else { "-" });
+                if done.contains(&name) || sv.out_of_time() {
+                    continue;
+                }
+                let t0 = Instant::now();
+                let r = escape_search(sv.cyl, &x, m, sign, esc.max_iterations)?;
+                let mut ts = None;
+                let (energy_r, negative, iterations) =
+                    (sv.cyl.energy_r(r.energy), r.saddle.negative, r.iterations);
+                let outcome = if r.saddle.is_first_order_saddle() && r.grad_max <= band_tol {
+                    sv.store_refined(r, id, id, &mut ts, "escape from")?
+                } else {
+                    format!("not-converged-gmax-{:.1e}-negative-{negative}", r.grad_max)
+                };
+                let seconds = t0.elapsed().as_secs_f64();
+                sv.progress.note(&format!(
+                    "{name}: {outcome}, E_r = {energy_r:.5} ({iterations} iterations, {seconds:.1} s)"
+                ));
+                done.add(&name, ts)?;
+                out.push(EscapeRecord {
+                    minimum: id,
+                    mode: k,
+                    sign,
+                    energy_r,
+                    negative,
+                    iterations,
+                    outcome,
+                    ts,
+                    seconds,
+                });
+            }
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
