@@ -3,8 +3,11 @@
 //! index (hybrid eigenvector following, Munro & Wales, Phys. Rev. B 59, 3969
 //! (1999), with the exact sparse Hessian instead of a Rayleigh–Ritz mode).
 //!
-//! Every iteration takes the `modes` lowest Hessian eigenpairs
-//! ([`lowest_modes`]) and follows one of them uphill: at the start the one
+//! Every iteration takes the `modes` lowest Hessian Ritz pairs
+//! ([`saddle::lowest_ritz_pairs`]: in a cluster of nearly equal unstable
+//! eigenvalues the vectors converge slowly, but each still has negative
+//! curvature, its Rayleigh quotient, and may be descended along) and follows
+//! one of them uphill: at the start the one
 //! most parallel to the given `direction`, afterwards the one most parallel
 //! to the previous followed mode (mode tracking). The step is, with `g_i =
 //! g·v_i` and `s_i = √(λ_i² + 4 g_i²)`,
@@ -38,7 +41,7 @@ use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::SparseColMat;
 
-use super::saddle::{self, lowest_modes, Mode, SaddleCheck, SaddleOptions};
+use super::saddle::{self, lowest_ritz_pairs, Mode, SaddleCheck, SaddleOptions};
 use crate::cholesky;
 use crate::error::{DsmError, Result};
 use crate::solve::{dot, Objective};
@@ -338,11 +341,16 @@ pub fn follow(
     let mut it = 0;
     let rel = opt.saddle.rel_tol;
     while it < opt.max_iterations {
-        let modes = lowest_modes(obj, &x, opt.modes, &opt.saddle)?;
+        let mut modes = lowest_ritz_pairs(obj, &x, opt.modes, &opt.saddle)?;
         if modes.is_empty() {
             break;
         }
         let h = obj.hessian(&x)?;
+        // curvature along each (possibly unconverged) Ritz vector: its
+        // Rayleigh quotient
+        for m in &mut modes {
+            m.value = dot(&m.vector, &matvec(&h, &m.vector));
+        }
         let scale = cholesky::max_diag(&h)
             .max(modes.iter().fold(0.0f64, |m, md| m.max(md.value.abs())))
             .max(f64::MIN_POSITIVE);

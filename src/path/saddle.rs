@@ -230,6 +230,30 @@ pub fn lowest_modes(
     count: usize,
     opt: &SaddleOptions,
 ) -> Result<Vec<Mode>> {
+    lowest_pairs(obj, x, count, opt, true)
+}
+
+/// The `count` lowest Ritz pairs of `obj` at `x` as [`lowest_modes`] finds
+/// them, ascending, but without its residual filter: in a cluster of nearly
+/// equal eigenvalues (a dimple ring's many unstable modes) the Ritz values
+/// are accurate long before the vectors are, and each vector still spans the
+/// cluster (orthonormal, with its Ritz value as curvature estimate).
+pub fn lowest_ritz_pairs(
+    obj: &dyn Objective,
+    x: &[f64],
+    count: usize,
+    opt: &SaddleOptions,
+) -> Result<Vec<Mode>> {
+    lowest_pairs(obj, x, count, opt, false)
+}
+
+fn lowest_pairs(
+    obj: &dyn Objective,
+    x: &[f64],
+    count: usize,
+    opt: &SaddleOptions,
+    converged_only: bool,
+) -> Result<Vec<Mode>> {
     crate::solve::check_start(obj, x)?;
     let n = obj.dim();
     let count = count.min(n);
@@ -266,6 +290,10 @@ pub fn lowest_modes(
     for md in modes {
         if kept.len() == count {
             break;
+        }
+        if !converged_only {
+            kept.push(md);
+            continue;
         }
         obj.hvp(x, &md.vector, &mut hv)?;
         let r: f64 = hv

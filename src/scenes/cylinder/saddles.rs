@@ -59,15 +59,6 @@ fn as_refined(f: Followed) -> Refined {
     }
 }
 
-/// [`refine_saddle_along`] without a band tangent (the eigenvector following
-/// then starts along the lowest mode of the band top).
-pub(crate) fn refine_saddle(
-    cyl: &Cylinder,
-    guess: &[f64],
-) -> Result<std::result::Result<Refined, String>> {
-    refine_saddle_along(cyl, guess, None)
-}
-
 /// Refines a band's top image `guess` (free DOFs) to a first-order saddle of
 /// `cyl` (see the module docs); `tangent` is the band's direction at the top
 /// (e.g. the next image minus the previous one). `Ok(Err(why))` when no
@@ -120,7 +111,7 @@ pub(crate) fn refine_saddle_along(
     };
     let mut followed = None;
     if direction.iter().any(|v| *v != 0.0) {
-        let f = follow(cyl.problem(), guess, &direction, &follow_options(cyl, 100))?;
+        let f = follow(cyl.problem(), guess, &direction, &follow_options(cyl, 60))?;
         let f = as_refined(f);
         if qualifies(&f) {
             return Ok(Ok(f));

@@ -46,7 +46,6 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::label::{shape_distance, Symmetry};
-pub(crate) use super::saddles::refine_saddle;
 use super::saddles::{escape_search, refine_saddle_along};
 use super::states::{self, eig_options, State};
 use super::Cylinder;
@@ -243,7 +242,7 @@ pub(crate) fn interior_minimum(e: &[f64], tol: f64) -> Option<usize> {
 
 /// The band options of the survey's paths: the string method (and NEB when
 /// `neb`) with Newton-preconditioned images, a loose tolerance `2e-3 kb/t`
-/// (the top image only seeds [`refine_saddle`]), at most `path_iterations`
+/// (the top image only seeds the refinement of [`super::saddles`]), at most `path_iterations`
 /// iterations per round, pushed off higher-order saddles by amplitude t.
 pub(crate) fn transition_options(
     cyl: &Cylinder,

@@ -9,9 +9,8 @@ use crate::path::pipeline;
 use crate::path::saddle::lowest_modes;
 use crate::progress::Progress;
 use crate::scenes::cylinder::states::{self, eig_options};
-use crate::scenes::cylinder::survey::{
-    drop_coincident, interior_minimum, refine_saddle, transition_options,
-};
+use crate::scenes::cylinder::saddles::refine_saddle_along;
+use crate::scenes::cylinder::survey::{drop_coincident, interior_minimum, transition_options};
 use crate::scenes::cylinder::Cylinder;
 
 /// Options of [`barrier`].
@@ -161,7 +160,13 @@ fn barrier_at(
     if path.ts_index == 0 || path.ts_index == m {
         out.outcome = "no-interior-maximum".into();
     } else {
-        match refine_saddle(cyl, &path.images[path.ts_index])? {
+        let k = path.ts_index;
+        let tangent: Vec<f64> = path.images[k + 1]
+            .iter()
+            .zip(&path.images[k - 1])
+            .map(|(p, q)| p - q)
+            .collect();
+        match refine_saddle_along(cyl, &path.images[k], Some(&tangent))? {
             Err(why) => out.outcome = why,
             Ok(r) => {
                 let es = cyl.energy_r(r.energy);
