@@ -254,7 +254,13 @@ impl Model {
             .map(|t| t.len() * t.nodes_per_element().pow(2))
             .sum();
         let pattern = out.pattern();
-        if pattern.ndof() != self.ndof() || pattern.positions().len() != expected {
+        let same_terms = pattern.term_lengths().len() == self.terms.len()
+            && pattern
+                .term_lengths()
+                .iter()
+                .zip(&self.terms)
+                .all(|(&n, t)| n == t.len());
+        if pattern.ndof() != self.ndof() || pattern.positions().len() != expected || !same_terms {
             return Err(DsmError::invalid(
                 "sparse Hessian was built on a different model's pattern",
             ));
@@ -273,14 +279,27 @@ impl Model {
         }
     }
 
-    /// Assembles the Hessian values on `pattern` into `values` (zeroed, `nnz`
-    /// long). With several threads, each owns the columns of a range of nodes
-    /// (elements on a range boundary are evaluated by both owners); every value
-    /// receives its contributions in element order, so the result is the same
-    /// bit for bit whatever the thread count.
+    /// Assembles the Hessian values on `pattern` into `values` (`nnz` long,
+    /// any prior contents). With several threads, each owns the columns of a
+    /// range of nodes (elements on a range boundary are evaluated by both
+    /// owners); every value receives its contributions in element order,
+    /// starting from `+0.0`, so the result is the same bit for bit whatever
+    /// the thread count (and the same as zeroing the whole array first).
+    ///
+    /// One pass over the value array: following the pattern's schedule
+    /// ([`SparsePattern::batches`]), the first term with elements zeroes each
+    /// column just before its first contribution, and the last one scans each
+    /// column for finiteness just after its last contribution, both while the
+    /// column is in cache. Columns no element touches are zeroed (and scanned)
+    /// at the end.
     fn fill_sparse(&self, x: &[f64], pattern: &SparsePattern, values: &mut [f64]) -> Result<()> {
+        use crate::sparse::REFILL_BATCH;
+        use std::sync::atomic::{AtomicBool, Ordering};
         self.check_coordinates("x", x)?;
         let positions = pattern.positions();
+        let first = self.terms.iter().position(|t| !t.is_empty());
+        let last = self.terms.iter().rposition(|t| !t.is_empty());
+        let bad = AtomicBool::new(false);
         parallel::by_node_ranges(
             &self.threads,
             &self.terms,
@@ -288,38 +307,80 @@ impl Model {
             values,
             |n| pattern.node_value_start(n),
             |owned, piece, offset| {
+                // value index (in `piece`) of node `n`'s first column, `n` in owned
+                let at = |n: usize| pattern.node_value_start(n) - offset;
+                // the owned node columns `..zeroed` are zeroed, `..scanned` checked
+                let (mut zeroed, mut scanned) = (owned.start, owned.start);
+                let mut finite = true;
                 let mut g = [0.0; 3 * MAX_NODES];
                 let mut h = vec![0.0; 9 * MAX_NODES * MAX_NODES];
                 let mut cursor = 0usize;
-                for t in &self.terms {
+                for (ti, t) in self.terms.iter().enumerate() {
                     let k = t.nodes_per_element();
                     let (gl, hl) = (&mut g[..3 * k], &mut h[..9 * k * k]);
                     let m = 3 * k;
-                    for e in 0..t.len() {
-                        let nodes = t.nodes(e);
-                        let pos = &positions[cursor..cursor + k * k];
-                        cursor += k * k;
-                        if !nodes.iter().any(|n| owned.contains(n)) {
-                            continue;
+                    for (j, batch) in pattern.batches(ti).iter().enumerate() {
+                        if Some(ti) == first {
+                            let upto = batch.ahead.clamp(owned.start, owned.end);
+                            if upto > zeroed {
+                                piece[at(zeroed)..at(upto)].fill(0.0);
+                                zeroed = upto;
+                            }
                         }
-                        t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
-                        for (b, &nb) in nodes.iter().enumerate() {
-                            if !owned.contains(&nb) {
+                        let elements = j * REFILL_BATCH..((j + 1) * REFILL_BATCH).min(t.len());
+                        for e in elements {
+                            let nodes = t.nodes(e);
+                            let pos = &positions[cursor..cursor + k * k];
+                            cursor += k * k;
+                            if !nodes.iter().any(|n| owned.contains(n)) {
                                 continue;
                             }
-                            // node nb's three columns start at base, base + stride, base + 2 stride
-                            let (base, stride) = pattern.node_columns(nb);
-                            let base = base - offset;
-                            let cols = &hl[3 * m * b..3 * m * (b + 1)];
-                            for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
-                                add_block(piece, base + 3 * p as usize, stride, cols, m, 3 * a);
+                            t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
+                            for (b, &nb) in nodes.iter().enumerate() {
+                                if !owned.contains(&nb) {
+                                    continue;
+                                }
+                                // node nb's three columns start at base, base + stride, base + 2 stride
+                                let (base, stride) = pattern.node_columns(nb);
+                                let base = base - offset;
+                                let cols = &hl[3 * m * b..3 * m * (b + 1)];
+                                for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
+                                    add_block(piece, base + 3 * p as usize, stride, cols, m, 3 * a);
+                                }
+                            }
+                        }
+                        if Some(ti) == last {
+                            let upto = batch.behind.clamp(owned.start, owned.end);
+                            if upto > scanned {
+                                finite &= all_finite(&piece[at(scanned)..at(upto)]);
+                                scanned = upto;
                             }
                         }
                     }
+                    if Some(ti) == first && zeroed < owned.end {
+                        // columns only later terms (or no element) touch
+                        piece[at(zeroed)..].fill(0.0);
+                        zeroed = owned.end;
+                    }
+                }
+                if zeroed < owned.end {
+                    // no term has elements
+                    piece[at(zeroed)..].fill(0.0);
+                }
+                if scanned < owned.end {
+                    finite &= all_finite(&piece[at(scanned)..]);
+                }
+                if !finite {
+                    bad.store(true, Ordering::Relaxed);
                 }
             },
         );
-        self.check_output("hessian", values)
+        if bad.load(Ordering::Relaxed) {
+            self.check_output("hessian", values)?;
+            // a scan found a non-finite value that the full check did not
+            return Err(DsmError::new(Status::NonFinite, "non-finite Hessian value"));
+        }
+        Ok(())
     }
 
     /// `out = H(x) v` without forming `H` (O(elements) work, O(ndof) memory).

@@ -7,6 +7,13 @@
 //! the pattern keeps, per local node pair `(a, b)`, the position of node `a`'s
 //! block in node `b`'s columns (`k^2` `u32`s per element), so refilling is a
 //! direct scatter with no search and no sort.
+//!
+//! The pattern also keeps, per term, a schedule of its elements in batches of
+//! [`REFILL_BATCH`]: which node columns must be zeroed before a batch runs
+//! and which are final after it. The refill uses it to zero each column just
+//! before its first contribution and to scan it for finiteness just after
+//! its last one, while it is still in cache, instead of three extra passes
+//! over the whole value array (issue 14, round 4).
 
 use crate::error::{reserve, try_copy, try_vec, Result};
 use crate::term::Term;
@@ -14,6 +21,22 @@ use crate::term::Term;
 /// Local node indices are packed below this factor (elements have at most
 /// [`crate::term::MAX_NODES`] nodes).
 const MAX_LOCAL: usize = crate::term::MAX_NODES;
+
+/// Elements per batch of the refill schedule ([`SparsePattern::batches`]).
+pub(crate) const REFILL_BATCH: usize = 64;
+
+/// One batch of [`REFILL_BATCH`] consecutive elements of a term (the last
+/// batch may be shorter), for the refill schedule. Node ids are 0-based.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Batch {
+    /// One past the largest node of this term's elements in this batch and
+    /// all earlier ones: the node columns `..ahead` must be zeroed before it.
+    pub(crate) ahead: usize,
+    /// The smallest node of this term's elements in all later batches
+    /// (`nnode` when there are none): once the batch is added, columns
+    /// `..behind` receive nothing more from this term.
+    pub(crate) behind: usize,
+}
 
 /// The CSC pattern of a model's Hessian and the scatter table of its elements.
 #[derive(Clone, Debug)]
@@ -25,6 +48,12 @@ pub struct SparsePattern {
     nbr_ptr: Vec<usize>,
     /// Per element (in model order), `k^2` block positions, column node major.
     positions: Vec<u32>,
+    /// Element count of every term the pattern was built from.
+    term_len: Vec<usize>,
+    /// Term `t`'s batches are `batches[batch_ptr[t]..batch_ptr[t + 1]]`.
+    batch_ptr: Vec<usize>,
+    /// The refill schedule of every term, in term order.
+    batches: Vec<Batch>,
 }
 
 impl SparsePattern {
@@ -125,6 +154,7 @@ impl SparsePattern {
             nbr_ptr.push(nbr.len());
         }
         drop((inc, mark, slot));
+        let (term_len, batch_ptr, batches) = schedule(nnode, terms)?;
         let mut col_ptr = Vec::new();
         reserve(&mut col_ptr, WHAT, ndof + 1)?;
         let mut row_idx = Vec::new();
@@ -145,6 +175,9 @@ impl SparsePattern {
             row_idx,
             nbr_ptr,
             positions,
+            term_len,
+            batch_ptr,
+            batches,
         })
     }
 
@@ -157,6 +190,9 @@ impl SparsePattern {
             row_idx: try_copy(WHAT, &self.row_idx)?,
             nbr_ptr: try_copy(WHAT, &self.nbr_ptr)?,
             positions: try_copy(WHAT, &self.positions)?,
+            term_len: try_copy(WHAT, &self.term_len)?,
+            batch_ptr: try_copy(WHAT, &self.batch_ptr)?,
+            batches: try_copy(WHAT, &self.batches)?,
         })
     }
 
@@ -180,6 +216,15 @@ impl SparsePattern {
     pub(crate) fn positions(&self) -> &[u32] {
         &self.positions
     }
+    /// Element count of every term the pattern was built from, in term order.
+    pub(crate) fn term_lengths(&self) -> &[usize] {
+        &self.term_len
+    }
+    /// The refill schedule of term `t`: batch `j` covers its elements
+    /// `j * REFILL_BATCH..min((j + 1) * REFILL_BATCH, len)`.
+    pub(crate) fn batches(&self, t: usize) -> &[Batch] {
+        &self.batches[self.batch_ptr[t]..self.batch_ptr[t + 1]]
+    }
     /// Index in the value array of node `n`'s first column (`n = nnode` gives `nnz`).
     #[inline]
     pub(crate) fn node_value_start(&self, n: usize) -> usize {
@@ -193,6 +238,47 @@ impl SparsePattern {
         let (lo, hi) = (self.nbr_ptr[n], self.nbr_ptr[n + 1]);
         (9 * lo, 3 * (hi - lo))
     }
+}
+
+/// The refill schedule of `terms` over `nnode` nodes: the element count of
+/// every term, and per term its batches (see [`Batch`]), concatenated.
+/// O(element-node incidences) time.
+#[allow(clippy::type_complexity)]
+fn schedule(nnode: usize, terms: &[Box<dyn Term>]) -> Result<(Vec<usize>, Vec<usize>, Vec<Batch>)> {
+    const WHAT: &str = "the sparse pattern (refill schedule)";
+    let term_len: Vec<usize> = terms.iter().map(|t| t.len()).collect();
+    let mut batch_ptr = Vec::new();
+    reserve(&mut batch_ptr, WHAT, terms.len() + 1)?;
+    batch_ptr.push(0);
+    let total: usize = term_len.iter().map(|n| n.div_ceil(REFILL_BATCH)).sum();
+    let mut batches = Vec::new();
+    reserve(&mut batches, WHAT, total)?;
+    for t in terms {
+        let first = batches.len();
+        let mut ahead = 0usize;
+        for lo in (0..t.len()).step_by(REFILL_BATCH) {
+            let mut least = usize::MAX;
+            for e in lo..(lo + REFILL_BATCH).min(t.len()) {
+                for &n in t.nodes(e) {
+                    ahead = ahead.max(n + 1);
+                    least = least.min(n);
+                }
+            }
+            // `behind` holds this batch's own smallest node until the suffix pass
+            batches.push(Batch {
+                ahead,
+                behind: least,
+            });
+        }
+        let mut later = nnode;
+        for b in batches[first..].iter_mut().rev() {
+            let own = b.behind;
+            b.behind = later;
+            later = later.min(own);
+        }
+        batch_ptr.push(batches.len());
+    }
+    Ok((term_len, batch_ptr, batches))
 }
 
 /// A sparse Hessian: a pattern and its values (CSC, both triangles).
@@ -231,11 +317,15 @@ impl SparseHessian {
             spare,
         })
     }
-    /// Takes the spare value array, zeroed, with `nnz` entries (for refills).
+    /// Takes the spare value array, `nnz` entries of stale values (the refill
+    /// zeroes every column before its first contribution); it is zeroed only
+    /// when it has to be allocated or resized.
     pub(crate) fn take_spare(&mut self) -> Vec<f64> {
         let mut v = std::mem::take(&mut self.spare);
-        v.clear();
-        v.resize(self.pattern.nnz(), 0.0);
+        if v.len() != self.pattern.nnz() {
+            v.clear();
+            v.resize(self.pattern.nnz(), 0.0);
+        }
         v
     }
     /// Makes `values` the current values; the old ones become the spare array.
