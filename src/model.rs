@@ -9,7 +9,7 @@
 use std::sync::Mutex;
 
 use crate::error::{check_finite, DsmError, Result, Status};
-use crate::sparse::{SparseHessian, SparsePattern};
+use crate::sparse::{HessianSink, SparseHessian, SparsePattern};
 use crate::term::{HessianMethod, Term, MAX_NODES};
 
 mod parallel;
@@ -296,7 +296,6 @@ impl Model {
         use crate::sparse::REFILL_BATCH;
         use std::sync::atomic::{AtomicBool, Ordering};
         self.check_coordinates("x", x)?;
-        let positions = pattern.positions();
         let first = self.terms.iter().position(|t| !t.is_empty());
         let last = self.terms.iter().rposition(|t| !t.is_empty());
         let bad = AtomicBool::new(false);
@@ -312,13 +311,8 @@ impl Model {
                 // the owned node columns `..zeroed` are zeroed, `..scanned` checked
                 let (mut zeroed, mut scanned) = (owned.start, owned.start);
                 let mut finite = true;
-                let mut g = [0.0; 3 * MAX_NODES];
-                let mut h = vec![0.0; 9 * MAX_NODES * MAX_NODES];
-                let mut cursor = 0usize;
                 for (ti, t) in self.terms.iter().enumerate() {
-                    let k = t.nodes_per_element();
-                    let (gl, hl) = (&mut g[..3 * k], &mut h[..9 * k * k]);
-                    let m = 3 * k;
+                    let positions = pattern.term_positions(ti);
                     for (j, batch) in pattern.batches(ti).iter().enumerate() {
                         if Some(ti) == first {
                             let upto = batch.ahead.clamp(owned.start, owned.end);
@@ -328,27 +322,9 @@ impl Model {
                             }
                         }
                         let elements = j * REFILL_BATCH..((j + 1) * REFILL_BATCH).min(t.len());
-                        for e in elements {
-                            let nodes = t.nodes(e);
-                            let pos = &positions[cursor..cursor + k * k];
-                            cursor += k * k;
-                            if !nodes.iter().any(|n| owned.contains(n)) {
-                                continue;
-                            }
-                            t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
-                            for (b, &nb) in nodes.iter().enumerate() {
-                                if !owned.contains(&nb) {
-                                    continue;
-                                }
-                                // node nb's three columns start at base, base + stride, base + 2 stride
-                                let (base, stride) = pattern.node_columns(nb);
-                                let base = base - offset;
-                                let cols = &hl[3 * m * b..3 * m * (b + 1)];
-                                for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
-                                    add_block(piece, base + 3 * p as usize, stride, cols, m, 3 * a);
-                                }
-                            }
-                        }
+                        let mut sink =
+                            HessianSink::new(pattern, positions, owned.clone(), piece, offset);
+                        t.add_hessian(elements, x, self.hessian_method, &mut sink);
                         if Some(ti) == last {
                             let upto = batch.behind.clamp(owned.start, owned.end);
                             if upto > scanned {
@@ -489,21 +465,6 @@ fn dense_len(n: usize) -> Result<usize> {
             "a dense {n} x {n} Hessian has more entries than memory can hold"
         ))
     })
-}
-
-/// Adds the 3 x 3 block at rows `r..r + 3` of the three `m`-long columns
-/// `cols` into `dst[at..at + 3]`, `dst[at + stride..]`, `dst[at + 2 stride..]`.
-#[inline(always)]
-fn add_block(dst: &mut [f64], at: usize, stride: usize, cols: &[f64], m: usize, r: usize) {
-    for db in 0..3 {
-        let src: &[f64; 3] = cols[m * db + r..m * db + r + 3].try_into().expect("3 rows");
-        let out: &mut [f64; 3] = (&mut dst[at + db * stride..at + db * stride + 3])
-            .try_into()
-            .expect("3 rows");
-        out[0] += src[0];
-        out[1] += src[1];
-        out[2] += src[2];
-    }
 }
 
 /// Adds a local node-major vector into the global one.

@@ -72,6 +72,7 @@ impl Term for BondTerm {
         g.copy_from_slice(gl.as_slice());
         en
     }
+    #[inline]
     fn energy_gradient_hessian(
         &self,
         e: usize,
@@ -210,6 +211,7 @@ impl Term for DihedralTerm {
         g.copy_from_slice(gl.as_slice());
         en
     }
+    #[inline]
     fn energy_gradient_hessian(
         &self,
         e: usize,

@@ -50,6 +50,8 @@ pub struct SparsePattern {
     positions: Vec<u32>,
     /// Element count of every term the pattern was built from.
     term_len: Vec<usize>,
+    /// Term `t`'s block positions are `positions[term_pos[t]..term_pos[t + 1]]`.
+    term_pos: Vec<usize>,
     /// Term `t`'s batches are `batches[batch_ptr[t]..batch_ptr[t + 1]]`.
     batch_ptr: Vec<usize>,
     /// The refill schedule of every term, in term order.
@@ -155,6 +157,7 @@ impl SparsePattern {
         }
         drop((inc, mark, slot));
         let (term_len, batch_ptr, batches) = schedule(nnode, terms)?;
+        term_start.push(total);
         let mut col_ptr = Vec::new();
         reserve(&mut col_ptr, WHAT, ndof + 1)?;
         let mut row_idx = Vec::new();
@@ -176,6 +179,7 @@ impl SparsePattern {
             nbr_ptr,
             positions,
             term_len,
+            term_pos: term_start,
             batch_ptr,
             batches,
         })
@@ -191,6 +195,7 @@ impl SparsePattern {
             nbr_ptr: try_copy(WHAT, &self.nbr_ptr)?,
             positions: try_copy(WHAT, &self.positions)?,
             term_len: try_copy(WHAT, &self.term_len)?,
+            term_pos: try_copy(WHAT, &self.term_pos)?,
             batch_ptr: try_copy(WHAT, &self.batch_ptr)?,
             batches: try_copy(WHAT, &self.batches)?,
         })
@@ -216,6 +221,10 @@ impl SparsePattern {
     pub(crate) fn positions(&self) -> &[u32] {
         &self.positions
     }
+    /// Term `t`'s part of the block-position table (`k^2` per element).
+    pub(crate) fn term_positions(&self, t: usize) -> &[u32] {
+        &self.positions[self.term_pos[t]..self.term_pos[t + 1]]
+    }
     /// Element count of every term the pattern was built from, in term order.
     pub(crate) fn term_lengths(&self) -> &[usize] {
         &self.term_len
@@ -240,11 +249,14 @@ impl SparsePattern {
     }
 }
 
+/// The element count of every term, the start of every term's batches, and
+/// the batches of all terms (see [`schedule`]).
+type Schedule = (Vec<usize>, Vec<usize>, Vec<Batch>);
+
 /// The refill schedule of `terms` over `nnode` nodes: the element count of
 /// every term, and per term its batches (see [`Batch`]), concatenated.
 /// O(element-node incidences) time.
-#[allow(clippy::type_complexity)]
-fn schedule(nnode: usize, terms: &[Box<dyn Term>]) -> Result<(Vec<usize>, Vec<usize>, Vec<Batch>)> {
+fn schedule(nnode: usize, terms: &[Box<dyn Term>]) -> Result<Schedule> {
     const WHAT: &str = "the sparse pattern (refill schedule)";
     let term_len: Vec<usize> = terms.iter().map(|t| t.len()).collect();
     let mut batch_ptr = Vec::new();
@@ -279,6 +291,116 @@ fn schedule(nnode: usize, terms: &[Box<dyn Term>]) -> Result<(Vec<usize>, Vec<us
         batch_ptr.push(batches.len());
     }
     Ok((term_len, batch_ptr, batches))
+}
+
+/// Where a term's local Hessians go during a sparse refill
+/// ([`crate::Model::hessian_sparse`]): the part of the value array that one
+/// thread owns (the columns of a range of nodes) and the term's block
+/// positions. Handed to [`Term::add_hessian`].
+#[derive(Debug)]
+pub struct HessianSink<'a> {
+    pattern: &'a SparsePattern,
+    /// This term's block positions, `k^2` per element (column node major).
+    positions: &'a [u32],
+    /// Nodes whose columns this sink holds (0-based, contiguous).
+    owned: std::ops::Range<usize>,
+    /// Values of the owned columns; `piece[0]` is value `offset`.
+    piece: &'a mut [f64],
+    offset: usize,
+}
+
+impl<'a> HessianSink<'a> {
+    /// A sink over the owned node columns `owned`, whose values are `piece`
+    /// (starting at value index `offset`), for the term whose block
+    /// positions are `positions`.
+    pub(crate) fn new(
+        pattern: &'a SparsePattern,
+        positions: &'a [u32],
+        owned: std::ops::Range<usize>,
+        piece: &'a mut [f64],
+        offset: usize,
+    ) -> Self {
+        Self {
+            pattern,
+            positions,
+            owned,
+            piece,
+            offset,
+        }
+    }
+
+    /// True when an element on `nodes` (0-based) has a column in this sink,
+    /// i.e. when [`HessianSink::add`] would add anything.
+    #[inline]
+    pub fn wants(&self, nodes: &[usize]) -> bool {
+        nodes.iter().any(|n| self.owned.contains(n))
+    }
+
+    /// Adds the local Hessian `h` (`3k x 3k`, column-major, `k =
+    /// nodes.len()`) of element `e` (0-based within its term, on `nodes`) to
+    /// the owned columns, entry by entry in a fixed order.
+    #[inline(always)]
+    pub fn add(&mut self, e: usize, nodes: &[usize], h: &[f64]) {
+        match nodes.len() {
+            2 => self.add_k::<2>(e, nodes, h),
+            3 => self.add_k::<3>(e, nodes, h),
+            4 => self.add_k::<4>(e, nodes, h),
+            k => self.add_any(k, e, nodes, h),
+        }
+    }
+
+    /// [`HessianSink::add`] for `K` nodes per element (unrolled).
+    #[inline(always)]
+    fn add_k<const K: usize>(&mut self, e: usize, nodes: &[usize], h: &[f64]) {
+        let nodes: &[usize; K] = nodes.try_into().expect("K nodes");
+        let pos: &[u32] = &self.positions[e * K * K..(e + 1) * K * K];
+        let h = &h[..9 * K * K];
+        let m = 3 * K;
+        for (b, &nb) in nodes.iter().enumerate() {
+            if !self.owned.contains(&nb) {
+                continue;
+            }
+            // node nb's three columns start at base, base + stride, base + 2 stride
+            let (base, stride) = self.pattern.node_columns(nb);
+            let base = base - self.offset;
+            let cols = &h[3 * m * b..3 * m * (b + 1)];
+            for (a, &p) in pos[b * K..(b + 1) * K].iter().enumerate() {
+                add_block(self.piece, base + 3 * p as usize, stride, cols, m, 3 * a);
+            }
+        }
+    }
+
+    /// [`HessianSink::add`] for any `k`.
+    fn add_any(&mut self, k: usize, e: usize, nodes: &[usize], h: &[f64]) {
+        let pos: &[u32] = &self.positions[e * k * k..(e + 1) * k * k];
+        let m = 3 * k;
+        for (b, &nb) in nodes.iter().enumerate() {
+            if !self.owned.contains(&nb) {
+                continue;
+            }
+            let (base, stride) = self.pattern.node_columns(nb);
+            let base = base - self.offset;
+            let cols = &h[3 * m * b..3 * m * (b + 1)];
+            for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
+                add_block(self.piece, base + 3 * p as usize, stride, cols, m, 3 * a);
+            }
+        }
+    }
+}
+
+/// Adds the 3 x 3 block at rows `r..r + 3` of the three `m`-long columns
+/// `cols` into `dst[at..at + 3]`, `dst[at + stride..]`, `dst[at + 2 stride..]`.
+#[inline(always)]
+fn add_block(dst: &mut [f64], at: usize, stride: usize, cols: &[f64], m: usize, r: usize) {
+    for db in 0..3 {
+        let src: &[f64; 3] = cols[m * db + r..m * db + r + 3].try_into().expect("3 rows");
+        let out: &mut [f64; 3] = (&mut dst[at + db * stride..at + db * stride + 3])
+            .try_into()
+            .expect("3 rows");
+        out[0] += src[0];
+        out[1] += src[1];
+        out[2] += src[2];
+    }
 }
 
 /// A sparse Hessian: a pattern and its values (CSC, both triangles).

@@ -89,6 +89,50 @@ pub trait Term: Send + Sync + std::fmt::Debug {
         }
         energy
     }
+    /// Adds the local Hessians (by `method`) of elements `elements` (in
+    /// increasing order) into `sink`, the part of a sparse Hessian that one
+    /// refill task owns ([`crate::Model::hessian_sparse`]).
+    ///
+    /// The default computes each element `sink` wants
+    /// ([`crate::sparse::HessianSink::wants`]) with
+    /// [`Term::energy_gradient_hessian`] and adds it
+    /// ([`crate::sparse::HessianSink::add`]); it is compiled per term type,
+    /// so the kernel is called directly. Terms may override it with a faster
+    /// loop that adds the same values in the same order.
+    fn add_hessian(
+        &self,
+        elements: std::ops::Range<usize>,
+        x: &[f64],
+        method: HessianMethod,
+        sink: &mut crate::sparse::HessianSink<'_>,
+    ) {
+        add_hessian_default(self, elements, x, method, sink);
+    }
+}
+
+/// Refill helper of [`Term::add_hessian`]: the local Hessians of `elements`
+/// that `sink` wants, from [`Term::energy_gradient_hessian`], added in
+/// element order. Generic, so each term's loop calls its kernel directly.
+#[inline(always)]
+fn add_hessian_default<T: Term + ?Sized>(
+    term: &T,
+    elements: std::ops::Range<usize>,
+    x: &[f64],
+    method: HessianMethod,
+    sink: &mut crate::sparse::HessianSink<'_>,
+) {
+    let k = term.nodes_per_element();
+    let mut g = [0.0; 3 * MAX_NODES];
+    let mut h = [0.0; 9 * MAX_NODES * MAX_NODES];
+    let (g, h) = (&mut g[..3 * k], &mut h[..9 * k * k]);
+    for e in elements {
+        let nodes = term.nodes(e);
+        if !sink.wants(nodes) {
+            continue;
+        }
+        term.energy_gradient_hessian(e, x, method, g, h);
+        sink.add(e, nodes, h);
+    }
 }
 
 /// Coordinates of node `i` (0-based) from the global vector.

@@ -411,3 +411,161 @@ fn two_thread_buffers_follow_a_model_that_grows() {
     assert!((e - e_ref).abs() <= 1e-13 * e_ref.abs());
     assert!(max_diff(&g, &g_ref) <= 1e-13 * max_abs(&g_ref));
 }
+
+/// The refill's documented summation order, rebuilt here independently of
+/// the refill: every value is `0.0` plus its element contributions in term
+/// order, then element order (`for_each_element_hessian` + `scatter_matrix`,
+/// entries located in the CSC arrays by binary search).
+fn in_order_refill(model: &Model, x: &[f64], sp: &SparseHessian) -> Vec<f64> {
+    let (col_ptr, row_idx) = (sp.pattern().col_ptr(), sp.pattern().row_idx());
+    let mut values = vec![0.0; row_idx.len()];
+    model
+        .for_each_element_hessian(x, |nodes, h| {
+            scatter_matrix(nodes, h, |r, c, v| {
+                let (lo, hi) = (col_ptr[c], col_ptr[c + 1]);
+                let k = row_idx[lo..hi].binary_search(&r).expect("entry in pattern");
+                values[lo + k] += v;
+            })
+        })
+        .unwrap();
+    values
+}
+
+/// A permutation of `0..n` (Fisher–Yates with `rng`).
+fn permutation(n: usize, rng: &mut Rng) -> Vec<usize> {
+    let mut p: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        let j = ((rng.next() * (i + 1) as f64) as usize).min(i);
+        p.swap(i, j);
+    }
+    p
+}
+
+/// Round 4 (the one-pass refill): each column is zeroed just before its first
+/// contribution and scanned just after its last one, following a schedule of
+/// element batches. Checked bit for bit against the summation order rebuilt
+/// in the test, on models where that schedule is stressed: the natural
+/// (sorted) element order, a shuffled and a reversed order (so batches touch
+/// columns far apart), an empty first term, a hinge term before the bond
+/// term, nodes that no element touches, and refills that reuse a spare array
+/// holding another point's values; at 1 and 2 threads (the 2-thread split
+/// cuts the columns inside the mesh, so elements straddle it).
+#[test]
+fn one_pass_refill_adds_in_element_order_bit_for_bit() {
+    let net = network(110, 11);
+    let mut rng = Rng(23);
+    let other: Vec<f64> = net.x.iter().map(|v| v + 0.1 * (rng.next() - 0.5)).collect();
+    let nb = net.bonds.len();
+    let nh = net.hinges.len();
+    let shuffled = (permutation(nb, &mut rng), permutation(nh, &mut rng));
+    let reversed = ((0..nb).rev().collect(), (0..nh).rev().collect());
+    let natural = ((0..nb).collect(), (0..nh).collect());
+    let orders = [
+        ("natural", natural),
+        ("shuffled", shuffled),
+        ("reversed", reversed),
+    ];
+    for (name, (bo, ho)) in &orders {
+        for layout in 0..2 {
+            let bonds = BondTerm::new(
+                bo.iter().map(|&k| net.bonds[k]).collect(),
+                bo.clone(),
+                net.ks.clone(),
+                net.r0.clone(),
+            );
+            let hinges = DihedralTerm::new(
+                ho.iter().map(|&k| net.hinges[k]).collect(),
+                ho.clone(),
+                net.kb.clone(),
+                net.phi0.clone(),
+            );
+            // layout 1: an empty term first, hinges before bonds, and 4 extra
+            // nodes (at the end) that no element touches
+            let extra = if layout == 1 { 4 } else { 0 };
+            let mut x = net.x.clone();
+            let mut y = other.clone();
+            x.extend((0..3 * extra).map(|k| k as f64));
+            y.extend((0..3 * extra).map(|k| 2.0 * k as f64));
+            for threads in [1, 2] {
+                let mut model = Model::new(net.nnode() + extra);
+                if layout == 0 {
+                    model.add_term(Box::new(bonds.clone())).unwrap();
+                    model.add_term(Box::new(hinges.clone())).unwrap();
+                } else {
+                    model
+                        .add_term(Box::new(BondTerm::new(vec![], vec![], vec![], vec![])))
+                        .unwrap();
+                    model.add_term(Box::new(hinges.clone())).unwrap();
+                    model.add_term(Box::new(bonds.clone())).unwrap();
+                }
+                model.set_threads(threads).unwrap();
+                let mut sp = SparseHessian::new(model.sparse_pattern());
+                // at `y`, then `x` twice: the spare arrays hold `y`'s values
+                // and then `x`'s (a column left unzeroed would show)
+                for (at, point) in [&y, &x, &x].iter().enumerate() {
+                    model.hessian_sparse(point, &mut sp).unwrap();
+                    let want = in_order_refill(&model, point, &sp);
+                    let same = want
+                        .iter()
+                        .zip(sp.values())
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(
+                        same,
+                        "{name} order, layout {layout}, {threads} threads, refill {at}: values differ"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The finiteness scan is fused into the refill's last term: an overflowing
+/// element (bond constant 1e308, so `2 ks` is infinite) is reported as
+/// `Status::NonFinite` wherever it sits, in the first, a middle or the last
+/// batch of the first term or of the last term, at 1 and 2 threads, and the
+/// previous values stay in place.
+#[test]
+fn one_pass_refill_reports_an_overflow_wherever_it_is() {
+    let net = network(110, 13);
+    let nb = net.bonds.len();
+    let nh = net.hinges.len();
+    for threads in [1, 2] {
+        for bad in [0, 1, nb / 2, nb - 70, nb - 1] {
+            for bonds_last in [false, true] {
+                let mut types: Vec<usize> = (0..nb).collect();
+                types[bad] = nb; // the overflowing type
+                let mut ks = net.ks.clone();
+                ks.push(1e308);
+                let mut r0 = net.r0.clone();
+                r0.push(1.0);
+                let bonds = BondTerm::new(net.bonds.clone(), types, ks, r0);
+                let hinges = DihedralTerm::new(
+                    net.hinges.clone(),
+                    (0..nh).collect(),
+                    net.kb.clone(),
+                    net.phi0.clone(),
+                );
+                let mut model = Model::new(net.nnode());
+                if bonds_last {
+                    model.add_term(Box::new(hinges)).unwrap();
+                    model.add_term(Box::new(bonds)).unwrap();
+                } else {
+                    model.add_term(Box::new(bonds)).unwrap();
+                    model.add_term(Box::new(hinges)).unwrap();
+                }
+                model.set_threads(threads).unwrap();
+                let mut sp = SparseHessian::new(model.sparse_pattern());
+                let before = sp.values().to_vec();
+                let err = model.hessian_sparse(&net.x, &mut sp).unwrap_err();
+                assert_eq!(
+                    err.status,
+                    dsm::Status::NonFinite,
+                    "bond {bad}, {threads} threads: {}",
+                    err.message
+                );
+                assert!(err.message.contains("hessian"), "{}", err.message);
+                assert_eq!(sp.values(), &before[..], "values must stay on failure");
+            }
+        }
+    }
+}
