@@ -10,7 +10,8 @@ use std::ops::Range;
 use crate::error::{check_finite, try_copy, DsmError, Result};
 use crate::kernels::{bond, bond_fast, dihedral, dihedral_fast, dihedral_hessian};
 use crate::model::Model;
-use crate::term::{node, HessianMethod, Term};
+use crate::sparse::HessianSink;
+use crate::term::{add_hessian_default, node, HessianMethod, Term};
 
 /// Harmonic edge springs `E = ks (r - r0)^2`, with per-type `ks` and `r0`.
 #[derive(Clone, Debug)]
@@ -91,6 +92,36 @@ impl Term for BondTerm {
         g.copy_from_slice(gl.as_slice());
         h.copy_from_slice(hl.as_slice());
         en
+    }
+    /// The closed-form kernel ([`bond_fast::energy_gradient_hessian_into`],
+    /// inlined) and [`HessianSink::add_pair`], which adds `[B, -B; -B, B]`
+    /// from `B` alone: the values of the default loop, bit for bit, with a
+    /// quarter of the local Hessian read back. Hyper-dual: the default loop.
+    /// (A lane version, 8 bonds per AVX2 `sqrt`/`div`, measured slower: the
+    /// gather and the per-lane transposition cost more than the divisions.)
+    fn add_hessian(
+        &self,
+        elements: Range<usize>,
+        x: &[f64],
+        method: HessianMethod,
+        sink: &mut HessianSink<'_>,
+    ) {
+        if method != HessianMethod::Fastest {
+            return add_hessian_default(self, elements, x, method, sink);
+        }
+        let (mut g, mut h) = ([0.0; 6], [0.0; 36]);
+        for e in elements {
+            let pair = &self.nodes[e];
+            if !sink.wants(pair) {
+                continue;
+            }
+            let (ks, r0) = self.params(e);
+            let (xi, xj) = (xyz(x, pair[0]), xyz(x, pair[1]));
+            bond_fast::energy_gradient_hessian_into(xi, xj, ks, r0, &mut g, &mut h);
+            // B = rows 0..3 of columns 0..3 (column-major)
+            let b: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| h[6 * c + r]));
+            sink.add_pair(e, pair, &b);
+        }
     }
     fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
         let [i, j] = self.nodes[e];

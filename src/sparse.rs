@@ -349,6 +349,40 @@ impl<'a> HessianSink<'a> {
         }
     }
 
+    /// [`HessianSink::add`] for a two-node element whose local Hessian is
+    /// `[B, -B; -B, B]` (a bond), given `B` (`b[row][col]`): the same values
+    /// added in the same order (`x + (-v)` is `x - v` in IEEE arithmetic).
+    #[inline(always)]
+    pub fn add_pair(&mut self, e: usize, nodes: &[usize; 2], b: &[[f64; 3]; 3]) {
+        let pos: &[u32; 4] = self.positions[4 * e..4 * e + 4]
+            .try_into()
+            .expect("4 positions");
+        for (c, &nc) in nodes.iter().enumerate() {
+            if !self.owned.contains(&nc) {
+                continue;
+            }
+            let (base, stride) = self.pattern.node_columns(nc);
+            let base = base - self.offset;
+            for r in 0..2 {
+                let at = base + 3 * pos[2 * c + r] as usize;
+                for (db, col) in [0, stride, 2 * stride].into_iter().enumerate() {
+                    let out: &mut [f64; 3] = (&mut self.piece[at + col..at + col + 3])
+                        .try_into()
+                        .expect("3 rows");
+                    if r == c {
+                        out[0] += b[0][db];
+                        out[1] += b[1][db];
+                        out[2] += b[2][db];
+                    } else {
+                        out[0] -= b[0][db];
+                        out[1] -= b[1][db];
+                        out[2] -= b[2][db];
+                    }
+                }
+            }
+        }
+    }
+
     /// [`HessianSink::add`] for `K` nodes per element (unrolled).
     #[inline(always)]
     fn add_k<const K: usize>(&mut self, e: usize, nodes: &[usize], h: &[f64]) {

@@ -114,7 +114,7 @@ pub trait Term: Send + Sync + std::fmt::Debug {
 /// that `sink` wants, from [`Term::energy_gradient_hessian`], added in
 /// element order. Generic, so each term's loop calls its kernel directly.
 #[inline(always)]
-fn add_hessian_default<T: Term + ?Sized>(
+pub(crate) fn add_hessian_default<T: Term + ?Sized>(
     term: &T,
     elements: std::ops::Range<usize>,
     x: &[f64],
