@@ -73,7 +73,6 @@ impl Term for BondTerm {
         g.copy_from_slice(gl.as_slice());
         en
     }
-    #[inline]
     fn energy_gradient_hessian(
         &self,
         e: usize,
@@ -242,7 +241,6 @@ impl Term for DihedralTerm {
         g.copy_from_slice(gl.as_slice());
         en
     }
-    #[inline]
     fn energy_gradient_hessian(
         &self,
         e: usize,
