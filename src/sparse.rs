@@ -9,7 +9,7 @@
 //! direct scatter with no search and no sort.
 //!
 //! The pattern also keeps, per term, a schedule of its elements in batches of
-//! [`REFILL_BATCH`]: which node columns must be zeroed before a batch runs
+//! `REFILL_BATCH`: which node columns must be zeroed before a batch runs
 //! and which are final after it. The refill uses it to zero each column just
 //! before its first contribution and to scan it for finiteness just after
 //! its last one, while it is still in cache, instead of three extra passes
