@@ -9,7 +9,7 @@
 use std::sync::Mutex;
 
 use crate::error::{check_finite, DsmError, Result, Status};
-use crate::sparse::{SparseHessian, SparsePattern};
+use crate::sparse::{HessianSink, SparseHessian, SparsePattern};
 use crate::term::{HessianMethod, Term, MAX_NODES};
 
 mod parallel;
@@ -254,7 +254,13 @@ impl Model {
             .map(|t| t.len() * t.nodes_per_element().pow(2))
             .sum();
         let pattern = out.pattern();
-        if pattern.ndof() != self.ndof() || pattern.positions().len() != expected {
+        let same_terms = pattern.term_lengths().len() == self.terms.len()
+            && pattern
+                .term_lengths()
+                .iter()
+                .zip(&self.terms)
+                .all(|(&n, t)| n == t.len());
+        if pattern.ndof() != self.ndof() || pattern.positions().len() != expected || !same_terms {
             return Err(DsmError::invalid(
                 "sparse Hessian was built on a different model's pattern",
             ));
@@ -273,14 +279,26 @@ impl Model {
         }
     }
 
-    /// Assembles the Hessian values on `pattern` into `values` (zeroed, `nnz`
-    /// long). With several threads, each owns the columns of a range of nodes
-    /// (elements on a range boundary are evaluated by both owners); every value
-    /// receives its contributions in element order, so the result is the same
-    /// bit for bit whatever the thread count.
+    /// Assembles the Hessian values on `pattern` into `values` (`nnz` long,
+    /// any prior contents). With several threads, each owns the columns of a
+    /// range of nodes (elements on a range boundary are evaluated by both
+    /// owners); every value receives its contributions in element order,
+    /// starting from `+0.0`, so the result is the same bit for bit whatever
+    /// the thread count (and the same as zeroing the whole array first).
+    ///
+    /// One pass over the value array: following the pattern's schedule
+    /// ([`SparsePattern::batches`]), the first term with elements zeroes each
+    /// column just before its first contribution, and the last one scans each
+    /// column for finiteness just after its last contribution, both while the
+    /// column is in cache. Columns no element touches are zeroed (and scanned)
+    /// at the end.
     fn fill_sparse(&self, x: &[f64], pattern: &SparsePattern, values: &mut [f64]) -> Result<()> {
+        use crate::sparse::REFILL_BATCH;
+        use std::sync::atomic::{AtomicBool, Ordering};
         self.check_coordinates("x", x)?;
-        let positions = pattern.positions();
+        let first = self.terms.iter().position(|t| !t.is_empty());
+        let last = self.terms.iter().rposition(|t| !t.is_empty());
+        let bad = AtomicBool::new(false);
         parallel::by_node_ranges(
             &self.threads,
             &self.terms,
@@ -288,38 +306,57 @@ impl Model {
             values,
             |n| pattern.node_value_start(n),
             |owned, piece, offset| {
-                let mut g = [0.0; 3 * MAX_NODES];
-                let mut h = vec![0.0; 9 * MAX_NODES * MAX_NODES];
-                let mut cursor = 0usize;
-                for t in &self.terms {
-                    let k = t.nodes_per_element();
-                    let (gl, hl) = (&mut g[..3 * k], &mut h[..9 * k * k]);
-                    let m = 3 * k;
-                    for e in 0..t.len() {
-                        let nodes = t.nodes(e);
-                        let pos = &positions[cursor..cursor + k * k];
-                        cursor += k * k;
-                        if !nodes.iter().any(|n| owned.contains(n)) {
-                            continue;
-                        }
-                        t.energy_gradient_hessian(e, x, self.hessian_method, gl, hl);
-                        for (b, &nb) in nodes.iter().enumerate() {
-                            if !owned.contains(&nb) {
-                                continue;
+                // value index (in `piece`) of node `n`'s first column, `n` in owned
+                let at = |n: usize| pattern.node_value_start(n) - offset;
+                // the owned node columns `..zeroed` are zeroed, `..scanned` checked
+                let (mut zeroed, mut scanned) = (owned.start, owned.start);
+                let mut finite = true;
+                for (ti, t) in self.terms.iter().enumerate() {
+                    let positions = pattern.term_positions(ti);
+                    for (j, batch) in pattern.batches(ti).iter().enumerate() {
+                        if Some(ti) == first {
+                            let upto = batch.ahead.clamp(owned.start, owned.end);
+                            if upto > zeroed {
+                                piece[at(zeroed)..at(upto)].fill(0.0);
+                                zeroed = upto;
                             }
-                            // node nb's three columns start at base, base + stride, base + 2 stride
-                            let (base, stride) = pattern.node_columns(nb);
-                            let base = base - offset;
-                            let cols = &hl[3 * m * b..3 * m * (b + 1)];
-                            for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
-                                add_block(piece, base + 3 * p as usize, stride, cols, m, 3 * a);
+                        }
+                        let elements = j * REFILL_BATCH..((j + 1) * REFILL_BATCH).min(t.len());
+                        let mut sink =
+                            HessianSink::new(pattern, positions, owned.clone(), piece, offset);
+                        t.add_hessian(elements, x, self.hessian_method, &mut sink);
+                        if Some(ti) == last {
+                            let upto = batch.behind.clamp(owned.start, owned.end);
+                            if upto > scanned {
+                                finite &= all_finite(&piece[at(scanned)..at(upto)]);
+                                scanned = upto;
                             }
                         }
                     }
+                    if Some(ti) == first && zeroed < owned.end {
+                        // columns only later terms (or no element) touch
+                        piece[at(zeroed)..].fill(0.0);
+                        zeroed = owned.end;
+                    }
+                }
+                if zeroed < owned.end {
+                    // no term has elements
+                    piece[at(zeroed)..].fill(0.0);
+                }
+                if scanned < owned.end {
+                    finite &= all_finite(&piece[at(scanned)..]);
+                }
+                if !finite {
+                    bad.store(true, Ordering::Relaxed);
                 }
             },
         );
-        self.check_output("hessian", values)
+        if bad.load(Ordering::Relaxed) {
+            self.check_output("hessian", values)?;
+            // a scan found a non-finite value that the full check did not
+            return Err(DsmError::new(Status::NonFinite, "non-finite Hessian value"));
+        }
+        Ok(())
     }
 
     /// `out = H(x) v` without forming `H` (O(elements) work, O(ndof) memory).
@@ -428,21 +465,6 @@ fn dense_len(n: usize) -> Result<usize> {
             "a dense {n} x {n} Hessian has more entries than memory can hold"
         ))
     })
-}
-
-/// Adds the 3 x 3 block at rows `r..r + 3` of the three `m`-long columns
-/// `cols` into `dst[at..at + 3]`, `dst[at + stride..]`, `dst[at + 2 stride..]`.
-#[inline(always)]
-fn add_block(dst: &mut [f64], at: usize, stride: usize, cols: &[f64], m: usize, r: usize) {
-    for db in 0..3 {
-        let src: &[f64; 3] = cols[m * db + r..m * db + r + 3].try_into().expect("3 rows");
-        let out: &mut [f64; 3] = (&mut dst[at + db * stride..at + db * stride + 3])
-            .try_into()
-            .expect("3 rows");
-        out[0] += src[0];
-        out[1] += src[1];
-        out[2] += src[2];
-    }
 }
 
 /// Adds a local node-major vector into the global one.

@@ -7,6 +7,13 @@
 //! the pattern keeps, per local node pair `(a, b)`, the position of node `a`'s
 //! block in node `b`'s columns (`k^2` `u32`s per element), so refilling is a
 //! direct scatter with no search and no sort.
+//!
+//! The pattern also keeps, per term, a schedule of its elements in batches of
+//! `REFILL_BATCH`: which node columns must be zeroed before a batch runs
+//! and which are final after it. The refill uses it to zero each column just
+//! before its first contribution and to scan it for finiteness just after
+//! its last one, while it is still in cache, instead of three extra passes
+//! over the whole value array (issue 14, round 4).
 
 use crate::error::{reserve, try_copy, try_vec, Result};
 use crate::term::Term;
@@ -14,6 +21,22 @@ use crate::term::Term;
 /// Local node indices are packed below this factor (elements have at most
 /// [`crate::term::MAX_NODES`] nodes).
 const MAX_LOCAL: usize = crate::term::MAX_NODES;
+
+/// Elements per batch of the refill schedule ([`SparsePattern::batches`]).
+pub(crate) const REFILL_BATCH: usize = 64;
+
+/// One batch of [`REFILL_BATCH`] consecutive elements of a term (the last
+/// batch may be shorter), for the refill schedule. Node ids are 0-based.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Batch {
+    /// One past the largest node of this term's elements in this batch and
+    /// all earlier ones: the node columns `..ahead` must be zeroed before it.
+    pub(crate) ahead: usize,
+    /// The smallest node of this term's elements in all later batches
+    /// (`nnode` when there are none): once the batch is added, columns
+    /// `..behind` receive nothing more from this term.
+    pub(crate) behind: usize,
+}
 
 /// The CSC pattern of a model's Hessian and the scatter table of its elements.
 #[derive(Clone, Debug)]
@@ -25,6 +48,14 @@ pub struct SparsePattern {
     nbr_ptr: Vec<usize>,
     /// Per element (in model order), `k^2` block positions, column node major.
     positions: Vec<u32>,
+    /// Element count of every term the pattern was built from.
+    term_len: Vec<usize>,
+    /// Term `t`'s block positions are `positions[term_pos[t]..term_pos[t + 1]]`.
+    term_pos: Vec<usize>,
+    /// Term `t`'s batches are `batches[batch_ptr[t]..batch_ptr[t + 1]]`.
+    batch_ptr: Vec<usize>,
+    /// The refill schedule of every term, in term order.
+    batches: Vec<Batch>,
 }
 
 impl SparsePattern {
@@ -125,6 +156,8 @@ impl SparsePattern {
             nbr_ptr.push(nbr.len());
         }
         drop((inc, mark, slot));
+        let (term_len, batch_ptr, batches) = schedule(nnode, terms)?;
+        term_start.push(total);
         let mut col_ptr = Vec::new();
         reserve(&mut col_ptr, WHAT, ndof + 1)?;
         let mut row_idx = Vec::new();
@@ -145,6 +178,10 @@ impl SparsePattern {
             row_idx,
             nbr_ptr,
             positions,
+            term_len,
+            term_pos: term_start,
+            batch_ptr,
+            batches,
         })
     }
 
@@ -157,6 +194,10 @@ impl SparsePattern {
             row_idx: try_copy(WHAT, &self.row_idx)?,
             nbr_ptr: try_copy(WHAT, &self.nbr_ptr)?,
             positions: try_copy(WHAT, &self.positions)?,
+            term_len: try_copy(WHAT, &self.term_len)?,
+            term_pos: try_copy(WHAT, &self.term_pos)?,
+            batch_ptr: try_copy(WHAT, &self.batch_ptr)?,
+            batches: try_copy(WHAT, &self.batches)?,
         })
     }
 
@@ -180,6 +221,19 @@ impl SparsePattern {
     pub(crate) fn positions(&self) -> &[u32] {
         &self.positions
     }
+    /// Term `t`'s part of the block-position table (`k^2` per element).
+    pub(crate) fn term_positions(&self, t: usize) -> &[u32] {
+        &self.positions[self.term_pos[t]..self.term_pos[t + 1]]
+    }
+    /// Element count of every term the pattern was built from, in term order.
+    pub(crate) fn term_lengths(&self) -> &[usize] {
+        &self.term_len
+    }
+    /// The refill schedule of term `t`: batch `j` covers its elements
+    /// `j * REFILL_BATCH..min((j + 1) * REFILL_BATCH, len)`.
+    pub(crate) fn batches(&self, t: usize) -> &[Batch] {
+        &self.batches[self.batch_ptr[t]..self.batch_ptr[t + 1]]
+    }
     /// Index in the value array of node `n`'s first column (`n = nnode` gives `nnz`).
     #[inline]
     pub(crate) fn node_value_start(&self, n: usize) -> usize {
@@ -192,6 +246,194 @@ impl SparsePattern {
     pub(crate) fn node_columns(&self, n: usize) -> (usize, usize) {
         let (lo, hi) = (self.nbr_ptr[n], self.nbr_ptr[n + 1]);
         (9 * lo, 3 * (hi - lo))
+    }
+}
+
+/// The element count of every term, the start of every term's batches, and
+/// the batches of all terms (see [`schedule`]).
+type Schedule = (Vec<usize>, Vec<usize>, Vec<Batch>);
+
+/// The refill schedule of `terms` over `nnode` nodes: the element count of
+/// every term, and per term its batches (see [`Batch`]), concatenated.
+/// O(element-node incidences) time.
+fn schedule(nnode: usize, terms: &[Box<dyn Term>]) -> Result<Schedule> {
+    const WHAT: &str = "the sparse pattern (refill schedule)";
+    let term_len: Vec<usize> = terms.iter().map(|t| t.len()).collect();
+    let mut batch_ptr = Vec::new();
+    reserve(&mut batch_ptr, WHAT, terms.len() + 1)?;
+    batch_ptr.push(0);
+    let total: usize = term_len.iter().map(|n| n.div_ceil(REFILL_BATCH)).sum();
+    let mut batches = Vec::new();
+    reserve(&mut batches, WHAT, total)?;
+    for t in terms {
+        let first = batches.len();
+        let mut ahead = 0usize;
+        for lo in (0..t.len()).step_by(REFILL_BATCH) {
+            let mut least = usize::MAX;
+            for e in lo..(lo + REFILL_BATCH).min(t.len()) {
+                for &n in t.nodes(e) {
+                    ahead = ahead.max(n + 1);
+                    least = least.min(n);
+                }
+            }
+            // `behind` holds this batch's own smallest node until the suffix pass
+            batches.push(Batch {
+                ahead,
+                behind: least,
+            });
+        }
+        let mut later = nnode;
+        for b in batches[first..].iter_mut().rev() {
+            let own = b.behind;
+            b.behind = later;
+            later = later.min(own);
+        }
+        batch_ptr.push(batches.len());
+    }
+    Ok((term_len, batch_ptr, batches))
+}
+
+/// Where a term's local Hessians go during a sparse refill
+/// ([`crate::Model::hessian_sparse`]): the part of the value array that one
+/// thread owns (the columns of a range of nodes) and the term's block
+/// positions. Handed to [`Term::add_hessian`].
+#[derive(Debug)]
+pub struct HessianSink<'a> {
+    pattern: &'a SparsePattern,
+    /// This term's block positions, `k^2` per element (column node major).
+    positions: &'a [u32],
+    /// Nodes whose columns this sink holds (0-based, contiguous).
+    owned: std::ops::Range<usize>,
+    /// Values of the owned columns; `piece[0]` is value `offset`.
+    piece: &'a mut [f64],
+    offset: usize,
+}
+
+impl<'a> HessianSink<'a> {
+    /// A sink over the owned node columns `owned`, whose values are `piece`
+    /// (starting at value index `offset`), for the term whose block
+    /// positions are `positions`.
+    pub(crate) fn new(
+        pattern: &'a SparsePattern,
+        positions: &'a [u32],
+        owned: std::ops::Range<usize>,
+        piece: &'a mut [f64],
+        offset: usize,
+    ) -> Self {
+        Self {
+            pattern,
+            positions,
+            owned,
+            piece,
+            offset,
+        }
+    }
+
+    /// True when an element on `nodes` (0-based) has a column in this sink,
+    /// i.e. when [`HessianSink::add`] would add anything.
+    #[inline]
+    pub fn wants(&self, nodes: &[usize]) -> bool {
+        nodes.iter().any(|n| self.owned.contains(n))
+    }
+
+    /// Adds the local Hessian `h` (`3k x 3k`, column-major, `k =
+    /// nodes.len()`) of element `e` (0-based within its term, on `nodes`) to
+    /// the owned columns, entry by entry in a fixed order.
+    #[inline(always)]
+    pub fn add(&mut self, e: usize, nodes: &[usize], h: &[f64]) {
+        match nodes.len() {
+            2 => self.add_k::<2>(e, nodes, h),
+            3 => self.add_k::<3>(e, nodes, h),
+            4 => self.add_k::<4>(e, nodes, h),
+            k => self.add_any(k, e, nodes, h),
+        }
+    }
+
+    /// [`HessianSink::add`] for a two-node element whose local Hessian is
+    /// `[B, -B; -B, B]` (a bond), given `B` (`b[row][col]`): the same values
+    /// added in the same order (`x + (-v)` is `x - v` in IEEE arithmetic).
+    #[inline(always)]
+    pub fn add_pair(&mut self, e: usize, nodes: &[usize; 2], b: &[[f64; 3]; 3]) {
+        let pos: &[u32; 4] = self.positions[4 * e..4 * e + 4]
+            .try_into()
+            .expect("4 positions");
+        for (c, &nc) in nodes.iter().enumerate() {
+            if !self.owned.contains(&nc) {
+                continue;
+            }
+            let (base, stride) = self.pattern.node_columns(nc);
+            let base = base - self.offset;
+            for r in 0..2 {
+                let at = base + 3 * pos[2 * c + r] as usize;
+                for (db, col) in [0, stride, 2 * stride].into_iter().enumerate() {
+                    let out: &mut [f64; 3] = (&mut self.piece[at + col..at + col + 3])
+                        .try_into()
+                        .expect("3 rows");
+                    if r == c {
+                        out[0] += b[0][db];
+                        out[1] += b[1][db];
+                        out[2] += b[2][db];
+                    } else {
+                        out[0] -= b[0][db];
+                        out[1] -= b[1][db];
+                        out[2] -= b[2][db];
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`HessianSink::add`] for `K` nodes per element (unrolled).
+    #[inline(always)]
+    fn add_k<const K: usize>(&mut self, e: usize, nodes: &[usize], h: &[f64]) {
+        let nodes: &[usize; K] = nodes.try_into().expect("K nodes");
+        let pos: &[u32] = &self.positions[e * K * K..(e + 1) * K * K];
+        let h = &h[..9 * K * K];
+        let m = 3 * K;
+        for (b, &nb) in nodes.iter().enumerate() {
+            if !self.owned.contains(&nb) {
+                continue;
+            }
+            // node nb's three columns start at base, base + stride, base + 2 stride
+            let (base, stride) = self.pattern.node_columns(nb);
+            let base = base - self.offset;
+            let cols = &h[3 * m * b..3 * m * (b + 1)];
+            for (a, &p) in pos[b * K..(b + 1) * K].iter().enumerate() {
+                add_block(self.piece, base + 3 * p as usize, stride, cols, m, 3 * a);
+            }
+        }
+    }
+
+    /// [`HessianSink::add`] for any `k`.
+    fn add_any(&mut self, k: usize, e: usize, nodes: &[usize], h: &[f64]) {
+        let pos: &[u32] = &self.positions[e * k * k..(e + 1) * k * k];
+        let m = 3 * k;
+        for (b, &nb) in nodes.iter().enumerate() {
+            if !self.owned.contains(&nb) {
+                continue;
+            }
+            let (base, stride) = self.pattern.node_columns(nb);
+            let base = base - self.offset;
+            let cols = &h[3 * m * b..3 * m * (b + 1)];
+            for (a, &p) in pos[b * k..(b + 1) * k].iter().enumerate() {
+                add_block(self.piece, base + 3 * p as usize, stride, cols, m, 3 * a);
+            }
+        }
+    }
+}
+
+/// Adds the 3 x 3 block at rows `r..r + 3` of the three `m`-long columns
+/// `cols` into `dst[at..at + 3]`, `dst[at + stride..]`, `dst[at + 2 stride..]`.
+#[inline(always)]
+fn add_block(dst: &mut [f64], at: usize, stride: usize, cols: &[f64], m: usize, r: usize) {
+    for db in 0..3 {
+        let src: &[f64; 3] = cols[m * db + r..m * db + r + 3].try_into().expect("3 rows");
+        let out: &mut [f64; 3] = (&mut dst[at + db * stride..at + db * stride + 3])
+            .try_into()
+            .expect("3 rows");
+        out[0] += src[0];
+        out[1] += src[1];
+        out[2] += src[2];
     }
 }
 
@@ -231,11 +473,15 @@ impl SparseHessian {
             spare,
         })
     }
-    /// Takes the spare value array, zeroed, with `nnz` entries (for refills).
+    /// Takes the spare value array, `nnz` entries of stale values (the refill
+    /// zeroes every column before its first contribution); it is zeroed only
+    /// when it has to be allocated or resized.
     pub(crate) fn take_spare(&mut self) -> Vec<f64> {
         let mut v = std::mem::take(&mut self.spare);
-        v.clear();
-        v.resize(self.pattern.nnz(), 0.0);
+        if v.len() != self.pattern.nnz() {
+            v.clear();
+            v.resize(self.pattern.nnz(), 0.0);
+        }
         v
     }
     /// Makes `values` the current values; the old ones become the spare array.
