@@ -10,7 +10,7 @@
 
 use dsm::landscape::{Database, StateKind};
 use dsm::progress::Silent;
-use dsm::scenes::cylinder::survey::{survey, SurveyOptions};
+use dsm::scenes::cylinder::survey::{escape, survey, EscapeOptions, SurveyOptions};
 use dsm::scenes::cylinder::CylinderScene;
 use dsm::solve::Objective;
 
@@ -24,6 +24,15 @@ fn dense_negative_count(h: faer::sparse::SparseColMat<usize, f64>) -> (usize, f6
         eigs.iter().filter(|&&l| l < -1e-10 * scale).count(),
         eigs[0],
     )
+}
+
+/// The dimpled end of a transition state whose other end is `unbuckled`.
+fn ts_other_dimpled(ts: &dsm::landscape::TransitionState, unbuckled: usize) -> usize {
+    if ts.min_a == unbuckled {
+        ts.min_b
+    } else {
+        ts.min_a
+    }
 }
 
 #[test]
@@ -113,14 +122,61 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
     let mut gf = vec![0.0; f.x.len()];
     p.value_gradient(&f.x, &mut gf).unwrap();
     assert!(gf.iter().all(|v| v.abs() <= opt_f.tol));
-    // the same saddle as the band's (measured: 3.621245 against 3.621271; the
-    // band's is refined only to the band tolerance when Newton-Raphson fails)
+    // it lies above both minima (which saddle it finds from so crude a start
+    // is not fixed: 3.621245 and 3.628762 in two versions, the band's 3.621271)
+    let ef = cyl.energy_r(f.energy);
+    assert!(ef > minima[ts.min_a].energy_r && ef > minima[ts.min_b].energy_r);
+    // started 0.3 t off the band's saddle (along a fixed pseudo-random
+    // direction) it returns to that saddle: to 1e-4 E_r, as the stored one
+    // may be the climbing image accepted at the band tolerance 2e-3 kb/t
+    // (measured 3.62124523 against the stored 3.62127094)
+    let off: Vec<f64> = (0..x.len())
+        .map(|i| ((i as f64 + 1.0) * 0.754_877_666).fract() - 0.5)
+        .collect();
+    let omax = off.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let start: Vec<f64> = x
+        .iter()
+        .zip(&off)
+        .map(|(a, o)| a + 0.3 * cyl.thickness * o / omax)
+        .collect();
+    let back = dsm::path::follow::follow(p, &start, &off, &opt_f).unwrap();
+    assert!(back.converged, "{} iterations", back.iterations);
     assert!(
-        (cyl.energy_r(f.energy) - ts.energy_r).abs() < 1e-3,
-        "band saddle E_r {:.6}, followed saddle E_r {:.6}",
-        ts.energy_r,
-        cyl.energy_r(f.energy)
+        (cyl.energy_r(back.energy) - ts.energy_r).abs() < 1e-4,
+        "returned to E_r {:.8}, the band's saddle is {:.8}",
+        cyl.energy_r(back.energy),
+        ts.energy_r
     );
+    // escape searches out of the dimpled minimum (mode 0, both sides): one
+    // record per search; whatever they store is a first-order saddle above
+    // a minimum it joins (dense oracle); a rerun skips both searches
+    let dimpled = ts_other_dimpled(&ts, unbuckled.id);
+    let esc = EscapeOptions {
+        minima: vec![dimpled],
+        modes: 1,
+        max_iterations: 40,
+    };
+    let before = db.transition_states().len();
+    let recs = escape(&mut cyl, &mut db, &opt, &esc, &Silent).unwrap();
+    assert_eq!(recs.len(), 2, "{recs:?}");
+    let p = cyl.problem();
+    for r in &recs {
+        assert!(r.energy_r.is_finite() && r.minimum == dimpled && r.mode == 0);
+        if let Some(id) = r.ts {
+            let t = &db.transition_states()[id];
+            let x = db.load_coordinates(StateKind::TransitionState, id).unwrap();
+            assert_eq!(dense_negative_count(p.hessian(&x).unwrap()).0, 1);
+            let lo = db.minima()[t.min_a]
+                .energy_r
+                .min(db.minima()[t.min_b].energy_r);
+            assert!(t.energy_r > lo);
+        } else {
+            assert!(!r.outcome.starts_with("ts"), "{r:?}");
+        }
+    }
+    assert!(db.transition_states().len() >= before);
+    let again = escape(&mut cyl, &mut db, &opt, &esc, &Silent).unwrap();
+    assert!(again.is_empty());
     // resume: the same survey again does no new work and adds nothing
     let (nm, nt) = (db.minima().len(), db.transition_states().len());
     drop(db);

@@ -8,8 +8,8 @@ use crate::error::{DsmError, Result};
 use crate::path::pipeline;
 use crate::path::saddle::lowest_modes;
 use crate::progress::Progress;
-use crate::scenes::cylinder::states::{self, eig_options};
 use crate::scenes::cylinder::saddles::refine_saddle_along;
+use crate::scenes::cylinder::states::{self, eig_options};
 use crate::scenes::cylinder::survey::{drop_coincident, interior_minimum, transition_options};
 use crate::scenes::cylinder::Cylinder;
 
