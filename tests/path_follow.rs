@@ -19,28 +19,8 @@ use dsm::path::follow::{follow, FollowOptions};
 use dsm::solve::{lbfgs, FnObjective, Objective, StopCriteria};
 use dsm::Status;
 
-const A: [f64; 4] = [-200.0, -100.0, -170.0, 15.0];
-const AA: [f64; 4] = [-1.0, -1.0, -6.5, 0.7];
-const BB: [f64; 4] = [0.0, 0.0, 11.0, 0.6];
-const CC: [f64; 4] = [-10.0, -10.0, -6.5, 0.7];
-const X0: [f64; 4] = [1.0, 0.0, -0.5, -1.0];
-const Y0: [f64; 4] = [0.0, 0.5, 1.5, 1.0];
-
-fn muller_brown() -> FnObjective {
-    FnObjective::new(2, |p, g| {
-        let (mut e, mut gx, mut gy) = (0.0, 0.0, 0.0);
-        for k in 0..4 {
-            let (dx, dy) = (p[0] - X0[k], p[1] - Y0[k]);
-            let t = A[k] * (AA[k] * dx * dx + BB[k] * dx * dy + CC[k] * dy * dy).exp();
-            e += t;
-            gx += t * (2.0 * AA[k] * dx + BB[k] * dy);
-            gy += t * (BB[k] * dx + 2.0 * CC[k] * dy);
-        }
-        g[0] = gx;
-        g[1] = gy;
-        e
-    })
-}
+mod path_common;
+use path_common::{index_two_landscape, muller_brown};
 
 fn minimum(f: &FnObjective, guess: &[f64]) -> Vec<f64> {
     let r = lbfgs::minimize(
@@ -135,22 +115,6 @@ fn from_points_of_straight_bands_along_their_tangents_to_the_saddle_between() {
             assert!(r.mode.as_ref().is_some_and(|m| m.value < 0.0));
         }
     }
-}
-
-fn index_two_landscape() -> FnObjective {
-    FnObjective::new(2, |p, g| {
-        let (x, y) = (p[0], p[1]);
-        g[0] = 4.0 * x * (x * x - 1.0) + 4.0 * x * y * y;
-        g[1] = 4.0 * y * y * y - 4.0 * y * (1.0 - x * x) + y;
-        (x * x - 1.0).powi(2) + y.powi(4) - 2.0 * y * y * (1.0 - x * x) + 0.5 * y * y
-    })
-    .with_hessian(|p, h| {
-        let (x, y) = (p[0], p[1]);
-        h[0] = 12.0 * x * x - 4.0 + 4.0 * y * y;
-        h[1] = 8.0 * x * y;
-        h[2] = 8.0 * x * y;
-        h[3] = 12.0 * y * y - 4.0 + 4.0 * x * x + 1.0;
-    })
 }
 
 #[test]

@@ -14,28 +14,8 @@ use dsm::solve::fire::FireOptions;
 use dsm::solve::{lbfgs, FnObjective, Objective, StopCriteria};
 use dsm::Status;
 
-const A: [f64; 4] = [-200.0, -100.0, -170.0, 15.0];
-const AA: [f64; 4] = [-1.0, -1.0, -6.5, 0.7];
-const BB: [f64; 4] = [0.0, 0.0, 11.0, 0.6];
-const CC: [f64; 4] = [-10.0, -10.0, -6.5, 0.7];
-const X0: [f64; 4] = [1.0, 0.0, -0.5, -1.0];
-const Y0: [f64; 4] = [0.0, 0.5, 1.5, 1.0];
-
-fn muller_brown() -> FnObjective {
-    FnObjective::new(2, |p, g| {
-        let (mut e, mut gx, mut gy) = (0.0, 0.0, 0.0);
-        for k in 0..4 {
-            let (dx, dy) = (p[0] - X0[k], p[1] - Y0[k]);
-            let t = A[k] * (AA[k] * dx * dx + BB[k] * dx * dy + CC[k] * dy * dy).exp();
-            e += t;
-            gx += t * (2.0 * AA[k] * dx + BB[k] * dy);
-            gy += t * (BB[k] * dx + 2.0 * CC[k] * dy);
-        }
-        g[0] = gx;
-        g[1] = gy;
-        e
-    })
-}
+mod path_common;
+use path_common::muller_brown;
 
 fn minimum(f: &FnObjective, guess: [f64; 2]) -> Vec<f64> {
     let r = lbfgs::minimize(

@@ -18,21 +18,8 @@ use dsm::path::{linear_path, neb, saddle, string, PathOptimizer, RollbackOptions
 use dsm::solve::FnObjective;
 use dsm::Status;
 
-fn landscape() -> FnObjective {
-    FnObjective::new(2, |p, g| {
-        let (x, y) = (p[0], p[1]);
-        g[0] = 4.0 * x * (x * x - 1.0) + 4.0 * x * y * y;
-        g[1] = 4.0 * y * y * y - 4.0 * y * (1.0 - x * x) + y;
-        (x * x - 1.0).powi(2) + y.powi(4) - 2.0 * y * y * (1.0 - x * x) + 0.5 * y * y
-    })
-    .with_hessian(|p, h| {
-        let (x, y) = (p[0], p[1]);
-        h[0] = 12.0 * x * x - 4.0 + 4.0 * y * y;
-        h[1] = 8.0 * x * y;
-        h[2] = 8.0 * x * y;
-        h[3] = 12.0 * y * y - 4.0 + 4.0 * x * x + 1.0;
-    })
-}
+mod path_common;
+use path_common::index_two_landscape as landscape;
 
 /// The straight band between the minima, bent off y = 0 by 0.3 at mid-path.
 fn bent_band() -> Vec<Vec<f64>> {

@@ -32,7 +32,11 @@
 //! whole space, capped at `max_step` and backtracked on `|g|²` as in
 //! [`super::refine`]: there the EF step with exact modes is Newton's, and a
 //! trust radius would cut it short along soft modes; so the last iterations
-//! converge quadratically. The result is checked by [`saddle::check`].
+//! converge quadratically. When the Newton step has to be cut below a
+//! quarter, damped steps `(H + σI)⁻¹ g` with `σ` = 1/8, 1/4, 1/2 of the
+//! followed mode's `|λ|` are tried too (Levenberg–Marquardt on `∇E = 0`:
+//! `σ` tames the soft stable modes and keeps the unstable one unstable) and
+//! the one that lowers `|g|²` most is taken. The result is checked by [`saddle::check`].
 
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -192,37 +196,66 @@ fn solve_rest(
     y.iter().all(|v| v.is_finite()).then_some(y)
 }
 
-/// The Newton step `−y` (`y = H⁻¹ g`) from `x`, capped at `max_step` per
-/// component and halved until `|g|²` falls (its slope along the Newton step
-/// is `−2|g|²`); updates `x`, `e`, `g`. False when no length is accepted.
-fn newton_step(
+/// An accepted trial point of [`newton_trial`].
+struct Trial {
+    x: Vec<f64>,
+    e: f64,
+    g: Vec<f64>,
+    /// `|g|²` there.
+    g2: f64,
+    /// True when taken at least a quarter of the (capped) step.
+    full: bool,
+}
+
+/// The (damped) Newton step `−y` (`y = (H + σI)⁻¹ g`, `σ` below the
+/// followed mode's `|λ|`, so `H (H + σI)⁻¹` is positive definite and the
+/// slope of `|g|²` along the step is negative) from `x`, capped at
+/// `max_step` per component and halved until `|g|²` falls; `None` when no
+/// length is accepted.
+fn newton_trial(
     obj: &dyn Objective,
-    x: &mut Vec<f64>,
-    e: &mut f64,
-    g: &mut [f64],
+    x: &[f64],
+    g: &[f64],
     y: &[f64],
     max_step: f64,
-) -> bool {
+) -> Option<Trial> {
     let ymax = gmax(y);
     if !(ymax > 0.0 && ymax.is_finite()) {
-        return false;
+        return None;
     }
-    let mut alpha = (max_step / ymax).min(1.0);
+    let first = (max_step / ymax).min(1.0);
+    let mut alpha = first;
     let g2: f64 = dot(g, g);
     let mut gt = vec![0.0; g.len()];
     for _ in 0..20 {
         let xt: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - alpha * b).collect();
         if let Ok(et) = obj.value_gradient(&xt, &mut gt) {
-            if dot(&gt, &gt) <= (1.0 - 1e-4 * alpha) * g2 {
-                *x = xt;
-                *e = et;
-                g.copy_from_slice(&gt);
-                return true;
+            let gt2 = dot(&gt, &gt);
+            if gt2 <= (1.0 - 1e-4 * alpha) * g2 {
+                return Some(Trial {
+                    x: xt,
+                    e: et,
+                    g: gt,
+                    g2: gt2,
+                    full: alpha >= 0.25 * first,
+                });
             }
         }
         alpha *= 0.5;
     }
-    false
+    None
+}
+
+/// `(H + σI)⁻¹ rhs` by sparse LU (any sign of σ; `symbolic` reused while
+/// the pattern stays); `None` when singular or not finite.
+fn solve_lu(
+    h: &SparseColMat<usize, f64>,
+    rhs: &[f64],
+    sigma: f64,
+    symbolic: &mut Option<(Vec<usize>, Vec<usize>, SymbolicLu<usize>)>,
+) -> Option<Vec<f64>> {
+    let m = cholesky::shifted(h, sigma)?;
+    solve_rest(&m, rhs, 0.0, symbolic)
 }
 
 /// Takes the step `p` from `x` scaled to the trust radius (`infinite`: `p`
@@ -367,13 +400,32 @@ pub fn follow(
         // capped at `max_step` and backtracked on |g|² as in
         // [`super::refine`] (a trust radius would cut it along the soft modes)
         if negative == 1 && followed_negative {
-            if let Some(y) = solve_rest(&h, &g, 0.0, &mut symbolic) {
-                let along = -dot(&y, &modes[f].vector);
-                let orient = if along < 0.0 { -1.0 } else { 1.0 };
-                track = modes[f].vector.iter().map(|v| orient * v).collect();
-                if newton_step(obj, &mut x, &mut e, &mut g, &y, opt.max_step) {
+            let lv = modes[f].value;
+            let mut best: Option<Trial> = None;
+            for sigma in [0.0, -lv / 8.0, -lv / 4.0, -lv / 2.0] {
+                let Some(y) = solve_lu(&h, &g, sigma, &mut symbolic) else {
                     continue;
+                };
+                if sigma == 0.0 {
+                    let along = -dot(&y, &modes[f].vector);
+                    let orient = if along < 0.0 { -1.0 } else { 1.0 };
+                    track = modes[f].vector.iter().map(|v| orient * v).collect();
                 }
+                if let Some(t) = newton_trial(obj, &x, &g, &y, opt.max_step) {
+                    let full = t.full;
+                    if best.as_ref().is_none_or(|b| t.g2 < b.g2) {
+                        best = Some(t);
+                    }
+                    if full {
+                        break;
+                    }
+                }
+            }
+            if let Some(t) = best {
+                x = t.x;
+                e = t.e;
+                g.copy_from_slice(&t.g);
+                continue;
             }
         }
         // the rest of the space: Newton when a computed mode is stable

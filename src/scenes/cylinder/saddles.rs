@@ -59,6 +59,16 @@ fn as_refined(f: Followed) -> Refined {
     }
 }
 
+/// The band's direction at interior image `k` (0-based): image `k + 1`
+/// minus image `k − 1`.
+pub(crate) fn band_tangent(images: &[Vec<f64>], k: usize) -> Vec<f64> {
+    images[k + 1]
+        .iter()
+        .zip(&images[k - 1])
+        .map(|(p, q)| p - q)
+        .collect()
+}
+
 /// Refines a band's top image `guess` (free DOFs) to a first-order saddle of
 /// `cyl` (see the module docs); `tangent` is the band's direction at the top
 /// (e.g. the next image minus the previous one). `Ok(Err(why))` when no

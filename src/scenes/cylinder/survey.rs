@@ -46,7 +46,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::label::{shape_distance, Symmetry};
-use super::saddles::{escape_search, refine_saddle_along};
+use super::saddles::{band_tangent, escape_search, refine_saddle_along};
 use super::states::{self, eig_options, State};
 use super::Cylinder;
 use crate::error::{DsmError, Result};
@@ -464,11 +464,7 @@ impl Survey<'_> {
             "no-interior-maximum".to_string()
         } else {
             let k = path.ts_index;
-            let tangent: Vec<f64> = path.images[k + 1]
-                .iter()
-                .zip(&path.images[k - 1])
-                .map(|(p, q)| p - q)
-                .collect();
+            let tangent = band_tangent(&path.images, k);
             self.store_saddle(&path.images[k], &tangent, a, b, &mut record)?
         };
         record.outcome = outcome.clone();

@@ -8,7 +8,7 @@ use crate::error::{DsmError, Result};
 use crate::path::pipeline;
 use crate::path::saddle::lowest_modes;
 use crate::progress::Progress;
-use crate::scenes::cylinder::saddles::refine_saddle_along;
+use crate::scenes::cylinder::saddles::{band_tangent, refine_saddle_along};
 use crate::scenes::cylinder::states::{self, eig_options};
 use crate::scenes::cylinder::survey::{drop_coincident, interior_minimum, transition_options};
 use crate::scenes::cylinder::Cylinder;
@@ -161,11 +161,7 @@ fn barrier_at(
         out.outcome = "no-interior-maximum".into();
     } else {
         let k = path.ts_index;
-        let tangent: Vec<f64> = path.images[k + 1]
-            .iter()
-            .zip(&path.images[k - 1])
-            .map(|(p, q)| p - q)
-            .collect();
+        let tangent = band_tangent(&path.images, k);
         match refine_saddle_along(cyl, &path.images[k], Some(&tangent))? {
             Err(why) => out.outcome = why,
             Ok(r) => {
