@@ -42,7 +42,7 @@ pub(super) struct EscapeArgs {
     #[arg(long, default_value_t = 3)]
     modes: usize,
     /// Iteration limit of each search.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 250)]
     max_iterations: usize,
     /// Start no new search after this many seconds (resume with the same --out).
     #[arg(long, value_name = "SECONDS")]

@@ -879,7 +879,7 @@ impl Default for EscapeOptions {
         Self {
             minima: Vec::new(),
             modes: 3,
-            max_iterations: 100,
+            max_iterations: 250,
         }
     }
 }
