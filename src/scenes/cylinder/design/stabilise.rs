@@ -15,6 +15,7 @@ use super::{bad, minimum};
 use crate::error::{DsmError, Result};
 use crate::progress::Progress;
 use crate::scenes::cylinder::states::{self, State};
+use crate::scenes::cylinder::survey::drop_coincident;
 use crate::scenes::cylinder::{classical_wavelength, Cylinder, CylinderScene};
 
 /// A ring seed: the unbuckled state `unbuckled` (free DOFs) plus `n` inward
@@ -184,6 +185,20 @@ pub fn stabilising_design(
         if opt.neighbour_escape {
             pairs.push((2, 1));
         }
+        // a ring seed that relaxed onto another ring's state (on a fine mesh
+        // the 7-dimple ring can fall into 1x8) gives no path
+        let tol = 1e-3 * cyl.thickness;
+        pairs.retain(|&(a, b)| {
+            let same = drop_coincident(&[mins[a].x.clone(), mins[b].x.clone()], tol).len() < 2;
+            if same {
+                progress.note(&format!(
+                    "beta {beta}: rings of {} and {} relaxed to the same state ({}): no path",
+                    rings[a].seeded, rings[b].seeded, mins[a].label.text
+                ));
+            }
+            !same
+        });
+        let mut out_of_n: Vec<usize> = Vec::new();
         let mut last_path: Vec<Vec<f64>> = Vec::new();
         for (a, b) in pairs {
             progress.note(&format!(
@@ -204,6 +219,9 @@ pub fn stabilising_design(
             if (a, b) == (1, 2) {
                 last_path = bar.path.clone();
             }
+            if a == 1 {
+                out_of_n.push(rows.len());
+            }
             let key = format!("{a}-{b}");
             let b0 = *base.entry(key).or_insert(bar.barrier_r);
             rows.push(DesignRow {
@@ -220,12 +238,14 @@ pub fn stabilising_design(
                 thickness: field.clone(),
             });
         }
-        // the escape out of 1xn: the lower of its two paths, against the first β's
-        let n0 = rows.len() - if opt.neighbour_escape { 3 } else { 2 };
-        let low = if rows[n0].barrier.barrier_r <= rows[n0 + 1].barrier.barrier_r {
-            n0
-        } else {
-            n0 + 1
+        // the escape out of 1xn: the lower of its paths, against the first β's
+        let Some(low) = out_of_n.iter().copied().min_by(|&i, &j| {
+            rows[i]
+                .barrier
+                .barrier_r
+                .total_cmp(&rows[j].barrier.barrier_r)
+        }) else {
+            continue;
         };
         rows[low].lowest = true;
         let mut esc = rows[low].clone();
