@@ -120,7 +120,7 @@ fn biasing_amplitude_is_tmax_over_tmin_minus_one() {
             "beta {beta}: {}",
             hi / lo - 1.0
         );
-        assert!((design::biasing_amplitude(&t) - beta).abs() < 1e-12);
+        assert!((design::biasing_amplitude(&t).unwrap() - beta).abs() < 1e-12);
         // thinnest where the density is largest, thickest where it is smallest
         let kmax = (0..w.len()).max_by(|&a, &b| w[a].total_cmp(&w[b])).unwrap();
         let kmin = (0..w.len()).min_by(|&a, &b| w[a].total_cmp(&w[b])).unwrap();
@@ -128,6 +128,17 @@ fn biasing_amplitude_is_tmax_over_tmin_minus_one() {
         assert_eq!(t[kmin], hi);
     }
     assert!(stabilising_field(&cyl, &w, -0.1).is_err());
+    // an empty field, or one with a thickness that is not finite and positive
+    for bad in [
+        vec![],
+        vec![1.0, 0.0],
+        vec![1.0, -2.0],
+        vec![1.0, f64::NAN],
+        vec![f64::INFINITY],
+    ] {
+        let e = design::biasing_amplitude(&bad).unwrap_err();
+        assert_eq!(e.status, dsm::Status::InvalidArgument, "{bad:?}: {e}");
+    }
     assert!(stabilising_field(&cyl, &w[1..], 0.1).is_err());
 }
 

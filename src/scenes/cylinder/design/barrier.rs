@@ -200,7 +200,7 @@ fn barrier_at(
 /// One design's row of the barrier table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignRow {
-    /// `"original"`, `"designed"`, `"uniform"`, `"stabilised"`.
+    /// `"original"`, `"designed"`, `"uniform"`, `"stabilised"` (one row per path), `"stabilised-escape"` (the lowest path out of the target state, repeated).
     pub design: String,
     /// Mass over the uniform shell's.
     pub mass_ratio: f64,

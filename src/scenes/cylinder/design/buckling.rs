@@ -196,7 +196,7 @@ pub fn buckling_design(
             rows.push(DesignRow {
                 design: name.into(),
                 mass_ratio,
-                beta: biasing_amplitude(&field),
+                beta: biasing_amplitude(&field)?,
                 from: u.label.text.clone(),
                 to: p.dimple.label.text.clone(),
                 from_energy_r: u.energy_r,

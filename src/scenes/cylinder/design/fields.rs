@@ -87,12 +87,20 @@ pub fn stabilising_field(cyl: &Cylinder, w: &[f64], beta: f64) -> Result<Vec<f64
     Ok(shape.into_iter().map(|s| c * s).collect())
 }
 
-/// `t_max / t_min − 1` of a field.
-pub fn biasing_amplitude(thickness: &[f64]) -> f64 {
+/// `t_max / t_min − 1` of a thickness field (length units, one value per
+/// triangle); an error for an empty field or one with a value that is not
+/// finite and positive.
+pub fn biasing_amplitude(thickness: &[f64]) -> Result<f64> {
+    if thickness.is_empty() {
+        return Err(bad("thickness", "a non-empty field", "an empty one"));
+    }
+    if let Some(v) = thickness.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        return Err(bad("thickness", "finite and > 0 everywhere", v));
+    }
     let (lo, hi) = thickness
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
         });
-    hi / lo - 1.0
+    Ok(hi / lo - 1.0)
 }

@@ -227,7 +227,7 @@ pub fn stabilising_design(
             rows.push(DesignRow {
                 design: "stabilised".into(),
                 mass_ratio: mass(&cyl, &field)? / m0,
-                beta: biasing_amplitude(&field),
+                beta: biasing_amplitude(&field)?,
                 from: mins[a].label.text.clone(),
                 to: mins[b].label.text.clone(),
                 from_energy_r: mins[a].energy_r,
