@@ -16,25 +16,11 @@
 //!   E = a_k exactly.
 
 use dsm::path::follow::{follow, FollowOptions};
-use dsm::solve::{lbfgs, FnObjective, Objective, StopCriteria};
+use dsm::solve::{FnObjective, Objective};
 use dsm::Status;
 
 mod path_common;
-use path_common::{index_two_landscape, muller_brown};
-
-fn minimum(f: &FnObjective, guess: &[f64]) -> Vec<f64> {
-    let r = lbfgs::minimize(
-        f,
-        guess,
-        &lbfgs::LbfgsOptions {
-            stop: StopCriteria::grad_max(1e-10),
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    assert!(r.converged());
-    r.x
-}
+use path_common::{index_two_landscape, minimum, muller_brown};
 
 fn options(max_step: f64) -> FollowOptions {
     FollowOptions {

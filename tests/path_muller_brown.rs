@@ -11,25 +11,11 @@
 
 use dsm::path::{linear_path, neb, saddle, string, PathOptimizer, PathResult, RollbackOptions};
 use dsm::solve::fire::FireOptions;
-use dsm::solve::{lbfgs, FnObjective, Objective, StopCriteria};
+use dsm::solve::{FnObjective, Objective};
 use dsm::Status;
 
 mod path_common;
-use path_common::muller_brown;
-
-fn minimum(f: &FnObjective, guess: [f64; 2]) -> Vec<f64> {
-    let r = lbfgs::minimize(
-        f,
-        &guess,
-        &lbfgs::LbfgsOptions {
-            stop: StopCriteria::grad_max(1e-10),
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    assert!(r.converged());
-    r.x
-}
+use path_common::{minimum, muller_brown};
 
 fn fire() -> FireOptions {
     FireOptions {
@@ -74,10 +60,10 @@ fn check_ts(f: &FnObjective, r: &PathResult, what: &str) {
 #[test]
 fn literature_values_are_consistent() {
     let f = muller_brown();
-    let a = minimum(&f, [-0.5, 1.4]);
+    let a = minimum(&f, &[-0.5, 1.4]);
     assert!((a[0] + 0.558).abs() < 1e-3 && (a[1] - 1.442).abs() < 1e-3);
     assert!((f.value(&a).unwrap() + 146.70).abs() < 1e-2);
-    let b = minimum(&f, [0.6, 0.0]);
+    let b = minimum(&f, &[0.6, 0.0]);
     assert!((b[0] - 0.623).abs() < 1e-3 && (b[1] - 0.028).abs() < 1e-3);
     assert!((f.value(&b).unwrap() + 108.17).abs() < 1e-2);
     // the literature saddle is a stationary point to the printed precision: its
@@ -93,7 +79,7 @@ fn literature_values_are_consistent() {
 #[test]
 fn neb_finds_the_muller_brown_saddle() {
     let f = muller_brown();
-    let (a, b) = (minimum(&f, [-0.5, 1.4]), minimum(&f, [0.6, 0.0]));
+    let (a, b) = (minimum(&f, &[-0.5, 1.4]), minimum(&f, &[0.6, 0.0]));
     let band = linear_path(&a, &b, 24).unwrap();
     let opt = neb::NebOptions {
         spring: 100.0,
@@ -110,7 +96,7 @@ fn neb_finds_the_muller_brown_saddle() {
 #[test]
 fn string_finds_the_muller_brown_saddle() {
     let f = muller_brown();
-    let (a, b) = (minimum(&f, [-0.5, 1.4]), minimum(&f, [0.6, 0.0]));
+    let (a, b) = (minimum(&f, &[-0.5, 1.4]), minimum(&f, &[0.6, 0.0]));
     let band = linear_path(&a, &b, 24).unwrap();
     let opt = string::StringOptions {
         tol: 1e-4,
@@ -194,7 +180,7 @@ fn bad_paths_are_clear_errors() {
 #[test]
 fn force_lbfgs_optimizer_finds_the_same_saddle() {
     let f = muller_brown();
-    let (a, b) = (minimum(&f, [-0.5, 1.4]), minimum(&f, [0.6, 0.0]));
+    let (a, b) = (minimum(&f, &[-0.5, 1.4]), minimum(&f, &[0.6, 0.0]));
     let band = linear_path(&a, &b, 24).unwrap();
     let optimizer = PathOptimizer::Lbfgs {
         memory: 10,
@@ -227,7 +213,7 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     // Hessian-preconditioned image steps (the Hessian here is by differences
     // of the analytic gradient, `Objective::hessian`'s default)
     let f = muller_brown();
-    let (a, b) = (minimum(&f, [-0.5, 1.4]), minimum(&f, [0.6, 0.0]));
+    let (a, b) = (minimum(&f, &[-0.5, 1.4]), minimum(&f, &[0.6, 0.0]));
     let band = linear_path(&a, &b, 24).unwrap();
     let optimizer = PathOptimizer::Newton { max_step: 0.05 };
     // Newton NEB falls into a 2-cycle here (the upwind tangent of some images

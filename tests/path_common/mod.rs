@@ -2,7 +2,7 @@
 //! reference values it checks against).
 #![allow(dead_code)]
 
-use dsm::solve::FnObjective;
+use dsm::solve::{lbfgs, FnObjective, StopCriteria};
 
 const A: [f64; 4] = [-200.0, -100.0, -170.0, 15.0];
 const AA: [f64; 4] = [-1.0, -1.0, -6.5, 0.7];
@@ -45,4 +45,19 @@ pub fn index_two_landscape() -> FnObjective {
         h[2] = 8.0 * x * y;
         h[3] = 12.0 * y * y - 4.0 + 4.0 * x * x + 1.0;
     })
+}
+
+/// The minimum of `f` by L-BFGS from `guess`, to max|g| <= 1e-10 (asserted converged).
+pub fn minimum(f: &FnObjective, guess: &[f64]) -> Vec<f64> {
+    let r = lbfgs::minimize(
+        f,
+        guess,
+        &lbfgs::LbfgsOptions {
+            stop: StopCriteria::grad_max(1e-10),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(r.converged());
+    r.x
 }
