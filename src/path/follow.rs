@@ -45,7 +45,7 @@ use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::SparseColMat;
 
-use super::saddle::{self, lowest_ritz_pairs, Mode, SaddleCheck, SaddleOptions};
+use super::saddle::{self, Mode, SaddleCheck, SaddleOptions};
 use crate::cholesky;
 use crate::error::{DsmError, Result};
 use crate::solve::{dot, Objective};
@@ -374,11 +374,11 @@ pub fn follow(
     let mut it = 0;
     let rel = opt.saddle.rel_tol;
     while it < opt.max_iterations {
-        let mut modes = lowest_ritz_pairs(obj, &x, opt.modes, &opt.saddle)?;
+        let h = obj.hessian(&x)?;
+        let mut modes = saddle::ritz_pairs_of(&h, opt.modes, &opt.saddle)?;
         if modes.is_empty() {
             break;
         }
-        let h = obj.hessian(&x)?;
         // curvature along each (possibly unconverged) Ritz vector: its
         // Rayleigh quotient
         for m in &mut modes {

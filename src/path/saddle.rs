@@ -10,6 +10,7 @@
 //! modes left by incomplete constraints (rigid rotations) are not counted.
 
 use faer::linalg::solvers::Solve;
+use faer::sparse::SparseColMat;
 use faer::Side;
 
 use crate::cholesky::{self, max_diag, Factor, Shifts};
@@ -86,7 +87,7 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
     // shift-invert Lanczos: factor H + σ I (σ raised until positive definite, which
     // proves λ_min > −σ), then Lanczos on (H + σ I)⁻¹, whose largest eigenvalues
     // μ = 1 / (λ + σ) belong to the lowest λ and converge in a few steps.
-    let (ritz, _, sigma, dmax) = shift_invert_lanczos(obj, x, opt.lanczos_steps, false)?;
+    let (ritz, _, sigma, dmax) = shift_invert_lanczos(&obj.hessian(x)?, opt.lanczos_steps, false)?;
     let mut eigs: Vec<f64> = ritz
         .iter()
         .filter(|&&mu| mu > 0.0)
@@ -105,7 +106,7 @@ pub fn check(obj: &dyn Objective, x: &[f64], opt: &SaddleOptions) -> Result<Sadd
 /// Cholesky factor of `H + σI` with σ raised (from 1e-6 of the largest
 /// diagonal entry, ×10, up to 1e12 of it) until it succeeds; returns
 /// `(factor, σ, max diagonal)`.
-fn shift_invert(h: &faer::sparse::SparseColMat<usize, f64>) -> Result<(Factor, f64, f64)> {
+fn shift_invert(h: &SparseColMat<usize, f64>) -> Result<(Factor, f64, f64)> {
     let shifts = Shifts {
         zero_first: false,
         first: 1e-6,
@@ -124,14 +125,12 @@ type ShiftInvertRitz = (Vec<f64>, Vec<Vec<f64>>, f64, f64);
 /// ([`shift_invert`]); returns its Ritz values `μ` (ascending; `λ = 1/μ − σ`),
 /// the Ritz vectors when `vectors`, σ and `max|H_ii|`.
 fn shift_invert_lanczos(
-    obj: &dyn Objective,
-    x: &[f64],
+    h: &SparseColMat<usize, f64>,
     steps: usize,
     vectors: bool,
 ) -> Result<ShiftInvertRitz> {
-    let n = obj.dim();
-    let h = obj.hessian(x)?;
-    let (llt, sigma, dmax) = shift_invert(&h)?;
+    let n = h.nrows();
+    let (llt, sigma, dmax) = shift_invert(h)?;
     let apply = |v: &[f64], out: &mut [f64]| {
         let mut m = faer::Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
         llt.solve_in_place(m.as_mut());
@@ -230,7 +229,8 @@ pub fn lowest_modes(
     count: usize,
     opt: &SaddleOptions,
 ) -> Result<Vec<Mode>> {
-    lowest_pairs(obj, x, count, opt, true)
+    crate::solve::check_start(obj, x)?;
+    lowest_pairs(Some((obj, x)), &obj.hessian(x)?, count, opt)
 }
 
 /// The `count` lowest Ritz pairs of `obj` at `x` as [`lowest_modes`] finds
@@ -244,21 +244,31 @@ pub fn lowest_ritz_pairs(
     count: usize,
     opt: &SaddleOptions,
 ) -> Result<Vec<Mode>> {
-    lowest_pairs(obj, x, count, opt, false)
+    crate::solve::check_start(obj, x)?;
+    ritz_pairs_of(&obj.hessian(x)?, count, opt)
 }
 
-fn lowest_pairs(
-    obj: &dyn Objective,
-    x: &[f64],
+/// [`lowest_ritz_pairs`] of the Hessian `h` (`n × n`, already assembled).
+pub(crate) fn ritz_pairs_of(
+    h: &SparseColMat<usize, f64>,
     count: usize,
     opt: &SaddleOptions,
-    converged_only: bool,
 ) -> Result<Vec<Mode>> {
-    crate::solve::check_start(obj, x)?;
-    let n = obj.dim();
+    lowest_pairs(None, h, count, opt)
+}
+
+/// The `count` lowest pairs of `h`; with `filter = Some((obj, x))` only the
+/// Ritz pairs that pass the residual test of [`lowest_modes`].
+fn lowest_pairs(
+    filter: Option<(&dyn Objective, &[f64])>,
+    h: &SparseColMat<usize, f64>,
+    count: usize,
+    opt: &SaddleOptions,
+) -> Result<Vec<Mode>> {
+    let n = h.nrows();
     let count = count.min(n);
     if n <= opt.dense_limit {
-        let h = obj.hessian(x)?.to_dense();
+        let h = h.to_dense();
         let evd = h.self_adjoint_eigen(Side::Lower).map_err(eig_error)?;
         let (vals, u) = (evd.S().column_vector(), evd.U());
         return Ok((0..count)
@@ -268,7 +278,7 @@ fn lowest_pairs(
             })
             .collect());
     }
-    let (mu, vecs, sigma, dmax) = shift_invert_lanczos(obj, x, opt.lanczos_steps, true)?;
+    let (mu, vecs, sigma, dmax) = shift_invert_lanczos(h, opt.lanczos_steps, true)?;
     let mut modes: Vec<Mode> = mu
         .iter()
         .zip(vecs)
@@ -291,10 +301,10 @@ fn lowest_pairs(
         if kept.len() == count {
             break;
         }
-        if !converged_only {
+        let Some((obj, x)) = filter else {
             kept.push(md);
             continue;
-        }
+        };
         obj.hvp(x, &md.vector, &mut hv)?;
         let r: f64 = hv
             .iter()
