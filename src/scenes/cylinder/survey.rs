@@ -535,6 +535,10 @@ impl Survey<'_> {
             ends.push(self.add_minimum(&st, "descent")?.0);
         }
         let (ma, mb) = (ends[0], ends[1]);
+        self.progress.note(&format!(
+            "descents from the saddle at E_r = {:.5}: minima {ma} and {mb}",
+            self.cyl.energy_r(r.energy)
+        ));
         if ma == mb {
             return Ok(format!("descends-to-one-minimum-{ma}"));
         }
