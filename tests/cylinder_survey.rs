@@ -268,6 +268,28 @@ fn phase_point_reports_lowest_minimum_without_paths_and_resumes() {
     let csv = std::fs::read_to_string(dir.join("phase.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines, [PHASE_HEADER, foreign, again[0].csv_row().as_str()]);
+    // a deeper pattern seed is a new seed of the resumed point (its own name
+    // in seeds_done.txt); a depth that is not finite and > 0 is refused
+    let deeper = SurveyOptions {
+        pattern_depth: 6.0,
+        ..opt.clone()
+    };
+    phase_diagram(&base, &[0.4], &[0.9984], &deeper, &dir, &Silent).unwrap();
+    let seeds =
+        std::fs::read_to_string(point_dir(&dir, 0.4, 0.9984).join("seeds_done.txt")).unwrap();
+    let names: Vec<&str> = seeds
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    assert_eq!(names, ["pattern1x8", "pattern1x8-depth6"], "{seeds}");
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let o = SurveyOptions {
+            pattern_depth: bad,
+            ..opt.clone()
+        };
+        let e = phase_diagram(&base, &[0.4], &[0.9984], &o, &dir, &Silent).unwrap_err();
+        assert!(e.message.contains("depth"), "{}", e.message);
+    }
     // a file that is not a phase table is not overwritten
     std::fs::write(dir.join("phase.csv"), "something,else\n").unwrap();
     let e = phase_diagram(&base, &[0.4], &[0.9984], &opt, &dir, &Silent).unwrap_err();

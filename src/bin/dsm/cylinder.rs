@@ -148,6 +148,9 @@ enum CylinderCommand {
         /// Regular dimple-pattern seeds, ROWSxPER_ROW (comma-separated, e.g. 1x8,2x9).
         #[arg(long, value_delimiter = ',', value_parser = parse_pattern)]
         patterns: Vec<(usize, usize)>,
+        /// Depth of the pattern seeds' dimples (thicknesses).
+        #[arg(long, default_value_t = 3.0)]
+        pattern_depth: f64,
         /// Band intervals (images − 1).
         #[arg(long, default_value_t = 12)]
         images: usize,
@@ -191,6 +194,9 @@ enum CylinderCommand {
         #[arg(long, value_delimiter = ',', value_parser = parse_pattern,
               default_value = "1x6,1x7,1x8,1x9,1x10,2x6,2x7,2x8,2x9")]
         patterns: Vec<(usize, usize)>,
+        /// Depth of the pattern seeds' dimples (thicknesses).
+        #[arg(long, default_value_t = 3.0)]
+        pattern_depth: f64,
         /// Low buckling modes used as seeds (each with both signs).
         #[arg(long, default_value_t = 0)]
         modes: usize,
@@ -245,6 +251,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             modes,
             random,
             patterns,
+            pattern_depth,
             images,
             path_iterations,
             no_neb,
@@ -260,6 +267,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 modes,
                 random,
                 patterns,
+                pattern_depth,
                 images,
                 path_iterations,
                 neb_check: !no_neb,
@@ -277,6 +285,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             probe_z,
             chain,
             patterns,
+            pattern_depth,
             modes,
             random,
             time_limit,
@@ -288,6 +297,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 modes,
                 random,
                 patterns,
+                pattern_depth,
                 time_limit,
                 paths: false,
                 ..Default::default()

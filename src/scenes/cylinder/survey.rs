@@ -12,7 +12,8 @@
 //!    azimuth of the widest gap between its dimples (dimple-adding steps,
 //!    the thesis's path A);
 //! 3. `modes` low buckling modes of the unbuckled state, ± `mode_amplitude` t;
-//! 4. regular dimple `patterns` (`rows` rings of `per_row` dimples, e.g. `1x8`);
+//! 4. regular dimple `patterns` (`rows` rings of `per_row` dimples, e.g. `1x8`,
+//!    `pattern_depth` t deep);
 //! 5. `random` random dimple fields;
 //! 6. unless `paths` is false, for every new minimum, a path from its parent
 //!    (probe: the probed state, with the probing states as the initial band;
@@ -73,6 +74,10 @@ pub struct SurveyOptions {
     pub random: usize,
     /// Regular dimple-pattern seeds `(rows, per_row)` (see [`states::pattern_seed`]).
     pub patterns: Vec<(usize, usize)>,
+    /// Depth of the pattern seeds' dimples, in thicknesses (finite, > 0;
+    /// default 3). Below the linear buckling load shallow seeds relax back to
+    /// the unbuckled state.
+    pub pattern_depth: f64,
     /// Connect new minima by transition paths (false: minima only, e.g. for
     /// a phase diagram of global minima).
     pub paths: bool,
@@ -110,6 +115,7 @@ impl Default for SurveyOptions {
             mode_amplitude: 4.0,
             random: 4,
             patterns: Vec::new(),
+            pattern_depth: 3.0,
             paths: true,
             images: 12,
             neb_check: true,
@@ -800,6 +806,12 @@ pub fn survey(
     opt: &SurveyOptions,
     progress: &dyn Progress,
 ) -> Result<SurveyReport> {
+    if !(opt.pattern_depth > 0.0 && opt.pattern_depth.is_finite()) {
+        return Err(DsmError::invalid(format!(
+            "the pattern seeds' depth must be finite and > 0 thicknesses (got {})",
+            opt.pattern_depth
+        )));
+    }
     let start = Instant::now();
     let mut done = Seeds::open(db.dir())?;
     let (mut sv, u) = Survey::open(cyl, db, opt, progress, start)?;
@@ -850,8 +862,15 @@ pub fn survey(
     }
     // regular dimple patterns
     for &(rows, per_row) in &opt.patterns {
-        let y = states::pattern_seed(sv.cyl, &sv.origin, rows, per_row, 3.0 * sv.cyl.thickness);
-        sv.seed(&format!("pattern{rows}x{per_row}"), &y, &mut done)?;
+        let depth = opt.pattern_depth;
+        let y = states::pattern_seed(sv.cyl, &sv.origin, rows, per_row, depth * sv.cyl.thickness);
+        // the default depth keeps the seed names of earlier databases
+        let name = if depth == 3.0 {
+            format!("pattern{rows}x{per_row}")
+        } else {
+            format!("pattern{rows}x{per_row}-depth{depth}")
+        };
+        sv.seed(&name, &y, &mut done)?;
     }
     // random seeds
     for k in 0..opt.random {
