@@ -41,10 +41,9 @@
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::SparseColMat;
 
+use super::refine::{backtrack_on_gradient, gmax, LuSolver, Trial};
 use super::saddle::{self, Mode, SaddleCheck, SaddleOptions};
 use crate::cholesky;
 use crate::error::{DsmError, Result};
@@ -96,10 +95,6 @@ pub struct Followed {
     /// The followed mode at the last iterate (its unstable mode when
     /// converged); `None` when no eigenpair converged there.
     pub mode: Option<Mode>,
-}
-
-fn gmax(g: &[f64]) -> f64 {
-    g.iter().fold(0.0f64, |m, v| m.max(v.abs()))
 }
 
 /// `H v` for a CSC matrix storing both triangles.
@@ -166,9 +161,8 @@ fn solve_rest(
     h: &SparseColMat<usize, f64>,
     rhs: &[f64],
     shift: f64,
-    symbolic: &mut Option<(Vec<usize>, Vec<usize>, SymbolicLu<usize>)>,
+    lu: &mut LuSolver,
 ) -> Option<Vec<f64>> {
-    let n = rhs.len();
     if shift > 0.0 {
         let dmax = cholesky::max_diag(h).max(1e-300);
         let mut sigma = shift;
@@ -180,82 +174,18 @@ fn solve_rest(
         }
         return None;
     }
-    let sym = h.symbolic();
-    let same = symbolic.as_ref().is_some_and(|(cp, ri, _)| {
-        cp.as_slice() == sym.col_ptr() && ri.as_slice() == sym.row_idx()
-    });
-    if !same {
-        let s = SymbolicLu::try_new(sym).ok()?;
-        *symbolic = Some((sym.col_ptr().to_vec(), sym.row_idx().to_vec(), s));
-    }
-    let s = symbolic.as_ref().map(|(_, _, s)| s.clone())?;
-    let lu = Lu::try_new_with_symbolic(s, h.as_ref()).ok()?;
-    let mut y = faer::Mat::<f64>::from_fn(n, 1, |i, _| rhs[i]);
-    lu.solve_in_place(y.as_mut());
-    let y: Vec<f64> = (0..n).map(|i| y[(i, 0)]).collect();
-    y.iter().all(|v| v.is_finite()).then_some(y)
+    lu.solve(h, rhs)
 }
 
-/// An accepted trial point of [`newton_trial`].
-struct Trial {
-    x: Vec<f64>,
-    e: f64,
-    g: Vec<f64>,
-    /// `|g|²` there.
-    g2: f64,
-    /// True when taken at least a quarter of the (capped) step.
-    full: bool,
-}
-
-/// The (damped) Newton step `−y` (`y = (H + σI)⁻¹ g`, `σ` below the
-/// followed mode's `|λ|`, so `H (H + σI)⁻¹` is positive definite and the
-/// slope of `|g|²` along the step is negative) from `x`, capped at
-/// `max_step` per component and halved until `|g|²` falls; `None` when no
-/// length is accepted.
-fn newton_trial(
-    obj: &dyn Objective,
-    x: &[f64],
-    g: &[f64],
-    y: &[f64],
-    max_step: f64,
-) -> Option<Trial> {
-    let ymax = gmax(y);
-    if !(ymax > 0.0 && ymax.is_finite()) {
-        return None;
-    }
-    let first = (max_step / ymax).min(1.0);
-    let mut alpha = first;
-    let g2: f64 = dot(g, g);
-    let mut gt = vec![0.0; g.len()];
-    for _ in 0..20 {
-        let xt: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - alpha * b).collect();
-        if let Ok(et) = obj.value_gradient(&xt, &mut gt) {
-            let gt2 = dot(&gt, &gt);
-            if gt2 <= (1.0 - 1e-4 * alpha) * g2 {
-                return Some(Trial {
-                    x: xt,
-                    e: et,
-                    g: gt,
-                    g2: gt2,
-                    full: alpha >= 0.25 * first,
-                });
-            }
-        }
-        alpha *= 0.5;
-    }
-    None
-}
-
-/// `(H + σI)⁻¹ rhs` by sparse LU (any sign of σ; `symbolic` reused while
-/// the pattern stays); `None` when singular or not finite.
+/// `(H + σI)⁻¹ rhs` by sparse LU (any sign of σ); `None` when singular or
+/// not finite.
 fn solve_lu(
     h: &SparseColMat<usize, f64>,
     rhs: &[f64],
     sigma: f64,
-    symbolic: &mut Option<(Vec<usize>, Vec<usize>, SymbolicLu<usize>)>,
+    lu: &mut LuSolver,
 ) -> Option<Vec<f64>> {
-    let m = cholesky::shifted(h, sigma)?;
-    solve_rest(&m, rhs, 0.0, symbolic)
+    lu.solve(&cholesky::shifted(h, sigma)?, rhs)
 }
 
 /// Takes the step `p` from `x` scaled to the trust radius (`infinite`: `p`
@@ -369,7 +299,7 @@ pub fn follow(
     let mut e = obj.value_gradient(&x, &mut g)?;
     let mut track: Vec<f64> = direction.iter().map(|a| a / dn).collect();
     let mut trust = opt.max_step;
-    let mut symbolic = None;
+    let mut lu = LuSolver::default();
     let mut mode: Option<Mode> = None;
     let mut it = 0;
     let rel = opt.saddle.rel_tol;
@@ -403,7 +333,7 @@ pub fn follow(
             let lv = modes[f].value;
             let mut best: Option<Trial> = None;
             for sigma in [0.0, -lv / 8.0, -lv / 4.0, -lv / 2.0] {
-                let Some(y) = solve_lu(&h, &g, sigma, &mut symbolic) else {
+                let Some(y) = solve_lu(&h, &g, sigma, &mut lu) else {
                     continue;
                 };
                 if sigma == 0.0 {
@@ -411,8 +341,10 @@ pub fn follow(
                     let orient = if along < 0.0 { -1.0 } else { 1.0 };
                     track = modes[f].vector.iter().map(|v| orient * v).collect();
                 }
-                if let Some(t) = newton_trial(obj, &x, &g, &y, opt.max_step) {
-                    let full = t.full;
+                let p: Vec<f64> = y.iter().map(|v| -v).collect();
+                if let Some(t) = backtrack_on_gradient(obj, &x, &g, &p, opt.max_step) {
+                    // at least a quarter of the (capped) step
+                    let full = t.alpha >= 0.25;
                     if best.as_ref().is_none_or(|b| t.g2 < b.g2) {
                         best = Some(t);
                     }
@@ -439,9 +371,9 @@ pub fn follow(
         } else {
             0.0
         };
-        let rest = match solve_rest(&h, &g_rest, shift, &mut symbolic) {
+        let rest = match solve_rest(&h, &g_rest, shift, &mut lu) {
             Some(y) => y,
-            None => solve_rest(&h, &g_rest, -lowest.min(0.0) + 1e-8 * scale, &mut symbolic)
+            None => solve_rest(&h, &g_rest, -lowest.min(0.0) + 1e-8 * scale, &mut lu)
                 .unwrap_or_else(|| g_rest.iter().map(|v| v / scale).collect()),
         };
         let mut p: Vec<f64> = rest.iter().map(|v| -v).collect();

@@ -13,6 +13,7 @@
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::SparseColMat;
 
 use super::saddle::{self, SaddleCheck, SaddleOptions};
 use crate::error::{DsmError, Result};
@@ -48,12 +49,93 @@ pub struct Refined {
     pub saddle: SaddleCheck,
 }
 
-fn gmax(g: &[f64]) -> f64 {
+pub(crate) fn gmax(g: &[f64]) -> f64 {
     g.iter().fold(0.0f64, |m, v| m.max(v.abs()))
 }
 
 fn gsq(g: &[f64]) -> f64 {
     g.iter().map(|v| v * v).sum()
+}
+
+/// Sparse LU solves of Hessians that share a sparsity pattern: the symbolic
+/// factorisation is kept and reused while the pattern stays.
+#[derive(Default)]
+pub(crate) struct LuSolver {
+    symbolic: Option<(Vec<usize>, Vec<usize>, SymbolicLu<usize>)>,
+}
+
+impl LuSolver {
+    /// `h⁻¹ rhs` (`h` square, `rhs` of its size); `None` when the
+    /// factorisation fails or the solution is not finite.
+    pub(crate) fn solve(&mut self, h: &SparseColMat<usize, f64>, rhs: &[f64]) -> Option<Vec<f64>> {
+        let sym = h.symbolic();
+        let same = self.symbolic.as_ref().is_some_and(|(cp, ri, _)| {
+            cp.as_slice() == sym.col_ptr() && ri.as_slice() == sym.row_idx()
+        });
+        if !same {
+            let s = SymbolicLu::try_new(sym).ok()?;
+            self.symbolic = Some((sym.col_ptr().to_vec(), sym.row_idx().to_vec(), s));
+        }
+        let s = self.symbolic.as_ref().map(|(_, _, s)| s.clone())?;
+        let lu = Lu::try_new_with_symbolic(s, h.as_ref()).ok()?;
+        let mut y = faer::Mat::<f64>::from_fn(rhs.len(), 1, |i, _| rhs[i]);
+        lu.solve_in_place(y.as_mut());
+        let y: Vec<f64> = (0..rhs.len()).map(|i| y[(i, 0)]).collect();
+        y.iter().all(|v| v.is_finite()).then_some(y)
+    }
+}
+
+/// An accepted point of [`backtrack_on_gradient`].
+pub(crate) struct Trial {
+    /// The point.
+    pub x: Vec<f64>,
+    /// Its energy.
+    pub e: f64,
+    /// Its gradient.
+    pub g: Vec<f64>,
+    /// `|g|²` there.
+    pub g2: f64,
+    /// The accepted fraction α of the (capped) step.
+    pub alpha: f64,
+}
+
+/// The step `p` from `x` (gradient `g` there), capped at `max_step` per
+/// component and halved (α = 1, 1/2, …, 20 times) until `|g|²` falls by the
+/// fraction `1e-4 α`; `None` when `p` is zero or not finite, or no length is
+/// accepted. A (damped) Newton step is a descent direction of `|g|²`.
+pub(crate) fn backtrack_on_gradient(
+    obj: &dyn Objective,
+    x: &[f64],
+    g: &[f64],
+    p: &[f64],
+    max_step: f64,
+) -> Option<Trial> {
+    let pmax = gmax(p);
+    if !(pmax > 0.0 && pmax.is_finite()) {
+        return None;
+    }
+    let cap = (max_step / pmax).min(1.0);
+    let g2 = gsq(g);
+    let mut alpha = 1.0;
+    let mut gt = vec![0.0; g.len()];
+    for _ in 0..20 {
+        let c = alpha * cap;
+        let xt: Vec<f64> = x.iter().zip(p).map(|(a, b)| a + c * b).collect();
+        if let Ok(et) = obj.value_gradient(&xt, &mut gt) {
+            let gt2 = gsq(&gt);
+            if gt2 <= (1.0 - 1e-4 * alpha) * g2 {
+                return Some(Trial {
+                    x: xt,
+                    e: et,
+                    g: gt,
+                    g2: gt2,
+                    alpha,
+                });
+            }
+        }
+        alpha *= 0.5;
+    }
+    None
 }
 
 /// Newton–Raphson from `x0` to a stationary point of `obj`, then a saddle check.
@@ -70,56 +152,18 @@ pub fn refine(obj: &dyn Objective, x0: &[f64], opt: &RefineOptions) -> Result<Re
     let mut g = vec![0.0; n];
     let mut e = obj.value_gradient(&x, &mut g)?;
     let mut it = 0;
-    // the symbolic LU of the Hessian's pattern, reused while the pattern stays
-    let mut symbolic: Option<(Vec<usize>, Vec<usize>, SymbolicLu<usize>)> = None;
+    let mut lu = LuSolver::default();
     while gmax(&g) > opt.tol && it < opt.max_iterations {
         it += 1;
         let h = obj.hessian(&x)?;
-        let sym = h.symbolic();
-        let same = symbolic.as_ref().is_some_and(|(cp, ri, _)| {
-            cp.as_slice() == sym.col_ptr() && ri.as_slice() == sym.row_idx()
-        });
-        if !same {
-            let Ok(s) = SymbolicLu::try_new(sym) else {
-                break;
-            };
-            symbolic = Some((sym.col_ptr().to_vec(), sym.row_idx().to_vec(), s));
-        }
-        let s = symbolic
-            .as_ref()
-            .map(|(_, _, s)| s.clone())
-            .expect("set above");
-        let Ok(lu) = Lu::try_new_with_symbolic(s, h.as_ref()) else {
+        let Some(y) = lu.solve(&h, &g) else { break };
+        let p: Vec<f64> = y.iter().map(|v| -v).collect();
+        let Some(t) = backtrack_on_gradient(obj, &x, &g, &p, opt.max_step) else {
             break;
         };
-        let mut p = faer::Mat::<f64>::from_fn(n, 1, |i, _| -g[i]);
-        lu.solve_in_place(p.as_mut());
-        let mut p: Vec<f64> = (0..n).map(|i| p[(i, 0)]).collect();
-        if !p.iter().all(|v| v.is_finite()) {
-            break;
-        }
-        let pmax = gmax(&p);
-        if pmax > opt.max_step {
-            p.iter_mut().for_each(|v| *v *= opt.max_step / pmax);
-        }
-        let g2 = gsq(&g);
-        let mut alpha = 1.0;
-        let mut gt = vec![0.0; n];
-        let mut accepted = None;
-        for _ in 0..20 {
-            let xt: Vec<f64> = x.iter().zip(&p).map(|(a, b)| a + alpha * b).collect();
-            if let Ok(et) = obj.value_gradient(&xt, &mut gt) {
-                if gsq(&gt) <= (1.0 - 1e-4 * alpha) * g2 {
-                    accepted = Some((xt, et));
-                    break;
-                }
-            }
-            alpha *= 0.5;
-        }
-        let Some((xt, et)) = accepted else { break };
-        x = xt;
-        e = et;
-        g.copy_from_slice(&gt);
+        x = t.x;
+        e = t.e;
+        g.copy_from_slice(&t.g);
     }
     let check = saddle::check(obj, &x, &opt.saddle)?;
     let grad_max = gmax(&g);
