@@ -16,7 +16,7 @@
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::states::eig_options;
+use super::states::{eig_options, pushed_along};
 use super::survey::transition_options;
 use super::Cylinder;
 use crate::error::Result;
@@ -89,17 +89,8 @@ pub(crate) fn refine_saddle_along(
         // that is a saddle for sliding): push off along it (± t/2) and refine again
         let modes = lowest_modes(cyl.problem(), &r.x, 2, &eig_options())?;
         if let Some(v) = modes.get(1) {
-            let vmax = v
-                .vector
-                .iter()
-                .fold(0.0f64, |m, a| m.max(a.abs()))
-                .max(1e-300);
             for sign in [1.0, -1.0] {
-                let y: Vec<f64> =
-                    r.x.iter()
-                        .zip(&v.vector)
-                        .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
-                        .collect();
+                let y = pushed_along(&r.x, &v.vector, sign * 0.5 * t);
                 let r2 = refine(cyl.problem(), &y, &ropt)?;
                 if qualifies(&r2) {
                     r = r2;
@@ -178,17 +169,8 @@ pub fn escape_search(
     sign: f64,
     max_iterations: usize,
 ) -> Result<Refined> {
-    let vmax = mode
-        .vector
-        .iter()
-        .fold(0.0f64, |a, v| a.max(v.abs()))
-        .max(1e-300);
     let d: Vec<f64> = mode.vector.iter().map(|v| sign * v).collect();
-    let x0: Vec<f64> = x
-        .iter()
-        .zip(&d)
-        .map(|(a, v)| a + 0.25 * cyl.thickness * v / vmax)
-        .collect();
+    let x0 = pushed_along(x, &d, 0.25 * cyl.thickness);
     let f = follow(cyl.problem(), &x0, &d, &follow_options(cyl, max_iterations))?;
     Ok(as_refined(f))
 }

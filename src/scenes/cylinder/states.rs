@@ -84,6 +84,26 @@ pub fn label_options(cyl: &Cylinder) -> LabelOptions {
     }
 }
 
+/// `x` moved along `v` (same length as `x`) so that its largest change is
+/// `step` (length; negative: the other way): `x + step · v / max|v_i|`.
+pub(crate) fn pushed_along(x: &[f64], v: &[f64], step: f64) -> Vec<f64> {
+    let vmax = v.iter().fold(0.0f64, |m, a| m.max(a.abs())).max(1e-300);
+    x.iter().zip(v).map(|(a, d)| a + step * d / vmax).collect()
+}
+
+/// The states [`relax`]ed from the saddle `x` pushed by −t/2 and +t/2 along
+/// its unstable mode (the lowest Hessian mode); `None` when no mode converged.
+pub(crate) fn descents(cyl: &Cylinder, x: &[f64]) -> Result<Option<[State; 2]>> {
+    let modes = lowest_modes(cyl.problem(), x, 1, &eig_options())?;
+    let Some(v) = modes.first() else {
+        return Ok(None);
+    };
+    let half = 0.5 * cyl.thickness;
+    let minus = relax(cyl, &pushed_along(x, &v.vector, -half))?;
+    let plus = relax(cyl, &pushed_along(x, &v.vector, half))?;
+    Ok(Some([minus, plus]))
+}
+
 /// Newton from `y0`; when the result has negative eigenvalues, pushed along
 /// the lowest mode (amplitude t, then −t) and relaxed again (at most twice).
 pub fn relax(cyl: &Cylinder, y0: &[f64]) -> Result<State> {
@@ -94,18 +114,9 @@ pub fn relax(cyl: &Cylinder, y0: &[f64]) -> Result<State> {
         }
         let modes = lowest_modes(cyl.problem(), &st.x, 1, &eig_options())?;
         let Some(m) = modes.first() else { break };
-        let amax = m
-            .vector
-            .iter()
-            .fold(0.0f64, |a, v| a.max(v.abs()))
-            .max(1e-300);
         let mut best: Option<State> = None;
         for sign in [1.0, -1.0] {
-            let y: Vec<f64> =
-                st.x.iter()
-                    .zip(&m.vector)
-                    .map(|(a, v)| a + sign * cyl.thickness * v / amax)
-                    .collect();
+            let y = pushed_along(&st.x, &m.vector, sign * cyl.thickness);
             let s = describe(cyl, &cyl.minimise(&y)?)?;
             if best.as_ref().is_none_or(|b| s.energy_r < b.energy_r) {
                 best = Some(s);

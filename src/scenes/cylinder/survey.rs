@@ -517,28 +517,15 @@ impl Survey<'_> {
         ts_id: &mut Option<usize>,
         how: &str,
     ) -> Result<String> {
-        let t = self.cyl.thickness;
-        let modes = lowest_modes(self.cyl.problem(), &r.x, 1, &eig_options())?;
-        let Some(v) = modes.first() else {
+        let Some(sides) = states::descents(self.cyl, &r.x)? else {
             return Ok("no-mode".into());
         };
-        let vmax = v
-            .vector
-            .iter()
-            .fold(0.0f64, |m, a| m.max(a.abs()))
-            .max(1e-300);
+        if sides.iter().any(|st| st.negative != 0 || !st.converged) {
+            return Ok("descent-not-minimum".into());
+        }
         let mut ends = Vec::new();
-        for sign in [-1.0, 1.0] {
-            let y: Vec<f64> =
-                r.x.iter()
-                    .zip(&v.vector)
-                    .map(|(x, d)| x + sign * 0.5 * t * d / vmax)
-                    .collect();
-            let st = states::relax(self.cyl, &y)?;
-            if st.negative != 0 || !st.converged {
-                return Ok("descent-not-minimum".into());
-            }
-            ends.push(self.add_minimum(&st, "descent")?.0);
+        for st in &sides {
+            ends.push(self.add_minimum(st, "descent")?.0);
         }
         let (ma, mb) = (ends[0], ends[1]);
         self.progress.note(&format!(

@@ -6,10 +6,9 @@ use std::time::Instant;
 
 use crate::error::{DsmError, Result};
 use crate::path::pipeline;
-use crate::path::saddle::lowest_modes;
 use crate::progress::Progress;
 use crate::scenes::cylinder::saddles::{band_tangent, refine_saddle_along};
-use crate::scenes::cylinder::states::{self, eig_options};
+use crate::scenes::cylinder::states;
 use crate::scenes::cylinder::survey::{drop_coincident, interior_minimum, transition_options};
 use crate::scenes::cylinder::Cylinder;
 
@@ -171,18 +170,8 @@ fn barrier_at(
                 out.refined = r.converged;
                 out.outcome = "saddle".into();
                 if opt.descend {
-                    if let Some(v) = lowest_modes(cyl.problem(), &r.x, 1, &eig_options())?.first() {
-                        let vmax = v.vector.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-                        let mut ends = Vec::new();
-                        for sign in [-1.0, 1.0] {
-                            let y: Vec<f64> =
-                                r.x.iter()
-                                    .zip(&v.vector)
-                                    .map(|(x, d)| x + sign * 0.5 * t * d / vmax.max(1e-300))
-                                    .collect();
-                            ends.push(states::relax(cyl, &y)?.energy_r);
-                        }
-                        out.descends_to = Some((ends[0], ends[1]));
+                    if let Some([minus, plus]) = states::descents(cyl, &r.x)? {
+                        out.descends_to = Some((minus.energy_r, plus.energy_r));
                     }
                 }
                 out.saddle = Some(r.x);
