@@ -7,18 +7,117 @@
 //! the string method ([`crate::path::newton_step`]) and the linear solves of
 //! [`crate::shell::linear`]. Matrices store both triangles and their diagonal;
 //! the factorisation reads the lower triangle.
+//!
+//! Parallelism: every sparse factorisation and solve of the crate (this
+//! module and the sparse LU) runs with [`solver_par`], set process-wide by
+//! [`set_solver_threads`] (default 1: sequential). faer's own default would
+//! use every core of the machine, and its dense kernels split work by the
+//! thread count, so results would change in the last bits from one machine
+//! to another. With an explicit count, the same inputs and count give the
+//! same bits on any machine.
 
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
 use faer::sparse::SparseColMat;
-use faer::Side;
+use faer::{Conj, Par, Side};
 
 use crate::error::{DsmError, Result, Status};
 
-/// A numeric Cholesky factor.
-pub type Factor = Llt<usize, f64>;
+/// Threads of the sparse factorisations and solves (see the module docs).
+static SOLVER_THREADS: AtomicUsize = AtomicUsize::new(1);
+
+/// Sets the threads of every sparse factorisation and solve in this process
+/// (`0` = all cores; more than the cores are clamped, with a `log` warning).
+/// Returns the count set. Results are deterministic for a given count.
+pub fn set_solver_threads(n: usize) -> usize {
+    let (n, warning) = crate::limits::thread_count(n);
+    if let Some(w) = warning {
+        log::warn!("solver threads: {w}");
+    }
+    SOLVER_THREADS.store(n, Ordering::Relaxed);
+    n
+}
+
+/// Threads of the sparse factorisations and solves ([`set_solver_threads`]).
+pub fn solver_threads() -> usize {
+    SOLVER_THREADS.load(Ordering::Relaxed).max(1)
+}
+
+/// The faer parallelism of [`solver_threads`]: sequential for 1.
+pub fn solver_par() -> Par {
+    match solver_threads() {
+        1 => Par::Seq,
+        n => Par::rayon(n),
+    }
+}
+
+/// A numeric Cholesky factor `L Lᵀ = P (H + σI) Pᵀ` (with its symbolic part).
+#[derive(Clone, Debug)]
+pub struct Factor {
+    symbolic: Arc<SymbolicCholesky<usize>>,
+    values: Vec<f64>,
+}
+
+impl Factor {
+    /// Overwrites `rhs` (n × k, column-major) with `(H + σI)⁻¹ rhs`.
+    pub fn solve_in_place(&self, rhs: faer::MatMut<'_, f64>) {
+        let par = solver_par();
+        let req = self
+            .symbolic
+            .solve_in_place_scratch::<f64>(rhs.ncols(), par);
+        let mut buf = MemBuffer::new(req);
+        LltRef::<'_, usize, f64>::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            rhs,
+            par,
+            MemStack::new(&mut buf),
+        );
+    }
+}
+
+/// The symbolic Cholesky factorisation of `h`'s pattern (lower triangle, AMD ordering).
+fn symbolic_of(h: &SparseColMat<usize, f64>) -> Result<Arc<SymbolicCholesky<usize>>> {
+    factorize_symbolic_cholesky(
+        h.symbolic(),
+        Side::Lower,
+        Default::default(),
+        Default::default(),
+    )
+    .map(Arc::new)
+    .map_err(|e| {
+        DsmError::new(
+            Status::NumericalFailure,
+            format!("symbolic Cholesky factorisation failed: {e:?}"),
+        )
+    })
+}
+
+/// The numeric factor of `m` with the symbolic factorisation `symbolic`;
+/// `None` when `m` is not positive definite or memory runs out.
+fn numeric(symbolic: Arc<SymbolicCholesky<usize>>, m: &SparseColMat<usize, f64>) -> Option<Factor> {
+    let par = solver_par();
+    let mut values = Vec::new();
+    values.try_reserve_exact(symbolic.len_val()).ok()?;
+    values.resize(symbolic.len_val(), 0.0);
+    let req = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
+    let mut buf = MemBuffer::try_new(req).ok()?;
+    symbolic
+        .factorize_numeric_llt(
+            &mut values,
+            m.as_ref(),
+            Side::Lower,
+            LltRegularization::default(),
+            par,
+            MemStack::new(&mut buf),
+            Default::default(),
+        )
+        .ok()?;
+    Some(Factor { symbolic, values })
+}
 
 /// The shifts to try, relative to the largest diagonal entry.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,11 +171,11 @@ impl std::fmt::Debug for SymbolicCache {
 }
 
 /// A pattern (column pointers, row indices) and its symbolic factorisation.
-type CachedSymbolic = (Vec<usize>, Vec<usize>, SymbolicLlt<usize>);
+type CachedSymbolic = (Vec<usize>, Vec<usize>, Arc<SymbolicCholesky<usize>>);
 
 impl SymbolicCache {
     /// The symbolic factorisation of `h`'s pattern (computed on a pattern change).
-    pub fn get(&self, h: &SparseColMat<usize, f64>) -> Result<SymbolicLlt<usize>> {
+    pub fn get(&self, h: &SparseColMat<usize, f64>) -> Result<Arc<SymbolicCholesky<usize>>> {
         let sym = h.symbolic();
         let mut slot = self.0.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((cp, ri, s)) = slot.as_ref() {
@@ -84,12 +183,7 @@ impl SymbolicCache {
                 return Ok(s.clone());
             }
         }
-        let s = SymbolicLlt::try_new(sym, Side::Lower).map_err(|e| {
-            DsmError::new(
-                Status::NumericalFailure,
-                format!("symbolic Cholesky factorisation failed: {e:?}"),
-            )
-        })?;
+        let s = symbolic_of(h)?;
         *slot = Some((sym.col_ptr().to_vec(), sym.row_idx().to_vec(), s.clone()));
         Ok(s)
     }
@@ -142,10 +236,11 @@ pub fn factor(
     cache: Option<&SymbolicCache>,
 ) -> Option<Factor> {
     let m = shifted(h, sigma)?;
-    match cache {
-        Some(c) => Llt::try_new_with_symbolic(c.get(h).ok()?, m.as_ref(), Side::Lower).ok(),
-        None => m.sp_cholesky(Side::Lower).ok(),
-    }
+    let symbolic = match cache {
+        Some(c) => c.get(h).ok()?,
+        None => symbolic_of(h).ok()?,
+    };
+    numeric(symbolic, &m)
 }
 
 /// Tries the shifts in order; returns the first `accept(factor, σ)` that is

@@ -72,7 +72,10 @@ impl Model {
     /// Hessians (dense, sparse) and Hessian-vector products use the same
     /// threads by owner-computes (each thread owns the columns/rows of a range
     /// of nodes); their results are identical whatever `n`.
-    /// Fails with [`Status::InvalidArgument`] if the thread pool cannot be built.
+    /// `n = 0` means all cores; `n` above the cores is clamped to the cores
+    /// (a `log` warning; [`crate::limits::thread_count`] gives it to callers
+    /// that report it). Fails with [`Status::InvalidArgument`] if the thread
+    /// pool cannot be built.
     pub fn set_threads(&mut self, n: usize) -> Result<()> {
         self.threads = Threads::new(n)?;
         Ok(())

@@ -143,5 +143,6 @@ fn bad_scene_files_are_rejected_before_any_computation() {
         dir.join("out").to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("scene key `images` must be >= 2 (got 1)"));
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .contains("scene key `images` must be in [2, 1000] (got 1)"));
 }

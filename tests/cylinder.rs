@@ -19,19 +19,25 @@ use dsm::scenes::cylinder::{buckling, classical_lambda, CylinderScene, EndRings}
 ///   stiffness of the long-wave modes on Koiter's circle (which the lowest
 ///   mode picks) is a few per cent soft at this mesh; above 1: the finite
 ///   length quantises the axial wavenumber (< 2 % at 5 half-waves).
-/// - `ends = "clamped"` (the thesis's loading, end rings at R0): the ends
+/// - `ends = "pinned"` (one end ring held at R0, free slope): the ends
 ///   cannot expand, the nonlinear pre-buckling state has a bending boundary
-///   layer, and clamped cylinders bifurcate at 0.84–0.92 of the classical
+///   layer, and such cylinders bifurcate at 0.84–0.92 of the classical
 ///   strain (Almroth 1966; Yamaki 1984). Window 0.85–0.95, which excludes the
 ///   membrane value: the two conditions must differ by the boundary layer.
+/// - `ends = "clamped"` (two rings held at each end: the slope is held too):
+///   a further constraint on the same boundary layer, so the strain must lie
+///   above the pinned one (a constrained system buckles later) and, being
+///   still a boundary-layer condition, below the membrane one.
 ///
 /// A wrong constant (S, kb or ν) moves the ratio by √2 or more for a factor 2
 /// (the strain scales as √(B/S)/R), far outside both windows.
 #[test]
 fn linear_buckling_near_classical_strain() {
+    let mut ratios = Vec::new();
     for (ends, lo, hi) in [
         (EndRings::Membrane, 0.96, 1.02),
-        (EndRings::Clamped, 0.85, 0.95),
+        (EndRings::Pinned, 0.85, 0.95),
+        (EndRings::Clamped, 0.85, 1.02),
     ] {
         let scene = CylinderScene {
             aspect: 0.3,
@@ -61,7 +67,13 @@ fn linear_buckling_near_classical_strain() {
                 assert!(!s.stable, "lambda = {} should be unstable", s.lambda);
             }
         }
+        ratios.push(ratio);
     }
+    let (membrane, pinned, clamped) = (ratios[0], ratios[1], ratios[2]);
+    assert!(
+        pinned < clamped && clamped < membrane,
+        "pinned {pinned} < clamped {clamped} < membrane {membrane}"
+    );
 }
 
 #[test]

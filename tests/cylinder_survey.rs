@@ -11,7 +11,7 @@
 use dsm::landscape::{Database, StateKind};
 use dsm::progress::Silent;
 use dsm::scenes::cylinder::survey::{escape, survey, EscapeOptions, SurveyOptions};
-use dsm::scenes::cylinder::CylinderScene;
+use dsm::scenes::cylinder::{CylinderScene, EndRings};
 use dsm::solve::Objective;
 
 fn dense_negative_count(h: faer::sparse::SparseColMat<usize, f64>) -> (usize, f64) {
@@ -37,10 +37,13 @@ fn ts_other_dimpled(ts: &dsm::landscape::TransitionState, unbuckled: usize) -> u
 
 #[test]
 fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
+    // one held ring per end (pinned): the scene this test was sized for;
+    // the default two-ring clamp is stiffer and needs a larger end shortening
     let scene = CylinderScene {
         aspect: 0.4,
         resolution: 3.0,
         lambda: 0.9984,
+        ends: EndRings::Pinned,
         ..Default::default()
     };
     let mut cyl = scene.build().unwrap();
@@ -203,6 +206,7 @@ fn phase_point_reports_lowest_minimum_without_paths_and_resumes() {
     use dsm::scenes::cylinder::phase::{phase_diagram, point_dir, PHASE_HEADER};
     let base = CylinderScene {
         resolution: 3.0,
+        ends: EndRings::Pinned,
         ..Default::default()
     };
     let dir = std::env::temp_dir().join(format!("dsm_cyl_phase_{}", std::process::id()));
@@ -226,7 +230,7 @@ fn phase_point_reports_lowest_minimum_without_paths_and_resumes() {
     let points = phase_diagram(&base, &[0.4], &[0.9984], &opt, &dir, &Silent).unwrap();
     assert_eq!(points.len(), 1);
     let pt = &points[0];
-    let db = Database::open_or_create(point_dir(&dir, 0.4, 0.9984)).unwrap();
+    let db = Database::open_read_only(point_dir(&dir, 0.4, 0.9984)).unwrap();
     assert!(db.transition_states().is_empty(), "paths were off");
     let minima = db.minima().to_vec();
     assert!(minima.iter().any(|m| m.label == "0"));

@@ -50,7 +50,7 @@ fn save_reopen_gives_identical_records_and_coordinates() {
     let dir = tmp("roundtrip");
     let db = sample(&dir);
     db.save().unwrap();
-    let re = Database::open_or_create(&dir).unwrap();
+    let re = Database::open_read_only(&dir).unwrap();
     assert_eq!(re.minima(), db.minima());
     assert_eq!(re.transition_states(), db.transition_states());
     assert_eq!(re.attempts(), db.attempts());
@@ -104,7 +104,7 @@ fn resume_appends_with_new_ids_and_remembers_attempts() {
     );
     db.record_attempt(3, 1, "connected").unwrap();
     db.save().unwrap();
-    let re = Database::open_or_create(&dir).unwrap();
+    let re = Database::open_read_only(&dir).unwrap();
     assert_eq!(re.minima().len(), 4);
     assert_eq!(re.minima()[3].label, "2x9");
     assert_eq!(re.transition_states().len(), 3);
@@ -153,7 +153,7 @@ fn leftover_temporary_files_are_ignored_and_replaced() {
     db.save_coordinates(StateKind::Minimum, 1, &[2.0]).unwrap();
     assert!(!dir.join("minima.csv.tmp").exists());
     assert!(!dir.join("states/min_1.f64.tmp").exists());
-    let re = Database::open_or_create(&dir).unwrap();
+    let re = Database::open_read_only(&dir).unwrap();
     assert_eq!(re.minima().len(), 4);
     assert_eq!(
         re.load_coordinates(StateKind::Minimum, 1).unwrap(),

@@ -130,7 +130,7 @@ fn landscape_graph_usage_errors() {
         "1",
     ]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("levels = 1 must be at least 2"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("levels = 1 must be in [2, 10000]"));
     let o = dsm(&[
         "landscape",
         "graph",

@@ -151,13 +151,14 @@ fn threaded_energy_gradient_equals_serial_and_kernels() {
 fn set_threads_reports_the_count() {
     let mut m = Model::new(3);
     assert_eq!(m.threads(), 1);
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     m.set_threads(3).unwrap();
-    assert_eq!(m.threads(), 3);
+    // more threads than cores are clamped to the cores (issue 23, item 10)
+    assert_eq!(m.threads(), 3.min(cores));
     m.set_threads(0).unwrap();
-    assert_eq!(
-        m.threads(),
-        std::thread::available_parallelism().map_or(1, |c| c.get())
-    );
+    assert_eq!(m.threads(), cores);
+    m.set_threads(usize::MAX).unwrap();
+    assert_eq!(m.threads(), cores);
 }
 
 /// A term that only implements the required methods (wraps the bond kernel),

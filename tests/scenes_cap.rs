@@ -83,8 +83,14 @@ fn scene_files_set_keys_and_reject_unknown_keys_and_bad_values() {
             "poisson = 0.5",
             "scene key `poisson` must be in (-1, 0.5) (got 0.5)",
         ),
-        ("rings = 1", "scene key `rings` must be >= 2 (got 1)"),
-        ("images = 1", "scene key `images` must be >= 2 (got 1)"),
+        (
+            "rings = 1",
+            "scene key `rings` must be in [2, 815] (at most 2e6 nodes) (got 1)",
+        ),
+        (
+            "images = 1",
+            "scene key `images` must be in [2, 1000] (got 1)",
+        ),
         (
             "neb = false\nstring = false",
             "scene key `neb` must be true when string = false (got false)",

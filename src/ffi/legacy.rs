@@ -81,20 +81,31 @@ pub unsafe extern "C" fn dsm_legacy_init(
 /// The environment variable that sets the legacy model's threads at `init`.
 pub const NUM_THREADS_VAR: &str = "DSM_NUM_THREADS";
 
-/// Threads for a new global model: `DSM_NUM_THREADS` (`0` = all cores), 1 when unset.
+/// Threads for a new global model: `DSM_NUM_THREADS` (`0` = all cores), 1
+/// when unset. A count above the cores is clamped to the cores, with a
+/// warning on stderr (a legacy program has no other channel), before any
+/// thread is spawned.
 fn threads_from_env() -> Result<usize> {
-    match std::env::var(NUM_THREADS_VAR) {
-        Err(std::env::VarError::NotPresent) => Ok(1),
-        Ok(v) if v.trim().is_empty() => Ok(1),
+    let requested = match std::env::var(NUM_THREADS_VAR) {
+        Err(std::env::VarError::NotPresent) => return Ok(1),
+        Ok(v) if v.trim().is_empty() => return Ok(1),
         Ok(v) => v.trim().parse::<usize>().map_err(|_| {
             DsmError::invalid(format!(
-                "{NUM_THREADS_VAR} = '{v}' is not a thread count (a non-negative integer; 0 = all cores)"
+                "{NUM_THREADS_VAR} = '{}' is not a thread count (a non-negative integer; 0 = all cores)",
+                crate::limits::echo(&v)
             ))
-        }),
-        Err(std::env::VarError::NotUnicode(_)) => Err(DsmError::invalid(format!(
-            "{NUM_THREADS_VAR} is not valid Unicode"
-        ))),
+        })?,
+        Err(std::env::VarError::NotUnicode(_)) => {
+            return Err(DsmError::invalid(format!(
+                "{NUM_THREADS_VAR} is not valid Unicode"
+            )))
+        }
+    };
+    let (n, warning) = crate::limits::thread_count(requested);
+    if let Some(w) = warning {
+        eprintln!("dsm: warning: {NUM_THREADS_VAR}: {w}");
     }
+    Ok(n)
 }
 
 /// Number of threads the global model evaluates with, into `*n`.

@@ -13,6 +13,68 @@ pub mod vtk;
 
 use crate::error::{DsmError, Result};
 
+/// Whether `path` exists as anything (a broken symlink counts).
+pub fn exists(path: &std::path::Path) -> bool {
+    std::fs::symlink_metadata(path).is_ok()
+}
+
+/// Checks that `path` is a regular file (not a FIFO, device, socket or
+/// directory, any of which could block or flood a reader) and, when `within`
+/// is given, that it resolves to a place inside that directory (a symlink
+/// pointing out of it is refused). Checked before opening, so a FIFO never
+/// blocks the caller.
+pub fn check_regular_file(path: &std::path::Path, within: Option<&std::path::Path>) -> Result<()> {
+    let bad = |what: &str| DsmError::invalid(format!("{}: {what}", path.display()));
+    let meta = std::fs::metadata(path)
+        .map_err(|e| DsmError::invalid(format!("cannot read {}: {e}", path.display())))?;
+    if !meta.file_type().is_file() {
+        return Err(bad(
+            "not a regular file (a FIFO, device, socket or directory)",
+        ));
+    }
+    let link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+    if let (true, Some(dir)) = (link, within) {
+        let inside = match (std::fs::canonicalize(path), std::fs::canonicalize(dir)) {
+            (Ok(p), Ok(d)) => p.starts_with(d),
+            _ => false,
+        };
+        if !inside {
+            return Err(bad(&format!(
+                "a symbolic link pointing out of {}",
+                dir.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `path` through `path.tmp` + fsync + rename, so an
+/// interrupted write (even `kill -9`) leaves either the old file or the new
+/// one, never a torn one. A leftover `path.tmp` of any kind (even a FIFO) is
+/// removed first, never opened.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = std::path::PathBuf::from(tmp);
+    let err =
+        |e: std::io::Error| DsmError::invalid(format!("cannot write {}: {e}", path.display()));
+    match std::fs::remove_file(&tmp) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(err(e)),
+        _ => {}
+    }
+    {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(err)?;
+        f.write_all(bytes).map_err(err)?;
+        f.sync_all().map_err(err)?;
+    }
+    std::fs::rename(&tmp, path).map_err(err)
+}
+
 /// Reads a whole file as text, with a message naming the path on failure.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
     std::fs::read_to_string(path)

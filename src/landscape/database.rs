@@ -9,6 +9,18 @@
 //! - `DIR/states/min_<id>.f64`, `DIR/states/ts_<id>.f64` — coordinates
 //!   (8 bytes `DSMSTATE`, `u64` count `n`, `n` `f64`, all little-endian).
 //!
+//! - `DIR/scene.toml` — the scene the database belongs to (its keys as a
+//!   scene file gives them), written at creation by
+//!   [`Database::open_or_create_for`] and checked on every later open: a
+//!   database of another scene is refused, naming the keys that differ;
+//! - `DIR/lock` — the pid of the process writing the database. A writer
+//!   holds an advisory lock on it (released by the OS when the process ends,
+//!   even by `kill -9`); a second writer is refused with the holder's pid.
+//!
+//! Only regular files are read (a FIFO or device in the directory is refused
+//! before it is opened, so it cannot block a reader; so is a symlink out of
+//! the directory).
+//!
 //! Ids are 0-based and equal the record's position (`minima()[id].id == id`).
 //! Changes live in memory until [`Database::save`], which rewrites the three
 //! CSV files, each through a temporary file and a rename, in the order minima,
@@ -17,7 +29,9 @@
 //! disk. Leftover `*.tmp` files are ignored on opening and replaced on saving.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use super::states;
 use super::table::{check_field, push_extra, write_atomic, Table};
@@ -141,6 +155,11 @@ pub enum StateKind {
     TransitionState,
 }
 
+/// The file naming the scene a database belongs to.
+pub const SCENE_FILE: &str = "scene.toml";
+/// The writer's lock file.
+pub const LOCK_FILE: &str = "lock";
+
 /// The database: records in memory, persisted to a directory by [`Database::save`].
 #[derive(Clone, Debug)]
 pub struct Database {
@@ -150,24 +169,113 @@ pub struct Database {
     attempts: Vec<Attempt>,
     /// Connected components of the minima through the transition states.
     components: crate::landscape::UnionFind,
+    /// The scene the database belongs to (`DIR/scene.toml`), if recorded.
+    scene: Option<toml::Table>,
+    /// The writer's lock (`None`: opened read-only, [`Database::save`] refuses).
+    lock: Option<Arc<std::fs::File>>,
 }
 
 impl Database {
-    /// Opens the database in `dir`, creating the directory (and `dir/states`)
-    /// if needed; an empty or new directory gives an empty database.
-    /// Errors name the file and 1-based line at fault.
+    /// Opens the database in `dir` for writing, creating the directory (and
+    /// `dir/states`) if needed; an empty or new directory gives an empty
+    /// database. Takes the writer's lock (`DIR/lock`): fails if another
+    /// process (or another open database in this one) holds it, naming its pid.
+    /// A recorded scene (`DIR/scene.toml`) is read but not checked (see
+    /// [`Database::open_or_create_for`]). Errors name the file and 1-based
+    /// line at fault.
     pub fn open_or_create(dir: impl AsRef<Path>) -> Result<Self> {
         let dir = dir.as_ref().to_path_buf();
         let states = dir.join("states");
         std::fs::create_dir_all(&states)
             .map_err(|e| DsmError::invalid(format!("cannot create {}: {e}", states.display())))?;
+        let lock = take_lock(&dir)?;
+        let mut db = Self::read(dir)?;
+        db.lock = Some(Arc::new(lock));
+        Ok(db)
+    }
+
+    /// [`Database::open_or_create`] for the scene `scene` (its keys as a
+    /// scene file gives them): a new (empty) database records it in
+    /// `DIR/scene.toml`; one with a recorded scene must have been made for
+    /// the same scene, else the open fails naming every key that differs. A
+    /// database made before scenes were recorded (minima but no
+    /// `scene.toml`) is opened with no scene: the caller checks that its
+    /// states fit before it calls [`Database::adopt_scene`] (the cylinder
+    /// survey checks the DOF count and the unbuckled state).
+    pub fn open_or_create_for(dir: impl AsRef<Path>, scene: &toml::Table) -> Result<Self> {
+        let mut db = Self::open_or_create(dir)?;
+        if db.scene.is_some() || db.minima.is_empty() {
+            db.adopt_scene(scene)?;
+        }
+        Ok(db)
+    }
+
+    /// Checks that the database belongs to `scene` (the keys that differ are
+    /// named in the error); a database with no recorded scene records
+    /// `scene` now (`DIR/scene.toml`, atomically).
+    pub fn adopt_scene(&mut self, scene: &toml::Table) -> Result<()> {
+        match &self.scene {
+            Some(recorded) => check_same_scene(&self.dir, recorded, scene),
+            None => {
+                self.check_writable()?;
+                let text = toml::to_string(scene).map_err(|e| {
+                    DsmError::invalid(format!("cannot write the scene record: {e}"))
+                })?;
+                write_atomic(&self.dir.join(SCENE_FILE), text.as_bytes())?;
+                self.scene = Some(scene.clone());
+                Ok(())
+            }
+        }
+    }
+
+    /// Opens an existing database in `dir` for reading only (no lock is
+    /// taken, nothing is created; [`Database::save`] and
+    /// [`Database::save_coordinates`] refuse). Files are replaced atomically
+    /// by a writer, so a reader sees each file old or new.
+    pub fn open_read_only(dir: impl AsRef<Path>) -> Result<Self> {
+        let dir = dir.as_ref().to_path_buf();
+        if !dir.is_dir() {
+            return Err(DsmError::invalid(format!(
+                "{}: no such database directory",
+                dir.display()
+            )));
+        }
+        Self::read(dir)
+    }
+
+    /// The scene the database belongs to (`DIR/scene.toml`), if recorded.
+    pub fn scene(&self) -> Option<&toml::Table> {
+        self.scene.as_ref()
+    }
+
+    /// Whether this handle may write (it holds the lock).
+    pub fn writable(&self) -> bool {
+        self.lock.is_some()
+    }
+
+    fn read(dir: PathBuf) -> Result<Self> {
         let mut db = Self {
             dir,
             minima: Vec::new(),
             transition_states: Vec::new(),
             attempts: Vec::new(),
             components: crate::landscape::UnionFind::new(0),
+            scene: None,
+            lock: None,
         };
+        let scene_path = db.dir.join(SCENE_FILE);
+        if crate::io::exists(&scene_path) {
+            crate::io::check_regular_file(&scene_path, Some(&db.dir))?;
+            let text = crate::io::read_text(&scene_path)?;
+            let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+                DsmError::invalid(format!(
+                    "{}: {}",
+                    scene_path.display(),
+                    crate::limits::echo_lines(e.to_string().trim_end())
+                ))
+            })?;
+            db.scene = Some(table);
+        }
         if let Some(t) = db.read_table("minima.csv", &MINIMA_COLUMNS)? {
             db.minima = parse_minima(&t)?;
         }
@@ -186,9 +294,10 @@ impl Database {
 
     fn read_table(&self, name: &str, fixed: &[&str]) -> Result<Option<Table>> {
         let path = self.dir.join(name);
-        if !path.exists() {
+        if !crate::io::exists(&path) {
             return Ok(None);
         }
+        crate::io::check_regular_file(&path, Some(&self.dir))?;
         let text = crate::io::read_text(&path)?;
         Table::parse(&path, &text, fixed).map(Some)
     }
@@ -332,8 +441,20 @@ impl Database {
         self.dir.join("states").join(name)
     }
 
+    /// Fails unless this handle holds the writer's lock.
+    fn check_writable(&self) -> Result<()> {
+        if self.lock.is_none() {
+            return Err(DsmError::invalid(format!(
+                "database {} was opened read-only",
+                self.dir.display()
+            )));
+        }
+        Ok(())
+    }
+
     /// Writes the coordinates of an existing state now (atomically; independent of [`Database::save`]).
     pub fn save_coordinates(&self, kind: StateKind, id: usize, x: &[f64]) -> Result<()> {
+        self.check_writable()?;
         let n = match kind {
             StateKind::Minimum => self.minima.len(),
             StateKind::TransitionState => self.transition_states.len(),
@@ -348,11 +469,14 @@ impl Database {
 
     /// Reads the coordinates of a state written by [`Database::save_coordinates`].
     pub fn load_coordinates(&self, kind: StateKind, id: usize) -> Result<Vec<f64>> {
-        states::read(&self.coordinates_path(kind, id))
+        let path = self.coordinates_path(kind, id);
+        crate::io::check_regular_file(&path, Some(&self.dir))?;
+        states::read(&path)
     }
 
     /// Writes `minima.csv`, `transition_states.csv` and `attempts.csv`, each atomically, in that order.
     pub fn save(&self) -> Result<()> {
+        self.check_writable()?;
         let names = extra_names(self.minima.iter().map(|m| &m.extra));
         let mut s = header(&MINIMA_COLUMNS, &names);
         for m in &self.minima {
@@ -391,6 +515,70 @@ impl Database {
         }
         write_atomic(&self.dir.join("attempts.csv"), s.as_bytes())
     }
+}
+
+/// Takes the writer's lock on `DIR/lock` (creating the file) and writes this
+/// process's pid into it; fails naming the holder's pid when it is taken.
+fn take_lock(dir: &Path) -> Result<std::fs::File> {
+    let path = dir.join(LOCK_FILE);
+    if crate::io::exists(&path) {
+        crate::io::check_regular_file(&path, Some(dir))?;
+    }
+    let err = |e: std::io::Error| DsmError::invalid(format!("cannot lock {}: {e}", path.display()));
+    let mut f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(err)?;
+    match f.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let mut holder = String::new();
+            let _ = f.read_to_string(&mut holder);
+            let holder = crate::limits::echo(holder.trim());
+            return Err(DsmError::invalid(format!(
+                "database {} is in use by process {holder} (it holds {}); \
+                 wait for it to finish, or give another directory",
+                dir.display(),
+                path.display()
+            )));
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(err(e)),
+    }
+    f.set_len(0).map_err(err)?;
+    f.rewind().map_err(err)?;
+    writeln!(f, "{}", std::process::id()).map_err(err)?;
+    f.sync_all().map_err(err)?;
+    Ok(f)
+}
+
+/// Fails unless the scene records `recorded` (the database's) and `wanted`
+/// have the same keys and values, naming every key that differs.
+fn check_same_scene(dir: &Path, recorded: &toml::Table, wanted: &toml::Table) -> Result<()> {
+    let keys: BTreeSet<&String> = recorded.keys().chain(wanted.keys()).collect();
+    let show = |v: Option<&toml::Value>| v.map_or("(unset)".to_string(), |v| v.to_string());
+    let diffs: Vec<String> = keys
+        .into_iter()
+        .filter(|k| recorded.get(*k) != wanted.get(*k))
+        .map(|k| {
+            format!(
+                "{k} = {} there, {} here",
+                crate::limits::echo(&show(recorded.get(k))),
+                crate::limits::echo(&show(wanted.get(k)))
+            )
+        })
+        .collect();
+    if diffs.is_empty() {
+        return Ok(());
+    }
+    Err(DsmError::invalid(format!(
+        "database {} belongs to another scene ({}): {}",
+        dir.display(),
+        dir.join(SCENE_FILE).display(),
+        diffs.join("; ")
+    )))
 }
 
 fn check_energy(what: &str, v: f64) -> Result<()> {

@@ -171,14 +171,47 @@ impl Graph {
     }
 }
 
+/// Most energy levels of a graph (a drawing has far fewer pixels).
+pub const MAX_LEVELS: usize = 10_000;
+
+/// Largest `|energy_r|` a graph accepts: beyond it the level spacing and a
+/// drawing's axis lose all precision.
+pub const MAX_ENERGY: f64 = 1e15;
+
 /// Builds the disconnectivity graph of `db` (energies `energy_r`).
 ///
-/// Fails if `levels < 2`, `top` is not finite, or `cluster_below` is not positive and finite.
+/// Fails if `levels` is not in `2..=MAX_LEVELS` or the level table (levels ×
+/// minima) would not fit in memory, `top` is not finite, `cluster_below` is
+/// not positive and finite, or an energy is beyond `±MAX_ENERGY`. Time and
+/// memory are `O(levels × minima + T log T)`.
 pub fn build(db: &Database, opts: &GraphOptions) -> Result<Graph> {
-    if opts.levels < 2 {
+    if !(2..=MAX_LEVELS).contains(&opts.levels) {
         return Err(DsmError::invalid(format!(
-            "disconnectivity graph: levels = {} must be at least 2",
+            "disconnectivity graph: levels = {} must be in [2, {MAX_LEVELS}]",
             opts.levels
+        )));
+    }
+    crate::limits::check_memory(
+        &format!(
+            "a disconnectivity graph of {} levels over {} minima",
+            opts.levels,
+            db.minima().len()
+        ),
+        16.0 * opts.levels as f64 * db.minima().len() as f64,
+    )?;
+    let out_of_range = db
+        .minima()
+        .iter()
+        .map(|m| (format!("minimum {}", m.id), m.energy_r))
+        .chain(
+            db.transition_states()
+                .iter()
+                .map(|t| (format!("transition state {}", t.id), t.energy_r)),
+        )
+        .find(|(_, e)| !e.is_finite() || e.abs() > MAX_ENERGY);
+    if let Some((what, e)) = out_of_range {
+        return Err(DsmError::invalid(format!(
+            "disconnectivity graph: {what} has energy_r = {e:e}, beyond +-{MAX_ENERGY:e}"
         )));
     }
     if let Some(t) = opts.top {

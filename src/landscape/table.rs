@@ -2,26 +2,11 @@
 //! header line, no quoting (labels may not contain `,`, `"` or line breaks),
 //! numbers in Rust's shortest round-trip form, empty field = missing value.
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::{DsmError, Result};
 
-/// Writes `bytes` to `path` through `path.tmp` + fsync + rename, so an
-/// interrupted write leaves either the old file or the new one, never a torn one.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    let err =
-        |e: std::io::Error| DsmError::invalid(format!("cannot write {}: {e}", path.display()));
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(err)?;
-        f.write_all(bytes).map_err(err)?;
-        f.sync_all().map_err(err)?;
-    }
-    std::fs::rename(&tmp, path).map_err(err)
-}
+pub(crate) use crate::io::write_atomic;
 
 /// A parsed CSV file: its path (for messages), the header and the data rows
 /// with their 1-based line numbers.

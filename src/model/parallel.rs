@@ -86,13 +86,13 @@ impl GradientScratch {
 }
 
 impl Threads {
-    /// `n` threads; `0` means all available cores.
+    /// `n` threads; `0` means all available cores. More than the cores are
+    /// clamped to the cores (with a `log` warning) before any is spawned.
     pub(crate) fn new(n: usize) -> Result<Self> {
-        let n = if n == 0 {
-            std::thread::available_parallelism().map_or(1, |c| c.get())
-        } else {
-            n
-        };
+        let (n, warning) = crate::limits::thread_count(n);
+        if let Some(w) = warning {
+            log::warn!("{w}");
+        }
         if n == 1 {
             return Ok(Self::default());
         }

@@ -13,6 +13,7 @@
 // `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
+pub mod budget;
 pub mod follow;
 pub mod neb;
 pub mod newton_step;

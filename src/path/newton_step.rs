@@ -31,7 +31,6 @@ pub(crate) use crate::cholesky::SymbolicCache;
 use crate::cholesky::{self, max_diag, Factor, Shifts};
 use crate::error::{DsmError, Result};
 use crate::solve::{dot, Objective};
-use faer::linalg::solvers::Solve;
 
 /// What moves an image along its tangent.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -9,7 +9,6 @@
 //! An eigenvalue counts as negative when `λ < −rel_tol · max|λ|`, so the zero
 //! modes left by incomplete constraints (rigid rotations) are not counted.
 
-use faer::linalg::solvers::Solve;
 use faer::sparse::SparseColMat;
 use faer::Side;
 

@@ -71,6 +71,15 @@ pub enum PathOptimizerKind {
     Fire,
 }
 
+/// Most nodes of a cap mesh (as for the cylinder).
+pub const MAX_NODES: usize = crate::scenes::cylinder::MAX_NODES;
+/// Most rings of a cap mesh (`1 + 3 r (r + 1) <= MAX_NODES`).
+pub const MAX_RINGS: usize = 815;
+/// Most indentation steps.
+pub const MAX_STEPS: usize = 100_000;
+/// Peak memory per node of the direct-solver protocols (as for the cylinder).
+const BYTES_PER_NODE: f64 = crate::scenes::cylinder::BYTES_PER_NODE;
+
 /// The cap scene and protocol, as a scene file gives it (TOML keys = field
 /// names). `Default` is the thesis's default cap, α = 0.2, λ_d = 5.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -91,7 +100,7 @@ pub struct CapScene {
     /// Use the thickness printed in Table 3.1 for (α, λ_d) (it differs from
     /// eq. 3.40 for α = 0.6).
     pub table_thickness: bool,
-    /// Rings of nodes around the apex (element size ≈ R α / rings), ≥ 2.
+    /// Rings of nodes around the apex (element size ≈ R α / rings), in `[2, MAX_RINGS]`.
     pub rings: usize,
     /// Energy model.
     pub model: CapModel,
@@ -185,17 +194,40 @@ impl CapScene {
                 format!("alpha = {}, lambda_d = {}", self.alpha, self.lambda_d),
             ));
         }
-        if self.rings < 2 {
-            return Err(bad_value("rings", ">= 2", self.rings));
+        // a hexagonal lattice of `rings` rings has 1 + 3 rings (rings + 1) nodes
+        let nodes = 1.0 + 3.0 * self.rings as f64 * (self.rings as f64 + 1.0);
+        if !(self.rings >= 2 && nodes <= MAX_NODES as f64) {
+            return Err(bad_value(
+                "rings",
+                &format!("in [2, {MAX_RINGS}] (at most {MAX_NODES:.0e} nodes)"),
+                self.rings,
+            ));
         }
+        crate::limits::check_memory(
+            &format!("the cap's {nodes} nodes (its sparse Hessian and Cholesky factor)"),
+            BYTES_PER_NODE * nodes,
+        )?;
         positive("indenter_stiffness", self.indenter_stiffness)?;
         positive("indenter_radius_fraction", self.indenter_radius_fraction)?;
-        if self.steps < 1 {
-            return Err(bad_value("steps", ">= 1", self.steps));
+        if !(1..=MAX_STEPS).contains(&self.steps) {
+            return Err(bad_value(
+                "steps",
+                &format!("in [1, {MAX_STEPS}]"),
+                self.steps,
+            ));
         }
-        if self.images < 2 {
-            return Err(bad_value("images", ">= 2", self.images));
+        let max_images = crate::path::budget::MAX_IMAGES;
+        if !(2..=max_images).contains(&self.images) {
+            return Err(bad_value(
+                "images",
+                &format!("in [2, {max_images}]"),
+                self.images,
+            ));
         }
+        crate::limits::check_memory(
+            &format!("a band of {} images of the cap", self.images + 1),
+            crate::path::budget::band_memory(3 * nodes as usize, self.images),
+        )?;
         if !self.neb && !self.string {
             return Err(bad_value("neb", "true when string = false", false));
         }

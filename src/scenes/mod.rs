@@ -25,11 +25,14 @@ use crate::error::{DsmError, Result};
 
 /// Parses a scene description from TOML text; `what` names the source in messages.
 ///
-/// Unknown keys and values of the wrong type are rejected with the key's name;
+/// Unknown keys and values of the wrong type are rejected with the key's name
+/// (a long offending value is echoed only as a short prefix, [`crate::limits::echo`]);
 /// call the description's `validate()` afterwards for range checks.
 pub fn from_toml_str<T: DeserializeOwned>(text: &str, what: &str) -> Result<T> {
-    toml::from_str(text)
-        .map_err(|e| DsmError::invalid(format!("{what}: {}", e.to_string().trim_end())))
+    toml::from_str(text).map_err(|e| {
+        let msg = crate::limits::echo_lines(e.to_string().trim_end());
+        DsmError::invalid(format!("{what}: {msg}"))
+    })
 }
 
 /// Reads and parses a scene description from a TOML file (see [`from_toml_str`]).
@@ -42,6 +45,7 @@ pub fn from_toml_file<T: DeserializeOwned>(path: &std::path::Path) -> Result<T> 
 
 /// A `validate()` failure: `key` must satisfy `rule`, got `value`.
 pub fn bad_value(key: &str, rule: &str, value: impl std::fmt::Display) -> DsmError {
+    let value = crate::limits::echo(&value.to_string());
     DsmError::invalid(format!("scene key `{key}` must be {rule} (got {value})"))
 }
 

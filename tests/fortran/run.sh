@@ -62,6 +62,16 @@ if [ "$rc" -ne 1 ] || ! grep -qxF "$want" "$out/threads_bad.err"; then
   echo "FAIL: DSM_NUM_THREADS=two: exit $rc, stderr:"; cat "$out/threads_bad.err"; exit 1
 fi
 echo "  DSM_NUM_THREADS=two: exit 1, stderr: $want"
+# more threads than cores: clamped to the cores with a warning, before any is spawned
+# (used to spawn threads until the OS refused, 12-24 s); the result is the all-cores one
+start=$(date +%s)
+DSM_NUM_THREADS=99999999 "$out/threads" "$out/threads_huge.txt" 0 2>"$out/threads_huge.err"
+took=$(( $(date +%s) - start ))
+if ! grep -q "^dsm: warning: DSM_NUM_THREADS: 99999999 threads requested, but this machine has [0-9]* cores; using [0-9]*$" "$out/threads_huge.err" || [ "$took" -gt 10 ]; then
+  echo "FAIL: DSM_NUM_THREADS=99999999: ${took} s, stderr:"; cat "$out/threads_huge.err"; exit 1
+fi
+cmp "$out/threads_0.txt" "$out/threads_huge.txt"
+echo "  DSM_NUM_THREADS=99999999: clamped in ${took} s: $(cat "$out/threads_huge.err")"
 
 echo "== Fortran ($FC): shared link: $FC legacy_path.f90 \$(pkg-config --cflags --libs dsm) -lopenblas"
 # shellcheck disable=SC2046

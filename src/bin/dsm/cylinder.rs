@@ -16,20 +16,20 @@
 //!
 //! `survey` writes into DIR: `minima.csv`, `transition_states.csv`,
 //! `attempts.csv`, `states/` (the database, resumable), `seeds_done.txt`,
-//! `paths.csv` (`a,b,image,s,energy_r` per band image, appended per run),
-//! `probes.csv` (`name,from,to,step,s,energy_r,force`, appended),
+//! `paths.csv` (`a,b,image,s,energy_r,attempt` per band image) and
+//! `probes.csv` (`name,from,to,step,s,energy_r,force`), both written by the
+//! library as each band or probe is done (`dsm::scenes::cylinder::survey`),
 //! `graph.png` (disconnectivity graph), `energy_vs_s.png` (band and probe
 //! profiles against the eq. 3.4 coordinate s) and `vtk/min_<id>.vtu`,
 //! `vtk/ts_<id>.vtu` (point data `radial_displacement`). Progress goes to stderr.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use dsm::io::vtk::VtuWriter;
 use dsm::landscape::disconnectivity::{build, GraphOptions};
 use dsm::landscape::{Database, StateKind};
-use dsm::scenes::cylinder::survey::{self, SurveyOptions, SurveyReport};
+use dsm::scenes::cylinder::survey::{self, PathProfile, ProbeProfile, SurveyOptions};
 use dsm::scenes::cylinder::{buckling, Cylinder, CylinderScene, EndRings};
 use dsm::{DsmError, Result};
 use plotters::prelude::*;
@@ -63,20 +63,23 @@ pub(super) struct SceneArgs {
     /// Element edges per classical buckling wavelength.
     #[arg(long)]
     resolution: Option<f64>,
-    /// Threads of the model's assembly.
+    /// Threads of the model's assembly and of the sparse factorisations
+    /// (clamped to the cores; results are deterministic for a given count).
     #[arg(long)]
     threads: Option<usize>,
-    /// Radius of the held end rings: clamped (R0) or membrane (Poisson-expanded).
+    /// Held end rings: clamped (two rings at R0: displacement and slope), pinned
+    /// (one ring at R0) or membrane (one ring at the Poisson-expanded radius).
     #[arg(long, value_parser = parse_ends)]
     ends: Option<EndRings>,
 }
 
-/// `--ends clamped|membrane`.
+/// `--ends clamped|pinned|membrane`.
 fn parse_ends(s: &str) -> std::result::Result<EndRings, String> {
     match s {
         "clamped" => Ok(EndRings::Clamped),
+        "pinned" => Ok(EndRings::Pinned),
         "membrane" => Ok(EndRings::Membrane),
-        _ => Err(format!("expected clamped or membrane, got {s:?}")),
+        _ => Err(format!("expected clamped, pinned or membrane, got {s:?}")),
     }
 }
 
@@ -96,7 +99,9 @@ impl SceneArgs {
             s.resolution = v;
         }
         if let Some(v) = self.threads {
-            s.threads = v;
+            // the model's assembly and the sparse factorisations alike
+            // (each clamped to the cores, with a warning)
+            s.threads = dsm::cholesky::set_solver_threads(v);
         }
         if let Some(v) = self.ends {
             s.ends = v;
@@ -313,23 +318,6 @@ pub(super) fn io_err(path: &Path, e: impl std::fmt::Display) -> DsmError {
     DsmError::invalid(format!("cannot write {}: {e}", path.display()))
 }
 
-/// Appends `rows` to the CSV `path`, writing `header` first when the file is new.
-fn append_csv(path: &Path, header: &str, rows: &[String]) -> Result<()> {
-    let new = !path.exists();
-    let mut f = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(path)
-        .map_err(|e| io_err(path, e))?;
-    if new {
-        writeln!(f, "{header}").map_err(|e| io_err(path, e))?;
-    }
-    for r in rows {
-        writeln!(f, "{r}").map_err(|e| io_err(path, e))?;
-    }
-    Ok(())
-}
-
 fn run_survey(sc: &CylinderScene, opt: &SurveyOptions, out: &Path, vtk: bool) -> Result<()> {
     let start = std::time::Instant::now();
     let mut cyl = sc.build()?;
@@ -343,9 +331,10 @@ fn run_survey(sc: &CylinderScene, opt: &SurveyOptions, out: &Path, vtk: bool) ->
         cyl.n_along,
         dsm::solve::Objective::dim(cyl.problem())
     );
-    let mut db = Database::open_or_create(out)?;
+    opt.validate(&cyl)?;
+    let mut db = Database::open_or_create_for(out, &sc.record()?)?;
     let report = survey::survey(&mut cyl, &mut db, opt, &progress)?;
-    write_outputs(&cyl, &db, &report, out, vtk)?;
+    write_outputs(&cyl, &db, out, vtk)?;
     eprintln!(
         "dsm: survey: {} minima, {} transition states; this run: {} paths, {} probes, {} seeds skipped; \
          seeds {:.0} s, paths {:.0} s, total {:.0} s (with outputs {:.0} s)",
@@ -362,43 +351,11 @@ fn run_survey(sc: &CylinderScene, opt: &SurveyOptions, out: &Path, vtk: bool) ->
     Ok(())
 }
 
-fn write_outputs(
-    cyl: &Cylinder,
-    db: &Database,
-    report: &SurveyReport,
-    out: &Path,
-    vtk: bool,
-) -> Result<()> {
-    let rows: Vec<String> = report
-        .paths
-        .iter()
-        .flat_map(|p| {
-            p.s.iter()
-                .zip(&p.energy_r)
-                .enumerate()
-                .map(move |(k, (s, e))| format!("{},{},{k},{s:.6},{e:.8}", p.a, p.b))
-        })
-        .collect();
-    append_csv(&out.join("paths.csv"), "a,b,image,s,energy_r", &rows)?;
-    let rows: Vec<String> = report
-        .probes
-        .iter()
-        .flat_map(|p| {
-            (0..p.s.len()).map(move |k| {
-                format!(
-                    "{},{},{},{k},{:.6},{:.8},{:.6e}",
-                    p.name, p.from, p.to, p.s[k], p.energy_r[k], p.force[k]
-                )
-            })
-        })
-        .collect();
-    append_csv(
-        &out.join("probes.csv"),
-        "name,from,to,step,s,energy_r,force",
-        &rows,
-    )?;
+fn write_outputs(cyl: &Cylinder, db: &Database, out: &Path, vtk: bool) -> Result<()> {
     draw_graph(cyl, db, out)?;
-    plot_profiles(&out.join("energy_vs_s.png"), report)
+    let paths = survey::read_path_profiles(out)?;
+    let probes = survey::read_probe_profiles(out)?;
+    plot_profiles(&out.join("energy_vs_s.png"), &paths, &probes)
         .map_err(|e| io_err(&out.join("energy_vs_s.png"), e))?;
     if vtk {
         let dir = out.join("vtk");
@@ -450,17 +407,16 @@ pub(super) fn draw_graph(cyl: &Cylinder, db: &Database, out: &Path) -> Result<()
 
 type PlotResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
-/// E_r against s (eq. 3.4, from the unbuckled state): bands solid, probes dashed.
-fn plot_profiles(path: &Path, report: &SurveyReport) -> PlotResult {
+/// E_r against s (eq. 3.4, from the unbuckled state) of every band and probe
+/// the database directory holds: bands solid, probes dashed.
+fn plot_profiles(path: &Path, paths: &[PathProfile], probes: &[ProbeProfile]) -> PlotResult {
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE)?;
-    let pts = report
-        .paths
+    let pts = paths
         .iter()
         .flat_map(|p| p.s.iter().copied().zip(p.energy_r.iter().copied()))
         .chain(
-            report
-                .probes
+            probes
                 .iter()
                 .flat_map(|p| p.s.iter().copied().zip(p.energy_r.iter().copied())),
         );
@@ -488,7 +444,7 @@ fn plot_profiles(path: &Path, report: &SurveyReport) -> PlotResult {
         .x_desc("s = sum_i |a_i - a_i^0| (from the unbuckled state)")
         .y_desc("E_r")
         .draw()?;
-    for (k, p) in report.paths.iter().enumerate() {
+    for (k, p) in paths.iter().enumerate() {
         let c = Palette99::pick(k).to_rgba();
         ch.draw_series(LineSeries::new(
             p.s.iter().copied().zip(p.energy_r.iter().copied()),
@@ -497,7 +453,7 @@ fn plot_profiles(path: &Path, report: &SurveyReport) -> PlotResult {
         .label(format!("band {} -> {}", p.a, p.b))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
     }
-    for p in &report.probes {
+    for p in probes {
         ch.draw_series(DashedLineSeries::new(
             p.s.iter().copied().zip(p.energy_r.iter().copied()),
             5,

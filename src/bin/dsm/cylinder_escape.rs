@@ -55,7 +55,7 @@ pub(super) fn run_escape(args: EscapeArgs) -> Result<()> {
     let mut sc = args.scene.scene()?;
     sc.lambda = args.lambda;
     let mut cyl = sc.build()?;
-    let mut db = Database::open_or_create(&args.out)?;
+    let mut db = Database::open_or_create_for(&args.out, &sc.record()?)?;
     let opt = SurveyOptions {
         time_limit: args.time_limit,
         ..Default::default()

@@ -118,7 +118,7 @@ fn graph(a: &GraphArgs) -> Result<()> {
             )))
         }
     };
-    let db = Database::open_or_create(&a.db)?;
+    let db = Database::open_read_only(&a.db)?;
     let opts = GraphOptions {
         levels: a.levels,
         top: a.top,
@@ -173,8 +173,13 @@ fn draw_inner(
     let pad = 0.04 * (hi - lo);
     let n_leaves = leaves.len().max(1) as f64;
     let mut caption = style.title.clone();
-    let drawn = |i: usize| g.nodes.iter().any(|n| n.minima == [i]);
-    let hidden = g.isolated.iter().filter(|&&i| !drawn(i)).count();
+    let drawn: std::collections::HashSet<usize> = g
+        .nodes
+        .iter()
+        .filter(|n| n.children.is_empty() && n.minima.len() == 1)
+        .map(|n| n.minima[0])
+        .collect();
+    let hidden = g.isolated.iter().filter(|i| !drawn.contains(i)).count();
     if hidden > 0 {
         caption.push_str(&format!(" ({hidden} isolated minima not shown)"));
     }

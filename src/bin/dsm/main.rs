@@ -152,6 +152,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    progress::install_logger();
     let cli = Cli::parse();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,

@@ -106,3 +106,33 @@ impl Progress for CliProgress {
         }
     }
 }
+
+/// The library's `log` warnings and errors on stderr as `dsm: warning: …`
+/// (the library reports through the `log` facade and never prints).
+struct StderrLog;
+
+impl log::Log for StderrLog {
+    fn enabled(&self, m: &log::Metadata) -> bool {
+        m.level() <= log::Level::Warn
+    }
+    fn log(&self, r: &log::Record) {
+        if self.enabled(r.metadata()) {
+            let level = if r.level() == log::Level::Error {
+                "error"
+            } else {
+                "warning"
+            };
+            eprintln!("dsm: {level}: {}", r.args());
+        }
+    }
+    fn flush(&self) {}
+}
+
+static STDERR_LOG: StderrLog = StderrLog;
+
+/// Routes the library's warnings to stderr (call once, at start).
+pub fn install_logger() {
+    if log::set_logger(&STDERR_LOG).is_ok() {
+        log::set_max_level(log::LevelFilter::Warn);
+    }
+}

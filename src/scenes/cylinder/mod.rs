@@ -14,18 +14,23 @@
 //! odd number of rings (so the mirror z → L0 − z maps the lattice onto itself).
 //!
 //! Loading is rigid ([`Cylinder::lambda`], shortening ratio λ = L / L0): **all
-//! three coordinates of every node of the two end rings are prescribed**, at
+//! three coordinates of every held node are prescribed**, at
 //! `(R0 cos θ, R0 sin θ, λ z0)`. Axial: the rigid end displacement. Radial and
-//! tangential: the end rings cannot expand, ovalise or twist, the clamped end
-//! of the thesis's "prescribing the displacements at the top and bottom ends".
-//! The end slope is not held (a single ring of nodes carries no rotation in
-//! the network model), so the ends are clamped in displacement and free in
-//! rotation; holding the end rings also removes all six rigid-body modes, so
-//! every Hessian on the free DOFs is nonsingular at a strict minimum.
-//! The scene key `ends = "membrane"` ([`EndRings::Membrane`]) holds the end
-//! rings at the free Poisson-expanded radius instead, which removes the
-//! pre-buckling boundary layer: a check that the linear buckling strain of the
-//! discretisation is the classical one.
+//! tangential: the ends cannot expand, ovalise or twist (the thesis's
+//! "prescribing the displacements at the top and bottom ends"). Which nodes
+//! are held is the scene key `ends` ([`EndRings`]):
+//! - `"clamped"` (default): the **two** outermost rings at each end. A single
+//!   ring of nodes carries no rotation in the network model; holding the
+//!   second ring too holds the end slope (axial), as clamping a discrete
+//!   shell needs (thesis §2, the cantilever tests).
+//! - `"pinned"`: the outermost ring only, at R0: clamped in displacement,
+//!   free in rotation (what this scene called "clamped" before).
+//! - `"membrane"`: the outermost ring only, at the free Poisson-expanded
+//!   radius, which removes the pre-buckling boundary layer: a check that the
+//!   linear buckling strain of the discretisation is the classical one.
+//!
+//! Holding the end rings removes all six rigid-body modes, so every Hessian
+//! on the free DOFs is nonsingular at a strict minimum.
 //!
 //! Energies are reported as the thesis's dimensionless
 //! `E_r = 6√3 (1 − ν²) E / (Y t³)` (Y = Young's modulus, E = energy), which is
@@ -64,16 +69,28 @@ use crate::topology::{build_legacy, BuildOptions, LegacyModel, ShellMaterial};
 /// Poisson's ratio of the near-equilateral spring network (Seung & Nelson).
 pub const NU: f64 = 1.0 / 3.0;
 
-/// Radius at which the end rings are held (all three coordinates of every end
-/// node are prescribed either way; only the prescribed radius differs).
+/// Most nodes of a cylinder mesh.
+pub const MAX_NODES: usize = 2_000_000;
+
+/// Peak memory per node of the direct-solver protocols (sparse Hessian,
+/// Cholesky factor, work vectors): 13–20 kB measured on these meshes.
+pub const BYTES_PER_NODE: f64 = 20.0e3;
+
+/// Which end nodes are held, and at what radius (all three coordinates of
+/// every held node are prescribed).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EndRings {
-    /// At the rest radius R0: the ends cannot expand, so the compressed shell
-    /// bulges between them (the nonlinear pre-buckling boundary layer of a
-    /// clamped cylinder; the thesis's "prescribing the displacements").
+    /// The two outermost rings at each end, at the rest radius R0: the ends
+    /// cannot expand or rotate (a clamped edge of the discrete shell), so the
+    /// compressed shell bulges between them (the nonlinear pre-buckling
+    /// boundary layer of a clamped cylinder; the thesis's "prescribing the
+    /// displacements").
     #[default]
     Clamped,
+    /// The outermost ring at each end only, at R0: held in displacement,
+    /// free in rotation (a pinned edge).
+    Pinned,
     /// At the free Poisson-expanded radius `R0 (1 + ν (1 − λ))`: the ends move
     /// with the membrane solution, the unbuckled state is (nearly) the uniform
     /// membrane state and the classical buckling analysis applies. A check of
@@ -100,7 +117,7 @@ pub struct CylinderScene {
     pub resolution: f64,
     /// Threads of the model's assembly (≥ 1).
     pub threads: usize,
-    /// Radius of the held end rings: `"clamped"` (R0, default) or `"membrane"`.
+    /// Held end rings: `"clamped"` (two rings at R0, default), `"pinned"` (one ring at R0) or `"membrane"` (one ring, Poisson-expanded).
     pub ends: EndRings,
 }
 
@@ -148,15 +165,49 @@ impl CylinderScene {
         if self.threads == 0 {
             return Err(bad_value("threads", ">= 1", self.threads));
         }
-        let (n_around, n_along) = self.mesh_size();
-        if n_around.saturating_mul(n_along) > 2_000_000 {
-            return Err(bad_value(
-                "resolution",
-                "small enough for at most 2e6 nodes",
-                format!("{} ({n_around} x {n_along} nodes)", self.resolution),
-            ));
+        // the node count in closed form first: mesh_size searches over the
+        // nodes around, which would take hours for a huge request
+        let estimate = self.estimated_nodes();
+        if !(estimate <= MAX_NODES as f64) {
+            return Err(DsmError::invalid(format!(
+                "scene keys `rt` = {}, `aspect` = {} and `resolution` = {} need about {estimate:.3e} \
+                 nodes; at most {MAX_NODES:.0e} are supported",
+                crate::limits::echo(&self.rt.to_string()),
+                crate::limits::echo(&self.aspect.to_string()),
+                self.resolution
+            )));
         }
-        Ok(())
+        let (n_around, n_along) = self.mesh_size();
+        let nodes = n_around * n_along;
+        if nodes > MAX_NODES {
+            return Err(DsmError::invalid(format!(
+                "scene keys `rt`, `aspect` and `resolution` give {n_around} x {n_along} nodes; \
+                 at most {MAX_NODES:.0e} are supported"
+            )));
+        }
+        crate::limits::check_memory(
+            &format!("the cylinder's {n_around} x {n_along} nodes (its sparse Hessian and Cholesky factor)"),
+            BYTES_PER_NODE * nodes as f64,
+        )
+    }
+
+    /// The node count in closed form (about `mesh_size`'s product): nodes
+    /// around `2π R0 / (λ_cl / resolution)`, rings `L0 / ((√3/2) 2π R0 / n_around)`.
+    pub fn estimated_nodes(&self) -> f64 {
+        let a = classical_wavelength(self.radius, self.thickness()) / self.resolution;
+        let around = (2.0 * PI * self.radius / a).max(6.0);
+        let h = 2.0 * PI * self.radius / around * 3f64.sqrt() / 2.0;
+        around * (self.length() / h + 1.0).max(3.0)
+    }
+
+    /// The scene's identity for a landscape database (`DIR/scene.toml`):
+    /// every key of the scene file but `threads` (which changes only the
+    /// rounding, not the scene).
+    pub fn record(&self) -> Result<toml::Table> {
+        let mut t = toml::Table::try_from(self)
+            .map_err(|e| DsmError::invalid(format!("cannot record the cylinder scene: {e}")))?;
+        t.remove("threads");
+        Ok(t)
     }
 
     /// Thickness t = R0 / (R0/t).
@@ -269,12 +320,19 @@ impl Cylinder {
         self.mesh.nnode()
     }
 
-    /// Nodes of the two end rings (held), ring 0 first.
+    /// Rings held at each end: 2 for [`EndRings::Clamped`], else 1.
+    pub fn held_rings(&self) -> usize {
+        match self.scene.ends {
+            EndRings::Clamped => 2,
+            EndRings::Pinned | EndRings::Membrane => 1,
+        }
+    }
+
+    /// Nodes of the held end rings ([`Cylinder::held_rings`] at each end), in id order.
     pub fn end_nodes(&self) -> Vec<usize> {
-        let last = (self.n_along - 1) * self.n_around;
-        (0..self.n_around)
-            .chain(last..last + self.n_around)
-            .collect()
+        let k = self.held_rings() * self.n_around;
+        let last = self.n_along * self.n_around - k;
+        (0..k).chain(last..self.n_along * self.n_around).collect()
     }
 
     /// Replaces the bond `S` and dihedral `B` per element (one entry per
@@ -320,7 +378,7 @@ impl Cylinder {
     /// Prescribed end-ring radius over R0 at shortening ratio λ.
     fn end_radius_factor(&self, lambda: f64) -> f64 {
         match self.scene.ends {
-            EndRings::Clamped => 1.0,
+            EndRings::Clamped | EndRings::Pinned => 1.0,
             EndRings::Membrane => 1.0 + NU * (1.0 - lambda),
         }
     }

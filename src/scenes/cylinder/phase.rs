@@ -94,6 +94,7 @@ pub fn phase_diagram(
     let mut rows = existing_rows(&csv)?;
     let mut points = Vec::new();
     let total = aspects.len() * lambdas.len();
+    // every point's scene and options are checked before the first runs
     for &aspect in aspects {
         for &lambda in lambdas {
             let scene = CylinderScene {
@@ -102,13 +103,24 @@ pub fn phase_diagram(
                 ..base.clone()
             };
             scene.validate()?;
+            opt.validate(&scene.build()?)?;
+        }
+    }
+    for &aspect in aspects {
+        for &lambda in lambdas {
+            let scene = CylinderScene {
+                aspect,
+                lambda,
+                ..base.clone()
+            };
             progress.note(&format!(
                 "phase point {}/{total}: A0 = {aspect}, lambda = {lambda}",
                 points.len() + 1
             ));
             let t0 = Instant::now();
             let mut cyl = scene.build()?;
-            let mut db = Database::open_or_create(point_dir(dir, aspect, lambda))?;
+            let mut db =
+                Database::open_or_create_for(point_dir(dir, aspect, lambda), &scene.record()?)?;
             survey(&mut cyl, &mut db, &opt, progress)?;
             let unbuckled = db
                 .minima()

@@ -39,7 +39,6 @@
 
 use std::time::Instant;
 
-use faer::linalg::solvers::Solve;
 use faer::sparse::SparseColMat;
 
 use super::Lame;

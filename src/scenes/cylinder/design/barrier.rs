@@ -32,6 +32,30 @@ pub struct BarrierOptions {
     pub split_tol: f64,
 }
 
+impl BarrierOptions {
+    /// Rejects bad band options for `cyl` before any work (sizes within
+    /// memory, [`crate::path::budget::check_band`]; a finite
+    /// split tolerance >= 0; at most 16 split levels).
+    pub fn validate(&self, cyl: &Cylinder) -> Result<()> {
+        crate::path::budget::check_band(
+            crate::solve::Objective::dim(cyl.problem()),
+            self.images,
+            self.path_iterations,
+        )?;
+        if !(self.split_tol >= 0.0 && self.split_tol.is_finite()) {
+            return Err(super::bad(
+                "split_tol",
+                "a finite number >= 0",
+                self.split_tol,
+            ));
+        }
+        if self.split_depth > 16 {
+            return Err(super::bad("split_depth", "at most 16", self.split_depth));
+        }
+        Ok(())
+    }
+}
+
 impl Default for BarrierOptions {
     fn default() -> Self {
         Self {

@@ -40,6 +40,28 @@ impl Default for BucklingDesignOptions {
     }
 }
 
+impl BucklingDesignOptions {
+    /// Rejects bad options for `cyl` before any work: a finite mass
+    /// increase in (0, 1], at least one probe height, each in (0, 1), and
+    /// the band options ([`BarrierOptions::validate`]).
+    pub fn validate(&self, cyl: &Cylinder) -> Result<()> {
+        if !(self.mass_increase > 0.0 && self.mass_increase <= 1.0) {
+            return Err(super::bad("mass_increase", "in (0, 1]", self.mass_increase));
+        }
+        if self.probe_z.is_empty() {
+            return Err(super::bad("probe_z", "at least one height", "none"));
+        }
+        if let Some(&z) = self.probe_z.iter().find(|z| !(**z > 0.0 && **z < 1.0)) {
+            return Err(super::bad(
+                "probe_z",
+                "heights in (0, 1) (fractions of L0)",
+                z,
+            ));
+        }
+        self.barrier.validate(cyl)
+    }
+}
+
 /// Outcome of [`buckling_design`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct BucklingDesignReport {
@@ -128,6 +150,7 @@ pub fn buckling_design(
     progress: &dyn Progress,
 ) -> Result<BucklingDesignReport> {
     let mut cyl = scene.build()?;
+    opt.validate(&cyl)?;
     let unb = minimum(&cyl, &cyl.unbuckled()?.x, "unbuckled state")?;
     let m0 = mass(&cyl, &vec![cyl.thickness; cyl.mesh.triangles.len()])?;
     let mut rows: Vec<DesignRow> = Vec::new();

@@ -87,6 +87,38 @@ impl Default for StabiliseOptions {
     }
 }
 
+impl StabiliseOptions {
+    /// Rejects bad options for `cyl` before any work: `dimples` from 2 to
+    /// half the nodes around (a dimple spans at least two), finite
+    /// non-negative betas, a finite positive seed depth and width, a seed
+    /// height in (0, 1), and the band options ([`BarrierOptions::validate`]).
+    pub fn validate(&self, cyl: &Cylinder) -> Result<()> {
+        let most = cyl.n_around / 2;
+        if !(2..=most).contains(&self.dimples) {
+            return Err(bad(
+                "dimples",
+                &format!("in [2, {most}] on this mesh"),
+                self.dimples,
+            ));
+        }
+        if let Some(&b) = self.betas.iter().find(|b| !(**b >= 0.0 && b.is_finite())) {
+            return Err(bad("beta", "a finite number >= 0", b));
+        }
+        for (key, v) in [
+            ("seed_depth", self.seed_depth),
+            ("seed_width", self.seed_width),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(bad(key, "a finite number > 0", v));
+            }
+        }
+        if !(self.seed_z > 0.0 && self.seed_z < 1.0) {
+            return Err(bad("seed_z", "in (0, 1) (a fraction of L0)", self.seed_z));
+        }
+        self.barrier.validate(cyl)
+    }
+}
+
 /// A ring state found by [`ring_state`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct RingState {
@@ -143,10 +175,8 @@ pub fn stabilising_design(
     opt: &StabiliseOptions,
     progress: &dyn Progress,
 ) -> Result<StabiliseReport> {
-    if opt.dimples < 2 {
-        return Err(bad("dimples", ">= 2", opt.dimples));
-    }
     let mut cyl = scene.build()?;
+    opt.validate(&cyl)?;
     let unb = minimum(&cyl, &cyl.unbuckled()?.x, "unbuckled state")?;
     let mut rings = Vec::new();
     for n in [opt.dimples - 1, opt.dimples, opt.dimples + 1] {

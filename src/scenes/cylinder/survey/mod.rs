@@ -41,10 +41,18 @@
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use std::collections::BTreeMap;
+mod records;
+mod seeds;
+
 use std::f64::consts::PI;
-use std::path::PathBuf;
 use std::time::Instant;
+
+pub use records::{
+    read_path_profiles, read_probe_profiles, PathProfile, PathRecord, ProbeProfile, ProbeRecord,
+    SurveyLog, PATHS_HEADER, PROBES_HEADER,
+};
+use seeds::Seeds;
+pub use seeds::SEEDS_FILE;
 
 use super::label::{shape_distance, Symmetry};
 use super::saddles::{band_tangent, escape_search, refine_saddle_along};
@@ -130,45 +138,95 @@ impl Default for SurveyOptions {
     }
 }
 
-/// One stored or attempted path.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PathRecord {
-    /// Minima at the ends of the band (database ids).
-    pub a: usize,
-    /// See `a`.
-    pub b: usize,
-    /// Eq. 3.4 coordinate `s` of every image, from the unbuckled state.
-    pub s: Vec<f64>,
-    /// `E_r` of every image.
-    pub energy_r: Vec<f64>,
-    /// String barrier `E_r(ts) − E_r(a)` on the band.
-    pub string_barrier: f64,
-    /// NEB barrier on the band, when run.
-    pub neb_barrier: Option<f64>,
-    /// Stored transition state (database id), if the refinement gave one.
-    pub ts: Option<usize>,
-    /// Outcome (`"ts"`, `"split"`, `"no-saddle"`, …).
-    pub outcome: String,
-    /// Wall-clock seconds (band relaxation, refinement, descent).
-    pub seconds: f64,
+/// Most buckling modes used as seeds or followed by escape searches.
+pub const MAX_MODES: usize = 64;
+
+impl SurveyOptions {
+    /// Rejects bad options for `cyl` with a message naming the option,
+    /// before any computation: probe heights in (0, 1); at most as many chain
+    /// steps as nodes around; modes in `0..=MAX_MODES` and below the DOFs;
+    /// patterns that fit the mesh (rows at most half the rings, dimples per
+    /// row at most half the nodes around); finite positive depths,
+    /// amplitudes and tolerances; the band's size within memory.
+    pub fn validate(&self, cyl: &Cylinder) -> Result<()> {
+        let dim = cyl.problem().dim();
+        let echo = |v: f64| crate::limits::echo(&v.to_string());
+        if let Some(&z) = self.probe_z.iter().find(|z| !(**z > 0.0 && **z < 1.0)) {
+            return Err(DsmError::invalid(format!(
+                "probe_z = {}: probe heights are fractions of L0 in (0, 1)",
+                echo(z)
+            )));
+        }
+        if self.chain > cyl.n_around {
+            return Err(DsmError::invalid(format!(
+                "chain = {}: at most {} dimple-adding probes (the nodes around the mesh)",
+                self.chain, cyl.n_around
+            )));
+        }
+        if self.modes > MAX_MODES.min(dim.saturating_sub(1)) {
+            return Err(DsmError::invalid(format!(
+                "modes = {}: at most {} buckling modes (and fewer than the {dim} free DOFs)",
+                self.modes, MAX_MODES
+            )));
+        }
+        for (what, v) in [
+            ("mode_amplitude", self.mode_amplitude),
+            ("pattern_depth", self.pattern_depth),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(DsmError::invalid(format!(
+                    "{what} = {}: must be finite and > 0 thicknesses",
+                    echo(v)
+                )));
+            }
+        }
+        let (max_rows, max_per_row) = (cyl.n_along / 2, cyl.n_around / 2);
+        if let Some(&(r, n)) = self
+            .patterns
+            .iter()
+            .find(|(r, n)| !(1..=max_rows).contains(r) || !(1..=max_per_row).contains(n))
+        {
+            return Err(DsmError::invalid(format!(
+                "pattern {r}x{n} does not fit this mesh ({} x {} nodes): at most {max_rows} rows \
+                 of at most {max_per_row} dimples",
+                cyl.n_around, cyl.n_along
+            )));
+        }
+        if self.random > MAX_RANDOM_SEEDS {
+            return Err(DsmError::invalid(format!(
+                "random = {}: at most {MAX_RANDOM_SEEDS} random seeds",
+                self.random
+            )));
+        }
+        for (what, v) in [
+            ("split_tol", self.split_tol),
+            ("energy_tol", self.energy_tol),
+            ("shape_tol", self.shape_tol),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(DsmError::invalid(format!(
+                    "{what} = {}: must be finite and >= 0",
+                    echo(v)
+                )));
+            }
+        }
+        if let Some(t) = self.time_limit {
+            if !(t >= 0.0 && t.is_finite()) {
+                return Err(DsmError::invalid(format!(
+                    "time_limit = {}: must be finite and >= 0 seconds",
+                    echo(t)
+                )));
+            }
+        }
+        if self.paths {
+            crate::path::budget::check_band(dim, self.images, self.path_iterations)?;
+        }
+        Ok(())
+    }
 }
 
-/// A probe curve (for the energy-vs-s plot).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ProbeRecord {
-    /// Seed name.
-    pub name: String,
-    /// Probed minimum and released minimum (database ids).
-    pub from: usize,
-    /// See `from`.
-    pub to: usize,
-    /// Eq. 3.4 coordinate `s` (from the unbuckled state) of every probing state.
-    pub s: Vec<f64>,
-    /// `E_r` of every probing state (elastic energy only).
-    pub energy_r: Vec<f64>,
-    /// Indenter force (inward) of every probing state.
-    pub force: Vec<f64>,
-}
+/// Most random dimple-field seeds of one survey.
+pub const MAX_RANDOM_SEEDS: usize = 100_000;
 
 /// Outcome of [`survey`].
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -289,10 +347,16 @@ struct Survey<'a> {
     start: Instant,
     /// Run paths again whose last attempt found no saddle.
     retrying: bool,
+    /// The seeds done (`seeds_done.txt`).
+    done: Seeds,
+    /// The profile files (`paths.csv`, `probes.csv`).
+    log: SurveyLog,
 }
 
 impl<'a> Survey<'a> {
-    /// Loads the database's minima (checked against the scene's DOFs) and
+    /// Checks that `db` belongs to this scene (`scene.toml`; a database
+    /// without one must already hold this scene's unbuckled state), loads its
+    /// minima (checked against the scene's DOFs), its seeds and profiles, and
     /// adds the unbuckled state; returns the survey and the unbuckled id.
     fn open(
         cyl: &'a mut Cylinder,
@@ -301,6 +365,17 @@ impl<'a> Survey<'a> {
         progress: &'a dyn Progress,
         start: Instant,
     ) -> Result<(Self, usize)> {
+        if !db.writable() {
+            return Err(DsmError::invalid(format!(
+                "database {} was opened read-only; a survey writes to it",
+                db.dir().display()
+            )));
+        }
+        let record = cyl.scene.record()?;
+        let recorded = db.scene().is_some();
+        if recorded {
+            db.adopt_scene(&record)?;
+        }
         let mut w = Vec::new();
         for m in db.minima() {
             let x = db.load_coordinates(StateKind::Minimum, m.id)?;
@@ -316,6 +391,8 @@ impl<'a> Survey<'a> {
             }
             w.push(cyl.radial_displacement(&x)?);
         }
+        let done = Seeds::open(db.dir(), db.minima().len())?;
+        let log = SurveyLog::open(db.dir(), db.attempts().len(), &done)?;
         let unb = cyl.unbuckled()?;
         let origin = unb.x.clone();
         let mut sv = Survey {
@@ -329,8 +406,24 @@ impl<'a> Survey<'a> {
             first_path: true,
             start,
             retrying: false,
+            done,
+            log,
         };
         let st0 = states::describe(sv.cyl, &unb)?;
+        if !recorded {
+            // a database made before scene records: adopt this scene only
+            // if the database already holds its unbuckled state
+            if !sv.db.minima().is_empty() && sv.find_minimum(&st0)?.is_none() {
+                return Err(DsmError::invalid(format!(
+                    "database {} has no {} and does not hold this scene's unbuckled state \
+                     (E_r = {:.6}): it belongs to another scene",
+                    sv.db.dir().display(),
+                    crate::landscape::database::SCENE_FILE,
+                    st0.energy_r
+                )));
+            }
+            sv.db.adopt_scene(&record)?;
+        }
         let (u, _) = sv.add_minimum(&st0, "unbuckled")?;
         Ok((sv, u))
     }
@@ -348,17 +441,19 @@ impl Survey<'_> {
         self.db.load_coordinates(StateKind::Minimum, id)
     }
 
-    /// Adds `st` unless a known minimum equals it up to symmetry; returns its id and whether new.
-    fn add_minimum(&mut self, st: &State, origin: &str) -> Result<(usize, bool)> {
+    /// The known minimum equal to `st` up to symmetry (energy and shape tolerances), if any.
+    fn find_minimum(&self, st: &State) -> Result<Option<usize>> {
         let lat = self.cyl.lattice();
         let tol = self.opt.shape_tol * self.cyl.thickness;
         let w = &self.w;
-        let found = self
-            .db
-            .find_by(st.energy_r, self.opt.energy_tol, tol, |m| {
-                Ok(shape_distance(&lat, &w[m.id], &st.w).0)
-            })?;
-        if let Some(id) = found {
+        self.db.find_by(st.energy_r, self.opt.energy_tol, tol, |m| {
+            Ok(shape_distance(&lat, &w[m.id], &st.w).0)
+        })
+    }
+
+    /// Adds `st` unless a known minimum equals it up to symmetry; returns its id and whether new.
+    fn add_minimum(&mut self, st: &State, origin: &str) -> Result<(usize, bool)> {
+        if let Some(id) = self.find_minimum(st)? {
             return Ok((id, false));
         }
         let mut m = Minimum::new(
@@ -453,15 +548,13 @@ impl Survey<'_> {
                 if mid != a && mid != b {
                     record.outcome = format!("split at {mid}");
                     record.seconds = start.elapsed().as_secs_f64();
-                    self.report.paths.push(record);
                     let mut left = path.images[..=k].to_vec();
                     left[k] = st.x.clone();
                     let mut right = path.images[k..].to_vec();
                     right[0] = st.x.clone();
                     self.connect(a, mid, left, depth + 1)?;
                     self.connect(mid, b, right, depth + 1)?;
-                    self.db.record_attempt(a, b, &format!("split-at-{mid}"))?;
-                    self.db.save()?;
+                    self.finish_path(record, &format!("split-at-{mid}"))?;
                     return Ok(());
                 }
             }
@@ -484,9 +577,17 @@ impl Survey<'_> {
                 .unwrap_or_default(),
             record.seconds
         ));
-        self.report.paths.push(record);
-        self.db.record_attempt(a, b, &outcome)?;
+        self.finish_path(record, &outcome)
+    }
+
+    /// Records the attempt of band `record` with `outcome`: its profile
+    /// first (`paths.csv`, tagged with the attempt's index), then the attempt
+    /// (`attempts.csv`), so a kill between the two only repeats the work.
+    fn finish_path(&mut self, record: PathRecord, outcome: &str) -> Result<()> {
+        self.log.add_path(&record, self.db.attempts().len())?;
+        self.db.record_attempt(record.a, record.b, outcome)?;
         self.db.save()?;
+        self.report.paths.push(record);
         Ok(())
     }
 
@@ -621,8 +722,8 @@ impl Survey<'_> {
     }
 
     /// Relaxes a seed and connects it to its nearest known minimum.
-    fn seed(&mut self, name: &str, y0: &[f64], done: &mut Seeds) -> Result<()> {
-        if done.contains(name) || self.out_of_time() {
+    fn seed(&mut self, name: &str, y0: &[f64]) -> Result<()> {
+        if self.done.contains(name) || self.out_of_time() {
             self.report.skipped_seeds += 1;
             return Ok(());
         }
@@ -634,7 +735,7 @@ impl Survey<'_> {
                 "seed {name}: not a minimum ({} negative, converged {})",
                 st.negative, st.converged
             ));
-            done.add(name, None)?;
+            self.done.add(name, None)?;
             return Ok(());
         }
         let (id, new) = self.add_minimum(&st, name)?;
@@ -647,24 +748,17 @@ impl Survey<'_> {
                 self.report.seconds_paths += t1.elapsed().as_secs_f64();
             }
         }
-        done.add(name, Some(id))
+        self.done.add(name, Some(id))
     }
 
     /// A probe of minimum `from` at (θ, z); connects it to the released state.
-    fn probe(
-        &mut self,
-        name: &str,
-        from: usize,
-        theta: f64,
-        z: f64,
-        done: &mut Seeds,
-    ) -> Result<Option<usize>> {
-        if self.out_of_time() && !done.contains(name) {
+    fn probe(&mut self, name: &str, from: usize, theta: f64, z: f64) -> Result<Option<usize>> {
+        if self.out_of_time() && !self.done.contains(name) {
             return Ok(None);
         }
-        if done.contains(name) {
+        if self.done.contains(name) {
             self.report.skipped_seeds += 1;
-            return Ok(done.child(name));
+            return Ok(self.done.child(name));
         }
         let t0 = Instant::now();
         let y = self.load_minimum(from)?;
@@ -672,7 +766,7 @@ impl Survey<'_> {
         self.report.seconds_seeds += t0.elapsed().as_secs_f64();
         let st = &pr.released;
         if st.negative != 0 || !st.converged {
-            done.add(name, None)?;
+            self.done.add(name, None)?;
             return Ok(None);
         }
         let (id, _) = self.add_minimum(st, name)?;
@@ -681,14 +775,17 @@ impl Survey<'_> {
             .iter()
             .map(|p| self.s_of(&p.state))
             .collect::<Result<Vec<_>>>()?;
-        self.report.probes.push(ProbeRecord {
+        let record = ProbeRecord {
             name: name.into(),
             from,
             to: id,
             s,
             energy_r: pr.samples.iter().map(|p| p.energy_r).collect(),
             force: pr.samples.iter().map(|p| p.force).collect(),
-        });
+        };
+        // the profile is on disk before the seed is listed as done
+        self.log.add_probe(&record)?;
+        self.report.probes.push(record);
         if id != from {
             let mut band: Vec<Vec<f64>> = pr.samples.iter().map(|p| p.state.clone()).collect();
             band.push(st.x.clone());
@@ -697,49 +794,8 @@ impl Survey<'_> {
             self.connect(from, id, band, 0)?;
             self.report.seconds_paths += t1.elapsed().as_secs_f64();
         }
-        done.add(name, Some(id))?;
+        self.done.add(name, Some(id))?;
         Ok(Some(id))
-    }
-}
-
-/// The seeds already run (`DIR/seeds_done.txt`: `name child_id|-` per line).
-struct Seeds {
-    path: PathBuf,
-    done: BTreeMap<String, Option<usize>>,
-}
-
-impl Seeds {
-    fn open(dir: &std::path::Path) -> Result<Self> {
-        let path = dir.join("seeds_done.txt");
-        let mut done = BTreeMap::new();
-        if let Ok(text) = std::fs::read_to_string(&path) {
-            for line in text.lines() {
-                let mut it = line.split_whitespace();
-                if let (Some(n), Some(c)) = (it.next(), it.next()) {
-                    done.insert(n.to_string(), c.parse().ok());
-                }
-            }
-        }
-        Ok(Self { path, done })
-    }
-    fn contains(&self, name: &str) -> bool {
-        self.done.contains_key(name)
-    }
-    fn child(&self, name: &str) -> Option<usize> {
-        self.done.get(name).copied().flatten()
-    }
-    fn add(&mut self, name: &str, child: Option<usize>) -> Result<()> {
-        self.done.insert(name.to_string(), child);
-        let text: String = self
-            .done
-            .iter()
-            .map(|(n, c)| match c {
-                Some(c) => format!("{n} {c}\n"),
-                None => format!("{n} -\n"),
-            })
-            .collect();
-        std::fs::write(&self.path, text)
-            .map_err(|e| DsmError::invalid(format!("cannot write {}: {e}", self.path.display())))
     }
 }
 
@@ -793,19 +849,15 @@ pub fn survey(
     opt: &SurveyOptions,
     progress: &dyn Progress,
 ) -> Result<SurveyReport> {
-    if !(opt.pattern_depth > 0.0 && opt.pattern_depth.is_finite()) {
-        return Err(DsmError::invalid(format!(
-            "the pattern seeds' depth must be finite and > 0 thicknesses (got {})",
-            opt.pattern_depth
-        )));
-    }
+    opt.validate(cyl)?;
     let start = Instant::now();
-    let mut done = Seeds::open(db.dir())?;
     let (mut sv, u) = Survey::open(cyl, db, opt, progress, start)?;
-    // probes and dimple-adding chains
-    for (k, &zf) in opt.probe_z.iter().enumerate() {
+    // probes and dimple-adding chains, named by their height (a later run
+    // with other heights probes them too)
+    for &zf in &opt.probe_z {
         let z = zf * sv.cyl.scene.length();
-        let mut cur = sv.probe(&format!("probe{k}"), u, 0.0, z, &mut done)?;
+        let k = format!("-z{zf}");
+        let mut cur = sv.probe(&format!("probe{k}"), u, 0.0, z)?;
         for c in 0..opt.chain {
             let Some(from) = cur else { break };
             if from == u {
@@ -828,7 +880,7 @@ pub fn survey(
             let Some((theta, zrow)) = next_probe_site(sv.cyl, &st) else {
                 break;
             };
-            let next = sv.probe(&format!("probe{k}-chain{c}"), from, theta, zrow, &mut done)?;
+            let next = sv.probe(&format!("probe{k}-chain{c}"), from, theta, zrow)?;
             if next == Some(from) {
                 break;
             }
@@ -844,7 +896,7 @@ pub fn survey(
             opt.mode_amplitude * sv.cyl.thickness,
         )?;
         for (k, y) in seeds.iter().enumerate() {
-            sv.seed(&format!("mode{}{}", k / 2, ["+", "-"][k % 2]), y, &mut done)?;
+            sv.seed(&format!("mode{}{}", k / 2, ["+", "-"][k % 2]), y)?;
         }
     }
     // regular dimple patterns
@@ -857,13 +909,13 @@ pub fn survey(
         } else {
             format!("pattern{rows}x{per_row}-depth{depth}")
         };
-        sv.seed(&name, &y, &mut done)?;
+        sv.seed(&name, &y)?;
     }
     // random seeds
     for k in 0..opt.random {
         let bumps = 1 + (k * 4) % 9;
         let y = states::random_seed(sv.cyl, &sv.origin, bumps, 1000 + k as u64);
-        sv.seed(&format!("random{k}"), &y, &mut done)?;
+        sv.seed(&format!("random{k}"), &y)?;
     }
     if opt.retry_failed && opt.paths {
         sv.retry_failed()?;
@@ -933,8 +985,22 @@ pub fn escape(
     esc: &EscapeOptions,
     progress: &dyn Progress,
 ) -> Result<Vec<EscapeRecord>> {
+    if esc.modes > MAX_MODES {
+        return Err(DsmError::invalid(format!(
+            "modes = {}: at most {MAX_MODES} modes per minimum",
+            esc.modes
+        )));
+    }
+    if esc.max_iterations == 0 {
+        return Err(DsmError::invalid("max_iterations must be at least 1"));
+    }
+    let known = db.minima().len();
+    if let Some(&bad) = esc.minima.iter().find(|&&id| id >= known) {
+        return Err(DsmError::invalid(format!(
+            "minimum {bad} is not in the database (it holds {known})"
+        )));
+    }
     let start = Instant::now();
-    let mut done = Seeds::open(db.dir())?;
     let (mut sv, _) = Survey::open(cyl, db, opt, progress, start)?;
     let ids: Vec<usize> = if esc.minima.is_empty() {
         sv.db.minima().iter().map(|m| m.id).collect()
@@ -955,7 +1021,7 @@ pub fn escape(
         for (k, m) in modes.iter().enumerate() {
             for sign in [1.0, -1.0] {
                 let name = format!("escape{id}-mode{k}{}", if sign > 0.0 { "+" } else { "-" });
-                if done.contains(&name) || sv.out_of_time() {
+                if sv.done.contains(&name) || sv.out_of_time() {
                     continue;
                 }
                 let t0 = Instant::now();
@@ -972,7 +1038,7 @@ pub fn escape(
                 sv.progress.note(&format!(
                     "{name}: {outcome}, E_r = {energy_r:.5} ({iterations} iterations, {seconds:.1} s)"
                 ));
-                done.add(&name, ts)?;
+                sv.done.add(&name, ts)?;
                 out.push(EscapeRecord {
                     minimum: id,
                     mode: k,
