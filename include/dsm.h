@@ -576,7 +576,9 @@ int32_t dsm_saddle_check(
  *   averaged, quadfit  [c0, c1, c2, o0, o1, o2] (18): central triangle (c0, c1, c2),
  *             o_k opposite edge k = (c_{k+1}, c_{k+2}) in the neighbour triangle;
  *             weight = the rest area the stencil carries (own + borrowed, > 0).
- * A degenerate rest element is DSM_INVALID_ARGUMENT, NaN/Inf DSM_NON_FINITE. */
+ * A degenerate rest element (a zero-area rest triangle; for averaged and
+ * quadfit also a zero-area neighbour triangle (c_{k+1}, c_{k+2}, o_k)) is
+ * DSM_INVALID_ARGUMENT, NaN/Inf DSM_NON_FINITE. */
 int32_t dsm_element_membrane(
     const double *rest /* [nrest = 9] rest coordinates */,
     size_t nrest,

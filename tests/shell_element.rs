@@ -323,3 +323,44 @@ fn last_error_string() -> String {
     let n = unsafe { dsm::ffi::dsm_last_error_message(buf.as_mut_ptr().cast(), buf.len()) };
     String::from_utf8_lossy(&buf[..n.min(buf.len() - 1)]).into_owned()
 }
+
+/// Item 16 of issue 23: a rest stencil whose neighbour triangle has zero area
+/// (o0 on the line through c1 and c2: the midpoint of that edge, or c1 itself)
+/// is a degenerate rest element, refused as the header says (DSM_INVALID_ARGUMENT)
+/// by both 6-node kinds with one message, through the C ABI and the Rust API,
+/// with the outputs untouched. Oracle: the geometry (the neighbour (c1, c2, o0)
+/// has zero area by construction), not a run of the code.
+#[test]
+fn degenerate_neighbour_triangle_is_refused_by_both_six_node_kinds() {
+    use dsm::shell::element::{energy_gradient, ElementKind};
+    let mesh = spherical_cap(2, 1.0, 0.6);
+    let rest = mesh.coordinates();
+    let s = &stencils(&rest, &mesh.triangles).unwrap()[0];
+    let r6 = gather(&rest, &s.nodes);
+    let expected = "degenerate rest stencil: the neighbour triangle (c1, c2, o0) across edge 0 \
+                    has zero rest area";
+    for o0 in [
+        // the midpoint of c1 c2, and c1 itself
+        std::array::from_fn::<f64, 3, _>(|d| 0.5 * (r6[3 + d] + r6[6 + d])),
+        std::array::from_fn::<f64, 3, _>(|d| r6[3 + d]),
+    ] {
+        let mut bad = r6.clone();
+        bad[9..12].copy_from_slice(&o0);
+        let mat = Koiter::new(E, NU, T).unwrap();
+        for (code, kind) in [(2, ElementKind::Averaged), (3, ElementKind::QuadFit)] {
+            let (st, e, g) = call(code, &bad, &r6, s.weight);
+            let msg = last_error_string();
+            assert_eq!(st, Status::InvalidArgument.code(), "{kind:?}: {msg}");
+            assert!(msg.contains(expected), "{kind:?}: {msg}");
+            assert!(
+                e.is_nan() && g.iter().all(|v| v.is_nan()),
+                "outputs untouched"
+            );
+            let mut g = [7.0; 18];
+            let err = energy_gradient(kind, &bad, &r6, mat, s.weight, &mut g).unwrap_err();
+            assert_eq!(err.status, Status::InvalidArgument, "{kind:?}: {err}");
+            assert!(err.to_string().contains(expected), "{kind:?}: {err}");
+            assert_eq!(g, [7.0; 18], "gradient untouched");
+        }
+    }
+}

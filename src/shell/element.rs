@@ -17,7 +17,9 @@
 //!
 //! Each returns the energy and its gradient (energy/length) with respect to
 //! the current coordinates; the force is minus the gradient. Non-finite input
-//! or output is `DsmError` (`NonFinite`), a degenerate rest element is
+//! or output is `DsmError` (`NonFinite`), a degenerate rest element (a
+//! zero-area rest triangle; for the 6-node kinds also a zero-area neighbour
+//! triangle `(c_{i+1}, c_{i+2}, o_i)`, [`super::stencil::check_nodes`]) is
 //! `InvalidArgument`.
 
 use super::averaged::AveragedTerm;

@@ -114,8 +114,11 @@ pub fn stencils(rest: &[f64], triangles: &[[usize; 3]]) -> Result<Vec<Stencil>> 
         .collect())
 }
 
-/// Checks that every stencil names nodes of `rest` (node-major) and has a
-/// positive, finite area and weight; fails naming the 1-based triangle.
+/// Checks that every stencil names nodes of `rest` (node-major), has a
+/// positive, finite area and weight, and that its central triangle and its three
+/// neighbour triangles `(c_{i+1}, c_{i+2}, o_i)` are non-degenerate at rest (the
+/// [`rest_area`] test): a zero-area neighbour has no normal, so neither 6-node
+/// model has a rest curvature to measure from. Fails naming the 1-based triangle.
 pub fn check_nodes(rest: &[f64], stencils: &[Stencil]) -> Result<()> {
     let nnode = rest.len() / 3;
     for st in stencils {
@@ -129,6 +132,18 @@ pub fn check_nodes(rest: &[f64], stencils: &[Stencil]) -> Result<()> {
             if !(v.is_finite() && v > 0.0) {
                 return Err(DsmError::invalid(format!(
                     "stencil of triangle {}: {what} = {v} must be positive and finite",
+                    st.triangle + 1
+                )));
+            }
+        }
+        let p = |k: usize| node(rest, st.nodes[k]);
+        rest_area(st.triangle, &p(0), &p(1), &p(2))?;
+        for i in 0..3 {
+            let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+            if rest_area(st.triangle, &p(a), &p(b), &p(3 + i)).is_err() {
+                return Err(DsmError::invalid(format!(
+                    "stencil of triangle {}: degenerate rest stencil: the neighbour triangle \
+                     (c{a}, c{b}, o{i}) across edge {i} has zero rest area",
                     st.triangle + 1
                 )));
             }
