@@ -4,35 +4,31 @@
 //! triangle-averaged and quadratic-fit models on equilateral, regular and
 //! irregular meshes.
 //!
-//! Run: `cargo run --release --example chapter2` (add `-- --quick` for a short
-//! run). Writes `docs/chapter2.csv`, `docs/chapter2_cost.csv` and
-//! `docs/chapter2_*.png` (cost chart: colour = model, marker = mesh: circle
-//! equilateral, triangle regular, cross irregular). `-- --recommend` prints the model recommendation for
-//! the three mesh types from the table compiled into the library (rebuild
-//! after regenerating the table).
+//! Run: `cargo run --release --example chapter2` from the repository root
+//! (add `-- --quick` for a short run into the temporary directory). Writes
+//! `docs/chapter2.csv`, `docs/chapter2_cost.csv` and `docs/chapter2_*.png`
+//! (cost chart: colour = model, marker = mesh: circle equilateral, triangle
+//! regular, cross irregular), and copies the two tables to `src/shell/data/`,
+//! where the model recommendation compiles them in. `-- --recommend` prints
+//! the model recommendation for the three mesh types from the table compiled
+//! into the library (rebuild after regenerating the table).
 //!
-//! References. Plate modes: the exact Koiter energy of the displaced graph,
-//! integrated over the mesh's own footprint with a degree-5 rule
-//! ([`dsm::shell::continuum`]). Cantilever: Euler–Bernoulli tip deflection
-//! `P L³/(3 E I)`, `I = W t³/12`, and Saint-Venant/Kirchhoff twist
-//! `phi = T L/(G J)`, `J = W t³/3`, with the effective length `L` from the
-//! second clamped node row to the tip (the thesis's note on two clamped rows)
-//! and `nu = 0`, where plate and beam theory coincide.
+//! The cases and their references are [`dsm::scenes::chapter2`] (plate modes:
+//! the exact Koiter energy of the displaced graph; cantilever: Euler–Bernoulli
+//! and Saint-Venant/Kirchhoff with `nu = 0`); `tests/results_drift.rs`
+//! recomputes the cheapest rows of the committed table from the same code.
 
 use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-use dsm::mesh::{quality, rectangle_equilateral, rectangle_irregular, rectangle_regular, TriMesh};
-use dsm::problem::Problem;
-use dsm::shell::continuum::graph_bending_energy;
+use dsm::mesh::{quality, rectangle_equilateral, rectangle_irregular, rectangle_regular};
+use dsm::scenes::chapter2::{plate_case, plate_material, Cantilever, PlateMode, MESH_KINDS};
 use dsm::shell::linear::solve_linear_static;
-use dsm::shell::{bending_model, shell_model, Bending, Koiter};
+use dsm::shell::{bending_model, shell_model, Bending};
 use plotters::prelude::*;
 
 const MESHES: [&str; 3] = ["equilateral", "regular", "irregular"];
-const PLATE: f64 = 1000.0;
-const WAVE: f64 = 500.0;
 
 #[derive(Clone, Debug)]
 struct Row {
@@ -50,35 +46,6 @@ impl Row {
     fn rel_error(&self) -> f64 {
         (self.value - self.reference) / self.reference
     }
-}
-
-/// A mesh of kind `kind` with `n` elements along an `lx`-long edge and about
-/// `lx/n`-sized elements across `ly`. Returns the mesh and, per lattice
-/// column, the node ids (for clamps and loads).
-fn make_mesh(kind: &str, n: usize, lx: f64, ly: f64) -> (TriMesh, Vec<Vec<usize>>) {
-    let a = lx / n as f64;
-    let (mesh, nx, ny) = match kind {
-        "equilateral" => {
-            let ny = ((ly / (a * 3f64.sqrt() / 2.0)).round() as usize).max(2);
-            (rectangle_equilateral(n, ny, a), n, ny)
-        }
-        _ => {
-            let ny = ((ly / a).round() as usize).max(2);
-            if kind == "regular" {
-                (rectangle_regular(n, ny, lx, ly), n, ny)
-            } else {
-                (
-                    rectangle_irregular(n, ny, lx, ly, 0.3, 1000 + n as u64),
-                    n,
-                    ny,
-                )
-            }
-        }
-    };
-    let cols = (0..=nx)
-        .map(|i| (0..=ny).map(|j| j * (nx + 1) + i).collect())
-        .collect();
-    (mesh, cols)
 }
 
 /// Wall time (s) of one energy + gradient evaluation (best of `reps`).
@@ -109,73 +76,43 @@ fn time_hessian(model: &dsm::Model, x: &[f64], reps: usize) -> f64 {
 type CostRow = (&'static str, &'static str, usize, usize, f64, f64);
 
 fn plate_tests(refine: &[usize], rows: &mut Vec<Row>, costs: &mut Vec<CostRow>) {
-    let mat = Koiter::new(71000.0, 0.3, 5.0).unwrap();
-    let k = 2.0 * std::f64::consts::PI / WAVE;
-    for kind in MESHES {
+    let mat = plate_material();
+    for kind in MESH_KINDS {
         for &n in refine {
-            let (mesh, _) = make_mesh(kind, n, PLATE, PLATE);
-            let q = quality(&mesh);
-            eprintln!(
-                "plate {kind} n={n}: {} nodes, angles {:.1}..{:.1}°",
-                mesh.nnode(),
-                q.min_angle,
-                q.max_angle
-            );
-            type Mode = (
-                &'static str,
-                fn(f64, f64, f64) -> f64,
-                fn(f64, f64, f64) -> [f64; 5],
-            );
-            let modes: [Mode; 2] = [
-                (
-                    "bend_sin",
-                    |x, _, k| (k * x).sin(),
-                    |x, _, k| [k * (k * x).cos(), 0.0, -k * k * (k * x).sin(), 0.0, 0.0],
-                ),
-                (
-                    "bend_sincos",
-                    |x, y, k| (k * x).sin() * (k * y).cos(),
-                    |x, y, k| {
-                        let (sx, cx, sy, cy) =
-                            ((k * x).sin(), (k * x).cos(), (k * y).sin(), (k * y).cos());
-                        [
-                            k * cx * cy,
-                            -k * sx * sy,
-                            -k * k * sx * cy,
-                            -k * k * cx * sy,
-                            -k * k * sx * cy,
-                        ]
-                    },
-                ),
-            ];
-            for (test, f, df) in modes {
-                let reference = graph_bending_energy(&mesh, &mat, |x, y| df(x, y, k));
-                let x = mesh
-                    .clone()
-                    .map_points(|[x, y, _]| [x, y, f(x, y, k)])
-                    .coordinates();
+            for mode in PlateMode::ALL {
+                let case = plate_case(kind, n, mode).unwrap();
+                if mode == PlateMode::BendSin {
+                    let q = quality(&case.mesh);
+                    eprintln!(
+                        "plate {} n={n}: {} nodes, angles {:.1}..{:.1}°",
+                        kind.name(),
+                        case.mesh.nnode(),
+                        q.min_angle,
+                        q.max_angle
+                    );
+                }
                 for b in Bending::ALL {
-                    let model = bending_model(&mesh, mat, b).unwrap();
-                    let value = model.energy(&x).unwrap();
+                    let model = bending_model(&case.mesh, mat, b).unwrap();
+                    let value = model.energy(&case.x).unwrap();
                     let reps = if n >= 100 && b == Bending::Averaged {
                         1
                     } else {
                         3
                     };
-                    let grad_secs = time_gradient(&model, &x, reps);
+                    let grad_secs = time_gradient(&model, &case.x, reps);
                     // Hessian timing up to 100 elements per edge (keeps the run short)
-                    if test == "bend_sin" && n <= 100 {
-                        let hess_secs = time_hessian(&model, &x, if n >= 100 { 1 } else { 2 });
-                        costs.push((b.name(), kind, n, model.ndof(), grad_secs, hess_secs));
+                    if mode == PlateMode::BendSin && n <= 100 {
+                        let hess_secs = time_hessian(&model, &case.x, if n >= 100 { 1 } else { 2 });
+                        costs.push((b.name(), kind.name(), n, model.ndof(), grad_secs, hess_secs));
                     }
                     rows.push(Row {
-                        test,
+                        test: mode.name(),
                         model: b.name(),
-                        mesh: kind,
+                        mesh: kind.name(),
                         n,
                         ndof: model.ndof(),
                         value,
-                        reference,
+                        reference: case.reference,
                         seconds: grad_secs,
                     });
                 }
@@ -185,76 +122,35 @@ fn plate_tests(refine: &[usize], rows: &mut Vec<Row>, costs: &mut Vec<CostRow>) 
 }
 
 fn cantilever_tests(refine: &[usize], rows: &mut Vec<Row>) {
-    let (len, width, t) = (1000.0, 100.0, 5.0);
-    let mat = Koiter::new(71000.0, 0.0, t).unwrap();
-    let (p_total, torque) = (1.0, 100.0);
-    for kind in MESHES {
+    for kind in MESH_KINDS {
         for &n in refine {
-            let (mesh, cols) = make_mesh(kind, n, len, width);
-            let x0 = mesh.coordinates();
-            let ndof = 3 * mesh.nnode();
-            let clamped: Vec<usize> = cols[..2].iter().flatten().copied().collect();
-            let mean_x =
-                |c: &[usize]| c.iter().map(|&i| mesh.points[i][0]).sum::<f64>() / c.len() as f64;
-            let tip = cols.last().unwrap();
-            let l_eff = mean_x(tip) - mean_x(&cols[1]);
-            let ys: Vec<f64> = tip.iter().map(|&i| mesh.points[i][1]).collect();
-            let w_act = ys.last().unwrap() - ys[0];
-            // twisting couple: opposite forces at the tip corners A (y max) and B (y min)
-            let (a_node, b_node) = (*tip.last().unwrap(), tip[0]);
-            // the two load cases as scenes: clamped root, a line load p_total / width
-            // along the tip (lumped by half the adjacent segment lengths), or the couple
-            let scene = |model: &Arc<dsm::Model>, bend: bool| {
-                let mut p = Problem::new(Arc::clone(model), x0.clone()).unwrap();
-                for &i in &clamped {
-                    p.fix_node(i).unwrap();
-                }
-                if bend {
-                    p.add_line_force(tip, [0.0, 0.0, p_total / w_act]).unwrap();
-                } else {
-                    p.add_point_force(a_node, [0.0, 0.0, torque / w_act])
-                        .unwrap();
-                    p.add_point_force(b_node, [0.0, 0.0, -torque / w_act])
-                        .unwrap();
-                }
-                p
-            };
-            let e = mat.young;
-            let i_beam = w_act * t.powi(3) / 12.0;
-            let g_mod = e / (2.0 * (1.0 + mat.poisson));
-            let j_tor = w_act * t.powi(3) / 3.0;
+            let c = Cantilever::new(kind, n).unwrap();
+            let ndof = 3 * c.mesh.nnode();
             for b in Bending::ALL {
-                let model = Arc::new(shell_model(&mesh, mat, b).unwrap());
-                let t0 = Instant::now();
-                let u = solve_linear_static(&scene(&model, true)).unwrap();
-                let secs = t0.elapsed().as_secs_f64();
-                let tip_w = tip.iter().map(|&i| u[3 * i + 2]).sum::<f64>() / tip.len() as f64;
-                rows.push(Row {
-                    test: "cantilever_bend",
-                    model: b.name(),
-                    mesh: kind,
-                    n,
-                    ndof,
-                    value: tip_w,
-                    reference: p_total * l_eff.powi(3) / (3.0 * e * i_beam),
-                    seconds: secs,
-                });
-                let t0 = Instant::now();
-                let u = solve_linear_static(&scene(&model, false)).unwrap();
-                let secs = t0.elapsed().as_secs_f64();
-                let phi = (u[3 * a_node + 2] - u[3 * b_node + 2]) / w_act;
-                rows.push(Row {
-                    test: "cantilever_twist",
-                    model: b.name(),
-                    mesh: kind,
-                    n,
-                    ndof,
-                    value: phi,
-                    reference: torque * l_eff / (g_mod * j_tor),
-                    seconds: secs,
-                });
+                let model = Arc::new(shell_model(&c.mesh, c.material, b).unwrap());
+                for (bend, test) in [(true, "cantilever_bend"), (false, "cantilever_twist")] {
+                    let problem = c.problem(&model, bend).unwrap();
+                    let t0 = Instant::now();
+                    let u = solve_linear_static(&problem).unwrap();
+                    let seconds = t0.elapsed().as_secs_f64();
+                    let (value, reference) = if bend {
+                        (c.tip_deflection(&u), c.beam_deflection())
+                    } else {
+                        (c.tip_twist(&u), c.beam_twist())
+                    };
+                    rows.push(Row {
+                        test,
+                        model: b.name(),
+                        mesh: kind.name(),
+                        n,
+                        ndof,
+                        value,
+                        reference,
+                        seconds,
+                    });
+                }
             }
-            eprintln!("cantilever {kind} n={n}: {ndof} dof done");
+            eprintln!("cantilever {} n={n}: {ndof} dof done", kind.name());
         }
     }
 }
@@ -471,6 +367,12 @@ fn main() {
         plot_refinement(&rows, test, &p(&format!("chapter2_{test}.png"))).unwrap();
     }
     plot_cost(&rows, &p("chapter2_cost.png")).unwrap();
+    if !quick {
+        // the recommendation's compiled-in copies (dsm::shell::recommend)
+        for name in ["chapter2.csv", "chapter2_cost.csv"] {
+            std::fs::copy(p(name), format!("src/shell/data/{name}")).unwrap();
+        }
+    }
     println!(
         "{:<17} {:<9} {:<12} {:>5} {:>8} {:>12} {:>10}",
         "test", "model", "mesh", "n", "n_dof", "rel_error", "seconds"

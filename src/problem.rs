@@ -166,6 +166,43 @@ impl Problem {
     /// `nodes`, lumped to the nodes by half the adjacent segment lengths measured
     /// in the reference configuration.
     pub fn add_line_force(&mut self, nodes: &[usize], per_length: [f64; 3]) -> Result<()> {
+        self.lump_line_force(nodes, per_length, |d| d.norm())
+    }
+
+    /// Adds a line force of `per_length` (force per unit length **of the edge**)
+    /// on a straight edge running along `along` (any nonzero length), carried by
+    /// the nodes `nodes` (in order along the edge) that discretise it: each
+    /// segment is lumped to its two nodes by half its reference length projected
+    /// on `along`. The nodes then carry `per_length × W` in total, `W` the edge's
+    /// extent along `along`, also when they zigzag about the edge (the staggered
+    /// boundary column of an equilateral mesh), where [`Self::add_line_force`]
+    /// would count the zigzag's longer path (`2/√3 × W` on that column).
+    pub fn add_edge_force(
+        &mut self,
+        nodes: &[usize],
+        along: [f64; 3],
+        per_length: [f64; 3],
+    ) -> Result<()> {
+        check_finite("edge direction", &along)?;
+        let dir = Vector3::from(along);
+        let norm = dir.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return Err(DsmError::invalid(format!(
+                "edge direction {along:?} must be a nonzero finite vector"
+            )));
+        }
+        let dir = dir / norm;
+        self.lump_line_force(nodes, per_length, |d| d.dot(&dir).abs())
+    }
+
+    /// Lumps `per_length` to `nodes` by half of `seg_len(x_b − x_a)` per segment
+    /// `(a, b)` (reference configuration).
+    fn lump_line_force(
+        &mut self,
+        nodes: &[usize],
+        per_length: [f64; 3],
+        seg_len: impl Fn(Vector3<f64>) -> f64,
+    ) -> Result<()> {
         check_finite("line force", &per_length)?;
         for &n in nodes {
             self.check_dof(n, 0)?;
@@ -173,7 +210,7 @@ impl Problem {
         for w in nodes.windows(2) {
             let (a, b) = (w[0], w[1]);
             let len =
-                (crate::term::node(&self.x_ref, a) - crate::term::node(&self.x_ref, b)).norm();
+                seg_len(crate::term::node(&self.x_ref, a) - crate::term::node(&self.x_ref, b));
             for d in 0..3 {
                 self.force[3 * a + d] += 0.5 * len * per_length[d];
                 self.force[3 * b + d] += 0.5 * len * per_length[d];
@@ -181,6 +218,12 @@ impl Problem {
         }
         self.has_force = true;
         Ok(())
+    }
+
+    /// The load vector of the point, line and edge forces (length `ndof`,
+    /// node-major, force units): the energy's linear part is `−f·x`.
+    pub fn forces(&self) -> &[f64] {
+        &self.force
     }
 
     /// Removes all point and line forces.

@@ -260,3 +260,76 @@ fn overflowing_indenter_force_is_an_error() {
     p.set_indenter(Some(Indenter::new(c, 1.0, 10.0).unwrap()));
     assert!(p.indenter_force(&y).unwrap().iter().all(|v| v.is_finite()));
 }
+
+/// Issue 23 item 17: a line load `q` per unit width on the staggered tip column
+/// of Chapter 2's equilateral cantilever. Theory: the load resultant is
+/// `∫ q dy = q W` over the edge's width `W` (here `q W = P = 1`), every
+/// interior tip node carries `q h` and each corner `q h / 2`, `h = a √3 / 2`
+/// the row pitch; lumping by the zigzag's own segment lengths (`a` each)
+/// would give `2/√3 × q W`, the error the committed table had.
+#[test]
+fn edge_force_on_a_zigzag_edge_sums_to_the_load_times_the_width() {
+    use dsm::scenes::chapter2::{Cantilever, CANTILEVER_LOAD};
+    use dsm::shell::recommend::MeshKind;
+    use dsm::shell::{shell_model, Bending};
+    let c = Cantilever::new(MeshKind::Equilateral, 50).unwrap();
+    let (a, ny) = (1000.0 / 50.0, c.tip.len() - 1);
+    let h = a * 3f64.sqrt() / 2.0;
+    assert!((c.width - ny as f64 * h).abs() < 1e-9 * c.width);
+    let xs: Vec<f64> = c.tip.iter().map(|&i| c.mesh.points[i][0]).collect();
+    assert!(
+        xs.windows(2).all(|w| (w[0] - w[1]).abs() == a / 2.0),
+        "a zigzag: {xs:?}"
+    );
+    let model = Arc::new(shell_model(&c.mesh, c.material, Bending::Hinge).unwrap());
+    let p = c.problem(&model, true).unwrap();
+    let q = CANTILEVER_LOAD / c.width;
+    let f = p.forces();
+    let total: [f64; 3] = std::array::from_fn(|d| f.iter().skip(d).step_by(3).sum());
+    assert_eq!(total[0], 0.0);
+    assert_eq!(total[1], 0.0);
+    assert!((total[2] - q * c.width).abs() < 1e-14, "total {}", total[2]);
+    for (k, &i) in c.tip.iter().enumerate() {
+        let share = if k == 0 || k == ny { 0.5 } else { 1.0 };
+        assert!(
+            (f[3 * i + 2] - share * q * h).abs() < 1e-15,
+            "node {k}: {}",
+            f[3 * i + 2]
+        );
+    }
+    // the same load by path length: the zigzag is 2/√3 longer than the edge
+    let mut by_path = Problem::new(Arc::clone(&model), c.mesh.coordinates()).unwrap();
+    by_path.add_line_force(&c.tip, [0.0, 0.0, q]).unwrap();
+    let path_total: f64 = by_path.forces().iter().skip(2).step_by(3).sum();
+    assert!((path_total / (q * c.width) - 2.0 / 3f64.sqrt()).abs() < 1e-12);
+    // a straight edge (the regular mesh's tip): both lumpings agree
+    let r = Cantilever::new(MeshKind::Regular, 50).unwrap();
+    let rm = Arc::new(shell_model(&r.mesh, r.material, Bending::Hinge).unwrap());
+    let mut by_edge = Problem::new(Arc::clone(&rm), r.mesh.coordinates()).unwrap();
+    by_edge
+        .add_edge_force(&r.tip, [0.0, -2.0, 0.0], [0.0, 0.0, 1.0])
+        .unwrap();
+    let mut by_path = Problem::new(rm, r.mesh.coordinates()).unwrap();
+    by_path.add_line_force(&r.tip, [0.0, 0.0, 1.0]).unwrap();
+    for (u, v) in by_edge.forces().iter().zip(by_path.forces()) {
+        assert!((u - v).abs() <= 1e-15 * r.width, "{u} {v}");
+    }
+    // one node carries no segment; a bad direction is refused
+    let mut p0 = Problem::new(Arc::clone(&model), c.mesh.coordinates()).unwrap();
+    p0.add_edge_force(&c.tip[..1], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0])
+        .unwrap();
+    assert!(p0.forces().iter().all(|&v| v == 0.0));
+    let err = p0
+        .add_edge_force(&c.tip, [0.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+        .unwrap_err();
+    assert_eq!(err.status, Status::InvalidArgument);
+    assert!(
+        err.to_string()
+            .contains("edge direction [0.0, 0.0, 0.0] must be a nonzero finite vector"),
+        "{err}"
+    );
+    let err = p0
+        .add_edge_force(&c.tip, [f64::NAN, 1.0, 0.0], [0.0, 0.0, 1.0])
+        .unwrap_err();
+    assert_eq!(err.status, Status::NonFinite, "{err}");
+}

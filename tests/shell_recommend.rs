@@ -81,7 +81,9 @@ fn unreachable_target_and_bad_input() {
 }
 
 /// The tables the recommendation is compiled with are the ones the chapter2
-/// example last wrote to docs/ (regenerate both together; see `shell::recommend`).
+/// example last wrote to docs/ (it writes both; see `shell::recommend`). That
+/// the committed numbers are still what the code computes is
+/// `tests/results_drift.rs`, which recomputes rows rather than compare copies.
 #[test]
 fn embedded_tables_equal_the_docs_tables() {
     let root = env!("CARGO_MANIFEST_DIR");

@@ -16,6 +16,7 @@
 //! (the `dsm` CLI, examples, tests, the C ABI) are a few lines over them.
 
 pub mod cap;
+pub mod chapter2;
 pub mod cylinder;
 pub mod lame;
 

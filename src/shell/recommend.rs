@@ -3,11 +3,12 @@
 //! bending energy, from the measured Chapter 2 convergence table.
 //!
 //! The table is `src/shell/data/chapter2.csv` (and `chapter2_cost.csv`),
-//! copies of what `cargo run --release --example chapter2` writes to `docs/`,
-//! compiled in with `include_str!`. Regenerate with
-//! `cargo run --release --example chapter2 && cp docs/chapter2.csv docs/chapter2_cost.csv src/shell/data/`;
+//! copies of what `cargo run --release --example chapter2` writes to `docs/`
+//! (the example writes both), compiled in with `include_str!`.
 //! `tests/shell_recommend.rs` fails when the copies and `docs/` disagree, so a
-//! new measurement cannot change the recommendation without a commit of the data. Only the plate tests (`bend_sin`, zero Gaussian curvature,
+//! new measurement cannot change the recommendation without a commit of the
+//! data, and `tests/results_drift.rs` recomputes the table's cheapest rows, so
+//! a change of the code that moves them fails too. Only the plate tests (`bend_sin`, zero Gaussian curvature,
 //! and `bend_sincos`, nonzero) are used; the expected error of a model on a
 //! mesh type at a resolution is the **worse** of the two (a scene's Gaussian
 //! curvature is not known in advance), interpolated log-log in the resolution
