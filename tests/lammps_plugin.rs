@@ -499,3 +499,84 @@ fn lammps_neb_barrier_of_the_default_cap_within_one_percent() {
     assert!((ebf - ours).abs() <= 1e-2 * ours, "{ebf} vs {ours}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 23 item 15: a Stencils row naming an atom id outside the system
+/// (2000000000, −7, 99999 on a 61-atom cap) is refused before LAMMPS maps it:
+/// LAMMPS stops with an error naming the style, the row (its atom and slot)
+/// and the id, instead of a segfault (the id went to `atom->map` unchecked) or
+/// a "singular stencil" from garbage coordinates. Oracle: the data file's own
+/// atom count (ids run 1..=nnode).
+#[test]
+fn a_stencil_row_naming_a_bad_atom_id_stops_lammps_with_the_row_and_the_id() {
+    let Some(l) = lammps() else { return };
+    let mesh = spherical_cap(4, 1.0, 0.6);
+    let mat = Koiter::new(1.0, 0.3, 0.02).unwrap();
+    let base = std::env::temp_dir().join(format!("dsm-lammps-badid-{}", std::process::id()));
+    for bending in [Bending::Averaged, Bending::QuadFit] {
+        let opts = ShellLammpsOptions {
+            data_file: "shell.data".into(),
+            plugin: l.plugin.to_string_lossy().into(),
+            ..Default::default()
+        };
+        let out = shell_lammps(&mesh, mat, bending, &opts).unwrap();
+        // the first Stencils row with a used slot 1: "id c1 o0 o1 o2 ... weights"
+        let (head, rows) = out.data.split_once("\nStencils\n\n").unwrap();
+        let mut lines: Vec<String> = rows.lines().map(String::from).collect();
+        let k = lines
+            .iter()
+            .position(|r| r.split_whitespace().nth(1) != Some("0"))
+            .unwrap();
+        let owner: usize = lines[k].split_whitespace().next().unwrap().parse().unwrap();
+        for bad in ["2000000000", "-7", "99999"] {
+            let dir = base.join(format!("{}-{}", bending.name(), bad));
+            std::fs::create_dir_all(&dir).unwrap();
+            let mut t: Vec<&str> = lines[k].split_whitespace().collect();
+            let good = t[2].to_string();
+            t[2] = bad;
+            let row = t.join(" ");
+            let saved = std::mem::replace(&mut lines[k], row);
+            let data = format!("{head}\nStencils\n\n{}\n", lines.join("\n"));
+            lines[k] = saved;
+            assert_ne!(good, bad);
+            std::fs::write(dir.join("shell.data"), data).unwrap();
+            std::fs::write(dir.join("in.shell"), &out.script).unwrap();
+            let res = Command::new(&l.mpiexec)
+                .args(["-np", "1"])
+                .arg(&l.lmp)
+                .args(["-in", "in.shell", "-log", "none", "-nocite"])
+                .current_dir(&dir)
+                .env("LD_LIBRARY_PATH", &l.libdir)
+                .env("OMP_NUM_THREADS", "1")
+                .output()
+                .unwrap();
+            let text = format!(
+                "{}{}",
+                String::from_utf8_lossy(&res.stdout),
+                String::from_utf8_lossy(&res.stderr)
+            );
+            let expected = format!(
+                "angle style dsm/{}: the Stencils row of atom {owner} (slot 1, outer atom o0) \
+                 names atom id {bad}, but atom ids run from 1 to {}",
+                bending.name(),
+                mesh.nnode()
+            );
+            println!("{} id {bad}: {:?}", bending.name(), res.status);
+            assert!(
+                !res.status.success(),
+                "{}: id {bad} accepted:\n{text}",
+                bending.name()
+            );
+            assert!(
+                text.contains(&expected),
+                "{}: id {bad}:\n{text}",
+                bending.name()
+            );
+            assert!(
+                !text.contains("signal 11") && !text.contains("Segmentation"),
+                "{}: id {bad}: a crash:\n{text}",
+                bending.name()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

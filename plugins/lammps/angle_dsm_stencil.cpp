@@ -84,21 +84,30 @@ double AngleDsmStencil::gather(int i1, int i2, int i3, int *idx, double *xl, dou
   double **rest = dsm_lammps::rest_coordinates(lmp);
   tagint *tag = atom->tag;
   int s = 0;
+  const char *style = kind == dsm_lammps::AVERAGED ? "dsm/averaged" : "dsm/quadfit";
   while (s < slots && stencil[i1][4 * s] != tag[i2]) s++;
   if (s == slots)
-    error->one(FLERR, "dsm stencil: atom {} has no stencil row for angle ({} {} {})", tag[i1],
-               tag[i1], tag[i2], tag[i3]);
+    error->one(FLERR, "angle style {}: atom {} has no Stencils slot for angle ({} {} {})", style,
+               tag[i1], tag[i1], tag[i2], tag[i3]);
   idx[0] = i1;
   idx[1] = i2;
   idx[2] = i3;
+  // The outer atoms' ids come from the data file's Stencils section: check each
+  // before mapping it (atom->map indexes an array by the id, unchecked).
   for (int k = 0; k < 3; k++) {
     const tagint t = stencil[i1][4 * s + 1 + k];
-    int j = atom->map(t);
-    if (j < 0)
+    if (t < 1 || t > atom->map_tag_max)
       error->one(FLERR,
-                 "dsm stencil atom {} of angle ({} {} {}) missing on this rank: increase "
-                 "comm_modify cutoff",
-                 t, tag[i1], tag[i2], tag[i3]);
+                 "angle style {}: the Stencils row of atom {} (slot {}, outer atom o{}) names "
+                 "atom id {}, but atom ids run from 1 to {}",
+                 style, tag[i1], s + 1, k, t, atom->map_tag_max);
+    const int j = atom->map(t);
+    if (j < 0 || j >= atom->nlocal + atom->nghost)
+      error->one(FLERR,
+                 "angle style {}: the Stencils row of atom {} (slot {}, outer atom o{}) names "
+                 "atom id {}, which is not on this rank: no atom has that id, or comm_modify "
+                 "cutoff is shorter than a stencil",
+                 style, tag[i1], s + 1, k, t);
     idx[3 + k] = domain->closest_image(i1, j);
   }
   for (int k = 0; k < 6; k++)
