@@ -26,6 +26,7 @@ pub mod ffi;
 pub mod io;
 pub mod kernels;
 pub mod landscape;
+pub mod linalg;
 pub mod mesh;
 pub mod model;
 pub mod network;

@@ -13,7 +13,9 @@
 // `!(a > b)` deliberately rejects NaN; index loops mirror the formulas.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
+pub mod dneb;
 pub mod follow;
+pub mod hybrid;
 pub mod neb;
 pub mod newton_step;
 pub mod order;
@@ -22,6 +24,7 @@ pub mod refine;
 pub mod rollback;
 pub mod saddle;
 pub mod spline;
+pub mod stationary;
 pub mod string;
 
 use rayon::prelude::*;
@@ -32,6 +35,7 @@ use crate::solve::fire::{Fire, FireOptions};
 use crate::solve::lbfgs::ForceLbfgs;
 use crate::solve::{dot, Objective};
 pub use rollback::RollbackOptions;
+pub use stationary::StationaryPoint;
 
 /// How the images are moved by their (projected) forces.
 #[derive(Clone, Copy, Debug, PartialEq)]

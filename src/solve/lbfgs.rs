@@ -13,6 +13,27 @@ use super::{
 };
 use crate::error::{DsmError, Result};
 
+/// Correction pairs `(s, y, 1 / s·y)` of an L-BFGS memory, oldest first.
+pub(crate) type Pairs = VecDeque<(Vec<f64>, Vec<f64>, f64)>;
+
+/// `H g` by the two-loop recursion (Nocedal & Wright Algorithm 7.4) over
+/// `pairs` with the initial inverse Hessian `H_0 = gamma I`.
+pub(crate) fn two_loop(pairs: &Pairs, g: &[f64], gamma: f64) -> Vec<f64> {
+    let mut q = g.to_vec();
+    let mut alphas = Vec::with_capacity(pairs.len());
+    for (s, y, rho) in pairs.iter().rev() {
+        let a = rho * dot(s, &q);
+        q.iter_mut().zip(y).for_each(|(qi, yi)| *qi -= a * yi);
+        alphas.push(a);
+    }
+    q.iter_mut().for_each(|v| *v *= gamma);
+    for ((s, y, rho), a) in pairs.iter().zip(alphas.iter().rev()) {
+        let b = rho * dot(y, &q);
+        q.iter_mut().zip(s).for_each(|(qi, si)| *qi += (a - b) * si);
+    }
+    q
+}
+
 /// Options of [`minimize`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LbfgsOptions {
@@ -72,23 +93,11 @@ pub fn minimize(obj: &dyn Objective, x0: &[f64], opt: &LbfgsOptions) -> Result<M
             return Ok(finish(x, f, g, iterations, c.evaluations, r));
         }
         // two-loop recursion: p = -H g
-        let mut q = g.clone();
-        let mut alphas = Vec::with_capacity(pairs.len());
-        for (s, y, rho) in pairs.iter().rev() {
-            let a = rho * dot(s, &q);
-            q.iter_mut().zip(y).for_each(|(qi, yi)| *qi -= a * yi);
-            alphas.push(a);
-        }
         let gamma = match pairs.back() {
             Some((s, y, _)) => dot(s, y) / dot(y, y),
             None => 1.0 / super::norms(&g).1.max(1e-300),
         };
-        q.iter_mut().for_each(|v| *v *= gamma);
-        for ((s, y, rho), a) in pairs.iter().zip(alphas.iter().rev()) {
-            let b = rho * dot(y, &q);
-            q.iter_mut().zip(s).for_each(|(qi, si)| *qi += (a - b) * si);
-        }
-        let mut p: Vec<f64> = q.iter().map(|v| -v).collect();
+        let mut p: Vec<f64> = two_loop(&pairs, &g, gamma).iter().map(|v| -v).collect();
         let mut d0 = dot(&g, &p);
         if !(d0 < 0.0) {
             pairs.clear();
@@ -235,13 +244,6 @@ impl ForceLbfgs {
                 self.pairs.push_back((s, y, 1.0 / sy));
             }
         }
-        let mut q: Vec<f64> = f.iter().map(|v| -v).collect();
-        let mut alphas = Vec::with_capacity(self.pairs.len());
-        for (s, y, rho) in self.pairs.iter().rev() {
-            let a = rho * dot(s, &q);
-            q.iter_mut().zip(y).for_each(|(qi, yi)| *qi -= a * yi);
-            alphas.push(a);
-        }
         let gamma = match (self.pairs.back(), self.gamma0) {
             (Some((s, y, _)), _) => {
                 let g = dot(s, y) / dot(y, y);
@@ -258,12 +260,11 @@ impl ForceLbfgs {
                 }
             }
         };
-        q.iter_mut().for_each(|v| *v *= gamma);
-        for ((s, y, rho), a) in self.pairs.iter().zip(alphas.iter().rev()) {
-            let b = rho * dot(y, &q);
-            q.iter_mut().zip(s).for_each(|(qi, si)| *qi += (a - b) * si);
-        }
-        let mut p: Vec<f64> = q.iter().map(|v| -v).collect();
+        let g: Vec<f64> = f.iter().map(|v| -v).collect();
+        let mut p: Vec<f64> = two_loop(&self.pairs, &g, gamma)
+            .iter()
+            .map(|v| -v)
+            .collect();
         if !(dot(&p, f) > 0.0) {
             self.pairs.clear();
             let fmax = super::norms(f).0.max(1e-300);

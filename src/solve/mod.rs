@@ -18,12 +18,14 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 pub mod cg;
+pub mod counted;
 pub mod fire;
 pub mod lbfgs;
 pub mod linesearch;
 pub mod newton;
 pub mod objective;
 
+pub use counted::Counted;
 pub use objective::{FnObjective, Objective};
 
 use crate::error::{check_finite, DsmError, Result};
