@@ -9,6 +9,7 @@
 //! The on-disk format is documented in `docs/README-landscape.md`.
 
 pub mod barriers;
+pub mod connect;
 pub mod database;
 pub mod disconnectivity;
 mod states;

@@ -30,9 +30,9 @@ use crate::solve::{dot, norms, Objective};
 pub struct DnebOptions {
     /// Spring constant `k` (energy per length², > 0). Default 1.
     pub spring: f64,
-    /// Converged when the largest component of the DNEB force is `<= tol`. Default `1e-3`.
+    /// Converged when the largest component of the DNEB force is `<= tol`. Default `1e-2`.
     pub tol: f64,
-    /// Iteration limit (one gradient per interior image each). Default 500.
+    /// Iteration limit (one gradient per interior image each). Default 200.
     pub max_iterations: usize,
     /// L-BFGS memory (pairs). Default 10.
     pub memory: usize,
@@ -50,8 +50,8 @@ impl Default for DnebOptions {
     fn default() -> Self {
         Self {
             spring: 1.0,
-            tol: 1e-3,
-            max_iterations: 500,
+            tol: 1e-2,
+            max_iterations: 200,
             memory: 10,
             max_step: 0.1,
             progress: false,

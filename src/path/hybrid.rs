@@ -246,13 +246,13 @@ struct Point {
 /// The mode followed at `p`: Lanczos from `prev`, then among the lowest
 /// pairs with negative curvature the one most parallel to `prev` (the
 /// lowest pair when none is negative), oriented along `prev`. Returns it,
-/// its overlap with `prev`, and the other negative pairs.
+/// its overlap with `prev`, the other negative pairs and the estimate of `‖H‖`.
 fn follow_mode(
     obj: &dyn Objective,
     p: &Point,
     prev: &[f64],
     opt: &HybridOptions,
-) -> Result<(RitzPair, f64, Vec<RitzPair>)> {
+) -> Result<(RitzPair, f64, Vec<RitzPair>, f64)> {
     let lo = LanczosOptions {
         vectors: opt.track.max(opt.mode.wanted),
         ..opt.mode
@@ -280,7 +280,7 @@ fn follow_mode(
         .into_iter()
         .filter(|q| q.value < negative_tol)
         .collect();
-    Ok((mode, overlap.abs(), others))
+    Ok((mode, overlap.abs(), others, r.norm))
 }
 
 /// L-BFGS in the space orthogonal to a unit vector, its memory kept across
@@ -292,8 +292,11 @@ struct Tangent {
 }
 
 impl Tangent {
-    /// Up to `steps` energy-decreasing steps from `p` orthogonal to `v`;
-    /// returns true when the orthogonal gradient reached `tol`.
+    /// Up to `steps` energy-decreasing steps from `p` orthogonal to `v`
+    /// (`curvature`: an estimate of the largest Hessian eigenvalue, whose
+    /// inverse scales the first step); returns true when the orthogonal
+    /// gradient reached `tol`.
+    #[allow(clippy::too_many_arguments)]
     fn minimise(
         &mut self,
         obj: &dyn Objective,
@@ -302,6 +305,7 @@ impl Tangent {
         steps: usize,
         tol: f64,
         max_step: f64,
+        curvature: f64,
     ) -> Result<bool> {
         let n = p.x.len();
         let mut gt = vec![0.0; n];
@@ -313,7 +317,7 @@ impl Tangent {
             }
             let gamma = match self.pairs.back() {
                 Some((s, y, _)) => dot(s, y) / dot(y, y),
-                None => self.gamma.unwrap_or(max_step / pgmax),
+                None => self.gamma.unwrap_or(1.0 / curvature.max(f64::MIN_POSITIVE)),
             };
             let mut d: Vec<f64> = project(&two_loop(&self.pairs, &pg, gamma), v)
                 .iter()
@@ -328,16 +332,25 @@ impl Tangent {
                 d.iter_mut().for_each(|a| *a *= max_step / dmax);
             }
             let mut accepted = None;
-            for _ in 0..12 {
+            for _ in 0..20 {
                 let xt: Vec<f64> = p.x.iter().zip(&d).map(|(a, b)| a + b).collect();
                 let et = obj.value_gradient(&xt, &mut gt)?;
                 if et <= p.e + 4.0 * f64::EPSILON * p.e.abs() {
                     accepted = Some((xt, et));
                     break;
                 }
-                // the model overshot: halve the step, forget the curvature
+                // the model overshot: forget the curvature and shorten the
+                // step to the minimum of the quadratic through the energy
+                // and slope at x and the energy at x + d (at most halved)
                 self.pairs.clear();
-                d.iter_mut().for_each(|a| *a *= 0.5);
+                let slope = dot(&d, &pg);
+                let rise = et - p.e - slope;
+                let alpha = if rise > 0.0 && slope < 0.0 {
+                    (-slope / (2.0 * rise)).clamp(1e-6, 0.5)
+                } else {
+                    0.5
+                };
+                d.iter_mut().for_each(|a| *a *= alpha);
             }
             let Some((xt, et)) = accepted else {
                 return Ok(false);
@@ -411,7 +424,7 @@ pub fn search(
     let mut it = 0;
     while it < opt.max_iterations {
         it += 1;
-        let (mode, overlap, others) = follow_mode(obj, &p, &prev, opt)?;
+        let (mode, overlap, others, norm) = follow_mode(obj, &p, &prev, opt)?;
         let (v, lambda) = (mode.vector, mode.value);
         prev.clone_from(&v);
         if gmax(&p.g) <= opt.tol && lambda < 0.0 {
@@ -461,7 +474,15 @@ pub fn search(
         } else {
             opt.tangent_steps[0]
         };
-        let flat = tangent.minimise(obj, &mut p, &v, steps, opt.tol, opt.tangent_max_step)?;
+        let flat = tangent.minimise(
+            obj,
+            &mut p,
+            &v,
+            steps,
+            opt.tol,
+            opt.tangent_max_step,
+            norm,
+        )?;
         if flat {
             // at a symmetric point of the orthogonal space with another
             // unstable mode left: break the symmetry downhill along it

@@ -1,0 +1,572 @@
+//! The [`Connector`]: the connect loop of [`super`] over a database.
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use super::band::{band_tangent, interior_maxima};
+use super::gap;
+use super::{BandMethod, ConnectOptions, Outcome, Relaxed, System};
+use crate::error::{DsmError, Result, Status};
+use crate::landscape::{Database, StateKind, TransitionState};
+use crate::path::dneb::{self, DnebOptions};
+use crate::path::hybrid;
+use crate::path::string::{self, StringOptions};
+use crate::path::StationaryPoint;
+use crate::progress::Progress;
+use crate::solve::Counted;
+
+/// What became of one saddle search from a band maximum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SaddleResult {
+    /// A new transition state, stored with this id.
+    Stored(usize),
+    /// An equal transition state between the same minima was stored already.
+    Known(usize),
+    /// Both descents reached this one minimum.
+    OneMinimum(usize),
+    /// A descent did not end on a checked minimum.
+    DescentNotMinimum,
+    /// The same saddle as an earlier search of the attempt.
+    Duplicate,
+    /// The search did not converge on a first-order saddle.
+    NotFirstOrder,
+    /// The search failed numerically (a non-finite energy).
+    Failed,
+}
+
+/// One saddle search of an attempt.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SaddleReport {
+    /// The band image it started from.
+    pub image: usize,
+    /// Its result point (`None` when the search failed numerically).
+    pub point: Option<StationaryPoint>,
+    /// What became of it.
+    pub result: SaddleResult,
+}
+
+/// One attempt: a band between a pair and the searches from its maxima.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AttemptReport {
+    /// The pair (minimum ids) attempted.
+    pub pair: (usize, usize),
+    /// Earlier attempts of this pair (0 for the first).
+    pub try_index: usize,
+    /// The outcome recorded in the database.
+    pub outcome: Outcome,
+    /// Raw energies along the relaxed band (empty when there was none).
+    pub band_energies: Vec<f64>,
+    /// Whether the band relaxation reached its tolerance.
+    pub band_converged: bool,
+    /// Value-and-gradient calls of the band relaxation.
+    pub band_gradient_calls: usize,
+    /// The saddle searches, highest band maximum first.
+    pub saddles: Vec<SaddleReport>,
+    /// Wall-clock seconds of the attempt.
+    pub seconds: f64,
+}
+
+/// Why [`Connector::connect`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// The two minima are in one connected component.
+    Connected,
+    /// Every route has a pair tried `max_tries` times.
+    NoPair,
+    /// `max_attempts` attempts were made.
+    AttemptLimit,
+    /// The time limit was reached.
+    TimeLimit,
+}
+
+/// The attempts made to connect two minima.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairReport {
+    /// First minimum.
+    pub a: usize,
+    /// Second minimum.
+    pub b: usize,
+    /// Why it stopped.
+    pub stop: Stop,
+    /// The attempts, in order.
+    pub attempts: Vec<AttemptReport>,
+}
+
+/// The outcome of [`Connector::connect_unconnected`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConnectReport {
+    /// The root minimum.
+    pub root: usize,
+    /// One report per minimum that was not connected to the root when its turn came.
+    pub pairs: Vec<PairReport>,
+    /// Minima still not connected to the root at the end.
+    pub unconnected: Vec<usize>,
+    /// True when the time limit ended the run.
+    pub time_limit_reached: bool,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// The connect loop over a database for one [`System`] (see [`super`]).
+/// Keeps the minima's coordinates and their pair distances in memory.
+pub struct Connector<'a> {
+    sys: &'a dyn System,
+    db: &'a mut Database,
+    opt: ConnectOptions,
+    progress: &'a dyn Progress,
+    minima: Vec<Vec<f64>>,
+    ts: HashMap<usize, Option<Vec<f64>>>,
+    distances: HashMap<(usize, usize), f64>,
+}
+
+fn recoverable(e: &DsmError) -> bool {
+    matches!(e.status, Status::NonFinite | Status::NumericalFailure)
+}
+
+fn pushed(x: &[f64], v: &[f64], a: f64) -> Vec<f64> {
+    x.iter().zip(v).map(|(p, q)| p + a * q).collect()
+}
+
+impl<'a> Connector<'a> {
+    /// A connector on `db` (its minima's coordinates are loaded and checked
+    /// against the system's dimension).
+    pub fn new(
+        sys: &'a dyn System,
+        db: &'a mut Database,
+        opt: ConnectOptions,
+        progress: &'a dyn Progress,
+    ) -> Result<Self> {
+        if opt.max_tries == 0 {
+            return Err(DsmError::invalid("connect: max_tries must be at least 1"));
+        }
+        if let Some(t) = opt.time_limit {
+            if !(t >= 0.0 && t.is_finite()) {
+                return Err(DsmError::invalid(format!(
+                    "connect: time limit {t} s must be finite and >= 0"
+                )));
+            }
+        }
+        let dim = sys.objective().dim();
+        let mut minima = Vec::with_capacity(db.minima().len());
+        for m in db.minima() {
+            let x = db.load_coordinates(StateKind::Minimum, m.id)?;
+            if x.len() != dim {
+                return Err(DsmError::invalid(format!(
+                    "database {}: minimum {} has {} coordinates, the system {dim}",
+                    db.dir().display(),
+                    m.id,
+                    x.len()
+                )));
+            }
+            minima.push(x);
+        }
+        Ok(Self {
+            sys,
+            db,
+            opt,
+            progress,
+            minima,
+            ts: HashMap::new(),
+            distances: HashMap::new(),
+        })
+    }
+
+    /// The database.
+    pub fn database(&self) -> &Database {
+        self.db
+    }
+
+    /// Coordinates of minimum `id`.
+    pub fn minimum(&self, id: usize) -> Option<&[f64]> {
+        self.minima.get(id).map(|v| v.as_slice())
+    }
+
+    /// Relaxes `x` and stores the minimum reached (saved at once); `None`
+    /// when the relaxation does not end on a checked minimum. Returns the
+    /// id and whether it is new.
+    pub fn add_minimum(&mut self, x: &[f64]) -> Result<Option<(usize, bool)>> {
+        let r = self.sys.relax(x)?;
+        if !r.minimum {
+            return Ok(None);
+        }
+        let out = self.store_relaxed(&r)?;
+        self.db.save()?;
+        Ok(Some(out))
+    }
+
+    /// Stores a checked minimum unless an equal one is known.
+    fn store_relaxed(&mut self, r: &Relaxed) -> Result<(usize, bool)> {
+        let mut rec = self.sys.describe(&r.x, r.energy)?;
+        let tol = self.sys.tolerances();
+        let (sys, minima) = (self.sys, &self.minima);
+        let found = self
+            .db
+            .find_by(rec.energy_r, tol.energy_r, tol.distance, |m| {
+                Ok(sys.align(&minima[m.id], &r.x)?.0)
+            })?;
+        if let Some(id) = found {
+            return Ok((id, false));
+        }
+        rec.energy = r.energy;
+        rec.negative_eigenvalues = 0;
+        let id = self.db.add_minimum(rec)?;
+        self.db.save_coordinates(StateKind::Minimum, id, &r.x)?;
+        self.minima.push(r.x.clone());
+        Ok((id, true))
+    }
+
+    /// The next pair to try towards connecting `a` and `b` ([`gap::next_gap`]).
+    pub fn next_gap(&mut self, a: usize, b: usize) -> Result<Option<(usize, usize)>> {
+        let Self {
+            sys,
+            db,
+            minima,
+            distances,
+            opt,
+            ..
+        } = self;
+        gap::next_gap(db, a, b, opt.max_tries, |i, j| {
+            let k = (i.min(j), i.max(j));
+            if let Some(&d) = distances.get(&k) {
+                return Ok(d);
+            }
+            let d = sys.align(&minima[k.0], &minima[k.1])?.0;
+            distances.insert(k, d);
+            Ok(d)
+        })
+    }
+
+    /// Connects minima `a` and `b` (see [`super`]); saves after every attempt.
+    pub fn connect(&mut self, a: usize, b: usize) -> Result<PairReport> {
+        let deadline = self.deadline();
+        self.connect_until(a, b, deadline)
+    }
+
+    fn deadline(&self) -> Option<Instant> {
+        self.opt
+            .time_limit
+            .map(|t| Instant::now() + Duration::from_secs_f64(t))
+    }
+
+    fn check_id(&self, id: usize) -> Result<()> {
+        let n = self.db.minima().len();
+        if id >= n {
+            return Err(DsmError::invalid(format!(
+                "connect: no minimum {id} (the database has {n})"
+            )));
+        }
+        Ok(())
+    }
+
+    fn connect_until(
+        &mut self,
+        a: usize,
+        b: usize,
+        deadline: Option<Instant>,
+    ) -> Result<PairReport> {
+        self.check_id(a)?;
+        self.check_id(b)?;
+        let mut attempts = Vec::new();
+        let stop = loop {
+            if self.db.connected(a, b) {
+                break Stop::Connected;
+            }
+            if attempts.len() >= self.opt.max_attempts {
+                break Stop::AttemptLimit;
+            }
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                break Stop::TimeLimit;
+            }
+            let Some((i, j)) = self.next_gap(a, b)? else {
+                break Stop::NoPair;
+            };
+            let tries = self
+                .db
+                .attempts()
+                .iter()
+                .filter(|t| (t.min_a, t.min_b) == (i, j) || (t.min_a, t.min_b) == (j, i))
+                .count();
+            let rep = self.attempt(i, j, tries)?;
+            self.progress.note(&format!(
+                "connect {a}-{b}: pair {i}-{j} (try {}): {} ({:.2} s)",
+                tries + 1,
+                rep.outcome,
+                rep.seconds
+            ));
+            attempts.push(rep);
+        };
+        Ok(PairReport {
+            a,
+            b,
+            stop,
+            attempts,
+        })
+    }
+
+    /// Connects every minimum to the connected component of `root`, in id
+    /// order, sweeping again while a sweep stored transition states and
+    /// minima remain apart. Stops at the time limit.
+    pub fn connect_unconnected(&mut self, root: usize) -> Result<ConnectReport> {
+        let start = Instant::now();
+        let deadline = self.deadline();
+        self.check_id(root)?;
+        let apart = |db: &Database| {
+            (0..db.minima().len())
+                .filter(|&m| !db.connected(root, m))
+                .collect::<Vec<_>>()
+        };
+        let mut pairs = Vec::new();
+        let mut time_limit_reached = false;
+        self.progress
+            .start("connect", Some(apart(self.db).len() as u64));
+        'sweeps: loop {
+            let stored_before = self.db.transition_states().len();
+            let mut m = 0;
+            while m < self.db.minima().len() {
+                if !self.db.connected(root, m) {
+                    if deadline.is_some_and(|d| Instant::now() >= d) {
+                        time_limit_reached = true;
+                        break 'sweeps;
+                    }
+                    let rep = self.connect_until(root, m, deadline)?;
+                    let stop = rep.stop;
+                    pairs.push(rep);
+                    let left = apart(self.db).len();
+                    self.progress
+                        .update(pairs.len() as u64, &format!("{left} minima apart"));
+                    if stop == Stop::TimeLimit {
+                        time_limit_reached = true;
+                        break 'sweeps;
+                    }
+                }
+                m += 1;
+            }
+            if self.db.transition_states().len() == stored_before || apart(self.db).is_empty() {
+                break;
+            }
+        }
+        self.progress.finish();
+        Ok(ConnectReport {
+            root,
+            pairs,
+            unconnected: apart(self.db),
+            time_limit_reached,
+            seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// One attempt on the pair `(i, j)`, its `tries`-th; records and saves.
+    fn attempt(&mut self, i: usize, j: usize, tries: usize) -> Result<AttemptReport> {
+        let start = Instant::now();
+        let mut rep = AttemptReport {
+            pair: (i, j),
+            try_index: tries,
+            outcome: Outcome::NoSaddle,
+            band_energies: Vec::new(),
+            band_converged: false,
+            band_gradient_calls: 0,
+            saddles: Vec::new(),
+            seconds: 0.0,
+        };
+        rep.outcome = self.attempt_inner(i, j, tries, &mut rep)?;
+        self.db.record_attempt(i, j, &rep.outcome.to_string())?;
+        self.db.save()?;
+        rep.seconds = start.elapsed().as_secs_f64();
+        Ok(rep)
+    }
+
+    fn attempt_inner(
+        &mut self,
+        i: usize,
+        j: usize,
+        tries: usize,
+        rep: &mut AttemptReport,
+    ) -> Result<Outcome> {
+        let sys = self.sys;
+        let tol = sys.tolerances();
+        let (d, xb) = sys.align(&self.minima[i], &self.minima[j])?;
+        if d <= tol.distance {
+            return Ok(Outcome::EndsCoincide);
+        }
+        let scale = tries + 1;
+        let segments = (sys.band_images().max(3) - 1) * scale;
+        let band0 = sys.initial_band(&self.minima[i], &xb, segments + 1)?;
+        let counted = Counted::new(sys.objective());
+        let band = match self.opt.band {
+            BandMethod::Dneb(o) => dneb::run(
+                &counted,
+                band0,
+                &DnebOptions {
+                    max_iterations: o.max_iterations.saturating_mul(scale),
+                    ..o
+                },
+            ),
+            BandMethod::String(o) => string::run_with(
+                &counted,
+                band0,
+                &StringOptions {
+                    max_iterations: o.max_iterations.saturating_mul(scale),
+                    ..o
+                },
+                self.progress,
+            ),
+        };
+        rep.band_gradient_calls = counted.gradients();
+        let path = match band {
+            Ok(p) => p,
+            Err(e) if recoverable(&e) => return Ok(Outcome::BandFailed),
+            Err(e) => return Err(e),
+        };
+        rep.band_energies.clone_from(&path.energies);
+        rep.band_converged = path.converged;
+        let maxima = interior_maxima(&path.energies);
+        if maxima.is_empty() {
+            return Ok(Outcome::NoMaximum);
+        }
+        let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
+        for k in maxima {
+            let tangent = band_tangent(&path.images, k);
+            let sp = match hybrid::search(
+                sys.objective(),
+                &path.images[k],
+                Some(&tangent),
+                &self.opt.saddle,
+            ) {
+                Ok(sp) => sp,
+                Err(e) if recoverable(&e) => {
+                    rep.saddles.push(SaddleReport {
+                        image: k,
+                        point: None,
+                        result: SaddleResult::Failed,
+                    });
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
+            let result = if !sp.converged {
+                SaddleResult::NotFirstOrder
+            } else {
+                let er = sys.energy_r(sp.energy);
+                let mut dup = false;
+                for (e, x) in &found {
+                    if (e - er).abs() <= tol.energy_r && sys.align(x, &sp.x)?.0 <= tol.distance {
+                        dup = true;
+                        break;
+                    }
+                }
+                if dup {
+                    SaddleResult::Duplicate
+                } else {
+                    found.push((er, sp.x.clone()));
+                    self.descend(&sp)?
+                }
+            };
+            rep.saddles.push(SaddleReport {
+                image: k,
+                point: Some(sp),
+                result,
+            });
+        }
+        let stored = rep
+            .saddles
+            .iter()
+            .filter(|s| matches!(s.result, SaddleResult::Stored(_)))
+            .count();
+        let lowest = |f: fn(&SaddleResult) -> Option<usize>| {
+            rep.saddles.iter().filter_map(|s| f(&s.result)).min()
+        };
+        Ok(if stored > 0 {
+            if self.db.connected(i, j) {
+                Outcome::Connected { stored }
+            } else {
+                Outcome::TsStored { stored }
+            }
+        } else if let Some(id) = lowest(|r| match r {
+            SaddleResult::Known(id) => Some(*id),
+            _ => None,
+        }) {
+            Outcome::TsKnown(id)
+        } else if let Some(id) = lowest(|r| match r {
+            SaddleResult::OneMinimum(id) => Some(*id),
+            _ => None,
+        }) {
+            Outcome::DescendsToOneMinimum(id)
+        } else if rep
+            .saddles
+            .iter()
+            .any(|s| s.result == SaddleResult::DescentNotMinimum)
+        {
+            Outcome::DescentNotMinimum
+        } else {
+            Outcome::NoSaddle
+        })
+    }
+
+    /// Coordinates of transition state `id` (cached; `None` when its file
+    /// cannot be read).
+    fn ts_coordinates(&mut self, id: usize) -> Option<&Vec<f64>> {
+        let db = &*self.db;
+        self.ts
+            .entry(id)
+            .or_insert_with(|| db.load_coordinates(StateKind::TransitionState, id).ok())
+            .as_ref()
+    }
+
+    /// Descends from the first-order saddle `sp` on both sides and stores
+    /// it between the minima reached.
+    fn descend(&mut self, sp: &StationaryPoint) -> Result<SaddleResult> {
+        let sys = self.sys;
+        let tol = sys.tolerances();
+        let Some(mode) = sp.mode.as_ref() else {
+            return Ok(SaddleResult::NotFirstOrder);
+        };
+        let push = sys.push_off();
+        let plus = sys.relax(&pushed(&sp.x, mode, push))?;
+        let minus = sys.relax(&pushed(&sp.x, mode, -push))?;
+        if !(plus.minimum && minus.minimum) {
+            return Ok(SaddleResult::DescentNotMinimum);
+        }
+        let (ma, _) = self.store_relaxed(&plus)?;
+        let (mb, _) = self.store_relaxed(&minus)?;
+        if ma == mb {
+            return Ok(SaddleResult::OneMinimum(ma));
+        }
+        let er = sys.energy_r(sp.energy);
+        let candidates: Vec<usize> = self
+            .db
+            .transition_states()
+            .iter()
+            .filter(|t| {
+                ((t.min_a, t.min_b) == (ma, mb) || (t.min_a, t.min_b) == (mb, ma))
+                    && (t.energy_r - er).abs() <= tol.energy_r
+            })
+            .map(|t| t.id)
+            .collect();
+        for id in candidates {
+            // a transition state without readable coordinates is compared by energy alone
+            let same = match self.ts_coordinates(id).cloned() {
+                Some(x) => sys.align(&x, &sp.x)?.0 <= tol.distance,
+                None => true,
+            };
+            if same {
+                return Ok(SaddleResult::Known(id));
+            }
+        }
+        let mut ts = TransitionState::new(ma, mb, er, sp.energy);
+        ts.negative_eigenvalues = sp.index;
+        ts.path_length =
+            sys.align(&self.minima[ma], &sp.x)?.0 + sys.align(&sp.x, &self.minima[mb])?.0;
+        ts.extra.insert("grad_max".into(), sp.grad_max);
+        if let Some(&l) = sp.lowest.first() {
+            ts.extra.insert("lowest_eigenvalue".into(), l);
+        }
+        ts.extra
+            .insert("gradient_calls".into(), sp.gradient_calls as f64);
+        ts.extra.insert("hvps".into(), sp.hvps as f64);
+        let id = self.db.add_transition_state(ts)?;
+        self.db
+            .save_coordinates(StateKind::TransitionState, id, &sp.x)?;
+        self.ts.insert(id, Some(sp.x.clone()));
+        Ok(SaddleResult::Stored(id))
+    }
+}

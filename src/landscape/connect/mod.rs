@@ -1,0 +1,86 @@
+//! The connection engine: fills a [`Database`](crate::landscape::Database) with the minima and
+//! first-order saddles that join given minima, generic over a [`System`]
+//! (pele's `DoubleEndedConnect`, OPTIM/PATHSAMPLE's `NEWCONNECT`).
+//!
+//! To connect minima `a` and `b`, [`Connector::connect`] repeats until they
+//! are in one connected component, or no pair is left to try, or the
+//! attempt or time limit is reached:
+//! 1. choose the pair by the missing-connection Dijkstra search of [`gap`];
+//! 2. relax a band between the pair (its second minimum aligned to the
+//!    first): a doubly nudged elastic band on L-BFGS ([`crate::path::dneb`])
+//!    or the string method ([`crate::path::string`]); the `t`-th retry of a
+//!    pair uses `t + 1` times the segments and the iterations;
+//! 3. refine **every** interior local maximum of the band's profile to a
+//!    first-order saddle by the hybrid eigenvector-following search on
+//!    Hessian-vector products ([`crate::path::hybrid`]), seeded with the
+//!    band's direction there;
+//! 4. from each new first-order saddle, step off along ± its unstable mode
+//!    ([`System::push_off`]), relax both sides ([`System::relax`]),
+//!    deduplicate the minima against the database (energy tolerance first,
+//!    then the system's distance after alignment), store new minima, and
+//!    store the saddle between the two minima it actually joins (unless an
+//!    equal one joins them already);
+//! 5. record the attempt's [`Outcome`] in `attempts.csv` and save.
+//!
+//! [`Connector::connect_unconnected`] connects every minimum to the
+//! component of a root minimum. Everything it decides from is on disk (the
+//! attempts count towards the `max_tries` limit of a pair), so a rerun
+//! resumes, and a rerun after everything is connected does nothing.
+
+pub mod band;
+mod engine;
+pub mod gap;
+mod outcome;
+mod system;
+
+pub use engine::{AttemptReport, ConnectReport, Connector, PairReport, SaddleReport, SaddleResult, Stop};
+pub use outcome::Outcome;
+pub use system::{Analytic, Relaxed, System, Tolerances};
+
+use crate::path::dneb::DnebOptions;
+use crate::path::hybrid::HybridOptions;
+use crate::path::string::StringOptions;
+
+/// How the band between a pair is relaxed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BandMethod {
+    /// Doubly nudged elastic band on force L-BFGS (gradients only).
+    Dneb(DnebOptions),
+    /// The string method (e.g. with the Newton-preconditioned optimizer).
+    String(StringOptions),
+}
+
+impl Default for BandMethod {
+    fn default() -> Self {
+        Self::Dneb(DnebOptions::default())
+    }
+}
+
+/// Options of the [`Connector`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConnectOptions {
+    /// A pair attempted this many times without a direct transition state
+    /// gets weight ∞ in the gap search (≥ 1). Default 2.
+    pub max_tries: usize,
+    /// Attempts per [`Connector::connect`] call. Default 50.
+    pub max_attempts: usize,
+    /// The band relaxation.
+    pub band: BandMethod,
+    /// The saddle search from each band maximum.
+    pub saddle: HybridOptions,
+    /// Wall-clock limit in seconds of one `connect` or
+    /// `connect_unconnected` call (checked before each attempt). Default none.
+    pub time_limit: Option<f64>,
+}
+
+impl Default for ConnectOptions {
+    fn default() -> Self {
+        Self {
+            max_tries: 2,
+            max_attempts: 50,
+            band: BandMethod::default(),
+            saddle: HybridOptions::default(),
+            time_limit: None,
+        }
+    }
+}

@@ -1,0 +1,182 @@
+//! [`System`]: the few scene-specific hooks the connection engine needs, and
+//! [`Analytic`], a plain implementation for analytic test functions (no
+//! symmetry, identity alignment, Euclidean distance).
+
+// `!(a > b)` deliberately rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::error::{DsmError, Result};
+use crate::landscape::Minimum;
+use crate::path::hybrid::{index_check, IndexOptions};
+use crate::path::linear_path;
+use crate::solve::lbfgs::{self, LbfgsOptions};
+use crate::solve::{Objective, StopCriteria};
+
+/// A state relaxed to a minimum by [`System::relax`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Relaxed {
+    /// The relaxed state (free DOFs).
+    pub x: Vec<f64>,
+    /// Its raw energy (the objective's units).
+    pub energy: f64,
+    /// True when the relaxation converged and the state was checked to be
+    /// a minimum (no negative Hessian eigenvalue).
+    pub minimum: bool,
+}
+
+/// When two states count as the same.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// Largest difference of dimensionless energies (`energy_r`).
+    pub energy_r: f64,
+    /// Largest distance after alignment ([`System::align`]).
+    pub distance: f64,
+}
+
+/// What the connection engine needs to know about a scene. All states are
+/// vectors of free DOFs of length `objective().dim()`.
+pub trait System: Sync {
+    /// The energy on the free DOFs.
+    fn objective(&self) -> &dyn Objective;
+
+    /// Relaxes `x` to a minimum and checks it.
+    fn relax(&self, x: &[f64]) -> Result<Relaxed>;
+
+    /// The distance between `reference` and `x` after aligning `x` to
+    /// `reference` by the scene's symmetries, and the aligned copy of `x`
+    /// (the symmetry image of `x` nearest `reference`).
+    fn align(&self, reference: &[f64], x: &[f64]) -> Result<(f64, Vec<f64>)>;
+
+    /// The database record of the minimum `x` of raw energy `energy`: its
+    /// `energy_r`, `label`, `rows`, `dimples` and any `extra` columns (the
+    /// engine sets `id`, `energy` and `negative_eigenvalues`).
+    fn describe(&self, x: &[f64], energy: f64) -> Result<Minimum>;
+
+    /// The dimensionless energy (`energy_r`) of a raw energy.
+    fn energy_r(&self, energy: f64) -> f64;
+
+    /// Duplicate tolerances of minima and transition states.
+    fn tolerances(&self) -> Tolerances;
+
+    /// States of a first band, ends included (at least 3).
+    fn band_images(&self) -> usize;
+
+    /// The first band of `images` states from `a` to `b` (`b` aligned to
+    /// `a`). Default: the straight line.
+    fn initial_band(&self, a: &[f64], b: &[f64], images: usize) -> Result<Vec<Vec<f64>>> {
+        linear_path(a, b, images.saturating_sub(1))
+    }
+
+    /// Displacement (length) along ± a saddle's unit unstable mode where the
+    /// two descents start.
+    fn push_off(&self) -> f64;
+}
+
+type LabelFn<'a> = dyn Fn(&[f64]) -> String + Send + Sync + 'a;
+
+/// A [`System`] for an analytic objective: L-BFGS relaxations checked by
+/// [`index_check`], Euclidean distance, identity alignment, `energy_r =
+/// energy`, label from an optional closure (default `"min"`).
+pub struct Analytic<'a> {
+    /// The objective.
+    pub objective: &'a dyn Objective,
+    /// States of a first band, ends included. Default 12.
+    pub images: usize,
+    /// Duplicate tolerances. Default `1e-6` in energy, `1e-3` in distance.
+    pub tolerances: Tolerances,
+    /// Push-off from a saddle (length). Default `1e-2`.
+    pub push_off: f64,
+    /// Options of the relaxations. Default: `max|g| <= 1e-10`, steps of at most 0.1.
+    pub relax: LbfgsOptions,
+    /// Index check of relaxed states.
+    pub index: IndexOptions,
+    label: Option<Box<LabelFn<'a>>>,
+}
+
+impl<'a> Analytic<'a> {
+    /// The system of `objective` with the defaults above.
+    pub fn new(objective: &'a dyn Objective) -> Self {
+        Self {
+            objective,
+            images: 12,
+            tolerances: Tolerances {
+                energy_r: 1e-6,
+                distance: 1e-3,
+            },
+            push_off: 1e-2,
+            relax: LbfgsOptions {
+                max_step: 0.1,
+                stop: StopCriteria::grad_max(1e-10),
+                ..Default::default()
+            },
+            index: IndexOptions::default(),
+            label: None,
+        }
+    }
+
+    /// Labels minima by `label(x)` (no `,`, `"` or line break).
+    pub fn with_label(mut self, label: impl Fn(&[f64]) -> String + Send + Sync + 'a) -> Self {
+        self.label = Some(Box::new(label));
+        self
+    }
+}
+
+impl System for Analytic<'_> {
+    fn objective(&self) -> &dyn Objective {
+        self.objective
+    }
+
+    fn relax(&self, x: &[f64]) -> Result<Relaxed> {
+        let r = lbfgs::minimize(self.objective, x, &self.relax)?;
+        let minimum = r.converged() && {
+            let c = index_check(self.objective, &r.x, None, &self.index)?;
+            c.index == 0 && c.resolved
+        };
+        Ok(Relaxed {
+            x: r.x,
+            energy: r.energy,
+            minimum,
+        })
+    }
+
+    fn align(&self, reference: &[f64], x: &[f64]) -> Result<(f64, Vec<f64>)> {
+        if reference.len() != x.len() {
+            return Err(DsmError::shape(format!(
+                "align: states of {} and {} entries",
+                reference.len(),
+                x.len()
+            )));
+        }
+        let d = reference
+            .iter()
+            .zip(x)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
+        Ok((d, x.to_vec()))
+    }
+
+    fn describe(&self, x: &[f64], energy: f64) -> Result<Minimum> {
+        let label = match &self.label {
+            Some(f) => f(x),
+            None => "min".to_string(),
+        };
+        Ok(Minimum::new(energy, energy, label))
+    }
+
+    fn energy_r(&self, energy: f64) -> f64 {
+        energy
+    }
+
+    fn tolerances(&self) -> Tolerances {
+        self.tolerances
+    }
+
+    fn band_images(&self) -> usize {
+        self.images
+    }
+
+    fn push_off(&self) -> f64 {
+        self.push_off
+    }
+}

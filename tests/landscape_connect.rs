@@ -1,0 +1,327 @@
+//! The connection engine (`dsm::landscape::connect`) on analytic landscapes
+//! whose minima and saddles are known independently: Müller–Brown
+//! (literature values), a curved valley with two saddles and an intermediate
+//! minimum (closed form, `connect_common::valley`), and 30 rotated double
+//! wells with dense clusters of Hessian eigenvalues (closed form,
+//! `connect_common::Wells`); every stored transition state is checked to
+//! have index 1 by a dense eigen-decomposition (nalgebra). Also the gap
+//! choice on a hand-made database and the saddle search's cost counts.
+
+mod connect_common;
+mod path_common;
+use connect_common::*;
+
+use dsm::landscape::connect::{
+    gap, Analytic, ConnectOptions, Connector, Outcome, Stop,
+};
+use dsm::landscape::{Database, Minimum, StateKind, TransitionState};
+use dsm::path::dneb::DnebOptions;
+use dsm::path::hybrid::{self, HybridOptions};
+use dsm::progress::Silent;
+use dsm::solve::{Counted, Objective};
+
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| (p - q).powi(2)).sum::<f64>().sqrt()
+}
+
+/// Every stored transition state: its coordinates, and index 1 by a dense
+/// eigen-decomposition of `hessian(x)`.
+fn check_stored_saddles(
+    db: &Database,
+    hessian: impl Fn(&[f64]) -> nalgebra::DMatrix<f64>,
+) -> Vec<Vec<f64>> {
+    db.transition_states()
+        .iter()
+        .map(|t| {
+            let x = db.load_coordinates(StateKind::TransitionState, t.id).unwrap();
+            let (index, ev) = dense_index(&hessian(&x));
+            assert_eq!(index, 1, "TS {} has eigenvalues {:?}", t.id, &ev[..ev.len().min(4)]);
+            assert_eq!(t.negative_eigenvalues, 1);
+            assert_ne!(t.min_a, t.min_b);
+            x
+        })
+        .collect()
+}
+
+/// Müller–Brown: minima A (−0.558, 1.442), B (0.623, 0.028), C (−0.050,
+/// 0.467) and saddles (−0.822, 0.624) E = −40.66 (A–C) and (0.212, 0.293)
+/// E = −72.25 (C–B) (Müller & Brown, Theor. Chim. Acta 53, 75 (1979), given
+/// to 3 decimals, hence the tolerances). Connecting A and B must find C and
+/// both saddles, each joining the right minima.
+#[test]
+fn connects_the_muller_brown_minima_through_both_literature_saddles() {
+    let f = path_common::muller_brown();
+    let mut sys = Analytic::new(&f);
+    sys.images = 16;
+    let opt = ConnectOptions {
+        band: dsm::landscape::connect::BandMethod::Dneb(DnebOptions {
+            spring: 100.0,
+            max_step: 0.02,
+            ..Default::default()
+        }),
+        saddle: HybridOptions {
+            max_uphill: 0.02,
+            tangent_max_step: 0.02,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let dir = tmp_db("mb");
+    let mut db = Database::open_or_create(&dir).unwrap();
+    let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+    let (a, _) = c.add_minimum(&[-0.5, 1.4]).unwrap().unwrap();
+    let (b, _) = c.add_minimum(&[0.6, 0.0]).unwrap().unwrap();
+    let rep = c.connect(a, b).unwrap();
+    assert_eq!(rep.stop, Stop::Connected, "{:?}", rep.attempts.iter().map(|t| t.outcome).collect::<Vec<_>>());
+    let near = |x: &[f64], p: [f64; 2]| (x[0] - p[0]).abs() < 2e-3 && (x[1] - p[1]).abs() < 2e-3;
+    let find_min = |p: [f64; 2]| {
+        (0..db.minima().len())
+            .find(|&i| near(&db.load_coordinates(StateKind::Minimum, i).unwrap(), p))
+            .unwrap_or_else(|| panic!("no minimum near {p:?}"))
+    };
+    let (ia, ib, ic) = (find_min([-0.558, 1.442]), find_min([0.623, 0.028]), find_min([-0.050, 0.467]));
+    assert_eq!((ia, ib), (a, b));
+    assert!((db.minima()[ic].energy_r + 80.77).abs() < 1e-2);
+    let xs = check_stored_saddles(&db, |x| fd_hessian(&f, x));
+    for (p, e, ends) in [([-0.822, 0.624], -40.66, (ia, ic)), ([0.212, 0.293], -72.25, (ic, ib))] {
+        let t = db
+            .transition_states()
+            .iter()
+            .zip(&xs)
+            .find(|(_, x)| near(x, p))
+            .unwrap_or_else(|| panic!("no saddle near {p:?}"))
+            .0;
+        assert!((t.energy_r - e).abs() < 1e-2, "{t:?}");
+        let m = (t.min_a.min(t.min_b), t.min_a.max(t.min_b));
+        assert_eq!(m, (ends.0.min(ends.1), ends.0.max(ends.1)), "{t:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The curved valley (`connect_common::valley`): minima (−2, 2), (0, 0),
+/// (3, 4.5), saddles (−1, 1/2) with E = f(−1) and (1.5, 9/8) with E = f(1.5),
+/// in closed form. One band from (−2, 2) to (3, 4.5) has two maxima; the
+/// highest image is not stationary, and the lower maximum is not the
+/// highest. Refining every maximum stores both saddles in the first attempt.
+#[test]
+fn every_band_maximum_is_refined_on_the_curved_valley() {
+    // the closed form is self-consistent: f' in product form equals the
+    // expansion, and the gradient vanishes at the five points
+    for x in [-2.3, -0.7, 0.4, 2.2] {
+        let h = 1e-6;
+        let d = (valley_f(x + h) - valley_f(x - h)) / (2.0 * h);
+        assert!((d - valley_df(x)).abs() < 1e-6 * (1.0 + d.abs()));
+    }
+    let f = valley();
+    let mut g = [0.0; 2];
+    for x0 in [-2.0, -1.0, 0.0, 1.5, 3.0] {
+        f.value_gradient(&[x0, 0.5 * x0 * x0], &mut g).unwrap();
+        assert!(g[0].abs() < 1e-12 && g[1].abs() < 1e-12);
+    }
+    let sys = Analytic::new(&f);
+    let dir = tmp_db("valley");
+    let mut db = Database::open_or_create(&dir).unwrap();
+    let opt = ConnectOptions::default();
+    let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+    let (a, _) = c.add_minimum(&[-2.1, 2.1]).unwrap().unwrap();
+    let (b, _) = c.add_minimum(&[3.1, 4.4]).unwrap().unwrap();
+    let rep = c.connect(a, b).unwrap();
+    assert_eq!(rep.stop, Stop::Connected);
+    let first = &rep.attempts[0];
+    assert_eq!(first.pair, (a, b));
+    assert_eq!(first.outcome, Outcome::Connected { stored: 2 }, "{first:?}");
+    assert_eq!(rep.attempts.len(), 1);
+    // the two stored saddles came from the two band maxima, highest first
+    assert_eq!(first.saddles.len(), 2);
+    let e = &first.band_energies;
+    let top = (0..e.len()).max_by(|&i, &j| e[i].total_cmp(&e[j])).unwrap();
+    assert_eq!(first.saddles[0].image, top);
+    assert!(e[first.saddles[1].image] < e[top]);
+    let sp0 = first.saddles[0].point.as_ref().unwrap();
+    assert!(sp0.gradient_calls > 0 && sp0.hvps > 0);
+    drop(c);
+    assert_eq!(db.minima().len(), 3);
+    let xs = check_stored_saddles(&db, |x| fd_hessian(&f, x));
+    let mut found: Vec<(f64, f64, f64)> = db
+        .transition_states()
+        .iter()
+        .zip(&xs)
+        .map(|(t, x)| (x[0], x[1], t.energy_r))
+        .collect();
+    found.sort_by(|p, q| p.0.total_cmp(&q.0));
+    for ((x, y, en), x0) in found.iter().zip([-1.0f64, 1.5]) {
+        assert!((x - x0).abs() < 1e-7 && (y - 0.5 * x0 * x0).abs() < 1e-7, "{x} {y}");
+        assert!((en - valley_f(x0)).abs() < 1e-10);
+    }
+    // the highest band image is not the saddle (its energy differs)
+    assert!((e[top] - valley_f(1.5)).abs() > 1e-6, "{}", e[top]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// 30 rotated double wells (`connect_common::Wells`): from y = (1, …, 1) to
+/// y with six wells flipped, on bands of 8 images: the straight band crosses
+/// several wells at once, so its maxima lie where up to six nearly equal
+/// unstable modes form a dense cluster. Every stored saddle must be a
+/// closed-form one (one y_i = 0, the others ±1; energy s_i) and have index 1
+/// by a dense eigen-decomposition of the closed-form Hessian; every stored
+/// minimum a closed-form minimum. A rerun on the reopened database adds
+/// nothing.
+#[test]
+fn connects_thirty_rotated_double_wells_through_closed_form_saddles() {
+    let n = 30;
+    let w = Wells::new(n, 0.05, 1);
+    let mut sys = Analytic::new(&w);
+    sys.images = 8;
+    let dir = tmp_db("wells");
+    let mut db = Database::open_or_create(&dir).unwrap();
+    let opt = ConnectOptions::default();
+    let mut ya = vec![1.0; n];
+    let mut yb = ya.clone();
+    for i in 0..6 {
+        yb[(7 * i) % n] = -1.0;
+    }
+    ya[1] = 0.9; // relaxation starts off the minimum
+    let (a, b);
+    {
+        let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+        a = c.add_minimum(&w.x(&ya)).unwrap().unwrap().0;
+        b = c.add_minimum(&w.x(&yb)).unwrap().unwrap().0;
+        let rep = c.connect_unconnected(a).unwrap();
+        assert!(rep.unconnected.is_empty(), "{rep:?}");
+        assert!(!rep.time_limit_reached);
+    }
+    assert!(db.connected(a, b));
+    let xs = check_stored_saddles(&db, |x| w.hessian_dense(x));
+    assert!(xs.len() >= 6);
+    for (t, x) in db.transition_states().iter().zip(&xs) {
+        let (xc, index, e) = w.nearest_stationary(x);
+        assert_eq!(index, 1);
+        assert!(dist(&xc, x) < 1e-6, "TS {} is {} from the closed form", t.id, dist(&xc, x));
+        assert!((t.energy_r - e).abs() < 1e-10);
+    }
+    for m in db.minima() {
+        let x = db.load_coordinates(StateKind::Minimum, m.id).unwrap();
+        let (xc, index, e) = w.nearest_stationary(&x);
+        assert_eq!(index, 0);
+        assert!(dist(&xc, &x) < 1e-6 && (m.energy_r - e).abs() < 1e-10);
+    }
+    // a rerun on the reopened database does nothing
+    let (nm, nt, na) = (db.minima().len(), db.transition_states().len(), db.attempts().len());
+    let mut db2 = Database::open_or_create(&dir).unwrap();
+    let mut c2 = Connector::new(&sys, &mut db2, opt, &Silent).unwrap();
+    let rep = c2.connect_unconnected(a).unwrap();
+    assert!(rep.pairs.is_empty() && rep.unconnected.is_empty());
+    drop(c2);
+    assert_eq!(
+        (db2.minima().len(), db2.transition_states().len(), db2.attempts().len()),
+        (nm, nt, na)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The saddle search from a third-order point of the wells (three wells
+/// crossed at once, as on a straight band) ends on a closed-form
+/// first-order saddle, and the counts it reports equal those of an
+/// independent counter around the objective.
+#[test]
+fn hybrid_search_from_a_third_order_point_and_its_cost() {
+    let w = Wells::new(30, 0.05, 3);
+    let mut y = vec![1.0; 30];
+    let mut t = vec![0.0; 30];
+    for (k, i) in [2usize, 7, 11].iter().enumerate() {
+        y[*i] = 0.02 * (k as f64 + 1.0);
+        t[*i] = 1.0;
+    }
+    let counter = Counted::new(&w);
+    let r = hybrid::search(&counter, &w.x(&y), Some(&w.x(&t)), &HybridOptions::default()).unwrap();
+    assert!(r.converged);
+    let (xs, index, e) = w.nearest_stationary(&r.x);
+    assert_eq!(index, 1);
+    assert!(dist(&xs, &r.x) < 1e-6 && (r.energy - e).abs() < 1e-10);
+    assert_eq!(r.index, 1);
+    assert_eq!(dense_index(&w.hessian_dense(&r.x)).0, 1);
+    assert_eq!((r.gradient_calls, r.hvps), (counter.gradients(), counter.hvps()));
+    assert!(r.gradient_calls > 0 && r.hvps > 0);
+    // the mode is the closed-form unstable direction: y_i of the zero well
+    let mode = r.mode.unwrap();
+    let ym = w.y(&mode);
+    let zero = w.y(&r.x).iter().position(|v| v.abs() < 0.5).unwrap();
+    assert!(ym[zero].abs() > 1.0 - 1e-6, "{}", ym[zero]);
+}
+
+fn line_db(dir: &std::path::Path, n: usize) -> Database {
+    let mut db = Database::open_or_create(dir).unwrap();
+    for i in 0..n {
+        db.add_minimum(Minimum::new(i as f64, i as f64, "m")).unwrap();
+    }
+    db
+}
+
+/// The gap choice on a hand-made database: minima at positions
+/// `p = [0, 1, 2, 3, 4]` on a line (distance |p_i − p_j|), a transition
+/// state joining 0 and 1. Path weights by hand: 0–1 is 0, 1–2 and 2–3 are
+/// 1 each, 1–3 is 4, so 0 → 3 goes 0, 1, 2, 3 (weight 2) and the first gap
+/// is (1, 2). Once (1, 2) has failed `k` times it is ∞ and the best route
+/// becomes 0, 1, 3 (weight 4, against 0, 2, 3 at 4 + 1).
+#[test]
+fn dijkstra_gap_choice_and_exhausted_pairs() {
+    let p = [0.0f64, 1.0, 2.0, 3.0, 4.0];
+    let d = |i: usize, j: usize| Ok((p[i] - p[j]).abs());
+    let dir = tmp_db("gap");
+    let mut db = line_db(&dir, 5);
+    db.add_transition_state(TransitionState::new(0, 1, 5.0, 5.0)).unwrap();
+    let path = gap::missing_connection_path(&db, 0, 3, 1, d).unwrap().unwrap();
+    assert_eq!(path, vec![0, 1, 2, 3]);
+    assert_eq!(gap::next_gap(&db, 0, 3, 1, d).unwrap(), Some((1, 2)));
+    // one failure: ∞ with k = 1, still usable with k = 2
+    db.record_attempt(1, 2, "no-saddle").unwrap();
+    assert_eq!(gap::next_gap(&db, 0, 3, 1, d).unwrap(), Some((1, 3)));
+    assert_eq!(gap::next_gap(&db, 0, 3, 2, d).unwrap(), Some((1, 2)));
+    db.record_attempt(2, 1, "ts-known-0").unwrap();
+    assert_eq!(gap::next_gap(&db, 0, 3, 2, d).unwrap(), Some((1, 3)));
+    assert_eq!(
+        gap::missing_connection_path(&db, 0, 3, 2, d).unwrap().unwrap(),
+        vec![0, 1, 3]
+    );
+    // a transition state 2–3 makes 2–3 free, but 2 is reached at 4 (from
+    // 0; 1–2 is exhausted) and 3 at 4 from 1 first: the route stays 0, 1, 3
+    db.add_transition_state(TransitionState::new(2, 3, 5.0, 5.0)).unwrap();
+    assert_eq!(gap::next_gap(&db, 0, 3, 2, d).unwrap(), Some((1, 3)));
+    // connected pairs need no gap; an exhausted graph has none
+    assert_eq!(gap::next_gap(&db, 2, 3, 2, d).unwrap(), None);
+    for (i, j) in [(0, 2), (0, 3), (0, 4), (1, 3), (1, 4), (2, 4), (3, 4)] {
+        db.record_attempt(i, j, "no-saddle").unwrap();
+        db.record_attempt(i, j, "no-saddle").unwrap();
+    }
+    assert_eq!(gap::next_gap(&db, 0, 3, 2, d).unwrap(), None);
+    assert!(gap::missing_connection_path(&db, 0, 3, 0, d).is_err());
+    assert!(gap::missing_connection_path(&db, 0, 9, 1, d).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A time limit of zero makes `connect_unconnected` stop before any attempt.
+#[test]
+fn a_zero_time_limit_attempts_nothing() {
+    let f = valley();
+    let sys = Analytic::new(&f);
+    let dir = tmp_db("time");
+    let mut db = Database::open_or_create(&dir).unwrap();
+    let opt = ConnectOptions {
+        time_limit: Some(0.0),
+        ..Default::default()
+    };
+    let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+    let (a, _) = c.add_minimum(&[-2.1, 2.1]).unwrap().unwrap();
+    let (b, _) = c.add_minimum(&[3.1, 4.4]).unwrap().unwrap();
+    let rep = c.connect_unconnected(a).unwrap();
+    assert!(rep.time_limit_reached && rep.pairs.is_empty());
+    assert_eq!(rep.unconnected, vec![b]);
+    drop(c);
+    assert!(db.attempts().is_empty());
+    let bad = ConnectOptions {
+        time_limit: Some(f64::NAN),
+        ..Default::default()
+    };
+    assert!(Connector::new(&sys, &mut db, bad, &Silent).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
