@@ -177,9 +177,31 @@ pub fn lowest_pairs(
     n: usize,
     start: Option<&[f64]>,
     opt: &LanczosOptions,
+    apply: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
+) -> Result<LowestPairs> {
+    lowest_pairs_deflated(n, start, &[], opt, apply)
+}
+
+/// [`lowest_pairs`] of the operator restricted to the orthogonal complement
+/// of the orthonormal vectors `deflate` (`P A P` with `P = I − Σ u uᵀ`):
+/// the start, every restart and every product are orthogonalised against
+/// them. Successive calls, each deflating the pairs found before, find the
+/// eigenvalues of a degenerate cluster one by one, which a single Krylov
+/// sequence cannot (it holds one vector of each eigenspace).
+pub fn lowest_pairs_deflated(
+    n: usize,
+    start: Option<&[f64]>,
+    deflate: &[Vec<f64>],
+    opt: &LanczosOptions,
     mut apply: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
 ) -> Result<LowestPairs> {
     check_options(n, opt)?;
+    if deflate.iter().any(|u| u.len() != n) || deflate.len() >= n {
+        return Err(DsmError::shape(format!(
+            "Lanczos: {} deflation vectors for dimension {n} (each of length n, fewer than n)",
+            deflate.len()
+        )));
+    }
     let mut v = match start {
         Some(s) => {
             if s.len() != n {
@@ -193,15 +215,26 @@ pub fn lowest_pairs(
         }
         None => default_start(n, 0),
     };
-    let nv = dot(&v, &v).sqrt();
-    if nv > 0.0 {
-        v.iter_mut().for_each(|a| *a /= nv);
-    } else {
-        v = default_start(n, 0);
+    orthogonalise(&mut v, deflate);
+    let mut nv = dot(&v, &v).sqrt();
+    let mut k = 0;
+    while !(nv > 1e-8) && k < 8 {
+        k += 1;
+        v = default_start(n, k);
+        orthogonalise(&mut v, deflate);
+        nv = dot(&v, &v).sqrt();
     }
-    let max_steps = opt.max_steps.min(n);
+    if !(nv > 1e-8) {
+        return Err(DsmError::new(
+            Status::NumericalFailure,
+            "Lanczos: no start vector orthogonal to the deflated ones found",
+        ));
+    }
+    v.iter_mut().for_each(|a| *a /= nv);
+    let n_free = n - deflate.len();
+    let max_steps = opt.max_steps.min(n_free);
     let min_steps = opt.min_steps.clamp(1, max_steps);
-    let wanted = opt.wanted.min(n);
+    let wanted = opt.wanted.min(n_free);
     let mut q: Vec<Vec<f64>> = Vec::with_capacity(max_steps);
     let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     let mut w = vec![0.0; n];
@@ -213,7 +246,11 @@ pub fn lowest_pairs(
         check_finite("Lanczos product A v", &w)?;
         let a = dot(&w, &v);
         alpha.push(a);
+        // deflated directions once more after the basis: a small β would
+        // magnify their rounding-level remains, and Lanczos amplifies them
+        orthogonalise(&mut w, deflate);
         orthogonalise(&mut w, &q);
+        orthogonalise(&mut w, deflate);
         let b = dot(&w, &w).sqrt();
         let m = alpha.len();
         let (values, s) = tridiagonal_eigen(&alpha, &beta)?;
@@ -228,7 +265,7 @@ pub fn lowest_pairs(
         last_lowest = Some(values[0]);
         let invariant = !(b > 1e-12 * norm.max(f64::MIN_POSITIVE));
         let done = m >= max_steps || (m >= min_steps && (all_resolved || settled));
-        if done || (invariant && m >= n) {
+        if done || (invariant && m >= n_free) {
             let keep = opt.vectors.max(wanted).min(m);
             let pairs = (0..keep)
                 .map(|i| {
@@ -261,6 +298,7 @@ pub fn lowest_pairs(
             while fresh.is_none() && restarts < 8 {
                 restarts += 1;
                 let mut r = default_start(n, restarts);
+                orthogonalise(&mut r, deflate);
                 orthogonalise(&mut r, &q);
                 let nr = dot(&r, &r).sqrt();
                 if nr > 1e-8 {
@@ -385,6 +423,45 @@ mod tests {
         .unwrap();
         assert!((r.pairs[0].value + 1.0).abs() < 1e-12, "{:?}", r.values);
         assert!((r.pairs[1].value - 0.5).abs() < 1e-12, "{:?}", r.values);
+    }
+
+    #[test]
+    fn successive_deflation_counts_an_exactly_degenerate_cluster() {
+        // three equal unstable eigenvalues: in exact arithmetic one Krylov
+        // sequence holds a single vector of their eigenspace (only rounding
+        // lets a long one find the others); successive deflation finds all
+        // three, each from a fresh start
+        let n = 20;
+        let mut lambda: Vec<f64> = (0..n).map(|i| 8.0 + 0.01 * i as f64).collect();
+        for i in [3, 9, 14] {
+            lambda[i] = -4.0;
+        }
+        let a = matrix_with_spectrum(&lambda, 5);
+        let opt = LanczosOptions {
+            max_steps: 12,
+            rel_residual: 1e-8,
+            ..Default::default()
+        };
+        let one = LanczosOptions {
+            wanted: 1,
+            vectors: 1,
+            ..opt
+        };
+        let mut found: Vec<Vec<f64>> = Vec::new();
+        let mut values = Vec::new();
+        for k in 0..4 {
+            let r = lowest_pairs_deflated(n, Some(&default_start(n, k + 1)), &found, &one, apply(&a))
+                .unwrap();
+            values.push(r.pairs[0].value);
+            found.push(r.pairs[0].vector.clone());
+        }
+        for v in &values[..3] {
+            assert!((v + 4.0).abs() < 1e-8, "{values:?}");
+        }
+        // then the bottom of the stable cluster, from above (interlacing)
+        assert!(values[3] >= 8.0 - 1e-12 && values[3] < 8.01, "{values:?}");
+        // the deflation vectors must be of length n, fewer than n
+        assert!(lowest_pairs_deflated(2, None, &[vec![1.0]], &one, |_, _| Ok(())).is_err());
     }
 
     #[test]

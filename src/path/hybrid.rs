@@ -50,8 +50,8 @@ pub struct IndexOptions {
     /// Largest number of eigenvalues resolved (the index reported is at most
     /// this). Default 6.
     pub max_index: usize,
-    /// Lanczos options (its `wanted`/`vectors` are set by the check).
-    /// Default: 100 steps, relative residual 0.1.
+    /// Lanczos options of each run (its `wanted`/`vectors` are set to 1).
+    /// Default: at most 100 steps, relative residual 0.1.
     pub lanczos: LanczosOptions,
 }
 
@@ -75,12 +75,12 @@ impl Default for IndexOptions {
 pub struct IndexCheck {
     /// Number of negative eigenvalues found (at most `max_index`).
     pub index: usize,
-    /// The lowest Ritz values resolved, ascending (`index + 1` of them
-    /// when the check is resolved).
+    /// The eigenvalues found, in the order found (ascending up to
+    /// rounding): the `index` negative ones and the first non-negative one.
     pub lowest: Vec<f64>,
     /// The corresponding Ritz pairs (unit vectors).
     pub pairs: Vec<RitzPair>,
-    /// True when every reported value was resolved (see [`lanczos`]).
+    /// True when every run resolved its pair (see [`lanczos`]).
     pub resolved: bool,
     /// Estimate of `‖H‖`.
     pub norm: f64,
@@ -88,11 +88,14 @@ pub struct IndexCheck {
     pub hvps: usize,
 }
 
-/// The Hessian index of `obj` at `x` by Lanczos on Hessian-vector products:
-/// the two lowest eigenvalues, then more while all found are negative,
-/// until a non-negative one is resolved or `max_index` are negative.
+/// The Hessian index of `obj` at `x` by Lanczos on Hessian-vector products
+/// with successive deflation: the lowest eigenpair, then the lowest of the
+/// Hessian on the complement of the pairs found (from a fresh start), and
+/// so on until one is not negative or `max_index` are negative. A single
+/// Krylov sequence holds one vector of each eigenspace and so cannot count
+/// a degenerate cluster of unstable modes; the deflated restarts can.
 /// `start` (e.g. the expected unstable mode) is mixed with a generic vector
-/// so the Krylov space sees every direction.
+/// for the first run.
 pub fn index_check(
     obj: &dyn Objective,
     x: &[f64],
@@ -120,34 +123,49 @@ pub fn index_check(
             s.iter_mut().zip(v).for_each(|(a, b)| *a = 0.3 * *a + b / nv);
         }
     }
-    let mut hvps = 0;
-    let mut wanted = 2.min(n);
-    loop {
-        let lo = LanczosOptions {
-            wanted,
-            vectors: wanted,
-            ..opt.lanczos
+    // successive deflation: the lowest eigenpair, then the lowest on the
+    // complement of those found, until one is not negative
+    let lo = LanczosOptions {
+        wanted: 1,
+        vectors: 1,
+        ..opt.lanczos
+    };
+    let (mut pairs, mut hvps, mut norm, mut resolved) = (Vec::<RitzPair>::new(), 0, 0.0f64, true);
+    let mut negative = 0;
+    while pairs.len() < n {
+        let deflate: Vec<Vec<f64>> = pairs.iter().map(|p| p.vector.clone()).collect();
+        let s = if pairs.is_empty() {
+            s.clone()
+        } else {
+            lanczos::default_start(n, pairs.len() + 1)
         };
-        let r = lanczos::lowest_pairs(n, Some(&s), &lo, |v, out| obj.hvp(x, v, out))?;
+        let r = lanczos::lowest_pairs_deflated(n, Some(&s), &deflate, &lo, |v, out| {
+            obj.hvp(x, v, out)
+        })?;
         hvps += r.products;
-        let negative = r
-            .pairs
-            .iter()
-            .filter(|p| p.value < -opt.rel_tol * r.norm)
-            .count();
-        let more = negative == wanted && wanted < opt.max_index.min(n);
-        if !more {
-            return Ok(IndexCheck {
-                index: negative.min(opt.max_index),
-                lowest: r.pairs.iter().map(|p| p.value).collect(),
-                pairs: r.pairs,
-                resolved: r.resolved,
-                norm: r.norm,
-                hvps,
-            });
+        norm = norm.max(r.norm);
+        resolved &= r.resolved;
+        let Some(p) = r.pairs.into_iter().next() else {
+            break;
+        };
+        let is_negative = p.value < -opt.rel_tol * norm;
+        pairs.push(p);
+        if !is_negative {
+            break;
         }
-        wanted += 1;
+        negative += 1;
+        if negative >= opt.max_index {
+            break;
+        }
     }
+    Ok(IndexCheck {
+        index: negative,
+        lowest: pairs.iter().map(|p| p.value).collect(),
+        pairs,
+        resolved,
+        norm,
+        hvps,
+    })
 }
 
 /// Options of [`search`].

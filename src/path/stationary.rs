@@ -77,3 +77,51 @@ impl From<Followed> for StationaryPoint {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::saddle::SaddleCheck;
+
+    fn check(negative: usize) -> SaddleCheck {
+        SaddleCheck {
+            negative,
+            lowest: vec![-1.0, 2.0],
+            scale: 2.0,
+            method: "dense",
+        }
+    }
+
+    #[test]
+    fn refined_and_followed_convert_field_by_field() {
+        let r = Refined {
+            x: vec![1.0, 2.0],
+            energy: 3.0,
+            grad_max: 1e-9,
+            iterations: 4,
+            converged: true,
+            saddle: check(2),
+        };
+        let p = StationaryPoint::from(r);
+        assert_eq!((p.x, p.energy, p.grad_max, p.iterations), (vec![1.0, 2.0], 3.0, 1e-9, 4));
+        // converged gradient but index 2: not a converged first-order saddle
+        assert_eq!((p.index, p.converged, p.mode), (2, false, None));
+        assert_eq!(p.lowest, vec![-1.0, 2.0]);
+        let f = Followed {
+            x: vec![0.5],
+            energy: -1.0,
+            grad_max: 1e-10,
+            iterations: 7,
+            converged: true,
+            saddle: check(1),
+            mode: Some(crate::path::saddle::Mode {
+                value: -1.0,
+                vector: vec![1.0],
+            }),
+        };
+        let p = StationaryPoint::from(f);
+        assert!(p.converged && p.is_first_order_saddle());
+        assert_eq!(p.mode, Some(vec![1.0]));
+        assert_eq!((p.gradient_calls, p.hvps), (0, 0));
+    }
+}
