@@ -11,9 +11,7 @@ mod connect_common;
 mod path_common;
 use connect_common::*;
 
-use dsm::landscape::connect::{
-    gap, Analytic, ConnectOptions, Connector, Outcome, Stop,
-};
+use dsm::landscape::connect::{gap, Analytic, ConnectOptions, Connector, Outcome, Stop};
 use dsm::landscape::{Database, Minimum, StateKind, TransitionState};
 use dsm::path::dneb::DnebOptions;
 use dsm::path::hybrid::{self, HybridOptions};
@@ -21,7 +19,11 @@ use dsm::progress::Silent;
 use dsm::solve::{Counted, Objective};
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| (p - q).powi(2)).sum::<f64>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p - q).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// Every stored transition state: its coordinates, and index 1 by a dense
@@ -33,9 +35,17 @@ fn check_stored_saddles(
     db.transition_states()
         .iter()
         .map(|t| {
-            let x = db.load_coordinates(StateKind::TransitionState, t.id).unwrap();
+            let x = db
+                .load_coordinates(StateKind::TransitionState, t.id)
+                .unwrap();
             let (index, ev) = dense_index(&hessian(&x));
-            assert_eq!(index, 1, "TS {} has eigenvalues {:?}", t.id, &ev[..ev.len().min(4)]);
+            assert_eq!(
+                index,
+                1,
+                "TS {} has eigenvalues {:?}",
+                t.id,
+                &ev[..ev.len().min(4)]
+            );
             assert_eq!(t.negative_eigenvalues, 1);
             assert_ne!(t.min_a, t.min_b);
             x
@@ -72,18 +82,30 @@ fn connects_the_muller_brown_minima_through_both_literature_saddles() {
     let (a, _) = c.add_minimum(&[-0.5, 1.4]).unwrap().unwrap();
     let (b, _) = c.add_minimum(&[0.6, 0.0]).unwrap().unwrap();
     let rep = c.connect(a, b).unwrap();
-    assert_eq!(rep.stop, Stop::Connected, "{:?}", rep.attempts.iter().map(|t| t.outcome).collect::<Vec<_>>());
+    assert_eq!(
+        rep.stop,
+        Stop::Connected,
+        "{:?}",
+        rep.attempts.iter().map(|t| t.outcome).collect::<Vec<_>>()
+    );
     let near = |x: &[f64], p: [f64; 2]| (x[0] - p[0]).abs() < 2e-3 && (x[1] - p[1]).abs() < 2e-3;
     let find_min = |p: [f64; 2]| {
         (0..db.minima().len())
             .find(|&i| near(&db.load_coordinates(StateKind::Minimum, i).unwrap(), p))
             .unwrap_or_else(|| panic!("no minimum near {p:?}"))
     };
-    let (ia, ib, ic) = (find_min([-0.558, 1.442]), find_min([0.623, 0.028]), find_min([-0.050, 0.467]));
+    let (ia, ib, ic) = (
+        find_min([-0.558, 1.442]),
+        find_min([0.623, 0.028]),
+        find_min([-0.050, 0.467]),
+    );
     assert_eq!((ia, ib), (a, b));
     assert!((db.minima()[ic].energy_r + 80.77).abs() < 1e-2);
     let xs = check_stored_saddles(&db, |x| fd_hessian(&f, x));
-    for (p, e, ends) in [([-0.822, 0.624], -40.66, (ia, ic)), ([0.212, 0.293], -72.25, (ic, ib))] {
+    for (p, e, ends) in [
+        ([-0.822, 0.624], -40.66, (ia, ic)),
+        ([0.212, 0.293], -72.25, (ic, ib)),
+    ] {
         let t = db
             .transition_states()
             .iter()
@@ -150,7 +172,10 @@ fn every_band_maximum_is_refined_on_the_curved_valley() {
         .collect();
     found.sort_by(|p, q| p.0.total_cmp(&q.0));
     for ((x, y, en), x0) in found.iter().zip([-1.0f64, 1.5]) {
-        assert!((x - x0).abs() < 1e-7 && (y - 0.5 * x0 * x0).abs() < 1e-7, "{x} {y}");
+        assert!(
+            (x - x0).abs() < 1e-7 && (y - 0.5 * x0 * x0).abs() < 1e-7,
+            "{x} {y}"
+        );
         assert!((en - valley_f(x0)).abs() < 1e-10);
     }
     // the highest band image is not the saddle (its energy differs)
@@ -196,7 +221,12 @@ fn connects_thirty_rotated_double_wells_through_closed_form_saddles() {
     for (t, x) in db.transition_states().iter().zip(&xs) {
         let (xc, index, e) = w.nearest_stationary(x);
         assert_eq!(index, 1);
-        assert!(dist(&xc, x) < 1e-6, "TS {} is {} from the closed form", t.id, dist(&xc, x));
+        assert!(
+            dist(&xc, x) < 1e-6,
+            "TS {} is {} from the closed form",
+            t.id,
+            dist(&xc, x)
+        );
         assert!((t.energy_r - e).abs() < 1e-10);
     }
     for m in db.minima() {
@@ -206,14 +236,22 @@ fn connects_thirty_rotated_double_wells_through_closed_form_saddles() {
         assert!(dist(&xc, &x) < 1e-6 && (m.energy_r - e).abs() < 1e-10);
     }
     // a rerun on the reopened database does nothing
-    let (nm, nt, na) = (db.minima().len(), db.transition_states().len(), db.attempts().len());
+    let (nm, nt, na) = (
+        db.minima().len(),
+        db.transition_states().len(),
+        db.attempts().len(),
+    );
     let mut db2 = Database::open_or_create(&dir).unwrap();
     let mut c2 = Connector::new(&sys, &mut db2, opt, &Silent).unwrap();
     let rep = c2.connect_unconnected(a).unwrap();
     assert!(rep.pairs.is_empty() && rep.unconnected.is_empty());
     drop(c2);
     assert_eq!(
-        (db2.minima().len(), db2.transition_states().len(), db2.attempts().len()),
+        (
+            db2.minima().len(),
+            db2.transition_states().len(),
+            db2.attempts().len()
+        ),
         (nm, nt, na)
     );
     let _ = std::fs::remove_dir_all(&dir);
@@ -233,14 +271,23 @@ fn hybrid_search_from_a_third_order_point_and_its_cost() {
         t[*i] = 1.0;
     }
     let counter = Counted::new(&w);
-    let r = hybrid::search(&counter, &w.x(&y), Some(&w.x(&t)), &HybridOptions::default()).unwrap();
+    let r = hybrid::search(
+        &counter,
+        &w.x(&y),
+        Some(&w.x(&t)),
+        &HybridOptions::default(),
+    )
+    .unwrap();
     assert!(r.converged);
     let (xs, index, e) = w.nearest_stationary(&r.x);
     assert_eq!(index, 1);
     assert!(dist(&xs, &r.x) < 1e-6 && (r.energy - e).abs() < 1e-10);
     assert_eq!(r.index, 1);
     assert_eq!(dense_index(&w.hessian_dense(&r.x)).0, 1);
-    assert_eq!((r.gradient_calls, r.hvps), (counter.gradients(), counter.hvps()));
+    assert_eq!(
+        (r.gradient_calls, r.hvps),
+        (counter.gradients(), counter.hvps())
+    );
     assert!(r.gradient_calls > 0 && r.hvps > 0);
     // the mode is the closed-form unstable direction: y_i of the zero well
     let mode = r.mode.unwrap();
@@ -252,7 +299,8 @@ fn hybrid_search_from_a_third_order_point_and_its_cost() {
 fn line_db(dir: &std::path::Path, n: usize) -> Database {
     let mut db = Database::open_or_create(dir).unwrap();
     for i in 0..n {
-        db.add_minimum(Minimum::new(i as f64, i as f64, "m")).unwrap();
+        db.add_minimum(Minimum::new(i as f64, i as f64, "m"))
+            .unwrap();
     }
     db
 }
@@ -269,8 +317,11 @@ fn dijkstra_gap_choice_and_exhausted_pairs() {
     let d = |i: usize, j: usize| Ok((p[i] - p[j]).abs());
     let dir = tmp_db("gap");
     let mut db = line_db(&dir, 5);
-    db.add_transition_state(TransitionState::new(0, 1, 5.0, 5.0)).unwrap();
-    let path = gap::missing_connection_path(&db, 0, 3, 1, d).unwrap().unwrap();
+    db.add_transition_state(TransitionState::new(0, 1, 5.0, 5.0))
+        .unwrap();
+    let path = gap::missing_connection_path(&db, 0, 3, 1, d)
+        .unwrap()
+        .unwrap();
     assert_eq!(path, vec![0, 1, 2, 3]);
     assert_eq!(gap::next_gap(&db, 0, 3, 1, d).unwrap(), Some((1, 2)));
     // one failure: ∞ with k = 1, still usable with k = 2
@@ -280,12 +331,15 @@ fn dijkstra_gap_choice_and_exhausted_pairs() {
     db.record_attempt(2, 1, "ts-known-0").unwrap();
     assert_eq!(gap::next_gap(&db, 0, 3, 2, d).unwrap(), Some((1, 3)));
     assert_eq!(
-        gap::missing_connection_path(&db, 0, 3, 2, d).unwrap().unwrap(),
+        gap::missing_connection_path(&db, 0, 3, 2, d)
+            .unwrap()
+            .unwrap(),
         vec![0, 1, 3]
     );
     // a transition state 2–3 makes 2–3 free, but 2 is reached at 4 (from
     // 0; 1–2 is exhausted) and 3 at 4 from 1 first: the route stays 0, 1, 3
-    db.add_transition_state(TransitionState::new(2, 3, 5.0, 5.0)).unwrap();
+    db.add_transition_state(TransitionState::new(2, 3, 5.0, 5.0))
+        .unwrap();
     assert_eq!(gap::next_gap(&db, 0, 3, 2, d).unwrap(), Some((1, 3)));
     // connected pairs need no gap; an exhausted graph has none
     assert_eq!(gap::next_gap(&db, 2, 3, 2, d).unwrap(), None);
@@ -324,4 +378,35 @@ fn a_zero_time_limit_attempts_nothing() {
     };
     assert!(Connector::new(&sys, &mut db, bad, &Silent).is_err());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The index check at closed-form stationary points of exactly degenerate
+/// wells (all scales 1, so the k unstable eigenvalues are exactly −4): it
+/// must count k (a short Krylov sequence holds one vector of a degenerate
+/// eigenspace, up to rounding, so counting needs the deflated restarts). And the hybrid search started exactly on
+/// the index-3 point (zero gradient, Newton–Raphson would stay there) steps
+/// off it and ends on a closed-form first-order saddle.
+#[test]
+fn index_check_and_search_on_exactly_degenerate_unstable_modes() {
+    let w = Wells::new(20, 0.0, 9);
+    for k in 0..4 {
+        let mut y = vec![1.0; 20];
+        for i in 0..k {
+            y[3 + 5 * i] = 0.0;
+        }
+        let x = w.x(&y);
+        let mut t = vec![0.0; 20];
+        t[3] = 1.0;
+        let c = hybrid::index_check(&w, &x, Some(&w.x(&t)), &Default::default()).unwrap();
+        assert_eq!(c.index, k, "{c:?}");
+        assert_eq!(dense_index(&w.hessian_dense(&x)).0, k);
+        if k == 3 {
+            let r = hybrid::search(&w, &x, Some(&w.x(&t)), &HybridOptions::default()).unwrap();
+            assert!(r.converged, "{r:?}");
+            let (xs, index, e) = w.nearest_stationary(&r.x);
+            assert_eq!(index, 1);
+            assert!(dist(&xs, &r.x) < 1e-6 && (r.energy - e).abs() < 1e-10);
+            assert_eq!(dense_index(&w.hessian_dense(&r.x)).0, 1);
+        }
+    }
 }

@@ -33,7 +33,8 @@ fn random_db(dir: &std::path::Path, rng: &mut XorShift, n: usize, t: usize) -> D
         let a = (rng.next_f64() * n as f64) as usize;
         let b = (rng.next_f64() * n as f64) as usize;
         let e = (14.0 * rng.next_f64() * 8.0).round() / 8.0;
-        db.add_transition_state(TransitionState::new(a, b, e, e)).unwrap();
+        db.add_transition_state(TransitionState::new(a, b, e, e))
+            .unwrap();
     }
     db
 }
@@ -42,7 +43,9 @@ fn random_db(dir: &std::path::Path, rng: &mut XorShift, n: usize, t: usize) -> D
 fn height(db: &Database, t: usize) -> f64 {
     let ts = &db.transition_states()[t];
     let m = db.minima();
-    ts.energy_r.max(m[ts.min_a].energy_r).max(m[ts.min_b].energy_r)
+    ts.energy_r
+        .max(m[ts.min_a].energy_r)
+        .max(m[ts.min_b].energy_r)
 }
 
 /// Brute force: the lowest highest energy over all simple paths from any
@@ -95,7 +98,10 @@ fn check_route(db: &Database, r: &dsm::landscape::barriers::Route, from: &[usize
     for (k, &t) in r.transition_states.iter().enumerate() {
         let ts = &db.transition_states()[t];
         let (p, q) = (r.minima[k], r.minima[k + 1]);
-        assert!((ts.min_a, ts.min_b) == (p, q) || (ts.min_a, ts.min_b) == (q, p), "{r:?}");
+        assert!(
+            (ts.min_a, ts.min_b) == (p, q) || (ts.min_a, ts.min_b) == (q, p),
+            "{r:?}"
+        );
         top = top.max(height(db, t));
     }
     assert_eq!(top, r.energy, "{r:?}");
@@ -128,7 +134,11 @@ fn lowest_routes_between_sets_match_brute_force() {
         let db = random_db(&dir, &mut rng, n, t);
         let (from, to) = (random_set(&mut rng, n), random_set(&mut rng, n));
         let got = lowest_route(&db, &from, &to);
-        assert_eq!(got.as_ref().map(|r| r.energy), oracle(&db, &from, &to), "case {case}");
+        assert_eq!(
+            got.as_ref().map(|r| r.energy),
+            oracle(&db, &from, &to),
+            "case {case}"
+        );
         if let Some(r) = got {
             check_route(&db, &r, &from, &to);
             routes += 1;
@@ -163,7 +173,11 @@ fn well_escapes_match_brute_force() {
             .collect();
         let expected = oracle(&db, &[bottom], &lower);
         let got = well_escape(&db, &well);
-        assert_eq!(got.as_ref().map(|w| w.route.energy), expected, "case {case}");
+        assert_eq!(
+            got.as_ref().map(|w| w.route.energy),
+            expected,
+            "case {case}"
+        );
         if let Some(w) = got {
             assert_eq!(w.bottom, bottom);
             assert_eq!(w.barrier, w.route.energy - m[bottom].energy_r);
@@ -173,8 +187,14 @@ fn well_escapes_match_brute_force() {
         }
         // a single minimum: escape_barrier is the well of one
         let e = escape_barrier(&db, well[0]);
-        let lower1: Vec<usize> = (0..n).filter(|j| m[*j].energy_r < m[well[0]].energy_r).collect();
-        assert_eq!(e.map(|e| e.saddle_energy), oracle(&db, &well[..1], &lower1), "case {case}");
+        let lower1: Vec<usize> = (0..n)
+            .filter(|j| m[*j].energy_r < m[well[0]].energy_r)
+            .collect();
+        assert_eq!(
+            e.map(|e| e.saddle_energy),
+            oracle(&db, &well[..1], &lower1),
+            "case {case}"
+        );
     }
     assert!(escapes > 50, "only {escapes} escapes");
     assert!(well_escape(&Database::open_or_create(&dir).unwrap(), &[]).is_none());

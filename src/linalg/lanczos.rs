@@ -20,6 +20,9 @@
 //! orthogonal to the basis (`T` gets a zero off-diagonal entry), so an
 //! eigenvalue that the start vector does not see is still found.
 
+// `!(a > b)` deliberately rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use faer::Side;
 
 use crate::error::{check_finite, DsmError, Result, Status};
@@ -261,7 +264,8 @@ pub fn lowest_pairs_deflated(
         };
         let all_resolved = m >= wanted && (0..wanted).all(resolved);
         let settled = opt.value_tol > 0.0
-            && last_lowest.is_some_and(|p| (values[0] - p).abs() <= opt.value_tol * values[0].abs());
+            && last_lowest
+                .is_some_and(|p| (values[0] - p).abs() <= opt.value_tol * values[0].abs());
         last_lowest = Some(values[0]);
         let invariant = !(b > 1e-12 * norm.max(f64::MIN_POSITIVE));
         let done = m >= max_steps || (m >= min_steps && (all_resolved || settled));
@@ -369,7 +373,13 @@ mod tests {
         let mut lambda: Vec<f64> = (0..n).map(|i| 8.0 + 0.002 * i as f64).collect();
         lambda[17] = -4.0;
         let a = matrix_with_spectrum(&lambda, 7);
-        let mut exact: Vec<f64> = a.clone().symmetric_eigen().eigenvalues.iter().copied().collect();
+        let mut exact: Vec<f64> = a
+            .clone()
+            .symmetric_eigen()
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
         exact.sort_by(|x, y| x.total_cmp(y));
         let opt = LanczosOptions {
             wanted: 2,
@@ -382,7 +392,11 @@ mod tests {
         // Temple's bound: 0 <= θ − λ_1 <= r² / (λ_2 − θ)
         let (t0, r0) = (r.pairs[0].value, r.pairs[0].residual);
         assert!(t0 >= exact[0] - 1e-12, "{:?}", r.values);
-        assert!(t0 - exact[0] <= r0 * r0 / (exact[1] - t0) + 1e-12, "{:?}", r.values);
+        assert!(
+            t0 - exact[0] <= r0 * r0 / (exact[1] - t0) + 1e-12,
+            "{:?}",
+            r.values
+        );
         // the second lies in the cluster: within its residual of an eigenvalue
         let t = r.pairs[1].value;
         assert!(t >= exact[1] - 1e-12 && t <= exact[n - 1] + 1e-12);
@@ -391,7 +405,11 @@ mod tests {
         for p in &r.pairs {
             let y = DVector::from_column_slice(&p.vector);
             let res = (&a * &y - p.value * &y).norm();
-            assert!((res - p.residual).abs() < 1e-8 * (1.0 + res), "{res} vs {}", p.residual);
+            assert!(
+                (res - p.residual).abs() < 1e-8 * (1.0 + res),
+                "{res} vs {}",
+                p.residual
+            );
         }
         // far fewer products than n for the isolated lowest value
         assert!(r.products < n, "{} products", r.products);
@@ -401,7 +419,11 @@ mod tests {
             ..opt
         };
         let r = lowest_pairs(n, None, &tight, apply(&a)).unwrap();
-        assert!((r.pairs[0].value - exact[0]).abs() < 1e-10, "{:?}", r.values);
+        assert!(
+            (r.pairs[0].value - exact[0]).abs() < 1e-10,
+            "{:?}",
+            r.values
+        );
     }
 
     #[test]
@@ -417,7 +439,10 @@ mod tests {
             ..Default::default()
         };
         let r = lowest_pairs(5, Some(&e), &opt, |v, out| {
-            out.iter_mut().zip(v).zip(&d).for_each(|((o, a), b)| *o = a * b);
+            out.iter_mut()
+                .zip(v)
+                .zip(&d)
+                .for_each(|((o, a), b)| *o = a * b);
             Ok(())
         })
         .unwrap();
@@ -450,8 +475,9 @@ mod tests {
         let mut found: Vec<Vec<f64>> = Vec::new();
         let mut values = Vec::new();
         for k in 0..4 {
-            let r = lowest_pairs_deflated(n, Some(&default_start(n, k + 1)), &found, &one, apply(&a))
-                .unwrap();
+            let r =
+                lowest_pairs_deflated(n, Some(&default_start(n, k + 1)), &found, &one, apply(&a))
+                    .unwrap();
             values.push(r.pairs[0].value);
             found.push(r.pairs[0].vector.clone());
         }

@@ -38,7 +38,9 @@
 use super::stationary::StationaryPoint;
 use crate::error::{check_finite, DsmError, Result};
 use crate::linalg::lanczos::{self, LanczosOptions, RitzPair};
-use crate::solve::lbfgs::{two_loop, Pairs};
+use crate::linalg::lobpcg;
+use crate::linalg::precond::Preconditioner;
+use crate::solve::lbfgs::{two_loop, two_loop_with, Pairs};
 use crate::solve::{dot, norms, Counted, Objective};
 
 /// Options of [`index_check`].
@@ -102,6 +104,18 @@ pub fn index_check(
     start: Option<&[f64]>,
     opt: &IndexOptions,
 ) -> Result<IndexCheck> {
+    index_check_with(obj, x, start, opt, None)
+}
+
+/// [`index_check`] with each run by LOBPCG preconditioned with `precond`
+/// when given (for stiff Hessians; Lanczos otherwise).
+pub fn index_check_with(
+    obj: &dyn Objective,
+    x: &[f64],
+    start: Option<&[f64]>,
+    opt: &IndexOptions,
+    precond: Option<&dyn Preconditioner>,
+) -> Result<IndexCheck> {
     crate::solve::check_start(obj, x)?;
     if !(opt.rel_tol >= 0.0 && opt.rel_tol.is_finite()) || opt.max_index == 0 {
         return Err(DsmError::invalid(format!(
@@ -120,7 +134,9 @@ pub fn index_check(
         check_finite("index check start", v)?;
         let nv = dot(v, v).sqrt();
         if nv > 0.0 {
-            s.iter_mut().zip(v).for_each(|(a, b)| *a = 0.3 * *a + b / nv);
+            s.iter_mut()
+                .zip(v)
+                .for_each(|(a, b)| *a = 0.3 * *a + b / nv);
         }
     }
     // successive deflation: the lowest eigenpair, then the lowest on the
@@ -139,9 +155,11 @@ pub fn index_check(
         } else {
             lanczos::default_start(n, pairs.len() + 1)
         };
-        let r = lanczos::lowest_pairs_deflated(n, Some(&s), &deflate, &lo, |v, out| {
-            obj.hvp(x, v, out)
-        })?;
+        let hvp = |v: &[f64], out: &mut [f64]| obj.hvp(x, v, out);
+        let r = match precond {
+            Some(t) => lobpcg::lowest_pair_preconditioned(n, Some(&s), &deflate, &lo, t, hvp)?,
+            None => lanczos::lowest_pairs_deflated(n, Some(&s), &deflate, &lo, hvp)?,
+        };
         hvps += r.products;
         norm = norm.max(r.norm);
         resolved &= r.resolved;
@@ -261,7 +279,7 @@ struct Point {
     g: Vec<f64>,
 }
 
-/// The mode followed at `p`: Lanczos from `prev`, then among the lowest
+/// The mode followed at `p`: Lanczos (LOBPCG with `precond`) from `prev`, then among the lowest
 /// pairs with negative curvature the one most parallel to `prev` (the
 /// lowest pair when none is negative), oriented along `prev`. Returns it,
 /// its overlap with `prev`, the other negative pairs and the estimate of `‖H‖`.
@@ -270,12 +288,19 @@ fn follow_mode(
     p: &Point,
     prev: &[f64],
     opt: &HybridOptions,
+    precond: Option<&dyn Preconditioner>,
 ) -> Result<(RitzPair, f64, Vec<RitzPair>, f64)> {
     let lo = LanczosOptions {
         vectors: opt.track.max(opt.mode.wanted),
         ..opt.mode
     };
-    let r = lanczos::lowest_pairs(obj.dim(), Some(prev), &lo, |v, out| obj.hvp(&p.x, v, out))?;
+    let hvp = |v: &[f64], out: &mut [f64]| obj.hvp(&p.x, v, out);
+    let r = match precond {
+        // preconditioned: one pair from the previous mode (LOBPCG stays
+        // near its start inside a cluster, which is the tracking)
+        Some(t) => lobpcg::lowest_pair_preconditioned(obj.dim(), Some(prev), &[], &lo, t, hvp)?,
+        None => lanczos::lowest_pairs(obj.dim(), Some(prev), &lo, hvp)?,
+    };
     let negative_tol = -1e-12 * r.norm;
     let mut pairs = r.pairs;
     let pick = pairs
@@ -324,9 +349,12 @@ impl Tangent {
         tol: f64,
         max_step: f64,
         curvature: f64,
+        precond: Option<&dyn Preconditioner>,
     ) -> Result<bool> {
         let n = p.x.len();
         let mut gt = vec![0.0; n];
+        let mut failure: Option<DsmError> = None;
+        let mut tz = vec![0.0; n];
         for _ in 0..steps {
             let pg = project(&p.g, v);
             let pgmax = gmax(&pg);
@@ -337,10 +365,21 @@ impl Tangent {
                 Some((s, y, _)) => dot(s, y) / dot(y, y),
                 None => self.gamma.unwrap_or(1.0 / curvature.max(f64::MIN_POSITIVE)),
             };
-            let mut d: Vec<f64> = project(&two_loop(&self.pairs, &pg, gamma), v)
-                .iter()
-                .map(|a| -a)
-                .collect();
+            let hg = match precond {
+                // H_0 = P T P: the preconditioner in the space orthogonal to v
+                Some(t) => two_loop_with(&self.pairs, &pg, &mut |q| {
+                    let pq = project(q, v);
+                    if let Err(e) = t.apply(&pq, &mut tz) {
+                        failure = Some(e);
+                    }
+                    q.copy_from_slice(&project(&tz, v));
+                }),
+                None => two_loop(&self.pairs, &pg, gamma),
+            };
+            if let Some(e) = failure.take() {
+                return Err(e);
+            }
+            let mut d: Vec<f64> = project(&hg, v).iter().map(|a| -a).collect();
             if !(dot(&d, &pg) < 0.0) {
                 self.pairs.clear();
                 d = pg.iter().map(|a| -gamma * a).collect();
@@ -403,6 +442,23 @@ pub fn search(
     guess: Option<&[f64]>,
     opt: &HybridOptions,
 ) -> Result<StationaryPoint> {
+    search_with(obj, x0, guess, opt, None)
+}
+
+/// [`search`] preconditioned by `precond` (e.g. [`ShiftedCholesky`] at `x0`)
+/// when given: the modes and the index check by LOBPCG, and `P T P` as the
+/// tangent-space L-BFGS's initial inverse Hessian. For stiff problems
+/// (shells), where the plain Krylov and L-BFGS iterations need hundreds of
+/// products per low mode.
+///
+/// [`ShiftedCholesky`]: crate::linalg::precond::ShiftedCholesky
+pub fn search_with(
+    obj: &dyn Objective,
+    x0: &[f64],
+    guess: Option<&[f64]>,
+    opt: &HybridOptions,
+    precond: Option<&dyn Preconditioner>,
+) -> Result<StationaryPoint> {
     crate::solve::check_start(obj, x0)?;
     opt.validate()?;
     let n = obj.dim();
@@ -442,11 +498,11 @@ pub fn search(
     let mut it = 0;
     while it < opt.max_iterations {
         it += 1;
-        let (mode, overlap, others, norm) = follow_mode(obj, &p, &prev, opt)?;
+        let (mode, overlap, others, norm) = follow_mode(obj, &p, &prev, opt, precond)?;
         let (v, lambda) = (mode.vector, mode.value);
         prev.clone_from(&v);
         if gmax(&p.g) <= opt.tol && lambda < 0.0 {
-            let c = index_check(obj, &p.x, Some(&v), &opt.check)?;
+            let c = index_check_with(obj, &p.x, Some(&v), &opt.check, precond)?;
             let second = (c.index >= 2).then(|| c.pairs.get(1).cloned()).flatten();
             let done = c.index == 1 && c.resolved;
             check = Some(c);
@@ -500,6 +556,7 @@ pub fn search(
             opt.tol,
             opt.tangent_max_step,
             norm,
+            precond,
         )?;
         if flat {
             // at a symmetric point of the orthogonal space with another
@@ -518,7 +575,7 @@ pub fn search(
     }
     let check = match check {
         Some(c) if gmax(&p.g) <= opt.tol => c,
-        _ => index_check(obj, &p.x, Some(&prev), &opt.check)?,
+        _ => index_check_with(obj, &p.x, Some(&prev), &opt.check, precond)?,
     };
     let grad_max = gmax(&p.g);
     Ok(StationaryPoint {

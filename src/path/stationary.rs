@@ -103,7 +103,10 @@ mod tests {
             saddle: check(2),
         };
         let p = StationaryPoint::from(r);
-        assert_eq!((p.x, p.energy, p.grad_max, p.iterations), (vec![1.0, 2.0], 3.0, 1e-9, 4));
+        assert_eq!(
+            (p.x, p.energy, p.grad_max, p.iterations),
+            (vec![1.0, 2.0], 3.0, 1e-9, 4)
+        );
         // converged gradient but index 2: not a converged first-order saddle
         assert_eq!((p.index, p.converged, p.mode), (2, false, None));
         assert_eq!(p.lowest, vec![-1.0, 2.0]);

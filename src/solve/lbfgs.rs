@@ -19,6 +19,12 @@ pub(crate) type Pairs = VecDeque<(Vec<f64>, Vec<f64>, f64)>;
 /// `H g` by the two-loop recursion (Nocedal & Wright Algorithm 7.4) over
 /// `pairs` with the initial inverse Hessian `H_0 = gamma I`.
 pub(crate) fn two_loop(pairs: &Pairs, g: &[f64], gamma: f64) -> Vec<f64> {
+    two_loop_with(pairs, g, &mut |q| q.iter_mut().for_each(|v| *v *= gamma))
+}
+
+/// `H g` by the two-loop recursion with the initial inverse Hessian `H_0`
+/// applied in place by `h0` (e.g. a preconditioner).
+pub(crate) fn two_loop_with(pairs: &Pairs, g: &[f64], h0: &mut dyn FnMut(&mut [f64])) -> Vec<f64> {
     let mut q = g.to_vec();
     let mut alphas = Vec::with_capacity(pairs.len());
     for (s, y, rho) in pairs.iter().rev() {
@@ -26,7 +32,7 @@ pub(crate) fn two_loop(pairs: &Pairs, g: &[f64], gamma: f64) -> Vec<f64> {
         q.iter_mut().zip(y).for_each(|(qi, yi)| *qi -= a * yi);
         alphas.push(a);
     }
-    q.iter_mut().for_each(|v| *v *= gamma);
+    h0(&mut q);
     for ((s, y, rho), a) in pairs.iter().zip(alphas.iter().rev()) {
         let b = rho * dot(y, &q);
         q.iter_mut().zip(s).for_each(|(qi, si)| *qi += (a - b) * si);

@@ -36,16 +36,24 @@ impl Wells {
     }
     /// `y = Q x`.
     pub fn y(&self, x: &[f64]) -> Vec<f64> {
-        (&self.q * DVector::from_column_slice(x)).as_slice().to_vec()
+        (&self.q * DVector::from_column_slice(x))
+            .as_slice()
+            .to_vec()
     }
     /// `x = Qᵀ y`.
     pub fn x(&self, y: &[f64]) -> Vec<f64> {
-        (self.q.transpose() * DVector::from_column_slice(y)).as_slice().to_vec()
+        (self.q.transpose() * DVector::from_column_slice(y))
+            .as_slice()
+            .to_vec()
     }
     /// The closed-form stationary point nearest `x` (every `y_i` rounded to
     /// −1, 0 or 1), its index and energy.
     pub fn nearest_stationary(&self, x: &[f64]) -> (Vec<f64>, usize, f64) {
-        let y: Vec<f64> = self.y(x).iter().map(|v| v.round().clamp(-1.0, 1.0)).collect();
+        let y: Vec<f64> = self
+            .y(x)
+            .iter()
+            .map(|v| v.round().clamp(-1.0, 1.0))
+            .collect();
         let index = y.iter().filter(|v| **v == 0.0).count();
         let e = y
             .iter()
@@ -97,7 +105,13 @@ impl Objective for Wells {
 /// Number of negative eigenvalues of a dense symmetric matrix, and its
 /// eigenvalues ascending (nalgebra's symmetric eigen-decomposition).
 pub fn dense_index(h: &DMatrix<f64>) -> (usize, Vec<f64>) {
-    let mut ev: Vec<f64> = h.clone().symmetric_eigen().eigenvalues.iter().copied().collect();
+    let mut ev: Vec<f64> = h
+        .clone()
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .copied()
+        .collect();
     ev.sort_by(|a, b| a.total_cmp(b));
     let scale = ev.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     (ev.iter().filter(|v| **v < -1e-8 * scale).count(), ev)

@@ -426,12 +426,16 @@ impl<'a> Connector<'a> {
         let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
         for k in maxima {
             let tangent = band_tangent(&path.images, k);
-            let sp = match hybrid::search(
-                sys.objective(),
-                &path.images[k],
-                Some(&tangent),
-                &self.opt.saddle,
-            ) {
+            let searched = sys.preconditioner(&path.images[k]).and_then(|pc| {
+                hybrid::search_with(
+                    sys.objective(),
+                    &path.images[k],
+                    Some(&tangent),
+                    &self.opt.saddle,
+                    pc.as_deref(),
+                )
+            });
+            let sp = match searched {
                 Ok(sp) => sp,
                 Err(e) if recoverable(&e) => {
                     rep.saddles.push(SaddleReport {

@@ -13,7 +13,8 @@
 //! 3. refine **every** interior local maximum of the band's profile to a
 //!    first-order saddle by the hybrid eigenvector-following search on
 //!    Hessian-vector products ([`crate::path::hybrid`]), seeded with the
-//!    band's direction there;
+//!    band's direction there (preconditioned by [`System::preconditioner`]
+//!    when the system gives one);
 //! 4. from each new first-order saddle, step off along ± its unstable mode
 //!    ([`System::push_off`]), relax both sides ([`System::relax`]),
 //!    deduplicate the minima against the database (energy tolerance first,
@@ -33,7 +34,9 @@ pub mod gap;
 mod outcome;
 mod system;
 
-pub use engine::{AttemptReport, ConnectReport, Connector, PairReport, SaddleReport, SaddleResult, Stop};
+pub use engine::{
+    AttemptReport, ConnectReport, Connector, PairReport, SaddleReport, SaddleResult, Stop,
+};
 pub use outcome::Outcome;
 pub use system::{Analytic, Relaxed, System, Tolerances};
 

@@ -117,7 +117,15 @@ mod tests {
             assert!(!w.contains([',', '"', '\n', '\r']) && !w.is_empty(), "{w}");
             assert_eq!(w.parse::<Outcome>().unwrap(), o, "{w}");
         }
-        for bad in ["", "connected", "connected-", "ts-known-x", "ts-known-1-2", "split-at-3", "no-saddle-refined"] {
+        for bad in [
+            "",
+            "connected",
+            "connected-",
+            "ts-known-x",
+            "ts-known-1-2",
+            "split-at-3",
+            "no-saddle-refined",
+        ] {
             assert!(bad.parse::<Outcome>().is_err(), "{bad}");
         }
     }

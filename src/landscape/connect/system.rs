@@ -7,6 +7,7 @@
 
 use crate::error::{DsmError, Result};
 use crate::landscape::Minimum;
+use crate::linalg::precond::Preconditioner;
 use crate::path::hybrid::{index_check, IndexOptions};
 use crate::path::linear_path;
 use crate::solve::lbfgs::{self, LbfgsOptions};
@@ -70,6 +71,15 @@ pub trait System: Sync {
     /// Displacement (length) along ± a saddle's unit unstable mode where the
     /// two descents start.
     fn push_off(&self) -> f64;
+
+    /// A preconditioner for the saddle search started at `x` (e.g.
+    /// [`ShiftedCholesky`] of the Hessian there), for stiff problems such as
+    /// shells. Default: none (plain Lanczos and L-BFGS).
+    ///
+    /// [`ShiftedCholesky`]: crate::linalg::precond::ShiftedCholesky
+    fn preconditioner(&self, _x: &[f64]) -> Result<Option<Box<dyn Preconditioner + '_>>> {
+        Ok(None)
+    }
 }
 
 type LabelFn<'a> = dyn Fn(&[f64]) -> String + Send + Sync + 'a;
