@@ -426,11 +426,16 @@ impl<'a> Connector<'a> {
         let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
         for k in maxima {
             let tangent = band_tangent(&path.images, k);
+            // a collapsed band has no direction there: start from the lowest mode
+            let guess = tangent
+                .iter()
+                .any(|v| *v != 0.0)
+                .then_some(tangent.as_slice());
             let searched = sys.preconditioner(&path.images[k]).and_then(|pc| {
                 hybrid::search_with(
                     sys.objective(),
                     &path.images[k],
-                    Some(&tangent),
+                    guess,
                     &self.opt.saddle,
                     pc.as_deref(),
                 )
