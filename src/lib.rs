@@ -27,6 +27,7 @@ pub mod io;
 pub mod kernels;
 pub mod landscape;
 pub mod limits;
+pub mod linalg;
 pub mod mesh;
 pub mod model;
 pub mod network;
