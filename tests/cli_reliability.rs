@@ -4,9 +4,11 @@
 //! an abort, a kill by the limit or a hang fails the test).
 //!
 //! The small survey scene (A0 = 0.8, R0/t = 30, 2 edges per wavelength:
-//! 20 x 7 nodes, two rings held at each end, λ = 0.97 past its λ_c = 0.974)
-//! finds about 17 minima and 9 saddles in ~10 s, which makes kills, resumes
-//! and repeated runs affordable.
+//! 20 x 7 nodes, two rings held at each end, λ = 0.985, where the
+//! unbuckled state is still a minimum; at 0.98 it has 6 negative
+//! eigenvalues) with two band attempts per connection finds about 19 minima
+//! and 16 saddles in ~10 s, which makes kills, resumes and repeated runs
+//! affordable.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -24,7 +26,7 @@ fn small_survey(out: &Path) -> Vec<String> {
         "--resolution",
         "2",
         "--lambda",
-        "0.97",
+        "0.985",
         "--probe-z",
         "0.5",
         "--chain",
@@ -35,7 +37,8 @@ fn small_survey(out: &Path) -> Vec<String> {
         "2",
         "--images",
         "6",
-        "--no-neb",
+        "--max-attempts",
+        "2",
         "--no-vtk",
         "--out",
     ]
@@ -182,10 +185,10 @@ fn another_scenes_database_is_refused() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let before = read(&dir.join("minima.csv"));
     let scene = read(&dir.join("scene.toml"));
-    assert!(scene.contains("lambda = 0.97"), "{scene}");
+    assert!(scene.contains("lambda = 0.985"), "{scene}");
     let d = dir.display().to_string();
     let msg = format!(
-        "dsm: error: database {d} belongs to another scene ({d}/scene.toml): lambda = 0.97 there, 0.96 here"
+        "dsm: error: database {d} belongs to another scene ({d}/scene.toml): lambda = 0.985 there, 0.96 here"
     );
     let args = with(small_survey(&dir), "--lambda", "0.96");
     let (o, took) = dsm(&args, 60);
@@ -195,7 +198,7 @@ fn another_scenes_database_is_refused() {
         &o,
         took,
         10.0,
-        &format!("{}; lambda = 0.97 there, 0.96 here", {
+        &format!("{}; lambda = 0.985 there, 0.96 here", {
             format!("dsm: error: database {d} belongs to another scene ({d}/scene.toml): ends = \"clamped\" there, \"membrane\" here")
         }),
     );
@@ -327,11 +330,18 @@ fn a_killed_survey_resumes_without_losing_profiles() {
         let probes_after = rows(&dir.join("probes.csv"));
         assert_eq!(&paths_after[..paths_before.len()], &paths_before[..]);
         assert_eq!(&probes_after[..probes_before.len()], &probes_before[..]);
-        // a further resume does no new work
+        // a further resume redoes nothing: no seed or probe again, the
+        // profiles kept; it may only go on with connections the attempt
+        // limit (--max-attempts 2) left unfinished
         let snapshot = read(&dir.join("paths.csv"));
+        let seeds = read(&dir.join("seeds_done.txt"));
+        let probes = read(&dir.join("probes.csv"));
         let (o, _) = dsm(&small_survey(&dir), 120);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        assert_eq!(read(&dir.join("paths.csv")), snapshot);
+        assert_consistent(&dir);
+        assert!(read(&dir.join("paths.csv")).starts_with(&snapshot));
+        assert_eq!(read(&dir.join("seeds_done.txt")), seeds);
+        assert_eq!(read(&dir.join("probes.csv")), probes);
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

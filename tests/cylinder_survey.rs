@@ -2,7 +2,8 @@
 //! coarse short cylinder (A0 = 0.4, 3 edges per classical wavelength, 85 x 13
 //! nodes, λ = 0.9984): it must find the unbuckled state, a dimpled minimum
 //! and a first-order saddle between them, store them in the landscape
-//! database, and skip everything on a resumed run. The oracles are
+//! database, connect every minimum it stores into one component, and skip
+//! everything on a resumed run. The oracles are
 //! independent of the survey's own checks: a dense eigen-decomposition of
 //! the exact Hessian at the stored coordinates (index 0 at minima, exactly 1
 //! at the saddle), the gradient there, and the energy ordering a saddle
@@ -55,7 +56,6 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
         modes: 0,
         random: 0,
         images: 8,
-        neb_check: false,
         ..Default::default()
     };
     let mut db = Database::open_or_create(&dir).unwrap();
@@ -67,7 +67,18 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
         .find(|m| m.label == "0")
         .expect("unbuckled state");
     assert!(minima.iter().any(|m| m.dimples >= 1), "{minima:?}");
+    // the survey connects what it stores: one component, nothing reported
+    // unconnected, and every stored transition state of index 1 (dense oracle)
+    assert_eq!(db.component_count(), 1, "{:?}", db.transition_states());
+    assert!(report.unconnected.is_empty(), "{:?}", report.unconnected);
     let p = cyl.problem();
+    for t in db.transition_states() {
+        let x = db
+            .load_coordinates(StateKind::TransitionState, t.id)
+            .unwrap();
+        let (neg, _) = dense_negative_count(p.hessian(&x).unwrap());
+        assert_eq!(neg, 1, "transition state {} has index {neg}", t.id);
+    }
     for m in &minima {
         let x = db.load_coordinates(StateKind::Minimum, m.id).unwrap();
         let (neg, low) = dense_negative_count(p.hessian(&x).unwrap());
@@ -130,9 +141,11 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
     let ef = cyl.energy_r(f.energy);
     assert!(ef > minima[ts.min_a].energy_r && ef > minima[ts.min_b].energy_r);
     // started 0.3 t off the band's saddle (along a fixed pseudo-random
-    // direction) it returns to that saddle: to 1e-4 E_r, as the stored one
-    // may be the climbing image accepted at the band tolerance 2e-3 kb/t
-    // (measured 3.62124523 against the stored 3.62127094)
+    // direction) it ends on a first-order saddle above both minima (dense
+    // oracle). Which one is not fixed: until the factorisations ran with a
+    // fixed thread count it came back to the band's saddle (3.62124523 E_r);
+    // since, rounding-level differences send it to one 0.0146 E_r higher
+    // (3.63585713) after 176 iterations: the start lies between the two.
     let off: Vec<f64> = (0..x.len())
         .map(|i| ((i as f64 + 1.0) * 0.754_877_666).fract() - 0.5)
         .collect();
@@ -142,14 +155,12 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
         .zip(&off)
         .map(|(a, o)| a + 0.3 * cyl.thickness * o / omax)
         .collect();
-    let back = dsm::path::follow::follow(p, &start, &off, &opt_f).unwrap();
+    let opt_back = dsm::scenes::cylinder::saddles::follow_options(&cyl, 400);
+    let back = dsm::path::follow::follow(p, &start, &off, &opt_back).unwrap();
     assert!(back.converged, "{} iterations", back.iterations);
-    assert!(
-        (cyl.energy_r(back.energy) - ts.energy_r).abs() < 1e-4,
-        "returned to E_r {:.8}, the band's saddle is {:.8}",
-        cyl.energy_r(back.energy),
-        ts.energy_r
-    );
+    assert_eq!(dense_negative_count(p.hessian(&back.x).unwrap()).0, 1);
+    let eb = cyl.energy_r(back.energy);
+    assert!(eb > minima[ts.min_a].energy_r && eb > minima[ts.min_b].energy_r);
     // escape searches out of the dimpled minimum (mode 0, both sides): one
     // record per search; whatever they store is a first-order saddle above
     // a minimum it joins (dense oracle); a rerun skips both searches

@@ -432,6 +432,14 @@ impl Database {
             && self.components.root(a) == self.components.root(b)
     }
 
+    /// Number of connected components of the minima through the transition
+    /// states (each isolated minimum is one; 0 for an empty database).
+    pub fn component_count(&self) -> usize {
+        (0..self.minima.len())
+            .filter(|&i| self.components.root(i) == i)
+            .count()
+    }
+
     /// Path of the coordinate file of state `id` of kind `kind`.
     pub fn coordinates_path(&self, kind: StateKind, id: usize) -> PathBuf {
         let name = match kind {

@@ -29,7 +29,9 @@ use clap::{Args, Subcommand};
 use dsm::io::vtk::VtuWriter;
 use dsm::landscape::disconnectivity::{build, GraphOptions};
 use dsm::landscape::{Database, StateKind};
-use dsm::scenes::cylinder::survey::{self, PathProfile, ProbeProfile, SurveyOptions};
+use dsm::scenes::cylinder::survey::{
+    self, ConnectMethod, PathProfile, ProbeProfile, SurveyOptions,
+};
 use dsm::scenes::cylinder::{buckling, Cylinder, CylinderScene, EndRings};
 use dsm::{DsmError, Result};
 use plotters::prelude::*;
@@ -71,6 +73,15 @@ pub(super) struct SceneArgs {
     /// (one ring at R0) or membrane (one ring at the Poisson-expanded radius).
     #[arg(long, value_parser = parse_ends)]
     ends: Option<EndRings>,
+}
+
+/// `--method newton|hvp`.
+fn parse_method(s: &str) -> std::result::Result<ConnectMethod, String> {
+    match s {
+        "newton" => Ok(ConnectMethod::Newton),
+        "hvp" => Ok(ConnectMethod::Hvp),
+        _ => Err(format!("expected newton or hvp, got {s:?}")),
+    }
 }
 
 /// `--ends clamped|pinned|membrane`.
@@ -162,18 +173,24 @@ enum CylinderCommand {
         /// Iteration limit of each band relaxation.
         #[arg(long, default_value_t = 60)]
         path_iterations: usize,
-        /// Skip the NEB cross-check of the first path.
-        #[arg(long)]
-        no_neb: bool,
+        /// Band relaxation and saddle refinement: newton (string with
+        /// Newton-preconditioned images, Newton–Raphson on the exact Hessian)
+        /// or hvp (DNEB on L-BFGS, the hybrid search on Hessian-vector products).
+        #[arg(long, default_value = "newton", value_parser = parse_method)]
+        method: ConnectMethod,
+        /// Attempts of one pair of minima before the gap search gives it up.
+        #[arg(long, default_value_t = 2)]
+        max_tries: usize,
+        /// Band attempts of one connection before it is left unconnected.
+        #[arg(long, default_value_t = 50)]
+        max_attempts: usize,
         /// Skip the .vtu files.
         #[arg(long)]
         no_vtk: bool,
-        /// Start no new seed after this many seconds (resume later with the same --out).
+        /// Wall-clock limit of the whole run: no new seed or connection
+        /// attempt starts after it (resume later with the same --out).
         #[arg(long, value_name = "SECONDS")]
         time_limit: Option<f64>,
-        /// Run again the paths whose last attempt found no first-order saddle.
-        #[arg(long)]
-        retry_failed: bool,
     },
     /// Coarse phase diagram of the lowest minimum found over a grid of A0 × λ
     /// (minima only, no paths; resumable from --out). Writes DIR/phase.csv, DIR/phase.png.
@@ -215,6 +232,39 @@ enum CylinderCommand {
     /// Single-ended saddle searches out of a survey's minima (eigenvector
     /// following along their softest modes); adds what it finds to the database.
     Escape(EscapeArgs),
+    /// The connect loop alone on an existing database (scene from DIR/scene.toml):
+    /// every minimum joined to the unbuckled state's component through
+    /// first-order saddles, or the given pairs; redraws DIR/graph.png.
+    Connect {
+        /// The database directory.
+        #[arg(long, value_name = "DIR")]
+        db: PathBuf,
+        /// Pairs of minimum ids to connect (comma-separated, taken two by two:
+        /// `3,7` or `3,7,2,9`; default: every minimum to the unbuckled state).
+        #[arg(long, value_delimiter = ',')]
+        pairs: Vec<usize>,
+        /// Band intervals of a first attempt.
+        #[arg(long, default_value_t = 12)]
+        images: usize,
+        /// Attempts of a pair before the gap search gives it up.
+        #[arg(long, default_value_t = 2)]
+        max_tries: usize,
+        /// Band attempts of one connection before it is left unconnected.
+        #[arg(long, default_value_t = 50)]
+        max_attempts: usize,
+        /// Iteration limit of each band relaxation.
+        #[arg(long, default_value_t = 60)]
+        path_iterations: usize,
+        /// Band relaxation and saddle refinement (newton or hvp, as for survey).
+        #[arg(long, default_value = "newton", value_parser = parse_method)]
+        method: ConnectMethod,
+        /// Threads of the model's assembly and of the factorisations.
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Start no new attempt after this many seconds (resume with the same --db).
+        #[arg(long, value_name = "SECONDS")]
+        time_limit: Option<f64>,
+    },
     /// Landscape design by thickness (thesis §3.4.5–3.4.6): barrier tables as CSV.
     Design {
         #[command(subcommand)]
@@ -259,10 +309,11 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             pattern_depth,
             images,
             path_iterations,
-            no_neb,
+            method,
+            max_tries,
+            max_attempts,
             no_vtk,
             time_limit,
-            retry_failed,
         } => {
             let mut sc = scene.scene()?;
             sc.lambda = lambda;
@@ -275,9 +326,10 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 pattern_depth,
                 images,
                 path_iterations,
-                neb_check: !no_neb,
+                method,
+                max_tries,
+                max_attempts,
                 time_limit,
-                retry_failed,
                 ..Default::default()
             };
             run_survey(&sc, &opt, &out, !no_vtk)
@@ -310,12 +362,98 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             run_phase(&sc, &aspects, &lambdas, &opt, &out)
         }
         CylinderCommand::Escape(args) => run_escape(args),
+        CylinderCommand::Connect {
+            db,
+            pairs,
+            images,
+            max_tries,
+            max_attempts,
+            path_iterations,
+            method,
+            threads,
+            time_limit,
+        } => {
+            let settings = dsm::scenes::cylinder::connect::ConnectSettings {
+                method,
+                images,
+                path_iterations,
+                max_tries,
+                max_attempts,
+                time_limit,
+                ..Default::default()
+            };
+            run_connect(&db, &pairs, settings, threads)
+        }
         CylinderCommand::Design { what } => run_design(what),
     }
 }
 
 pub(super) fn io_err(path: &Path, e: impl std::fmt::Display) -> DsmError {
     DsmError::invalid(format!("cannot write {}: {e}", path.display()))
+}
+
+fn run_connect(
+    dir: &Path,
+    pairs: &[usize],
+    settings: dsm::scenes::cylinder::connect::ConnectSettings,
+    threads: usize,
+) -> Result<()> {
+    use dsm::scenes::cylinder::connect::{self, ConnectRun};
+    let start = std::time::Instant::now();
+    let time_limit = settings.time_limit;
+    if !pairs.len().is_multiple_of(2) {
+        return Err(DsmError::invalid(format!(
+            "--pairs takes minimum ids two by two; {} given",
+            pairs.len()
+        )));
+    }
+    if let Some(t) = time_limit {
+        if !(t >= 0.0 && t.is_finite()) {
+            return Err(DsmError::invalid(format!(
+                "--time-limit {t}: must be finite and >= 0 seconds"
+            )));
+        }
+    }
+    if !dir.join("minima.csv").exists() {
+        return Err(DsmError::invalid(format!(
+            "{}: no minima.csv (not a landscape database)",
+            dir.display()
+        )));
+    }
+    let threads = dsm::cholesky::set_solver_threads(threads);
+    let mut db = Database::open_or_create(dir)?;
+    let sc = connect::scene_of(&db, threads)?;
+    let cyl = sc.build()?;
+    let pairs: Vec<(usize, usize)> = pairs.chunks(2).map(|p| (p[0], p[1])).collect();
+    let (system, opt) = connect::engine_options(&cyl, &settings);
+    let progress = CliProgress::new();
+    let run = connect::connect(&cyl, &mut db, system, opt, &pairs, &progress)?;
+    draw_graph(&cyl, &db, dir)?;
+    let comps = db.component_count();
+    let (attempts, left) = match &run {
+        ConnectRun::All(r) => (
+            r.pairs.iter().map(|p| p.attempts.len()).sum::<usize>(),
+            format!("{} minima not connected to the root", r.unconnected.len()),
+        ),
+        ConnectRun::Pairs(ps) => (
+            ps.iter().map(|p| p.attempts.len()).sum::<usize>(),
+            format!(
+                "pairs: {}",
+                ps.iter()
+                    .map(|p| format!("{}-{} {:?}", p.a, p.b, p.stop))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ),
+    };
+    eprintln!(
+        "dsm: connect: {} minima, {} transition states, {comps} connected component(s); \
+         {attempts} attempts this run; {left}; {:.0} s",
+        db.minima().len(),
+        db.transition_states().len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
 }
 
 fn run_survey(sc: &CylinderScene, opt: &SurveyOptions, out: &Path, vtk: bool) -> Result<()> {
@@ -336,10 +474,26 @@ fn run_survey(sc: &CylinderScene, opt: &SurveyOptions, out: &Path, vtk: bool) ->
     let report = survey::survey(&mut cyl, &mut db, opt, &progress)?;
     write_outputs(&cyl, &db, out, vtk)?;
     eprintln!(
-        "dsm: survey: {} minima, {} transition states; this run: {} paths, {} probes, {} seeds skipped; \
+        "dsm: survey: {} minima, {} transition states, {} connected component(s), {} minima not \
+         connected to the unbuckled state{}; this run: {} band attempts, {} probes, {} seeds skipped; \
          seeds {:.0} s, paths {:.0} s, total {:.0} s (with outputs {:.0} s)",
         db.minima().len(),
         db.transition_states().len(),
+        db.component_count(),
+        report.unconnected.len(),
+        if report.unconnected.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " ({})",
+                report
+                    .unconnected
+                    .iter()
+                    .map(|m| m.to_string())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            )
+        },
         report.paths.len(),
         report.probes.len(),
         report.skipped_seeds,

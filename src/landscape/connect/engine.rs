@@ -9,7 +9,6 @@ use super::{BandMethod, ConnectOptions, Outcome, Relaxed, System};
 use crate::error::{DsmError, Result, Status};
 use crate::landscape::{Database, StateKind, TransitionState};
 use crate::path::dneb::{self, DnebOptions};
-use crate::path::hybrid;
 use crate::path::string::{self, StringOptions};
 use crate::path::StationaryPoint;
 use crate::progress::Progress;
@@ -56,6 +55,8 @@ pub struct AttemptReport {
     pub outcome: Outcome,
     /// Raw energies along the relaxed band (empty when there was none).
     pub band_energies: Vec<f64>,
+    /// The relaxed band's states, ends included (empty when there was none).
+    pub band: Vec<Vec<f64>>,
     /// Whether the band relaxation reached its tolerance.
     pub band_converged: bool,
     /// Value-and-gradient calls of the band relaxation.
@@ -107,6 +108,10 @@ pub struct ConnectReport {
     pub seconds: f64,
 }
 
+/// A caller's hook run on every attempt before it is recorded: the report
+/// and the 0-based row its outcome will take in `attempts.csv`.
+pub type AttemptHook<'a> = &'a mut dyn FnMut(&AttemptReport, usize) -> Result<()>;
+
 /// The connect loop over a database for one [`System`] (see [`super`]).
 /// Keeps the minima's coordinates and their pair distances in memory.
 pub struct Connector<'a> {
@@ -117,6 +122,7 @@ pub struct Connector<'a> {
     minima: Vec<Vec<f64>>,
     ts: HashMap<usize, Option<Vec<f64>>>,
     distances: HashMap<(usize, usize), f64>,
+    hook: Option<AttemptHook<'a>>,
 }
 
 fn recoverable(e: &DsmError) -> bool {
@@ -168,12 +174,32 @@ impl<'a> Connector<'a> {
             minima,
             ts: HashMap::new(),
             distances: HashMap::new(),
+            hook: None,
         })
     }
 
     /// The database.
     pub fn database(&self) -> &Database {
         self.db
+    }
+
+    /// Runs `hook` on every later attempt before its outcome is recorded
+    /// (e.g. to write the band's profile, so that a kill between the two
+    /// loses nothing the database lists as done).
+    pub fn on_attempt(&mut self, hook: AttemptHook<'a>) {
+        self.hook = Some(hook);
+    }
+
+    /// Stores the first-order saddle `sp` (found by any search): descends on
+    /// both sides along its mode, stores new minima and the saddle between
+    /// the two minima reached, and saves.
+    pub fn store_saddle(&mut self, sp: &StationaryPoint) -> Result<SaddleResult> {
+        if !sp.is_first_order_saddle() {
+            return Ok(SaddleResult::NotFirstOrder);
+        }
+        let r = self.descend(sp)?;
+        self.db.save()?;
+        Ok(r)
     }
 
     /// Coordinates of minimum `id`.
@@ -363,12 +389,17 @@ impl<'a> Connector<'a> {
             try_index: tries,
             outcome: Outcome::NoSaddle,
             band_energies: Vec::new(),
+            band: Vec::new(),
             band_converged: false,
             band_gradient_calls: 0,
             saddles: Vec::new(),
             seconds: 0.0,
         };
         rep.outcome = self.attempt_inner(i, j, tries, &mut rep)?;
+        rep.seconds = start.elapsed().as_secs_f64();
+        if let Some(h) = self.hook.as_mut() {
+            h(&rep, self.db.attempts().len())?;
+        }
         self.db.record_attempt(i, j, &rep.outcome.to_string())?;
         self.db.save()?;
         rep.seconds = start.elapsed().as_secs_f64();
@@ -418,6 +449,7 @@ impl<'a> Connector<'a> {
             Err(e) => return Err(e),
         };
         rep.band_energies.clone_from(&path.energies);
+        rep.band.clone_from(&path.images);
         rep.band_converged = path.converged;
         let maxima = interior_maxima(&path.energies);
         if maxima.is_empty() {
@@ -431,15 +463,7 @@ impl<'a> Connector<'a> {
                 .iter()
                 .any(|v| *v != 0.0)
                 .then_some(tangent.as_slice());
-            let searched = sys.preconditioner(&path.images[k]).and_then(|pc| {
-                hybrid::search_with(
-                    sys.objective(),
-                    &path.images[k],
-                    guess,
-                    &self.opt.saddle,
-                    pc.as_deref(),
-                )
-            });
+            let searched = sys.search_saddle(&path.images[k], guess, &self.opt.saddle);
             let sp = match searched {
                 Ok(sp) => sp,
                 Err(e) if recoverable(&e) => {

@@ -35,7 +35,8 @@ mod outcome;
 mod system;
 
 pub use engine::{
-    AttemptReport, ConnectReport, Connector, PairReport, SaddleReport, SaddleResult, Stop,
+    AttemptHook, AttemptReport, ConnectReport, Connector, PairReport, SaddleReport, SaddleResult,
+    Stop,
 };
 pub use outcome::Outcome;
 pub use system::{Analytic, Relaxed, System, Tolerances};

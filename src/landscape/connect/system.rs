@@ -8,8 +8,9 @@
 use crate::error::{DsmError, Result};
 use crate::landscape::Minimum;
 use crate::linalg::precond::Preconditioner;
-use crate::path::hybrid::{index_check, IndexOptions};
+use crate::path::hybrid::{self, index_check, HybridOptions, IndexOptions};
 use crate::path::linear_path;
+use crate::path::StationaryPoint;
 use crate::solve::lbfgs::{self, LbfgsOptions};
 use crate::solve::{Objective, StopCriteria};
 
@@ -79,6 +80,23 @@ pub trait System: Sync {
     /// [`ShiftedCholesky`]: crate::linalg::precond::ShiftedCholesky
     fn preconditioner(&self, _x: &[f64]) -> Result<Option<Box<dyn Preconditioner + '_>>> {
         Ok(None)
+    }
+
+    /// Refines the band maximum `x` (band direction `guess`, when there is
+    /// one) to a stationary point; the result counts as a first-order saddle
+    /// when it is `converged` with index 1 and carries its unstable `mode`.
+    /// Default: the hybrid eigenvector-following search on Hessian-vector
+    /// products ([`hybrid::search_with`]), preconditioned by
+    /// [`System::preconditioner`]. A scene with a search of its own that
+    /// works better on it (e.g. Newton on the exact sparse Hessian) gives it here.
+    fn search_saddle(
+        &self,
+        x: &[f64],
+        guess: Option<&[f64]>,
+        opt: &HybridOptions,
+    ) -> Result<StationaryPoint> {
+        let pc = self.preconditioner(x)?;
+        hybrid::search_with(self.objective(), x, guess, opt, pc.as_deref())
     }
 }
 

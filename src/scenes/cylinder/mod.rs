@@ -46,12 +46,14 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod buckling;
+pub mod connect;
 pub mod design;
 pub mod label;
 pub mod phase;
 pub mod saddles;
 pub mod states;
 pub mod survey;
+pub mod system;
 
 use std::f64::consts::PI;
 use std::sync::Arc;

@@ -1,5 +1,5 @@
 //! First-order saddles of the cylinder: a band's top image refined to one
-//! ([`refine_saddle_along`]), and single-ended searches out of a minimum
+//! (`refine_saddle_along`), and single-ended searches out of a minimum
 //! along its softest modes ([`escape_saddles`]).
 //!
 //! A band top is first refined by Newton–Raphson ([`refine`], to 100× the
@@ -17,12 +17,13 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::states::{eig_options, pushed_along};
-use super::survey::transition_options;
 use super::Cylinder;
 use crate::error::Result;
 use crate::path::follow::{follow, FollowOptions, Followed};
+use crate::path::pipeline::{Methods, TransitionOptions};
 use crate::path::refine::{refine, RefineOptions, Refined};
 use crate::path::saddle::{self, lowest_modes, Mode};
+use crate::path::{PathOptimizer, RollbackOptions};
 use crate::solve::Objective;
 
 /// Options of the Newton–Raphson refinement: to 100× the minimiser's force
@@ -196,4 +197,101 @@ pub fn escape_saddles(
         }
     }
     Ok(out)
+}
+
+/// `band` without the states that lie within `tol` (Euclidean distance) of
+/// the previous kept one; the last state always ends the band (it replaces a
+/// coinciding predecessor), so both ends are kept.
+pub(crate) fn drop_coincident(band: &[Vec<f64>], tol: f64) -> Vec<Vec<f64>> {
+    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(band.len());
+    for (k, im) in band.iter().enumerate() {
+        let close = kept.last().is_some_and(|p: &Vec<f64>| {
+            p.iter()
+                .zip(im)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+                < tol
+        });
+        if !close {
+            kept.push(im.clone());
+        } else if k == band.len() - 1 {
+            *kept.last_mut().expect("kept") = im.clone();
+        }
+    }
+    kept
+}
+
+/// The first interior image `k` of an energy profile `e` that is a local
+/// minimum lying more than `tol` below the highest energy on each side of it
+/// (where a band is split at an intermediate minimum).
+pub(crate) fn interior_minimum(e: &[f64], tol: f64) -> Option<usize> {
+    let m = e.len().checked_sub(1)?;
+    (1..m).find(|&k| {
+        let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        e[k] <= e[k - 1] && e[k] <= e[k + 1] && left - e[k] > tol && right - e[k] > tol
+    })
+}
+
+/// The band options of the survey's paths: the string method (and NEB when
+/// `neb`) with Newton-preconditioned images, a loose tolerance `2e-3 kb/t`
+/// (the top image only seeds the refinement of [`super::saddles`]), at most `path_iterations`
+/// iterations per round, pushed off higher-order saddles by amplitude t.
+pub(crate) fn transition_options(
+    cyl: &Cylinder,
+    neb: bool,
+    path_iterations: usize,
+) -> TransitionOptions {
+    let t = cyl.thickness;
+    // a loose band: its top image only seeds the Newton–Raphson refinement
+    let tol = 2e-3 * cyl.kb / t;
+    TransitionOptions {
+        methods: Methods { neb, string: true },
+        optimizer: PathOptimizer::Newton { max_step: t },
+        tol,
+        climb_threshold: Some(20.0 * tol),
+        spring: None,
+        max_iterations: path_iterations,
+        rollback: RollbackOptions {
+            patience: 100,
+            ..Default::default()
+        },
+        push_amplitude: t,
+        saddle: eig_options(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{drop_coincident, interior_minimum};
+
+    /// Hand-made profiles: a dip of 0.5 between maxima 2 and 3 is found at its
+    /// index; a dip shallower than the tolerance, a monotone profile and a
+    /// too-short profile give none.
+    #[test]
+    fn interior_minimum_of_hand_made_profiles() {
+        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.4), Some(2));
+        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.6), None);
+        assert_eq!(interior_minimum(&[0.0, 1.0, 2.0, 3.0], 0.0), None);
+        assert_eq!(interior_minimum(&[1.0], 0.0), None);
+        assert_eq!(interior_minimum(&[], 0.0), None);
+    }
+
+    /// States within the tolerance of the previous kept one are dropped; the
+    /// last state replaces a coinciding predecessor, so both ends survive.
+    #[test]
+    fn drop_coincident_keeps_both_ends() {
+        let band = vec![
+            vec![0.0],
+            vec![1e-6],
+            vec![1.0],
+            vec![2.0],
+            vec![2.0 + 1e-6],
+        ];
+        assert_eq!(
+            drop_coincident(&band, 1e-3),
+            vec![vec![0.0], vec![1.0], vec![2.0 + 1e-6]]
+        );
+    }
 }

@@ -8,8 +8,8 @@ use crate::error::{DsmError, Result};
 use crate::path::pipeline;
 use crate::progress::Progress;
 use crate::scenes::cylinder::saddles::{band_tangent, refine_saddle_along};
+use crate::scenes::cylinder::saddles::{drop_coincident, interior_minimum, transition_options};
 use crate::scenes::cylinder::states;
-use crate::scenes::cylinder::survey::{drop_coincident, interior_minimum, transition_options};
 use crate::scenes::cylinder::Cylinder;
 
 /// Options of [`barrier`].

@@ -14,8 +14,8 @@ use super::thickness::{apply_thickness, mass};
 use super::{bad, minimum};
 use crate::error::{DsmError, Result};
 use crate::progress::Progress;
+use crate::scenes::cylinder::saddles::drop_coincident;
 use crate::scenes::cylinder::states::{self, State};
-use crate::scenes::cylinder::survey::drop_coincident;
 use crate::scenes::cylinder::{classical_wavelength, Cylinder, CylinderScene};
 
 /// A ring seed: the unbuckled state `unbuckled` (free DOFs) plus `n` inward

@@ -15,28 +15,23 @@
 //! 4. regular dimple `patterns` (`rows` rings of `per_row` dimples, e.g. `1x8`,
 //!    `pattern_depth` t deep);
 //! 5. `random` random dimple fields;
-//! 6. unless `paths` is false, for every new minimum, a path from its parent
-//!    (probe: the probed state, with the probing states as the initial band;
-//!    other seeds: the nearest known minimum up to symmetry, aligned by
-//!    [`transform`]).
+//! 6. unless `paths` is false, every new minimum is connected to the
+//!    unbuckled state before the next seed starts, by the connection engine
+//!    ([`crate::landscape::connect`] with [`super::system::CylinderSystem`]):
+//!    the missing-connection Dijkstra search picks each gap, a band is
+//!    relaxed between its ends (`method`: Newton-preconditioned string or
+//!    DNEB), every interior band maximum is refined to a stationary point,
+//!    a first-order saddle is pushed off along ± its mode, both sides
+//!    relaxed and the saddle stored between the minima it actually joins;
+//!    minima found on the way are stored too. A pair tried `max_tries`
+//!    times is given up; a connection stops after `max_attempts` bands.
+//! 7. a final sweep over minima still not connected to the unbuckled state;
+//!    what is left is reported in [`SurveyReport::unconnected`].
 //!
-//! A path is relaxed by the string method (and NEB too on the
-//! first path, as a cross-check) through [`pipeline::run`]. A path whose
-//! profile has an interior local minimum deeper than `split_tol` below both
-//! neighbouring maxima is split there: the image is relaxed to a minimum and
-//! both halves are connected recursively (at most `split_depth` levels). The
-//! highest image of an elementary path is refined to a stationary point
-//! ([`refine`], to 100× the minimiser's force tolerance); a first-order
-//! saddle (exactly one negative eigenvalue) whose largest force component is
-//! at most the band tolerance is stored (columns `grad_max`, and `refined` =
-//! 1 when the refinement met its own tolerance; when Newton–Raphson lands on
-//! another stationary point, e.g. of index 2, it is pushed off along the
-//! second unstable mode (± t/2) and refined again, and failing that the
-//! climbing image itself is stored if it qualifies, with `refined` = 0)
-//! with the two minima it
-//! descends to along ± its unstable mode (which may differ from the path's
-//! ends; new ones are added). Transition states that duplicate known ones
-//! (same minima, `E_r` within `energy_tol`) are not stored twice.
+//! Each band's profile goes to `paths.csv` (with its attempt number) before
+//! the attempt is recorded, so a killed survey loses no profile of work it
+//! recorded. Transition states that duplicate known ones (same minima,
+//! `E_r` within `energy_tol`) are not stored twice.
 
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -54,16 +49,18 @@ pub use records::{
 use seeds::Seeds;
 pub use seeds::SEEDS_FILE;
 
+pub use super::connect::ConnectMethod;
+use super::connect::{engine_options, ConnectSettings};
 use super::label::{shape_distance, Symmetry};
-use super::saddles::{band_tangent, escape_search, refine_saddle_along};
+use super::saddles::escape_search;
 use super::states::{self, eig_options, State};
+use super::system::{CylinderSystem, SystemOptions};
 use super::Cylinder;
 use crate::error::{DsmError, Result};
-use crate::landscape::{Database, Minimum, StateKind, TransitionState};
-use crate::path::pipeline::{self, Methods, TransitionOptions};
-use crate::path::refine::Refined;
+use crate::landscape::connect::{AttemptReport, ConnectOptions, Connector, SaddleResult};
+use crate::landscape::{Database, Minimum, StateKind};
 use crate::path::saddle::lowest_modes;
-use crate::path::{PathOptimizer, RollbackOptions};
+use crate::path::StationaryPoint;
 use crate::progress::Progress;
 use crate::solve::Objective;
 
@@ -89,29 +86,26 @@ pub struct SurveyOptions {
     /// Connect new minima by transition paths (false: minima only, e.g. for
     /// a phase diagram of global minima).
     pub paths: bool,
-    /// Intervals of a band (images − 1).
+    /// Intervals of a first band (images − 1); a retry of a pair uses more.
     pub images: usize,
-    /// Run NEB beside the string method on the first path (cross-check).
-    pub neb_check: bool,
-    /// Iteration limit of each band relaxation.
+    /// Iteration limit of each band relaxation (DNEB on L-BFGS).
     pub path_iterations: usize,
-    /// Levels of path splitting at intermediate minima.
-    pub split_depth: usize,
-    /// Least depth (`E_r`) of an intermediate minimum in a path profile.
-    pub split_tol: f64,
+    /// Attempts of one pair of minima before the gap search gives it up.
+    pub max_tries: usize,
+    /// Attempts (bands) of one connection of a new minimum to the unbuckled
+    /// state before it is left unconnected (a later run tries again).
+    pub max_attempts: usize,
+    /// How bands are relaxed and their maxima refined (default:
+    /// Newton-preconditioned string and Newton–Raphson on the exact Hessian).
+    pub method: ConnectMethod,
     /// Largest `|ΔE_r|` of duplicate states.
     pub energy_tol: f64,
     /// Largest symmetry-reduced RMS radial difference of duplicate minima (thicknesses).
     pub shape_tol: f64,
-    /// Start no new seed after this many seconds (`None`: no limit); the
-    /// survey can be resumed later.
+    /// Wall-clock limit of the whole run in seconds (`None`: no limit): no
+    /// new seed or connection attempt starts after it; the survey can be
+    /// resumed later.
     pub time_limit: Option<f64>,
-    /// After the seeds, run again every path whose last attempt found no
-    /// first-order saddle (outcome `no-saddle…`), from the straight band
-    /// between its minima aligned by symmetry (a database made before the
-    /// eigenvector-following fallback of [`super::saddles`] gains the
-    /// saddles that fallback finds).
-    pub retry_failed: bool,
 }
 
 impl Default for SurveyOptions {
@@ -126,14 +120,13 @@ impl Default for SurveyOptions {
             pattern_depth: 3.0,
             paths: true,
             images: 12,
-            neb_check: true,
             path_iterations: 60,
-            split_depth: 2,
-            split_tol: 1e-3,
+            max_tries: 2,
+            max_attempts: 50,
+            method: ConnectMethod::Newton,
             energy_tol: 1e-4,
             shape_tol: 0.05,
             time_limit: None,
-            retry_failed: false,
         }
     }
 }
@@ -198,8 +191,13 @@ impl SurveyOptions {
                 self.random
             )));
         }
+        if self.max_tries == 0 {
+            return Err(DsmError::invalid("max_tries must be at least 1"));
+        }
+        if self.max_attempts == 0 {
+            return Err(DsmError::invalid("max_attempts must be at least 1"));
+        }
         for (what, v) in [
-            ("split_tol", self.split_tol),
             ("energy_tol", self.energy_tol),
             ("shape_tol", self.shape_tol),
         ] {
@@ -243,6 +241,9 @@ pub struct SurveyReport {
     pub seconds_paths: f64,
     /// See `seconds_seeds`.
     pub seconds_total: f64,
+    /// Minima not connected to the unbuckled state when the run stopped
+    /// (always empty when paths are off: nothing is connected then).
+    pub unconnected: Vec<usize>,
 }
 
 /// `x` (full coordinates) under lattice symmetry `g`: node `n` moves to
@@ -269,69 +270,6 @@ pub fn transform(cyl: &Cylinder, x: &[f64], g: Symmetry) -> Vec<f64> {
     out
 }
 
-/// `band` without the states that lie within `tol` (Euclidean distance) of
-/// the previous kept one; the last state always ends the band (it replaces a
-/// coinciding predecessor), so both ends are kept.
-pub(crate) fn drop_coincident(band: &[Vec<f64>], tol: f64) -> Vec<Vec<f64>> {
-    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(band.len());
-    for (k, im) in band.iter().enumerate() {
-        let close = kept.last().is_some_and(|p: &Vec<f64>| {
-            p.iter()
-                .zip(im)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-                < tol
-        });
-        if !close {
-            kept.push(im.clone());
-        } else if k == band.len() - 1 {
-            *kept.last_mut().expect("kept") = im.clone();
-        }
-    }
-    kept
-}
-
-/// The first interior image `k` of an energy profile `e` that is a local
-/// minimum lying more than `tol` below the highest energy on each side of it
-/// (where a band is split at an intermediate minimum).
-pub(crate) fn interior_minimum(e: &[f64], tol: f64) -> Option<usize> {
-    let m = e.len().checked_sub(1)?;
-    (1..m).find(|&k| {
-        let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        e[k] <= e[k - 1] && e[k] <= e[k + 1] && left - e[k] > tol && right - e[k] > tol
-    })
-}
-
-/// The band options of the survey's paths: the string method (and NEB when
-/// `neb`) with Newton-preconditioned images, a loose tolerance `2e-3 kb/t`
-/// (the top image only seeds the refinement of [`super::saddles`]), at most `path_iterations`
-/// iterations per round, pushed off higher-order saddles by amplitude t.
-pub(crate) fn transition_options(
-    cyl: &Cylinder,
-    neb: bool,
-    path_iterations: usize,
-) -> TransitionOptions {
-    let t = cyl.thickness;
-    // a loose band: its top image only seeds the Newton–Raphson refinement
-    let tol = 2e-3 * cyl.kb / t;
-    TransitionOptions {
-        methods: Methods { neb, string: true },
-        optimizer: PathOptimizer::Newton { max_step: t },
-        tol,
-        climb_threshold: Some(20.0 * tol),
-        spring: None,
-        max_iterations: path_iterations,
-        rollback: RollbackOptions {
-            patience: 100,
-            ..Default::default()
-        },
-        push_amplitude: t,
-        saddle: eig_options(),
-    }
-}
-
 /// The survey's working state: the scene, the database and the known minima.
 struct Survey<'a> {
     cyl: &'a mut Cylinder,
@@ -343,10 +281,9 @@ struct Survey<'a> {
     /// Unbuckled state (free DOFs), the origin of `s`.
     origin: Vec<f64>,
     report: SurveyReport,
-    first_path: bool,
     start: Instant,
-    /// Run paths again whose last attempt found no saddle.
-    retrying: bool,
+    /// The unbuckled state's id: every minimum is connected to its component.
+    root: usize,
     /// The seeds done (`seeds_done.txt`).
     done: Seeds,
     /// The profile files (`paths.csv`, `probes.csv`).
@@ -403,9 +340,8 @@ impl<'a> Survey<'a> {
             w,
             origin,
             report: SurveyReport::default(),
-            first_path: true,
             start,
-            retrying: false,
+            root: 0,
             done,
             log,
         };
@@ -424,7 +360,18 @@ impl<'a> Survey<'a> {
             }
             sv.db.adopt_scene(&record)?;
         }
+        if st0.negative > 0 {
+            // past this mesh's own λ_c: the root is a saddle, and barriers
+            // measured from it are not escapes from a metastable state
+            sv.progress.note(&format!(
+                "warning: the unbuckled state is not a minimum of this scene \
+                 ({} negative eigenvalue(s), lowest {:.3e}): λ = {} is past \
+                 this mesh's buckling load",
+                st0.negative, st0.lowest, sv.cyl.scene.lambda
+            ));
+        }
         let (u, _) = sv.add_minimum(&st0, "unbuckled")?;
+        sv.root = u;
         Ok((sv, u))
     }
 }
@@ -484,240 +431,117 @@ impl Survey<'_> {
         self.cyl.path_s(y, &self.origin)
     }
 
-    fn transition_options(&self, neb: bool) -> TransitionOptions {
-        transition_options(self.cyl, neb, self.opt.path_iterations)
+    /// The engine's options for this survey, with what is left of the time limit.
+    fn engine_options(&self) -> (SystemOptions, ConnectOptions) {
+        engine_options(
+            self.cyl,
+            &ConnectSettings {
+                method: self.opt.method,
+                images: self.opt.images,
+                path_iterations: self.opt.path_iterations,
+                max_tries: self.opt.max_tries,
+                max_attempts: self.opt.max_attempts,
+                energy_tol: self.opt.energy_tol,
+                shape_tol: self.opt.shape_tol,
+                time_limit: self
+                    .opt
+                    .time_limit
+                    .map(|l| (l - self.start.elapsed().as_secs_f64()).max(0.0)),
+            },
+        )
     }
 
-    /// Relaxes the band from minimum `a` to minimum `b` (ends: `band[0]`,
-    /// `band[last]`), splitting at intermediate minima; stores what it finds.
-    fn connect(&mut self, a: usize, b: usize, band: Vec<Vec<f64>>, depth: usize) -> Result<()> {
-        if a == b || !self.opt.paths {
+    /// Connects minimum `id` to the unbuckled state `root` with the engine
+    /// ([`crate::landscape::connect`]); each band's profile goes to
+    /// `paths.csv` before its attempt is recorded. Minima the engine finds
+    /// are added to the survey's fields.
+    fn connect(&mut self, root: usize, id: usize) -> Result<()> {
+        if !self.opt.paths || root == id || self.db.connected(root, id) || self.out_of_time() {
             return Ok(());
         }
-        if let (0, Some(t)) = (depth, self.db.attempted(a, b)) {
-            if !(self.retrying && t.outcome.starts_with("no-saddle")) {
-                return Ok(());
+        let t0 = Instant::now();
+        let (sysopt, copt) = self.engine_options();
+        let Survey {
+            cyl,
+            db,
+            progress,
+            origin,
+            report,
+            log,
+            ..
+        } = self;
+        let cyl: &Cylinder = cyl;
+        let sys = CylinderSystem::new(cyl, sysopt)?;
+        let mut write_profile = |rep: &AttemptReport, attempt: usize| {
+            let (a, b) = rep.pair;
+            let s = rep
+                .band
+                .iter()
+                .map(|im| cyl.path_s(im, origin))
+                .collect::<Result<Vec<_>>>()?;
+            let e: Vec<f64> = rep.band_energies.iter().map(|&v| cyl.energy_r(v)).collect();
+            let top = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let stored = rep.saddles.iter().find_map(|sr| match sr.result {
+                SaddleResult::Stored(t) | SaddleResult::Known(t) => Some(t),
+                _ => None,
+            });
+            let record = PathRecord {
+                a,
+                b,
+                string_barrier: e.first().map_or(f64::NAN, |e0| top - e0),
+                s,
+                energy_r: e,
+                neb_barrier: None,
+                ts: stored,
+                outcome: rep.outcome.to_string(),
+                seconds: rep.seconds,
+            };
+            if !record.s.is_empty() {
+                log.add_path(&record, attempt)?;
             }
-        }
-        let start = Instant::now();
-        let neb = self.opt.neb_check && self.first_path;
-        self.first_path = false;
-        let opt = self.transition_options(neb);
-        // drop states that coincide with the previous one (a probe's last
-        // state may already be the released minimum)
-        let kept = drop_coincident(&band, 1e-3 * self.cyl.thickness);
-        if kept.len() < 2 {
-            self.db.record_attempt(a, b, "ends-coincide")?;
-            self.db.save()?;
-            return Ok(());
-        }
-        let band = pipeline::resample(&kept, self.opt.images)?;
-        self.progress
-            .note(&format!("path {a} -> {b} (depth {depth})"));
-        let rep = pipeline::run(self.cyl.problem(), band, &opt, self.progress)?;
-        let string = rep.string.as_ref().expect("string ran");
-        let path = &string.path;
-        let e: Vec<f64> = path
-            .energies
-            .iter()
-            .map(|&v| self.cyl.energy_r(v))
-            .collect();
-        let s: Vec<f64> = path
-            .images
-            .iter()
-            .map(|im| self.s_of(im))
-            .collect::<Result<_>>()?;
-        let mut record = PathRecord {
-            a,
-            b,
-            s,
-            energy_r: e.clone(),
-            string_barrier: self.cyl.energy_r(path.barrier),
-            neb_barrier: rep.neb.as_ref().map(|r| self.cyl.energy_r(r.path.barrier)),
-            ts: None,
-            outcome: String::new(),
-            seconds: 0.0,
+            report.paths.push(record);
+            Ok(())
         };
-        // an interior local minimum deep enough below its neighbouring maxima?
-        let m = e.len() - 1;
-        let split = interior_minimum(&e, self.opt.split_tol);
-        if let (Some(k), true) = (split, depth < self.opt.split_depth) {
-            let st = states::relax(self.cyl, &path.images[k])?;
-            if st.negative == 0 && st.converged {
-                let (mid, _) = self.add_minimum(&st, &format!("path {a} -> {b}"))?;
-                if mid != a && mid != b {
-                    record.outcome = format!("split at {mid}");
-                    record.seconds = start.elapsed().as_secs_f64();
-                    let mut left = path.images[..=k].to_vec();
-                    left[k] = st.x.clone();
-                    let mut right = path.images[k..].to_vec();
-                    right[0] = st.x.clone();
-                    self.connect(a, mid, left, depth + 1)?;
-                    self.connect(mid, b, right, depth + 1)?;
-                    self.finish_path(record, &format!("split-at-{mid}"))?;
-                    return Ok(());
-                }
-            }
-        }
-        let outcome = if path.ts_index == 0 || path.ts_index == m {
-            "no-interior-maximum".to_string()
-        } else {
-            let k = path.ts_index;
-            let tangent = band_tangent(&path.images, k);
-            self.store_saddle(&path.images[k], &tangent, a, b, &mut record)?
-        };
-        record.outcome = outcome.clone();
-        record.seconds = start.elapsed().as_secs_f64();
+        let mut c = Connector::new(&sys, db, copt, *progress)?;
+        c.on_attempt(&mut write_profile);
+        let pr = c.connect(root, id)?;
+        drop(c);
         self.progress.note(&format!(
-            "path {a} -> {b}: string barrier {:.5} E_r{}; {outcome} ({:.1} s)",
-            record.string_barrier,
-            record
-                .neb_barrier
-                .map(|v| format!(", NEB {v:.5}"))
-                .unwrap_or_default(),
-            record.seconds
+            "connect {root}-{id}: {:?} after {} attempts ({:.1} s)",
+            pr.stop,
+            pr.attempts.len(),
+            t0.elapsed().as_secs_f64()
         ));
-        self.finish_path(record, &outcome)
+        self.report.seconds_paths += t0.elapsed().as_secs_f64();
+        self.sync_minima()
     }
 
-    /// Records the attempt of band `record` with `outcome`: its profile
-    /// first (`paths.csv`, tagged with the attempt's index), then the attempt
-    /// (`attempts.csv`), so a kill between the two only repeats the work.
-    fn finish_path(&mut self, record: PathRecord, outcome: &str) -> Result<()> {
-        self.log.add_path(&record, self.db.attempts().len())?;
-        self.db.record_attempt(record.a, record.b, outcome)?;
-        self.db.save()?;
-        self.report.paths.push(record);
-        Ok(())
-    }
-
-    /// Refines `guess` (band tangent `tangent`) to a first-order saddle and
-    /// stores it ([`Self::store_refined`]).
-    fn store_saddle(
-        &mut self,
-        guess: &[f64],
-        tangent: &[f64],
-        a: usize,
-        b: usize,
-        record: &mut PathRecord,
-    ) -> Result<String> {
-        match refine_saddle_along(self.cyl, guess, Some(tangent))? {
-            Ok(r) => self.store_refined(r, a, b, &mut record.ts, "band"),
-            Err(outcome) => Ok(outcome),
-        }
-    }
-
-    /// Descends from the first-order saddle `r` along ± its unstable mode
-    /// and stores it between the minima reached (found from minima `a`, `b`
-    /// by `how`); sets `ts` to its id.
-    fn store_refined(
-        &mut self,
-        r: Refined,
-        a: usize,
-        b: usize,
-        ts_id: &mut Option<usize>,
-        how: &str,
-    ) -> Result<String> {
-        let Some(sides) = states::descents(self.cyl, &r.x)? else {
-            return Ok("no-mode".into());
-        };
-        if sides.iter().any(|st| st.negative != 0 || !st.converged) {
-            return Ok("descent-not-minimum".into());
-        }
-        let mut ends = Vec::new();
-        for st in &sides {
-            ends.push(self.add_minimum(st, "descent")?.0);
-        }
-        let (ma, mb) = (ends[0], ends[1]);
-        self.progress.note(&format!(
-            "descents from the saddle at E_r = {:.5}: minima {ma} and {mb}",
-            self.cyl.energy_r(r.energy)
-        ));
-        if ma == mb {
-            return Ok(format!("descends-to-one-minimum-{ma}"));
-        }
-        let energy_r = self.cyl.energy_r(r.energy);
-        let dup = self.db.transition_states().iter().find(|ts| {
-            ((ts.min_a == ma && ts.min_b == mb) || (ts.min_a == mb && ts.min_b == ma))
-                && (ts.energy_r - energy_r).abs() <= self.opt.energy_tol
-        });
-        if let Some(ts) = dup {
-            *ts_id = Some(ts.id);
-            return Ok(format!("ts-known-{}", ts.id));
-        }
-        let mut ts = TransitionState::new(ma, mb, energy_r, r.energy);
-        ts.negative_eigenvalues = r.saddle.negative;
-        ts.path_length = self.cyl.path_s(&r.x, &self.load_minimum(ma)?)?;
-        ts.extra.insert("s_from_unbuckled".into(), self.s_of(&r.x)?);
-        ts.extra.insert("grad_max".into(), r.grad_max);
-        ts.extra
-            .insert("refined".into(), if r.converged { 1.0 } else { 0.0 });
-        ts.extra.insert(
-            "negative_eigenvalue".into(),
-            r.saddle.lowest.first().copied().unwrap_or(f64::NAN),
-        );
-        let id = self.db.add_transition_state(ts)?;
-        self.db
-            .save_coordinates(StateKind::TransitionState, id, &r.x)?;
-        self.db.save()?;
-        *ts_id = Some(id);
-        self.progress.note(&format!(
-            "transition state {id}: {ma} <-> {mb}, E_r = {energy_r:.5} ({how} {a} -> {b})"
-        ));
-        Ok(if (ma, mb) == (a, b) || (ma, mb) == (b, a) {
-            "ts".into()
-        } else {
-            format!("ts-between-{ma}-{mb}")
+    /// Stores the first-order saddle `sp` through the engine (descents on
+    /// both sides, new minima, the saddle between the minima reached);
+    /// returns the outcome word and the transition state's id.
+    fn store_saddle(&mut self, sp: &StationaryPoint) -> Result<(String, Option<usize>)> {
+        let (sysopt, copt) = self.engine_options();
+        let cyl: &Cylinder = self.cyl;
+        let sys = CylinderSystem::new(cyl, sysopt)?;
+        let mut c = Connector::new(&sys, self.db, copt, self.progress)?;
+        let r = c.store_saddle(sp)?;
+        drop(c);
+        self.sync_minima()?;
+        Ok(match r {
+            SaddleResult::Stored(t) => (format!("ts-stored-{t}"), Some(t)),
+            SaddleResult::Known(t) => (format!("ts-known-{t}"), Some(t)),
+            SaddleResult::OneMinimum(m) => (format!("descends-to-one-minimum-{m}"), None),
+            SaddleResult::DescentNotMinimum => ("descent-not-minimum".into(), None),
+            other => (format!("{other:?}").to_lowercase(), None),
         })
     }
 
-    /// The known minimum nearest to `w` up to symmetry (excluding `not`), with the symmetry.
-    fn nearest(&self, w: &[f64], not: usize) -> Option<(usize, Symmetry)> {
-        let lat = self.cyl.lattice();
-        self.w
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i != not)
-            .map(|(i, wi)| {
-                let (d, g) = shape_distance(&lat, wi, w);
-                (i, d, g)
-            })
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(i, _, g)| (i, g))
-    }
-
-    /// Runs again every path whose last attempt found no first-order saddle,
-    /// from the straight band between its minima (the first aligned to the
-    /// second by the symmetry of least shape distance).
-    fn retry_failed(&mut self) -> Result<()> {
-        let mut pairs: Vec<(usize, usize)> = Vec::new();
-        for t in self.db.attempts() {
-            let key = (t.min_a.min(t.min_b), t.min_a.max(t.min_b));
-            if !pairs.contains(&key) {
-                pairs.push(key);
-            }
+    /// Loads the radial fields of minima the engine added.
+    fn sync_minima(&mut self) -> Result<()> {
+        for id in self.w.len()..self.db.minima().len() {
+            let x = self.load_minimum(id)?;
+            self.w.push(self.cyl.radial_displacement(&x)?);
         }
-        pairs.retain(|&(a, b)| {
-            self.db
-                .attempted(a, b)
-                .is_some_and(|t| t.outcome.starts_with("no-saddle"))
-        });
-        self.retrying = true;
-        for (a, b) in pairs {
-            if self.out_of_time() {
-                break;
-            }
-            let lat = self.cyl.lattice();
-            let (_, g) = shape_distance(&lat, &self.w[a], &self.w[b]);
-            let xa = self.cyl.expand(&self.load_minimum(a)?)?;
-            let aligned = self.cyl.problem().restrict(&transform(self.cyl, &xa, g))?;
-            let xb = self.load_minimum(b)?;
-            let t1 = Instant::now();
-            self.progress.note(&format!("retrying path {a} -> {b}"));
-            self.connect(a, b, vec![aligned, xb], 0)?;
-            self.report.seconds_paths += t1.elapsed().as_secs_f64();
-        }
-        self.retrying = false;
         Ok(())
     }
 
@@ -738,16 +562,8 @@ impl Survey<'_> {
             self.done.add(name, None)?;
             return Ok(());
         }
-        let (id, new) = self.add_minimum(&st, name)?;
-        if new {
-            if let Some((p, g)) = self.nearest(&st.w, id) {
-                let xp = self.cyl.expand(&self.load_minimum(p)?)?;
-                let aligned = self.cyl.problem().restrict(&transform(self.cyl, &xp, g))?;
-                let t1 = Instant::now();
-                self.connect(p, id, vec![aligned, st.x.clone()], 0)?;
-                self.report.seconds_paths += t1.elapsed().as_secs_f64();
-            }
-        }
+        let (id, _) = self.add_minimum(&st, name)?;
+        self.connect(self.root, id)?;
         self.done.add(name, Some(id))
     }
 
@@ -786,14 +602,7 @@ impl Survey<'_> {
         // the profile is on disk before the seed is listed as done
         self.log.add_probe(&record)?;
         self.report.probes.push(record);
-        if id != from {
-            let mut band: Vec<Vec<f64>> = pr.samples.iter().map(|p| p.state.clone()).collect();
-            band.push(st.x.clone());
-            // drop probing states that coincide with the released state
-            let t1 = Instant::now();
-            self.connect(from, id, band, 0)?;
-            self.report.seconds_paths += t1.elapsed().as_secs_f64();
-        }
+        self.connect(self.root, id)?;
         self.done.add(name, Some(id))?;
         Ok(Some(id))
     }
@@ -917,9 +726,15 @@ pub fn survey(
         let y = states::random_seed(sv.cyl, &sv.origin, bumps, 1000 + k as u64);
         sv.seed(&format!("random{k}"), &y)?;
     }
-    if opt.retry_failed && opt.paths {
-        sv.retry_failed()?;
+    // a last sweep: every minimum the run knows, joined to the unbuckled state
+    if opt.paths && !sv.out_of_time() {
+        for id in 0..sv.db.minima().len() {
+            sv.connect(u, id)?;
+        }
     }
+    sv.report.unconnected = (0..sv.db.minima().len())
+        .filter(|&m| !sv.db.connected(u, m))
+        .collect();
     let mut report = sv.report;
     report.seconds_total = start.elapsed().as_secs_f64();
     Ok(report)
@@ -1013,7 +828,8 @@ pub fn escape(
             "minimum {bad} is not in the database (it holds {known})"
         )));
     }
-    let band_tol = transition_options(sv.cyl, false, 0).tol;
+    // a saddle is stored when its largest force is at most the band tolerance
+    let band_tol = 2e-3 * sv.cyl.kb / sv.cyl.thickness;
     let mut out = Vec::new();
     for id in ids {
         let x = sv.load_minimum(id)?;
@@ -1030,7 +846,10 @@ pub fn escape(
                 let (energy_r, negative, iterations) =
                     (sv.cyl.energy_r(r.energy), r.saddle.negative, r.iterations);
                 let outcome = if r.saddle.is_first_order_saddle() && r.grad_max <= band_tol {
-                    sv.store_refined(r, id, id, &mut ts, "escape from")?
+                    let sp = StationaryPoint::from(r);
+                    let (result, ts_id) = sv.store_saddle(&sp)?;
+                    ts = ts_id;
+                    result
                 } else {
                     format!("not-converged-gmax-{:.1e}-negative-{negative}", r.grad_max)
                 };
@@ -1038,7 +857,7 @@ pub fn escape(
                 sv.progress.note(&format!(
                     "{name}: {outcome}, E_r = {energy_r:.5} ({iterations} iterations, {seconds:.1} s)"
                 ));
-                sv.done.add(&name, ts)?;
+                sv.done.add(&name, None)?;
                 out.push(EscapeRecord {
                     minimum: id,
                     mode: k,
@@ -1054,38 +873,4 @@ pub fn escape(
         }
     }
     Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{drop_coincident, interior_minimum};
-
-    /// Hand-made profiles: a dip of 0.5 between maxima 2 and 3 is found at its
-    /// index; a dip shallower than the tolerance, a monotone profile and a
-    /// too-short profile give none.
-    #[test]
-    fn interior_minimum_of_hand_made_profiles() {
-        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.4), Some(2));
-        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.6), None);
-        assert_eq!(interior_minimum(&[0.0, 1.0, 2.0, 3.0], 0.0), None);
-        assert_eq!(interior_minimum(&[1.0], 0.0), None);
-        assert_eq!(interior_minimum(&[], 0.0), None);
-    }
-
-    /// States within the tolerance of the previous kept one are dropped; the
-    /// last state replaces a coinciding predecessor, so both ends survive.
-    #[test]
-    fn drop_coincident_keeps_both_ends() {
-        let band = vec![
-            vec![0.0],
-            vec![1e-6],
-            vec![1.0],
-            vec![2.0],
-            vec![2.0 + 1e-6],
-        ];
-        assert_eq!(
-            drop_coincident(&band, 1e-3),
-            vec![vec![0.0], vec![1.0], vec![2.0 + 1e-6]]
-        );
-    }
 }
