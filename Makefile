@@ -6,9 +6,12 @@
 #                             dsm_bind.mod}; FC=flang-new-19 installs flang's modules instead
 #                             (a .mod file belongs to the compiler that wrote it)
 #   make test                 the C and Fortran link tests (against a staged install, shared
-#                             and static, and under valgrind), then cargo test --release
+#                             and static, and under valgrind), then cargo test --release, then
+#                             the Python package's tests (make pytest)
 #   make linktest             the link tests alone
-#   make setup                install missing Debian packages (scripts/setup.sh)
+#   make setup                install missing Debian packages (scripts/setup.sh), the Python
+#                             environment build/py-venv (scripts/py-setup.sh) and the dsm wheel
+#   make pytest               the Python package's tests (python/tests) in build/py-venv
 #   make cap                  the main job: `dsm cap` (thesis §3.3 default cap) into out/cap
 #   make figures-cap          the cap figures of docs/ (Table 3.1 scan)
 #   make demo                 cargo run --release --example demo
@@ -36,7 +39,7 @@ STAGE := $(abspath $(BUILD)/stage)
 # their symbols from the archive index (the static link then fails).
 DSM_AR ?= gcc-ar
 
-.PHONY: all setup lib fortran install test check-lib-deps linktest linktest-programs demo cap figures-cap bench-ffi clean-build lammps-venv lammps-plugin lammps-test lammps-test-neb
+.PHONY: all setup py-install pytest lib fortran install test check-lib-deps linktest linktest-programs demo cap figures-cap bench-ffi clean-build lammps-venv lammps-plugin lammps-test lammps-test-neb
 
 all: lib fortran
 
@@ -105,6 +108,7 @@ test: all
 	$(MAKE) linktest-programs
 	$(MAKE) check-lib-deps
 	$(LINK_ENV) $(CARGO) test --release
+	$(MAKE) pytest PYTEST_ENV=DSM_PY_REQUIRE_LINK=1
 
 # The library alone (a dependency, libdsm.so) must not pull in the CLI's crates.
 check-lib-deps:
@@ -135,6 +139,33 @@ linktest: linktest-programs
 # Install the Debian packages the build and tests need, when missing.
 setup:
 	scripts/setup.sh
+	$(MAKE) py-install
+
+# The Python package (python/, docs/README-python.md): the pinned environment of
+# python/requirements-dev.txt in build/py-venv, the abi3 wheel that maturin
+# builds (into build/py-wheels), installed there. The wheel's Cargo build has a
+# target directory of its own: libdsm.rlib carries no hash in its name (the
+# crate is also a cdylib), so the library without the CLI features and the
+# one with them would overwrite each other and each build would redo the other.
+PY_VENV := $(BUILD)/py-venv
+PY := $(PY_VENV)/bin/python
+PY_WHEELS := $(BUILD)/py-wheels
+PY_TARGET := $(or $(CARGO_TARGET_DIR),target)/python-wheel
+
+py-install:
+	scripts/py-setup.sh $(PY_VENV)
+	rm -rf $(PY_WHEELS)
+	CARGO_TARGET_DIR=$(PY_TARGET) $(PY_VENV)/bin/maturin build --release --quiet \
+	  -m python/Cargo.toml -o $(PY_WHEELS)
+	$(PY) -m pip install -q --disable-pip-version-check --force-reinstall --no-deps $(PY_WHEELS)/dsm-*.whl
+
+# The tests compare with the Rust API (examples/python_reference.rs), the CLI and,
+# when `make test` has run them, the Fortran link programs' output files. The
+# two programs are built with `--lib --tests` as `make lib` does (the same
+# features, so the same library: see `lib`).
+pytest: py-install
+	$(CARGO) build --release --lib --tests --bin dsm --example python_reference
+	$(LINK_ENV) $(PYTEST_ENV) $(PY) -m pytest -q python/tests
 
 demo:
 	$(CARGO) run --release --example demo

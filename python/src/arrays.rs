@@ -29,7 +29,12 @@ fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyU
 }
 
 /// Refuses dtypes that are not real numbers; `ints` says whether integers are acceptable.
-fn check_kind(arr: &Bound<'_, PyUntypedArray>, what: &str, ints: bool, floats: bool) -> PyResult<()> {
+fn check_kind(
+    arr: &Bound<'_, PyUntypedArray>,
+    what: &str,
+    ints: bool,
+    floats: bool,
+) -> PyResult<()> {
     let kind = arr.dtype().kind();
     let ok = match kind {
         b'f' => floats,
@@ -55,7 +60,10 @@ fn shape_text(shape: &[usize]) -> String {
         [n] => format!("({n},)"),
         s => format!(
             "({})",
-            s.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")
+            s.iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
@@ -92,9 +100,8 @@ pub fn float_vector<'py>(
             arr.len()
         )));
     }
-    arr.try_readonly().map_err(|e| {
-        value_error(format!("{what} cannot be read: {e}"))
-    })
+    arr.try_readonly()
+        .map_err(|e| value_error(format!("{what} cannot be read: {e}")))
 }
 
 /// A 1-D float vector of any length, copied (small parameter arrays).

@@ -34,11 +34,7 @@ impl Csc {
                 row_idx.iter().map(|&v| v as i64).collect(),
             )
         };
-        Self {
-            n,
-            indices,
-            values,
-        }
+        Self { n, indices, values }
     }
 
     /// `scipy.sparse.csc_array((values, row_idx, col_ptr), shape=(n, n))`; the

@@ -76,5 +76,8 @@ pub fn shape_error(message: impl Into<String>) -> PyErr {
 
 /// `TypeError` for an array of the wrong kind (status: invalid argument).
 pub fn type_error(message: impl Into<String>) -> PyErr {
-    with_status(PyTypeError::new_err(message.into()), Status::InvalidArgument)
+    with_status(
+        PyTypeError::new_err(message.into()),
+        Status::InvalidArgument,
+    )
 }

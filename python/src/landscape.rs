@@ -22,7 +22,9 @@ pub struct PyDatabase {
 }
 
 /// Union of the extra column names, in name order.
-fn extra_names<'a>(maps: impl Iterator<Item = &'a std::collections::BTreeMap<String, f64>>) -> Vec<String> {
+fn extra_names<'a>(
+    maps: impl Iterator<Item = &'a std::collections::BTreeMap<String, f64>>,
+) -> Vec<String> {
     let names: BTreeSet<&String> = maps.flat_map(|m| m.keys()).collect();
     names.into_iter().cloned().collect()
 }
@@ -57,7 +59,10 @@ impl PyDatabase {
         let d = PyDict::new(py);
         d.set_item("id", m.iter().map(|r| r.id).collect::<Vec<_>>())?;
         d.set_item("energy_r", m.iter().map(|r| r.energy_r).collect::<Vec<_>>())?;
-        d.set_item("label", m.iter().map(|r| r.label.clone()).collect::<Vec<_>>())?;
+        d.set_item(
+            "label",
+            m.iter().map(|r| r.label.clone()).collect::<Vec<_>>(),
+        )?;
         d.set_item("rows", m.iter().map(|r| r.rows).collect::<Vec<_>>())?;
         d.set_item("dimples", m.iter().map(|r| r.dimples).collect::<Vec<_>>())?;
         d.set_item(
@@ -67,14 +72,20 @@ impl PyDatabase {
         d.set_item("energy", m.iter().map(|r| r.energy).collect::<Vec<_>>())?;
         let extra = extra_names(m.iter().map(|r| &r.extra));
         for name in &extra {
-            let col: Vec<f64> = m.iter().map(|r| r.extra.get(name).copied().unwrap_or(f64::NAN)).collect();
+            let col: Vec<f64> = m
+                .iter()
+                .map(|r| r.extra.get(name).copied().unwrap_or(f64::NAN))
+                .collect();
             d.set_item(name, col)?;
         }
         Ok((d, extra))
     }
 
     /// The transition states as columns (`transition_states.csv`'s), and the extra column names.
-    fn transition_states_columns<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
+    fn transition_states_columns<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
         let t = self.db.transition_states();
         let d = PyDict::new(py);
         d.set_item("id", t.iter().map(|r| r.id).collect::<Vec<_>>())?;
@@ -86,12 +97,24 @@ impl PyDatabase {
             t.iter().map(|r| r.negative_eigenvalues).collect::<Vec<_>>(),
         )?;
         d.set_item("energy", t.iter().map(|r| r.energy).collect::<Vec<_>>())?;
-        d.set_item("path_length", t.iter().map(|r| r.path_length).collect::<Vec<_>>())?;
-        d.set_item("barrier_from_a", t.iter().map(|r| r.barrier_from_a).collect::<Vec<_>>())?;
-        d.set_item("barrier_from_b", t.iter().map(|r| r.barrier_from_b).collect::<Vec<_>>())?;
+        d.set_item(
+            "path_length",
+            t.iter().map(|r| r.path_length).collect::<Vec<_>>(),
+        )?;
+        d.set_item(
+            "barrier_from_a",
+            t.iter().map(|r| r.barrier_from_a).collect::<Vec<_>>(),
+        )?;
+        d.set_item(
+            "barrier_from_b",
+            t.iter().map(|r| r.barrier_from_b).collect::<Vec<_>>(),
+        )?;
         let extra = extra_names(t.iter().map(|r| &r.extra));
         for name in &extra {
-            let col: Vec<f64> = t.iter().map(|r| r.extra.get(name).copied().unwrap_or(f64::NAN)).collect();
+            let col: Vec<f64> = t
+                .iter()
+                .map(|r| r.extra.get(name).copied().unwrap_or(f64::NAN))
+                .collect();
             d.set_item(name, col)?;
         }
         Ok((d, extra))
@@ -103,16 +126,27 @@ impl PyDatabase {
         let d = PyDict::new(py);
         d.set_item("min_a", a.iter().map(|r| r.min_a).collect::<Vec<_>>())?;
         d.set_item("min_b", a.iter().map(|r| r.min_b).collect::<Vec<_>>())?;
-        d.set_item("outcome", a.iter().map(|r| r.outcome.clone()).collect::<Vec<_>>())?;
+        d.set_item(
+            "outcome",
+            a.iter().map(|r| r.outcome.clone()).collect::<Vec<_>>(),
+        )?;
         Ok(d)
     }
 
     /// The coordinates of minimum (`kind = "minimum"`) or transition state
     /// (`"transition_state"`) `id`, read from `states/` now.
-    fn load_state<'py>(&self, py: Python<'py>, kind: &str, id: i64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn load_state<'py>(
+        &self,
+        py: Python<'py>,
+        kind: &str,
+        id: i64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (kind, n) = match kind {
             "minimum" => (StateKind::Minimum, self.db.minima().len()),
-            "transition_state" => (StateKind::TransitionState, self.db.transition_states().len()),
+            "transition_state" => (
+                StateKind::TransitionState,
+                self.db.transition_states().len(),
+            ),
             other => {
                 return Err(value_error(format!(
                     "kind = {other:?}: expected \"minimum\" or \"transition_state\""

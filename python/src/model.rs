@@ -110,7 +110,14 @@ impl PyModel {
     #[staticmethod]
     #[pyo3(signature = (path, shell = "hinge", *, E, nu, t))]
     #[allow(non_snake_case)]
-    fn from_inp(py: Python<'_>, path: PathBuf, shell: &str, E: f64, nu: f64, t: f64) -> PyResult<Self> {
+    fn from_inp(
+        py: Python<'_>,
+        path: PathBuf,
+        shell: &str,
+        E: f64,
+        nu: f64,
+        t: f64,
+    ) -> PyResult<Self> {
         let kind = bending(shell)?;
         let what = format!("{}, shell={shell:?}", path.display());
         let (model, rest) = run(py, || {

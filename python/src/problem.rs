@@ -57,7 +57,11 @@ impl PyProblem {
     }
 }
 
-fn free<'py>(p: &Problem, obj: &Bound<'py, PyAny>, what: &str) -> PyResult<numpy::PyReadonlyArray1<'py, f64>> {
+fn free<'py>(
+    p: &Problem,
+    obj: &Bound<'py, PyAny>,
+    what: &str,
+) -> PyResult<numpy::PyReadonlyArray1<'py, f64>> {
     float_vector(obj, what, p.dim(), "dim, the number of free DOFs")
 }
 
@@ -95,10 +99,9 @@ impl PyProblem {
         let mut by_comp: [Vec<usize>; 3] = Default::default();
         if let Some(f) = fixed {
             for (k, v) in index_list(f, "fixed")?.into_iter().enumerate() {
-                let i = usize::try_from(v)
-                    .ok()
-                    .filter(|&i| i < n)
-                    .ok_or_else(|| value_error(format!("fixed[{k}] = {v} is outside 0..ndof = {n}")))?;
+                let i = usize::try_from(v).ok().filter(|&i| i < n).ok_or_else(|| {
+                    value_error(format!("fixed[{k}] = {v} is outside 0..ndof = {n}"))
+                })?;
                 by_comp[i % 3].push(i / 3);
             }
         }
@@ -106,11 +109,9 @@ impl PyProblem {
         if let Some(f) = fixed_nodes {
             let nn = inner.nnode();
             for (k, v) in index_list(f, "fixed_nodes")?.into_iter().enumerate() {
-                nodes.push(
-                    usize::try_from(v).ok().filter(|&i| i < nn).ok_or_else(|| {
-                        value_error(format!("fixed_nodes[{k}] = {v} is outside 0..nnode = {nn}"))
-                    })?,
-                );
+                nodes.push(usize::try_from(v).ok().filter(|&i| i < nn).ok_or_else(|| {
+                    value_error(format!("fixed_nodes[{k}] = {v} is outside 0..nnode = {nn}"))
+                })?);
             }
         }
         let loads = match loads {
@@ -161,7 +162,14 @@ impl PyProblem {
 
     /// 0-based full indices `3 i + d` of the free DOFs, increasing (`int64`).
     fn free_dofs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        PyArray1::from_vec(py, self.problem().free_dofs().iter().map(|&i| i as i64).collect())
+        PyArray1::from_vec(
+            py,
+            self.problem()
+                .free_dofs()
+                .iter()
+                .map(|&i| i as i64)
+                .collect(),
+        )
     }
 
     /// 0-based full indices of the fixed DOFs, increasing (`int64`).
@@ -180,7 +188,11 @@ impl PyProblem {
     }
 
     /// Full coordinates `(ndof,)` from free ones `(dim,)`.
-    fn expand<'py>(&self, py: Python<'py>, free_: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn expand<'py>(
+        &self,
+        py: Python<'py>,
+        free_: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let p = self.problem();
         let y = free(p, free_, "free")?;
         let x = p.expand(y.as_slice()?).map_err(to_py)?;
@@ -188,7 +200,11 @@ impl PyProblem {
     }
 
     /// Free coordinates `(dim,)` of full ones `(ndof,)`.
-    fn restrict<'py>(&self, py: Python<'py>, full: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn restrict<'py>(
+        &self,
+        py: Python<'py>,
+        full: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let p = self.problem();
         let x = float_vector(full, "full", p.model().ndof(), "ndof")?;
         let y = p.restrict(x.as_slice()?).map_err(to_py)?;
@@ -246,7 +262,12 @@ impl PyProblem {
         let csc = run(py, || {
             let h = p.hessian_free(ys)?;
             let s = h.symbolic();
-            Ok(Csc::new(p.dim(), s.col_ptr(), s.row_idx(), h.val().to_vec()))
+            Ok(Csc::new(
+                p.dim(),
+                s.col_ptr(),
+                s.row_idx(),
+                h.val().to_vec(),
+            ))
         })?;
         csc.into_scipy(py)
     }

@@ -59,8 +59,14 @@ fn toml_value(v: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
 fn toml_table(d: &Bound<'_, PyDict>, prefix: &str) -> PyResult<toml::Table> {
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
-        let k: String = k.extract().map_err(|_| type_error("scene keys must be strings"))?;
-        let full = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        let k: String = k
+            .extract()
+            .map_err(|_| type_error("scene keys must be strings"))?;
+        let full = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
         if !v.is_none() {
             t.insert(k, toml_value(&v, &full)?);
         }
@@ -71,8 +77,14 @@ fn toml_table(d: &Bound<'_, PyDict>, prefix: &str) -> PyResult<toml::Table> {
 /// Overlays `keys` on `base` (tables merged key by key; `None` removes a key).
 fn overlay(base: &mut toml::Table, keys: &Bound<'_, PyDict>, prefix: &str) -> PyResult<()> {
     for (k, v) in keys.iter() {
-        let k: String = k.extract().map_err(|_| type_error("scene keys must be strings"))?;
-        let full = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        let k: String = k
+            .extract()
+            .map_err(|_| type_error("scene keys must be strings"))?;
+        let full = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
         if v.is_none() {
             base.remove(&k);
             continue;
@@ -97,16 +109,21 @@ fn scene<T: DeserializeOwned>(
     let mut table = match &path {
         Some(p) => {
             let text = dsm::io::read_text(p).map_err(to_py)?;
-            toml::from_str::<toml::Table>(&text)
-                .map_err(|e| to_py(DsmError::invalid(format!("{}: {}", p.display(), e.to_string().trim_end()))))?
+            toml::from_str::<toml::Table>(&text).map_err(|e| {
+                to_py(DsmError::invalid(format!(
+                    "{}: {}",
+                    p.display(),
+                    e.to_string().trim_end()
+                )))
+            })?
         }
         None => toml::Table::new(),
     };
     if let Some(k) = keys {
         overlay(&mut table, k, "")?;
     }
-    let text = toml::to_string(&table)
-        .map_err(|e| to_py(DsmError::invalid(format!("{what}: {e}"))))?;
+    let text =
+        toml::to_string(&table).map_err(|e| to_py(DsmError::invalid(format!("{what}: {e}"))))?;
     let source = match &path {
         Some(p) => format!("{what} ({} and keyword arguments)", p.display()),
         None => format!("{what} keyword arguments"),
@@ -115,7 +132,12 @@ fn scene<T: DeserializeOwned>(
 }
 
 /// A Python `Model` and `Problem` over a scene's problem.
-fn wrap(py: Python<'_>, source: Source, rest: Vec<f64>, what: &str) -> PyResult<(Py<PyModel>, Py<PyProblem>)> {
+fn wrap(
+    py: Python<'_>,
+    source: Source,
+    rest: Vec<f64>,
+    what: &str,
+) -> PyResult<(Py<PyModel>, Py<PyProblem>)> {
     let model = match &source {
         Source::Own(p) => p.model().clone(),
         Source::Cap(c) => c.problem.model().clone(),
@@ -237,12 +259,20 @@ fn min_dict(py: Python<'_>, r: dsm::solve::MinResult) -> PyResult<Bound<'_, PyDi
 /// `dsm.scenes.cap(path=None, **keys)` (see the Python wrapper).
 #[pyfunction]
 #[pyo3(signature = (path = None, keys = None))]
-pub fn cap_scene(py: Python<'_>, path: Option<std::path::PathBuf>, keys: Option<&Bound<'_, PyDict>>) -> PyResult<PyCap> {
+pub fn cap_scene(
+    py: Python<'_>,
+    path: Option<std::path::PathBuf>,
+    keys: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyCap> {
     let s: CapScene = scene(path, keys, "dsm.scenes.cap")?;
     let cap = Arc::new(run(py, move || s.build())?);
     let rest = cap.problem.reference().to_vec();
     let (model, problem) = wrap(py, Source::Cap(cap.clone()), rest, "cap scene")?;
-    Ok(PyCap { cap, model, problem })
+    Ok(PyCap {
+        cap,
+        model,
+        problem,
+    })
 }
 
 /// `dsm cap` on one scene: the fields of a `cap.csv` row, the indentation
@@ -268,7 +298,8 @@ pub fn run_cap<'py>(
     d.set_item("max_indent_force", r.max_force)?;
     d.set_item("released_apex_z", r.release.apex_z)?;
     let none = py.None();
-    let (mut barrier, mut neb_b, mut str_b) = (none.clone_ref(py), none.clone_ref(py), none.clone_ref(py));
+    let (mut barrier, mut neb_b, mut str_b) =
+        (none.clone_ref(py), none.clone_ref(py), none.clone_ref(py));
     let (mut neb_i, mut str_i, mut rollbacks, mut pushes, mut neg) = (
         none.clone_ref(py),
         none.clone_ref(py),
@@ -281,22 +312,52 @@ pub fn run_cap<'py>(
     if let Some(t) = &r.transition {
         // a barrier stays None when its method did not converge, as the CSV leaves it empty
         let conv = |m: &Option<dsm::path::pipeline::MethodReport>| {
-            m.as_ref().filter(|m| m.path.converged).map(|m| m.path.barrier)
+            m.as_ref()
+                .filter(|m| m.path.converged)
+                .map(|m| m.path.barrier)
         };
         barrier = t.barrier().into_pyobject(py)?.unbind();
         neb_b = conv(&t.neb).into_pyobject(py)?.unbind();
         str_b = conv(&t.string).into_pyobject(py)?.unbind();
-        neb_i = t.neb.as_ref().map(|m| m.path.iterations).into_pyobject(py)?.unbind();
-        str_i = t.string.as_ref().map(|m| m.path.iterations).into_pyobject(py)?.unbind();
+        neb_i = t
+            .neb
+            .as_ref()
+            .map(|m| m.path.iterations)
+            .into_pyobject(py)?
+            .unbind();
+        str_i = t
+            .string
+            .as_ref()
+            .map(|m| m.path.iterations)
+            .into_pyobject(py)?
+            .unbind();
         let methods = [t.neb.as_ref(), t.string.as_ref()];
-        rollbacks = methods.iter().flatten().map(|m| m.path.rollbacks).sum::<usize>().into_pyobject(py)?.into_any().unbind();
-        pushes = methods.iter().flatten().map(|m| m.pushes).sum::<usize>().into_pyobject(py)?.into_any().unbind();
+        rollbacks = methods
+            .iter()
+            .flatten()
+            .map(|m| m.path.rollbacks)
+            .sum::<usize>()
+            .into_pyobject(py)?
+            .into_any()
+            .unbind();
+        pushes = methods
+            .iter()
+            .flatten()
+            .map(|m| m.pushes)
+            .sum::<usize>()
+            .into_pyobject(py)?
+            .into_any()
+            .unbind();
         neg = t.saddle.negative.into_pyobject(py)?.into_any().unbind();
         for (name, m) in [("neb", &t.neb), ("string", &t.string)] {
             if let Some(m) = m {
                 let p = PyDict::new(py);
-                let apex: PyResult<Vec<f64>> =
-                    m.path.images.iter().map(|y| cap.apex_z(y).map_err(to_py)).collect();
+                let apex: PyResult<Vec<f64>> = m
+                    .path
+                    .images
+                    .iter()
+                    .map(|y| cap.apex_z(y).map_err(to_py))
+                    .collect();
                 p.set_item("image", (0..m.path.images.len()).collect::<Vec<_>>())?;
                 p.set_item("arc_length", m.path.arc_length.clone())?;
                 p.set_item("s_l1", m.path.s_l1.clone())?;
@@ -308,7 +369,9 @@ pub fn run_cap<'py>(
             }
         }
         let ts = &t.checked().path;
-        transition_state = to_numpy(py, ts.images[ts.ts_index].clone()).into_any().unbind();
+        transition_state = to_numpy(py, ts.images[ts.ts_index].clone())
+            .into_any()
+            .unbind();
     }
     d.set_item("barrier", barrier)?;
     d.set_item("neb_barrier", neb_b)?;
@@ -320,11 +383,26 @@ pub fn run_cap<'py>(
     d.set_item("ts_negative_eigenvalues", neg)?;
     d.set_item("seconds", r.seconds.total)?;
     let ind = PyDict::new(py);
-    ind.set_item("travel", r.samples.iter().map(|s| s.travel).collect::<Vec<_>>())?;
-    ind.set_item("apex_z", r.samples.iter().map(|s| s.apex_z).collect::<Vec<_>>())?;
-    ind.set_item("force", r.samples.iter().map(|s| s.force).collect::<Vec<_>>())?;
-    ind.set_item("elastic_energy", r.samples.iter().map(|s| s.energy).collect::<Vec<_>>())?;
-    ind.set_item("converged", r.samples.iter().map(|s| s.converged).collect::<Vec<_>>())?;
+    ind.set_item(
+        "travel",
+        r.samples.iter().map(|s| s.travel).collect::<Vec<_>>(),
+    )?;
+    ind.set_item(
+        "apex_z",
+        r.samples.iter().map(|s| s.apex_z).collect::<Vec<_>>(),
+    )?;
+    ind.set_item(
+        "force",
+        r.samples.iter().map(|s| s.force).collect::<Vec<_>>(),
+    )?;
+    ind.set_item(
+        "elastic_energy",
+        r.samples.iter().map(|s| s.energy).collect::<Vec<_>>(),
+    )?;
+    ind.set_item(
+        "converged",
+        r.samples.iter().map(|s| s.converged).collect::<Vec<_>>(),
+    )?;
     d.set_item("indentation", ind)?;
     d.set_item("paths", paths)?;
     d.set_item("natural", to_numpy(py, cap.natural()))?;
@@ -373,12 +451,20 @@ impl PyLame {
 /// `dsm.scenes.lame(path=None, **keys)`.
 #[pyfunction]
 #[pyo3(signature = (path = None, keys = None))]
-pub fn lame_scene(py: Python<'_>, path: Option<std::path::PathBuf>, keys: Option<&Bound<'_, PyDict>>) -> PyResult<PyLame> {
+pub fn lame_scene(
+    py: Python<'_>,
+    path: Option<std::path::PathBuf>,
+    keys: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyLame> {
     let s: LameScene = scene(path, keys, "dsm.scenes.lame")?;
     let lame = Arc::new(run(py, move || Lame::build(&s))?);
     let rest = lame.rest();
     let (model, problem) = wrap(py, Source::Lame(lame.clone()), rest, "Lamé scene")?;
-    Ok(PyLame { lame, model, problem })
+    Ok(PyLame {
+        lame,
+        model,
+        problem,
+    })
 }
 
 /// `dsm lame --buckling`: the fields of its CSV row (critical load factor
@@ -410,7 +496,10 @@ pub fn run_lame_buckling<'py>(
     d.set_item("substrate", s.substrate)?;
     d.set_item("nodes", rep.nodes)?;
     d.set_item("critical_load_factor", rep.critical_load_factor)?;
-    d.set_item("wrinkle_number", rep.critical_mode.as_ref().map_or(0, |m| m.wrinkle_number))?;
+    d.set_item(
+        "wrinkle_number",
+        rep.critical_mode.as_ref().map_or(0, |m| m.wrinkle_number),
+    )?;
     d.set_item("flat_total_energy", flat.total_energy)?;
     d.set_item("flat_iterations", flat.iterations)?;
     Ok(d)
@@ -471,12 +560,20 @@ impl PyCylinder {
 /// `dsm.scenes.cylinder(path=None, **keys)`.
 #[pyfunction]
 #[pyo3(signature = (path = None, keys = None))]
-pub fn cylinder_scene(py: Python<'_>, path: Option<std::path::PathBuf>, keys: Option<&Bound<'_, PyDict>>) -> PyResult<PyCylinder> {
+pub fn cylinder_scene(
+    py: Python<'_>,
+    path: Option<std::path::PathBuf>,
+    keys: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyCylinder> {
     let s: CylinderScene = scene(path, keys, "dsm.scenes.cylinder")?;
     let cyl = Arc::new(run(py, move || s.build())?);
     let rest = cyl.mesh.coordinates();
     let (model, problem) = wrap(py, Source::Cylinder(cyl.clone()), rest, "cylinder scene")?;
-    Ok(PyCylinder { cyl, model, problem })
+    Ok(PyCylinder {
+        cyl,
+        model,
+        problem,
+    })
 }
 
 /// `dsm cylinder buckling`: the fields of its CSV row (`aspect, rt, nodes,
