@@ -164,6 +164,7 @@ impl PyDatabase {
 
     /// The disconnectivity graph (`dsm::landscape::disconnectivity`) as a dict
     /// of `nodes`, `roots`, `levels`, `isolated`, `above_top` and `segments`.
+    #[allow(clippy::too_many_arguments)] // the Python keyword arguments of GraphOptions
     #[pyo3(signature = (levels = 20, top = None, cluster_below = None, cluster_key = "dimples", include_isolated = false, centre_lowest = false))]
     fn graph<'py>(
         &self,
@@ -197,7 +198,11 @@ impl PyDatabase {
             ..Default::default()
         };
         let db = &self.db;
-        let g = run(py, || build(db, &opts))?;
+        let (g, segments) = run(py, || {
+            let g = build(db, &opts)?;
+            let segments = g.segments();
+            Ok((g, segments))
+        })?;
         let d = PyDict::new(py);
         let nodes = PyList::empty(py);
         for n in &g.nodes {
@@ -224,7 +229,7 @@ impl PyDatabase {
         d.set_item("isolated", g.isolated.clone())?;
         d.set_item("above_top", g.above_top.clone())?;
         let segs = PyList::empty(py);
-        for s in g.segments() {
+        for s in segments {
             segs.append((s.from, s.to, s.minimum))?;
         }
         d.set_item("segments", segs)?;

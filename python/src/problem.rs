@@ -12,12 +12,12 @@ use pyo3::prelude::*;
 
 use crate::arrays::{float_vector, index_list, to_numpy};
 use crate::csc::Csc;
-use crate::errors::{run, to_py, value_error};
+use crate::errors::{run, value_error};
 use crate::model::PyModel;
 
 /// Where a problem lives: made from Python, or inside a built scene.
 pub(crate) enum Source {
-    Own(Problem),
+    Own(Box<Problem>),
     Cap(Arc<Cap>),
     Lame(Arc<Lame>),
     Cylinder(Arc<Cylinder>),
@@ -139,7 +139,7 @@ impl PyProblem {
             }
             Ok(p)
         })?;
-        Ok(Self::from_source(Source::Own(problem), model))
+        Ok(Self::from_source(Source::Own(Box::new(problem)), model))
     }
 
     /// The model (shared, not a copy).
@@ -195,8 +195,8 @@ impl PyProblem {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let p = self.problem();
         let y = free(p, free_, "free")?;
-        let x = p.expand(y.as_slice()?).map_err(to_py)?;
-        Ok(to_numpy(py, x))
+        let ys = y.as_slice()?;
+        Ok(to_numpy(py, run(py, || p.expand(ys))?))
     }
 
     /// Free coordinates `(dim,)` of full ones `(ndof,)`.
@@ -207,8 +207,8 @@ impl PyProblem {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let p = self.problem();
         let x = float_vector(full, "full", p.model().ndof(), "ndof")?;
-        let y = p.restrict(x.as_slice()?).map_err(to_py)?;
-        Ok(to_numpy(py, y))
+        let xs = x.as_slice()?;
+        Ok(to_numpy(py, run(py, || p.restrict(xs))?))
     }
 
     /// Total energy (elastic + loads + indenter) at free coordinates `y`.

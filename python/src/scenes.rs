@@ -180,8 +180,9 @@ pub struct PyCap {
 impl PyCap {
     /// The natural (rest) state on the free DOFs, `(dim,)`.
     #[getter]
-    fn x0<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        to_numpy(py, self.cap.natural())
+    fn x0<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let cap = &*self.cap;
+        Ok(to_numpy(py, run(py, || Ok(cap.natural()))?))
     }
     /// Shell thickness t (length).
     #[getter]
@@ -215,13 +216,15 @@ impl PyCap {
     }
     /// The natural state mirrored through the base plane (z → −z), free
     /// DOFs: a start for the inverted state.
-    fn mirrored<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        to_numpy(py, self.cap.mirrored())
+    fn mirrored<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let cap = &*self.cap;
+        Ok(to_numpy(py, run(py, || Ok(cap.mirrored()))?))
     }
     /// Apex height z of the free-DOF state `y`.
-    fn apex_z(&self, y: &Bound<'_, PyAny>) -> PyResult<f64> {
+    fn apex_z(&self, py: Python<'_>, y: &Bound<'_, PyAny>) -> PyResult<f64> {
         let y = float_vector(y, "y", self.cap.problem.dim(), "dim")?;
-        self.cap.apex_z(y.as_slice()?).map_err(to_py)
+        let (cap, ys) = (&*self.cap, y.as_slice()?);
+        run(py, || cap.apex_z(ys))
     }
     /// The library's relaxation (Newton to `gtol`, as `dsm cap` relaxes) from
     /// `y0`: a dict `x` (free DOFs), `energy`, `iterations`, `converged`, `grad_max`.
@@ -288,7 +291,20 @@ pub fn run_cap<'py>(
     verbose: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s: CapScene = scene(path, keys, "dsm.scenes.run_cap")?;
-    let (cap, r) = run(py, move || cap::run(&s, progress(verbose)))?;
+    // everything that needs the built cap is computed here, the interpreter released
+    let (r, natural, apex) = run(py, move || {
+        let (cap, r) = cap::run(&s, progress(verbose))?;
+        let mut apex = Vec::new();
+        if let Some(t) = &r.transition {
+            for m in [&t.neb, &t.string].into_iter().flatten() {
+                let z: dsm::Result<Vec<f64>> =
+                    m.path.images.iter().map(|y| cap.apex_z(y)).collect();
+                apex.push(z?);
+            }
+        }
+        Ok((r, cap.natural(), apex))
+    })?;
+    let mut apex = apex.into_iter();
     let d = PyDict::new(py);
     d.set_item("alpha", r.scene.alpha)?;
     d.set_item("lambda_d", r.scene.lambda_d)?;
@@ -352,17 +368,11 @@ pub fn run_cap<'py>(
         for (name, m) in [("neb", &t.neb), ("string", &t.string)] {
             if let Some(m) = m {
                 let p = PyDict::new(py);
-                let apex: PyResult<Vec<f64>> = m
-                    .path
-                    .images
-                    .iter()
-                    .map(|y| cap.apex_z(y).map_err(to_py))
-                    .collect();
                 p.set_item("image", (0..m.path.images.len()).collect::<Vec<_>>())?;
                 p.set_item("arc_length", m.path.arc_length.clone())?;
                 p.set_item("s_l1", m.path.s_l1.clone())?;
                 p.set_item("energy", m.path.energies.clone())?;
-                p.set_item("apex_z", apex?)?;
+                p.set_item("apex_z", apex.next().unwrap_or_default())?;
                 p.set_item("converged", m.path.converged)?;
                 p.set_item("ts_index", m.path.ts_index)?;
                 paths.set_item(name, p)?;
@@ -405,7 +415,7 @@ pub fn run_cap<'py>(
     )?;
     d.set_item("indentation", ind)?;
     d.set_item("paths", paths)?;
-    d.set_item("natural", to_numpy(py, cap.natural()))?;
+    d.set_item("natural", to_numpy(py, natural))?;
     d.set_item("transition_state", transition_state)?;
     d.set_item("inverted", to_numpy(py, r.release.state.clone()))?;
     Ok(d)
@@ -425,8 +435,9 @@ pub struct PyLame {
 impl PyLame {
     /// The rest (flat, unloaded) state on the free DOFs, `(dim,)`.
     #[getter]
-    fn x0<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        to_numpy(py, self.lame.problem.reference_free())
+    fn x0<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let lame = &*self.lame;
+        Ok(to_numpy(py, run(py, || Ok(lame.problem.reference_free()))?))
     }
     /// The mesh triangles, 0-based.
     #[getter]
@@ -436,8 +447,9 @@ impl PyLame {
     /// `f·X` of the edge loads at rest: `problem.energy(y) + load_offset`
     /// is the thesis's total energy (work measured from rest).
     #[getter]
-    fn load_offset(&self) -> f64 {
-        self.lame.load_offset()
+    fn load_offset(&self, py: Python<'_>) -> PyResult<f64> {
+        let lame = &*self.lame;
+        run(py, || Ok(lame.load_offset()))
     }
     fn __repr__(&self) -> String {
         format!(
@@ -520,8 +532,9 @@ impl PyCylinder {
     /// The affinely compressed state on the free DOFs (the library's start
     /// for the unbuckled state), `(dim,)`.
     #[getter]
-    fn x0<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        to_numpy(py, self.cyl.affine_state())
+    fn x0<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let cyl = &*self.cyl;
+        Ok(to_numpy(py, run(py, || Ok(cyl.affine_state()))?))
     }
     /// Dihedral constant `kb`: energies over it are the thesis's `E_r`.
     #[getter]
