@@ -160,11 +160,11 @@ py-install:
 	$(PY) -m pip install -q --disable-pip-version-check --force-reinstall --no-deps $(PY_WHEELS)/dsm-*.whl
 
 # The tests compare with the Rust API (examples/python_reference.rs), the CLI and,
-# when `make test` has run them, the Fortran link programs' output files. The
-# two programs are built with `--lib --tests` as `make lib` does (the same
-# features, so the same library: see `lib`).
+# when `make test` has run them, the Fortran link programs' output files. An
+# example needs the dev-dependencies as `--tests` does, so this builds the same
+# library as `make lib` (see `lib`) and, after `cargo test`, nothing at all.
 pytest: py-install
-	$(CARGO) build --release --lib --tests --bin dsm --example python_reference
+	$(CARGO) build --release --bin dsm --example python_reference
 	$(LINK_ENV) $(PYTEST_ENV) $(PY) -m pytest -q python/tests
 
 demo:
