@@ -4,17 +4,22 @@
 //! ```text
 //! python_reference model MESH.inp SHELL E NU T COORDS   # energy, gradient and sparse Hessian at COORDS
 //! python_reference cap-relax SCENE.toml                 # the library's relaxation of a cap from its mirrored state
+//! python_reference hold-db DIR                          # a landscape database writer: holds DIR's lock until stdin closes
 //! ```
 //!
 //! `SHELL` is `hinge`, `averaged`, `quadfit`, `none` or `network` (the model
 //! `dsm.Model.from_inp` builds, as `dsm topology` / `dsm lammps-data --shell`
 //! do); `COORDS` holds `ndof` numbers (any whitespace). Output: blocks
 //! `name count` followed by `count` numbers, each printed so that it reads
-//! back to the same double.
+//! back to the same double. `hold-db` prints `locked MINIMA` (the number of
+//! minima it read) once it holds the writer's lock, then waits for the end
+//! of its standard input before it lets go.
 
+use std::io::Write;
 use std::path::Path;
 
 use dsm::io::abaqus::{read_inp, InpOptions};
+use dsm::landscape::Database;
 use dsm::mesh::TriMesh;
 use dsm::scenes::cap::CapScene;
 use dsm::shell::{shell_model, Bending, Koiter};
@@ -96,8 +101,20 @@ fn run(args: &[String]) -> Result<()> {
             block("x", &r.x);
             Ok(())
         }
+        [cmd, dir] if cmd == "hold-db" => {
+            let db = Database::open_or_create(dir)?;
+            println!("locked {}", db.minima().len());
+            std::io::stdout()
+                .flush()
+                .map_err(|e| DsmError::invalid(format!("stdout: {e}")))?;
+            std::io::copy(&mut std::io::stdin(), &mut std::io::sink())
+                .map_err(|e| DsmError::invalid(format!("stdin: {e}")))?;
+            drop(db);
+            Ok(())
+        }
         _ => Err(DsmError::invalid(
-            "usage: python_reference model MESH.inp SHELL E NU T COORDS | cap-relax SCENE.toml",
+            "usage: python_reference model MESH.inp SHELL E NU T COORDS | cap-relax SCENE.toml \
+             | hold-db DIR",
         )),
     }
 }

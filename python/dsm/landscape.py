@@ -133,8 +133,10 @@ class Database:
     ``minima``, ``transition_states`` and ``attempts`` are numpy structured
     arrays with the CSV files' columns (extra numeric columns included, NaN
     where a row has none); coordinates are read on demand by
-    :meth:`load_minimum` / :meth:`load_transition_state`. As the library does,
-    opening creates ``path/states/`` when it is missing; nothing else is written.
+    :meth:`load_minimum` / :meth:`load_transition_state`. The database is
+    opened read-only: no writer's lock is taken and nothing is created or
+    written, so a database can be read while a survey is writing to it (each
+    file is seen old or new, as the writer replaces files atomically).
     :meth:`to_pandas` gives DataFrames when pandas is installed.
     """
 

@@ -31,8 +31,9 @@ fn extra_names<'a>(
 
 #[pymethods]
 impl PyDatabase {
-    /// Opens the database in the existing directory `path` (as the library
-    /// does, this creates `path/states/` when it is missing; nothing else is written).
+    /// Opens the database in the existing directory `path` for reading only
+    /// (`Database::open_read_only`): no writer's lock is taken and nothing
+    /// is created or written, so this works while a survey writes to it.
     #[new]
     fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         if !path.is_dir() {
@@ -41,7 +42,7 @@ impl PyDatabase {
                 path.display()
             )));
         }
-        let db = run(py, move || Database::open_or_create(&path))?;
+        let db = run(py, move || Database::open_read_only(&path))?;
         Ok(Self { db })
     }
 

@@ -6,8 +6,8 @@ Checks: exit status 0, and the facts each script prints that the docs quote
 signs of minima and saddle; ASE's band and dsm's barrier; the graph PNG).
 """
 
+import os
 import re
-import shutil
 import subprocess
 import sys
 
@@ -57,11 +57,10 @@ def test_neb_cap_ase():
 
 def test_landscape_plot(tmp_path):
     pytest.importorskip("matplotlib")
-    db = tmp_path / "cylinder"
-    db.mkdir()
-    for f in ("minima.csv", "transition_states.csv", "attempts.csv"):
-        shutil.copy(ROOT / "docs" / "cylinder" / f, db / f)
-    out = run("landscape_plot.py", "--db", db, "--out", tmp_path / "graph.png")
+    db = ROOT / "docs" / "cylinder"  # its default; read-only, nothing written there
+    before = sorted(os.listdir(db))
+    out = run("landscape_plot.py", "--out", tmp_path / "graph.png")
+    assert sorted(os.listdir(db)) == before
     assert "8 minima, 4 transition states" in out
     png = (tmp_path / "graph.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10000

@@ -4,11 +4,16 @@ demand, and the disconnectivity tree.
 References: a 4-minimum database written here by hand (CSV and the documented
 binary state format, docs/README-landscape.md) whose superbasins, tree and
 x-layout are worked out by hand from the documented construction; and
-docs/cylinder (a real survey) read with Python's csv module.
+docs/cylinder (a real survey) read with Python's csv module. Opening is
+read-only: checked against the directory's files before and after, and
+against a real writer (the Rust API's Database::open_or_create in
+examples/python_reference.rs) holding the database's lock.
 """
 
 import csv
-import shutil
+import fcntl
+import os
+import subprocess
 import struct
 
 import numpy as np
@@ -100,17 +105,26 @@ def test_graph_by_hand(db_dir):
     # every segment joins a node's ends or a node to its child
     ends = {(n.x, n.top) for n in g.nodes} | {(n.x, n.bottom) for n in g.nodes}
     assert g.segments and all(a in ends and b in ends for a, b, _ in g.segments)
-    with pytest.raises(ValueError, match="levels = 1 must be at least 2"):
+    with pytest.raises(ValueError, match=r"levels = 1 must be in \[2, "):
         dsm.landscape.Database(db_dir[0]).graph(levels=1)
     with pytest.raises(ValueError, match="cluster_key"):
         dsm.landscape.Database(db_dir[0]).graph(cluster_key="colour")
 
 
-def test_a_real_survey(tmp_path):
-    d = tmp_path / "cylinder"
-    d.mkdir()
-    for f in ("minima.csv", "transition_states.csv", "attempts.csv"):
-        shutil.copy(ROOT / "docs" / "cylinder" / f, d / f)
+def snapshot(d):
+    """Every path under ``d`` with its size and modification time."""
+    out = {}
+    for root, dirs, files in os.walk(d):
+        for name in dirs + files:
+            p = os.path.join(root, name)
+            st = os.lstat(p)
+            out[os.path.relpath(p, d)] = (st.st_size, st.st_mtime_ns)
+    return out
+
+
+def test_a_real_survey():
+    d = ROOT / "docs" / "cylinder"  # the repository's own copy: opening it writes nothing
+    before = snapshot(d)
     db = dsm.landscape.Database(d)
     with open(d / "minima.csv") as f:
         rows = list(csv.DictReader(f))
@@ -130,6 +144,50 @@ def test_a_real_survey(tmp_path):
     g = db.graph(levels=20)
     assert sorted(m for i in g.leaves() for m in g.nodes[i].minima) == sorted(
         set(range(len(rows))) - set(g.isolated) - set(g.above_top))
+    assert snapshot(d) == before
+
+
+def test_opening_creates_nothing(tmp_path):
+    """No states/, no lock, no scene.toml: a reader writes nothing at all."""
+    d = tmp_path / "db"
+    d.mkdir()
+    (d / "minima.csv").write_text(MINIMA)
+    (d / "transition_states.csv").write_text(TS)
+    before = snapshot(d)
+    db = dsm.landscape.Database(d)
+    assert len(db.minima) == 4 and len(db.attempts) == 0
+    db.graph(levels=5)
+    with pytest.raises(ValueError, match="min_0.f64"):
+        db.load_minimum(0)
+    del db
+    assert snapshot(d) == before
+    assert sorted(os.listdir(d)) == ["minima.csv", "transition_states.csv"]
+
+
+def test_reading_while_a_writer_holds_the_lock(db_dir, reference_tool):
+    """A reader opened first does not stop the writer taking the lock, and a
+    reader opened while the writer holds it works and touches nothing."""
+    d = db_dir[0]
+    first = dsm.landscape.Database(d)
+    writer = subprocess.Popen([str(reference_tool), "hold-db", str(d)], stdin=subprocess.PIPE,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = writer.stdout.readline()
+        assert line == "locked 4\n", writer.stderr.read() if not line else line
+        assert (d / "lock").read_text().strip() == str(writer.pid)
+        with open(d / "lock") as f, pytest.raises(BlockingIOError):
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)  # the writer's lock is real
+        before = snapshot(d)
+        db = dsm.landscape.Database(d)
+        np.testing.assert_array_equal(db.minima["energy_r"], first.minima["energy_r"])
+        assert len(db.transition_states) == 2 and len(db.attempts) == 3
+        np.testing.assert_array_equal(db.load_minimum(2), db_dir[1])
+        assert db.graph(levels=5).above_top == [3]
+        assert snapshot(d) == before
+    finally:
+        writer.stdin.close()
+        rc = writer.wait(timeout=60)
+    assert rc == 0, writer.stderr.read()
 
 
 def test_missing_directory(tmp_path):

@@ -75,7 +75,10 @@ def test_scene_keys_and_files(tmp_path):
         dsm.scenes.lame(mesh={"h_iner": 4.0})
     cyl = dsm.scenes.cylinder(aspect=0.3, rt=100.0, resolution=2.0)
     assert cyl.x0.shape == (cyl.problem.dim,)
-    assert cyl.problem.ndof - cyl.problem.dim == 2 * 3 * cyl.mesh_size[0]  # both end rings held
+    # ends = "clamped" (the default) holds two rings at each end, "pinned" one
+    assert cyl.problem.ndof - cyl.problem.dim == 4 * 3 * cyl.mesh_size[0]
+    pinned = dsm.scenes.cylinder(aspect=0.3, rt=100.0, resolution=2.0, ends="pinned")
+    assert pinned.problem.ndof - pinned.problem.dim == 2 * 3 * pinned.mesh_size[0]
 
 
 def test_scipy_minimize_reaches_the_librarys_relaxed_cap(tmp_path, reference_tool):
@@ -169,8 +172,9 @@ def test_run_lame_buckling_matches_the_cli_row(dsm_cli, tmp_path):
 
 
 def test_run_cylinder_buckling_matches_the_cli_row(dsm_cli):
-    r = dsm.scenes.run_cylinder_buckling(aspect=0.3, rt=100.0, resolution=2.0)
-    row = cli_csv(dsm_cli, "cylinder", "buckling", "--aspect", 0.3, "--rt", 100, "--resolution", 2)
+    # aspect 0.6: long enough to buckle between the two clamped rings at each end
+    r = dsm.scenes.run_cylinder_buckling(aspect=0.6, rt=100.0, resolution=2.0)
+    row = cli_csv(dsm_cli, "cylinder", "buckling", "--aspect", 0.6, "--rt", 100, "--resolution", 2)
     assert r.nodes == int(row["nodes"])
     assert r.critical_lambda == pytest.approx(float(row["critical_lambda"]), abs=1e-8)
     assert r.classical_lambda == pytest.approx(float(row["classical_lambda"]), abs=1e-8)
