@@ -6,7 +6,7 @@
 //! `γ_in` and its `m`).
 //!
 //!     cargo run --release --example lame_radial
-use dsm::scenes::lame::{radial::RadialProblem, LameScene};
+use dsm::scenes::lame::{buckling::Scaling, radial::RadialProblem, LameScene};
 
 fn main() -> dsm::Result<()> {
     println!("gamma_in,substrate,radial_m,radial_load_factor,radial_m_nu0.3,radial_load_factor_nu0.3,inner_only_m,inner_only_gamma_in_c");
@@ -27,21 +27,13 @@ fn main() -> dsm::Result<()> {
                 None => out.push_str(",0,inf"),
             }
         }
-        let inner = dsm::scenes::lame::theory::LameSolution {
-            gamma_out: 0.0,
-            ..s.lame()
-        };
-        let outer = dsm::scenes::lame::theory::LameSolution {
-            gamma_in: 0.0,
-            ..s.lame()
-        };
-        let mut p = RadialProblem::new(
+        let p = RadialProblem::for_scaling(
             s.bending,
             s.bending_model.effective_poisson(s.poisson),
             s.substrate,
-            inner,
+            s.lame(),
+            Scaling::Inner,
         );
-        p.base = Some(outer);
         match p.scan(2, 300, 8)? {
             Some(r) => out.push_str(&format!(
                 ",{},{:.6}",

@@ -359,6 +359,50 @@ fn coarse_buckling_matches_the_radial_eigenproblem() {
     assert!(lc < 1.0 && rep.modes_at_load[0].eigenvalue < 0.0);
 }
 
+/// `--scale inner` (γ_out held, γ_in scaled) against the independent 1-D
+/// reference with the inner-tension state scaled and the outer-tension state
+/// as its fixed base (`RadialProblem::for_scaling`, `Scaling::Inner`).
+#[test]
+fn coarse_inner_scaled_buckling_matches_the_radial_eigenproblem() {
+    let s = coarse_scene();
+    let lame = Lame::build(&s).unwrap();
+    let flat = lame.flat_state(&Silent).unwrap();
+    let opt = buckling::BucklingOptions {
+        scaling: buckling::Scaling::Inner,
+        ..Default::default()
+    };
+    let rep = buckling::analyse(&lame, &flat, &opt, &Silent).unwrap();
+    let lc = rep.critical_load_factor.unwrap();
+    let (gi, go) = rep.critical_tensions.unwrap();
+    assert!((gi - lc * s.gamma_in).abs() < 1e-12 && go == s.gamma_out);
+    let m = rep.critical_mode.as_ref().unwrap().wrinkle_number;
+    let nu = s.bending_model.effective_poisson(s.poisson);
+    let radial = RadialProblem::for_scaling(
+        s.bending,
+        nu,
+        s.substrate,
+        s.lame(),
+        buckling::Scaling::Inner,
+    )
+    .scan(2, 100, 6)
+    .unwrap()
+    .unwrap();
+    assert!(
+        m.abs_diff(radial.wrinkle_number) <= 1,
+        "3-D m = {m}, 1-D m = {}",
+        radial.wrinkle_number
+    );
+    assert!(
+        (lc - radial.critical_load_factor).abs() < 0.03 * lc,
+        "{lc} vs {}",
+        radial.critical_load_factor
+    );
+    // threshold of the compressive hoop stress: τ_c > 2, so γ_in,c > 2 γ_out
+    assert!(gi > 2.0 * go && gi < s.gamma_in, "{gi}");
+    // the re-solved flat state at (γ_in,c, γ_out) is critical to O(γ/Y)
+    assert!(rep.check_at_critical.unwrap().abs() < 0.01);
+}
+
 #[test]
 fn radial_reference_converges_with_its_grid() {
     let s = LameScene::default();

@@ -84,6 +84,10 @@ pub struct LameArgs {
     /// Continue --relax from DIR/checkpoint.txt (written every 10 iterations).
     #[arg(long)]
     resume: bool,
+    /// Which tensions the buckling load factor scales: both (gamma_in and
+    /// gamma_out, fixed tau) or inner (gamma_in alone, gamma_out fixed).
+    #[arg(long, default_value = "both")]
+    scale: String,
     /// Skip the re-solve at the critical load (the nonlinearity check) in --buckling.
     #[arg(long)]
     no_check: bool,
@@ -202,6 +206,7 @@ pub fn run(a: LameArgs) -> Result<()> {
     ));
     if a.buckling {
         let opt = buckling::BucklingOptions {
+            scaling: a.scale.parse()?,
             check_at_critical: !a.no_check,
             ..Default::default()
         };
@@ -219,15 +224,20 @@ pub fn run(a: LameArgs) -> Result<()> {
         let mut out = std::io::stdout().lock();
         let w = |e: std::io::Error| DsmError::invalid(format!("cannot write stdout: {e}"));
         if !a.no_header {
-            writeln!(out, "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,nodes,critical_load_factor,wrinkle_number").map_err(w)?;
+            writeln!(out, "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,nodes,critical_load_factor,wrinkle_number,scale,critical_gamma_in,critical_gamma_out").map_err(w)?;
         }
         let (lc, m) = match (&rep.critical_load_factor, &rep.critical_mode) {
             (Some(l), Some(m)) => (format!("{l:.8}"), m.wrinkle_number.to_string()),
             _ => ("inf".into(), "0".into()),
         };
+        let (gic, goc) = rep
+            .critical_tensions
+            .map_or(("inf".into(), "inf".into()), |(i, o)| {
+                (format!("{i:.8}"), format!("{o:.8}"))
+            });
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{gic},{goc}",
             s.r_in,
             s.r_out,
             s.bending,
@@ -237,7 +247,8 @@ pub fn run(a: LameArgs) -> Result<()> {
             s.substrate,
             rep.nodes,
             lc,
-            m
+            m,
+            rep.scaling.name()
         )
         .map_err(w)?;
     }

@@ -21,6 +21,17 @@
 //! `λ` is doubled; beyond `max_factor` the sheet is reported stable
 //! (e.g. `τ <= 2`, where `G` is positive semi-definite).
 //!
+//! **Which load is scaled** ([`Scaling`]). `Both` scales `γ_in` and `γ_out`
+//! together (the classical reading above). `Inner` holds `γ_out` and scales
+//! `γ_in` alone: the prestress is `σ_out + λσ_in`, so the pencil is
+//! `(A + G_out) + λ G_in`, with `G_out` the geometric stiffness of the flat
+//! state under `γ_out` alone and `G_in = G − G_out` (so `λ = 1` is still
+//! exactly the actual load). `A + G_out` is positive definite (the outer
+//! tension alone is tensile everywhere), and the same Newton iteration on
+//! `λ_min` applies; the critical inner tension is `λ_c γ_in`. This is what
+//! a buckling step with `γ_out` in the base state and `γ_in` as the
+//! perturbation load computes.
+//!
 //! The nonlinearity of the prestress in the load is `O(γ/Y)`; the report's
 //! [`BucklingReport::check_at_critical`] measures it by re-solving the flat
 //! state at `λ_c` times the loads and taking the lowest eigenvalue of its
@@ -38,9 +49,51 @@ use crate::path::saddle::{lowest_modes, Mode, SaddleOptions};
 use crate::progress::Progress;
 use crate::solve::{dot, Objective};
 
+/// Which edge tensions the load factor `λ` multiplies (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Scaling {
+    /// `λγ_in` and `λγ_out` (fixed `τ`): the default.
+    #[default]
+    Both,
+    /// `λγ_in` at fixed `γ_out` (`τ` grows with `λ`).
+    Inner,
+}
+
+impl Scaling {
+    /// Short name (`"both"`, `"inner"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Scaling::Both => "both",
+            Scaling::Inner => "inner",
+        }
+    }
+    /// The edge tensions `(γ_in, γ_out)` at load factor `lambda` from the actual ones.
+    pub fn tensions(self, gamma_in: f64, gamma_out: f64, lambda: f64) -> (f64, f64) {
+        match self {
+            Scaling::Both => (lambda * gamma_in, lambda * gamma_out),
+            Scaling::Inner => (lambda * gamma_in, gamma_out),
+        }
+    }
+}
+
+impl std::str::FromStr for Scaling {
+    type Err = DsmError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "both" => Ok(Scaling::Both),
+            "inner" => Ok(Scaling::Inner),
+            other => Err(DsmError::invalid(format!(
+                "the load scaling must be both or inner (got {other})"
+            ))),
+        }
+    }
+}
+
 /// Options of [`analyse`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BucklingOptions {
+    /// Which tensions `λ` scales (default both).
+    pub scaling: Scaling,
     /// Modes reported at the actual load (default 6).
     pub modes: usize,
     /// Lanczos steps per eigen-solve (default 120).
@@ -58,6 +111,7 @@ pub struct BucklingOptions {
 impl Default for BucklingOptions {
     fn default() -> Self {
         Self {
+            scaling: Scaling::Both,
             modes: 6,
             lanczos_steps: 120,
             max_factor: 1e3,
@@ -89,8 +143,12 @@ pub struct BucklingReport {
     pub nodes: usize,
     /// Out-of-plane DOFs of the eigenproblem.
     pub dofs: usize,
+    /// Which tensions `λ` scales.
+    pub scaling: Scaling,
     /// Smallest positive `λ` with `A + λG` singular (`None`: stable up to `max_factor`).
     pub critical_load_factor: Option<f64>,
+    /// The edge tensions `(γ_in, γ_out)` at `λ_c`.
+    pub critical_tensions: Option<(f64, f64)>,
     /// The critical mode (at `λ_c`).
     pub critical_mode: Option<ModeShape>,
     /// The lowest modes of the exact `z` block at the actual load (`λ = 1`).
@@ -186,6 +244,28 @@ impl Pencil {
             symbolic: cholesky::SymbolicCache::default(),
             factorizations: 0,
         })
+    }
+
+    /// The pencil `(A + G_out) + λ(G − G_out)` of [`Scaling::Inner`]; `g_out`
+    /// must have `g`'s pattern (both are membrane `z` blocks of one mesh).
+    fn inner(
+        a: &SparseColMat<usize, f64>,
+        g: &SparseColMat<usize, f64>,
+        g_out: &SparseColMat<usize, f64>,
+    ) -> Result<Self> {
+        let mut p = Self::new(a, g)?;
+        let q = Self::new(a, g_out)?;
+        let (sp, sq) = (p.sum.symbolic(), q.sum.symbolic());
+        if sp.col_ptr() != sq.col_ptr() || sp.row_idx() != sq.row_idx() {
+            return Err(DsmError::new(
+                Status::Internal,
+                "the outer-tension geometric stiffness has another pattern",
+            ));
+        }
+        for (pk, qk) in p.parts.iter_mut().zip(&q.parts) {
+            *pk = (pk.0 + qk.1, pk.1 - qk.1);
+        }
+        Ok(p)
     }
 
     /// Sets the matrix to `A + λG + shift·I`.
@@ -359,10 +439,20 @@ pub fn z_blocks(
     lame: &Lame,
     x0: &[f64],
 ) -> Result<(SparseColMat<usize, f64>, SparseColMat<usize, f64>)> {
-    let za = lame.loaded_problem(lame.stabilizing.clone(), x0.to_vec(), true)?;
-    let zg = lame.loaded_problem(lame.membrane.clone(), x0.to_vec(), true)?;
-    let y = vec![0.0; za.dim()];
-    Ok((za.hessian_free(&y)?, zg.hessian_free(&y)?))
+    Ok((
+        z_block(lame, &lame.stabilizing, x0)?,
+        z_block(lame, &lame.membrane, x0)?,
+    ))
+}
+
+/// The `z` block of `model` at the flat state `x0`.
+fn z_block(
+    lame: &Lame,
+    model: &std::sync::Arc<crate::model::Model>,
+    x0: &[f64],
+) -> Result<SparseColMat<usize, f64>> {
+    let p = lame.loaded_problem(model.clone(), x0.to_vec(), true)?;
+    p.hessian_free(&vec![0.0; p.dim()])
 }
 
 /// Linear buckling analysis of `lame` about its flat state `flat` (see the module docs).
@@ -374,7 +464,16 @@ pub fn analyse(
 ) -> Result<BucklingReport> {
     let t0 = Instant::now();
     let (a, g) = z_blocks(lame, &flat.x)?;
-    let mut pencil = Pencil::new(&a, &g)?;
+    let mut pencil = match opt.scaling {
+        Scaling::Both => Pencil::new(&a, &g)?,
+        Scaling::Inner => {
+            progress.start("buckling: flat state under the outer tension alone", None);
+            let outer = lame.edge_load(0.0, lame.scene.gamma_out);
+            let flat_out = lame.flat_state_under(&outer, &crate::progress::Silent)?;
+            progress.finish();
+            Pencil::inner(&a, &g, &z_block(lame, &lame.membrane, &flat_out.x)?)?
+        }
+    };
     let hessian_nnz = pencil.sum.val().len();
     let t_assembly = t0.elapsed().as_secs_f64();
     let sopt = SaddleOptions {
@@ -431,12 +530,12 @@ pub fn analyse(
     let mut check = None;
     if let (Some((lc, _)), true) = (&critical, opt.check_at_critical) {
         progress.start("buckling: check at the critical load", None);
-        let mut scaled = lame.scene.clone();
-        scaled.gamma_in *= lc;
-        scaled.gamma_out *= lc;
-        let at_c = Lame::build(&scaled)?;
-        let flat_c = at_c.flat_state(&crate::progress::Silent)?;
-        let (ac, gc) = z_blocks(&at_c, &flat_c.x)?;
+        // same mesh (with `Inner` the scene's fine zone would move with τ)
+        let (gi, go) = opt
+            .scaling
+            .tensions(lame.scene.gamma_in, lame.scene.gamma_out, *lc);
+        let flat_c = lame.flat_state_under(&lame.edge_load(gi, go), &crate::progress::Silent)?;
+        let (ac, gc) = z_blocks(lame, &flat_c.x)?;
         let mut pc = Pencil::new(&ac, &gc)?;
         let m = lowest(&mut pc, 1.0, 1, &sopt, None)?;
         if let Some((_, mode)) = &critical {
@@ -448,7 +547,12 @@ pub fn analyse(
     Ok(BucklingReport {
         nodes: lame.nnode(),
         dofs: a.nrows(),
+        scaling: opt.scaling,
         critical_load_factor: critical.as_ref().map(|c| c.0),
+        critical_tensions: critical.as_ref().map(|c| {
+            opt.scaling
+                .tensions(lame.scene.gamma_in, lame.scene.gamma_out, c.0)
+        }),
         critical_mode: critical
             .as_ref()
             .map(|(_, m)| mode_shape(lame, &m.vector, m.value)),

@@ -289,6 +289,22 @@ impl LameScene {
     }
 }
 
+/// Dead radial edge loads on `rings` (ring 0 inner, last outer) of a mesh of
+/// `nnode` nodes: node `i` of a ring gets `±γ ℓ e_r`, `ℓ` the ring's chord.
+fn edge_load(rings: &[Ring], nnode: usize, gamma_in: f64, gamma_out: f64) -> Vec<f64> {
+    let mut load = vec![0.0; 3 * nnode];
+    let edges = [(&rings[0], -gamma_in), (&rings[rings.len() - 1], gamma_out)];
+    for (ring, gamma) in edges {
+        let chord = 2.0 * ring.radius * (std::f64::consts::PI / ring.count as f64).sin();
+        for (i, node) in ring.nodes().enumerate() {
+            let (s, c) = ring.azimuth(i).sin_cos();
+            load[3 * node] += gamma * chord * c;
+            load[3 * node + 1] += gamma * chord * s;
+        }
+    }
+    load
+}
+
 /// A built Lamé scene.
 #[derive(Debug)]
 pub struct Lame {
@@ -388,19 +404,7 @@ impl Lame {
         let membrane = Model::new(n).with_term(membrane_term)?;
         let model = Arc::new(model);
 
-        let mut load = vec![0.0; 3 * n];
-        let edges = [
-            (&rings[0], -scene.gamma_in),
-            (&rings[rings.len() - 1], scene.gamma_out),
-        ];
-        for (ring, gamma) in edges {
-            let chord = 2.0 * ring.radius * (std::f64::consts::PI / ring.count as f64).sin();
-            for (i, node) in ring.nodes().enumerate() {
-                let (s, c) = ring.azimuth(i).sin_cos();
-                load[3 * node] += gamma * chord * c;
-                load[3 * node + 1] += gamma * chord * s;
-            }
-        }
+        let load = edge_load(&rings, n, scene.gamma_in, scene.gamma_out);
         let outer = rings[rings.len() - 1];
         let q = outer.count / 4;
         let constraints = [
@@ -433,10 +437,29 @@ impl Lame {
         x_ref: Vec<f64>,
         z_only: bool,
     ) -> Result<Problem> {
+        self.problem_with_load(model, x_ref, z_only, &self.load)
+    }
+
+    /// [`Lame::loaded_problem`] with another edge load `load` (length
+    /// `3 nnode`, e.g. [`Lame::edge_load`]) in place of the scene's.
+    pub fn problem_with_load(
+        &self,
+        model: Arc<Model>,
+        x_ref: Vec<f64>,
+        z_only: bool,
+        load: &[f64],
+    ) -> Result<Problem> {
         let n = self.mesh.nnode();
+        if load.len() != 3 * n {
+            return Err(DsmError::shape(format!(
+                "edge load has {} entries, expected {}",
+                load.len(),
+                3 * n
+            )));
+        }
         let mut p = Problem::new(model, x_ref)?;
         for i in 0..n {
-            let f = [self.load[3 * i], self.load[3 * i + 1], 0.0];
+            let f = [load[3 * i], load[3 * i + 1], 0.0];
             if f != [0.0; 3] {
                 p.add_point_force(i, f)?;
             }
@@ -477,16 +500,31 @@ impl Lame {
         Ok(e - work)
     }
 
+    /// The edge load of tensions `gamma_in` (inner edge) and `gamma_out`
+    /// (outer edge) on this mesh (length `3 nnode`; the scene's own is
+    /// [`Lame::load`]). Either tension may be 0.
+    pub fn edge_load(&self, gamma_in: f64, gamma_out: f64) -> Vec<f64> {
+        edge_load(&self.rings, self.nnode(), gamma_in, gamma_out)
+    }
+
     /// The unwrinkled prestressed state: in-plane Newton with every `z` fixed
     /// at 0 (the out-of-plane gradient vanishes identically at `z = 0`, so this
     /// is an equilibrium of the full problem, stable or not).
     pub fn flat_state(&self, progress: &dyn Progress) -> Result<FlatState> {
+        self.flat_state_under(&self.load, progress)
+    }
+
+    /// [`Lame::flat_state`] under another edge load `load` (e.g. one edge's
+    /// tension alone, [`Lame::edge_load`]). `total_energy` is still that of
+    /// [`Lame::total_energy`] (the scene's loads), evaluated at this state.
+    pub fn flat_state_under(&self, load: &[f64], progress: &dyn Progress) -> Result<FlatState> {
         let t0 = Instant::now();
         progress.start("flat state (in-plane Newton)", None);
         let n = self.nnode();
-        let mut p = self.loaded_problem(self.model.clone(), self.rest(), false)?;
+        let mut p = self.problem_with_load(self.model.clone(), self.rest(), false, load)?;
         let all: Vec<usize> = (0..n).collect();
         p.fix_components(&all, &[2])?;
+        // the scene's force scale, whatever `load` is (same tolerance for every load)
         let scale = self.scene.gamma_in.max(self.scene.gamma_out) * self.scene.mesh.h_inner;
         let opt = NewtonOptions {
             stop: StopCriteria {

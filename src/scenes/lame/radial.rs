@@ -29,6 +29,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::buckling::Scaling;
 use super::theory::LameSolution;
 use crate::error::{DsmError, Result, Status};
 
@@ -65,6 +66,37 @@ impl RadialProblem {
             elements: 160,
             first: 0.002 * (lame.r_out - lame.r_in),
             base: None,
+        }
+    }
+
+    /// [`RadialProblem::new`] for the load scaling `scaling` of the 3-D
+    /// analysis ([`Scaling`]): `Both` scales the whole prestress `lame`;
+    /// `Inner` scales the inner-tension-only state and holds the
+    /// outer-tension-only one as the base. In both, `λ_c` multiplies
+    /// `lame.gamma_in` (the critical inner tension is `λ_c γ_in`).
+    pub fn for_scaling(
+        bending: f64,
+        poisson: f64,
+        substrate: f64,
+        lame: LameSolution,
+        scaling: Scaling,
+    ) -> Self {
+        match scaling {
+            Scaling::Both => Self::new(bending, poisson, substrate, lame),
+            Scaling::Inner => {
+                let inner = LameSolution {
+                    gamma_out: 0.0,
+                    ..lame
+                };
+                let outer = LameSolution {
+                    gamma_in: 0.0,
+                    ..lame
+                };
+                Self {
+                    base: Some(outer),
+                    ..Self::new(bending, poisson, substrate, inner)
+                }
+            }
         }
     }
 
