@@ -482,3 +482,92 @@ fn scene_descriptions_are_validated_by_key() {
     assert_eq!((s.gamma_in, s.mesh.h_inner, s.r_in), (3.0, 1.2, 50.0));
     assert!(s.validate().is_ok());
 }
+
+/// Synthetic ring fields `(radius, ζ at n(r) equally spaced azimuths)`,
+/// `n(r) = round(2πr/0.6)`, over `50 <= r <= 78`, amplitude decaying from 1
+/// to 0.2, the wrinkle number given per ring.
+fn synthetic_rings(m_of: impl Fn(f64) -> usize) -> Vec<(f64, Vec<f64>)> {
+    (0..=40)
+        .map(|k| {
+            let r = 50.0 + 0.7 * k as f64;
+            let n = (2.0 * std::f64::consts::PI * r / 0.6).round() as usize;
+            let amp = 1.0 - 0.8 * k as f64 / 40.0;
+            let m = m_of(r) as f64;
+            let z = (0..n)
+                .map(|j| {
+                    let th = 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+                    amp * (m * th + 0.3).cos() + 0.01
+                })
+                .collect();
+            (r, z)
+        })
+        .collect()
+}
+
+/// The defect classifier on synthetic fields with known content: a clean
+/// 40-fold pattern (constant m, no terminations) is defect-free; a pattern
+/// whose m follows the substrate law round(2πr/λ̄) ring by ring (each change
+/// of m a termination) is defect-rich, with ρ ≈ 1 and T = m(78) − m(50);
+/// one dislocation pair in a wide zone stays defect-free.
+#[test]
+fn defect_classifier_separates_constant_and_substrate_following_patterns() {
+    use dsm::scenes::lame::defects::{classify_rings, crossing_count, DefectOptions, Regime};
+    let lambda = 2.0 * std::f64::consts::PI * 50.0 / 40.0; // m̄(50) = 40, m̄(78) = 62.4
+    let opt = DefectOptions::default();
+    let clean = classify_rings(&synthetic_rings(|_| 40), lambda, &opt).unwrap();
+    assert_eq!(clean.regime, Regime::DefectFree, "{clean:?}");
+    assert_eq!((clean.m_range, clean.terminations), ((40, 40), 0));
+    assert!(clean.tracking.abs() < 1e-12 && clean.constant_fraction == 1.0);
+    assert!((clean.m_substrate.0 - 40.0).abs() < 1e-9);
+    let follow = |r: f64| (2.0 * std::f64::consts::PI * r / lambda).round() as usize;
+    let rich = classify_rings(&synthetic_rings(follow), lambda, &opt).unwrap();
+    assert_eq!(rich.regime, Regime::DefectRich, "{rich:?}");
+    assert_eq!(rich.terminations, follow(78.0) - follow(50.0));
+    assert!((rich.tracking - 1.0).abs() < 0.05, "{}", rich.tracking);
+    // amplitude zone: rings below 10 % of the largest RMS are left out
+    let mut faint = synthetic_rings(|_| 40);
+    faint.push((80.0, vec![1e-3; 800]));
+    assert_eq!(classify_rings(&faint, lambda, &opt).unwrap().rings, 41);
+    // one extra wrinkle between rings 20 and 30 only: a dislocation pair, T = 2
+    let pair = |r: f64| if (64.0..71.0).contains(&r) { 41 } else { 40 };
+    let d = classify_rings(&synthetic_rings(pair), lambda, &opt).unwrap();
+    assert_eq!((d.regime, d.terminations), (Regime::DefectFree, 2), "{d:?}");
+    assert!(classify_rings(&[(50.0, vec![0.0; 300])], lambda, &opt).is_none());
+    assert_eq!(crossing_count(&[1.0, -1.0, 1.0, -1.0]), 2);
+}
+
+/// The same classifier on a mesh (`defects::classify`): ζ = cos(12θ) on
+/// every node of a Lamé mesh is defect-free; ζ = cos(m(r)θ) with m stepping
+/// from 12 to 18 across the zone (6 terminations, a third of the substrate
+/// law's change) is defect-rich.
+#[test]
+fn defect_classifier_reads_fields_on_the_lame_mesh() {
+    use dsm::scenes::lame::defects::{classify, DefectOptions, Regime};
+    let mut s = coarse_scene();
+    s.mesh.h_inner = 0.6;
+    // λ̄ = 2π (B/K)^{1/4} = 3.56: 2πr/λ̄ = 17.7 … 35.3 over the zone 10 ≤ r ≤ 20
+    s.bending = 0.1 * (20.0f64 / (2.0 * std::f64::consts::PI)).powi(4) * 1e-3;
+    let lame = Lame::build(&s).unwrap();
+    let lambda = dsm::scenes::lame::theory::substrate_wavelength(s.bending, s.substrate);
+    let field = |m_of: &dyn Fn(f64) -> f64| {
+        let mut x = lame.rest();
+        for (i, p) in lame.mesh.points.iter().enumerate() {
+            let r = p[0].hypot(p[1]);
+            x[3 * i + 2] = (m_of(r) * p[1].atan2(p[0])).cos() * (1.0 - 0.02 * (r - 10.0));
+        }
+        x
+    };
+    let opt = DefectOptions::default();
+    let clean = classify(&lame, &field(&|_| 12.0), None, &opt).unwrap();
+    assert_eq!(clean.regime, Regime::DefectFree, "{clean:?}");
+    assert_eq!(clean.terminations, 0);
+    // zone r ≤ τ R_in / 2 = 20: 2πr/λ̄ changes by ≥ 2 there for this λ̄
+    assert!(
+        clean.m_substrate.1 - clean.m_substrate.0 >= 2.0,
+        "{clean:?} λ̄ = {lambda}"
+    );
+    let steps = |r: f64| (12.0 + ((r - 10.0) / 10.0 * 6.0).floor()).min(18.0);
+    let rich = classify(&lame, &field(&steps), None, &opt).unwrap();
+    assert_eq!(rich.regime, Regime::DefectRich, "{rich:?}");
+    assert!(rich.terminations >= 6, "{rich:?}");
+}

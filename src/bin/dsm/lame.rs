@@ -75,12 +75,20 @@ pub struct LameArgs {
     /// Seed of the random perturbation.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Relaxation method: newton (shifted Newton, default) or fire (for comparison).
-    #[arg(long, default_value = "newton")]
+    /// Relaxation method: auto (newton up to --lean-above-nodes nodes, lbfgs
+    /// above), newton (shifted Newton, sparse Cholesky of the full Hessian),
+    /// krylov (shifted Newton by PCG on exact Hessian products; memory-lean),
+    /// lbfgs (L-BFGS with the same block preconditioner; memory-lean) or fire
+    /// (for comparison).
+    #[arg(long, default_value = "auto")]
     method: String,
-    /// Newton iteration limit of --relax (FIRE: steps).
-    #[arg(long, default_value_t = 400)]
-    max_iterations: usize,
+    /// --method auto takes the memory-lean lbfgs method above this many nodes.
+    #[arg(long, default_value_t = 10_000)]
+    lean_above_nodes: usize,
+    /// Iteration limit of --relax (default 400 Newton or Krylov steps,
+    /// 40000 L-BFGS steps, 400 FIRE steps).
+    #[arg(long)]
+    max_iterations: Option<usize>,
     /// Continue --relax from DIR/checkpoint.txt (written every 10 iterations).
     #[arg(long)]
     resume: bool,
@@ -196,7 +204,14 @@ pub fn run(a: LameArgs) -> Result<()> {
         s.estimated_nodes()
     ));
     let lame = Lame::build(&s)?;
-    let flat = lame.flat_state(&progress)?;
+    let method: relax::RelaxMethod = a.method.parse()?;
+    let lean = method.resolve(lame.nnode(), a.lean_above_nodes).is_lean();
+    // the lean flat state keeps the memory peak of a lean relaxation down
+    let flat = if a.relax && lean && !a.buckling {
+        dsm::scenes::lame::krylov::flat_state(&lame, &progress)?
+    } else {
+        lame.flat_state(&progress)?
+    };
     progress.note(&format!(
         "flat state: {} nodes, {} Newton iterations, {:.1} s, total energy {:.6e}",
         lame.nnode(),
@@ -316,16 +331,8 @@ fn run_relax(
         },
         amplitude: a.amplitude,
         seed: a.seed,
-        method: match a.method.as_str() {
-            "newton" => relax::RelaxMethod::Newton,
-            "fire" => relax::RelaxMethod::Fire,
-            other => {
-                return Err(DsmError::invalid(format!(
-                    "--method must be newton or fire (got {other})"
-                )))
-            }
-        },
-        max_iterations: a.max_iterations,
+        method: a.method.parse()?,
+        lean_above_nodes: a.lean_above_nodes,
         ..Default::default()
     };
     let ck = dir.join("checkpoint.txt");
@@ -336,15 +343,23 @@ fn run_relax(
     } else {
         (0, relax::perturbed(flat, &opt))
     };
+    let defaults = relax::RelaxOptions::default();
     let opt = relax::RelaxOptions {
-        max_iterations: opt.max_iterations.saturating_sub(done),
+        max_iterations: a
+            .max_iterations
+            .unwrap_or(defaults.max_iterations)
+            .saturating_sub(done),
+        lbfgs_max_iterations: a
+            .max_iterations
+            .unwrap_or(defaults.lbfgs_max_iterations)
+            .saturating_sub(done),
         ..opt
     };
     let mut save = |it: usize, x: &[f64]| write_checkpoint(&ck, done + it, x);
     let rep = relax::relax(lame, &start, &opt, progress, &mut save)?;
     progress.note(&format!(
-        "relax: {} iterations (+{done} before), {} factorisations, converged {}, max|g| {:.2e}, negative eigenvalues {:?}, pushes {}, {:.1} s + {:.1} s check",
-        rep.iterations, rep.factorizations, rep.converged, rep.grad_max, rep.negative_eigenvalues, rep.pushes, rep.seconds[0], rep.seconds[1]
+        "relax ({}): {} iterations (+{done} before), {} factorisations, {} Hessian products, converged {}, max|g| {:.2e}, negative eigenvalues {:?} ({}), pushes {}, {:.1} s + {:.1} s check",
+        rep.method.name(), rep.iterations, rep.factorizations, rep.products, rep.converged, rep.grad_max, rep.negative_eigenvalues, rep.check_method, rep.pushes, rep.seconds[0], rep.seconds[1]
     ));
     let pat = pattern::analyse(lame, &rep.x, &pattern::PatternOptions::default());
     let lam = dsm::scenes::lame::theory::substrate_wavelength(s.bending, s.substrate);
@@ -374,17 +389,60 @@ fn run_relax(
         ));
     }
     write_text(&dir.join("wrinkles.csv"), &csv)?;
-    let summary = format!(
-        "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,poisson,nodes,perturbation,iterations,factorizations,converged,grad_max,negative_eigenvalues,lowest_eigenvalue,total_energy,flat_energy,max_rms,max_rms_radius,extent_amplitude,extent_stress,extent_tft,seconds_relax,seconds_check\n\
-         {},{},{},{},{},{},{},{},{},{},{},{},{},{:.3e},{},{},{:.10e},{:.10e},{:.4e},{:.3},{:.3},{},{:.3},{:.1},{:.1}\n",
-        s.r_in, s.r_out, s.bending, s.stretching, s.gamma_in, s.gamma_out, s.substrate, s.poisson,
-        lame.nnode(), a.perturbation, rep.iterations + done, rep.factorizations, rep.converged, rep.grad_max,
-        rep.negative_eigenvalues.map_or(String::new(), |v| v.to_string()),
-        rep.lowest_eigenvalues.first().map_or(String::new(), |v| format!("{v:.4e}")),
-        rep.total_energy, flat_energy, pat.max_rms, pat.max_rms_radius, pat.extent_amplitude,
-        pat.extent_stress.map_or(String::new(), |v| format!("{v:.3}")), pat.extent_theory,
-        rep.seconds[0], rep.seconds[1]
+    let opt_f = |v: Option<f64>, prec: usize| v.map_or(String::new(), |v| format!("{v:.prec$e}"));
+    let fields: Vec<(&str, String)> = vec![
+        ("r_in", s.r_in.to_string()),
+        ("r_out", s.r_out.to_string()),
+        ("bending", s.bending.to_string()),
+        ("stretching", s.stretching.to_string()),
+        ("gamma_in", s.gamma_in.to_string()),
+        ("gamma_out", s.gamma_out.to_string()),
+        ("substrate", s.substrate.to_string()),
+        ("poisson", s.poisson.to_string()),
+        ("nodes", lame.nnode().to_string()),
+        ("perturbation", a.perturbation.clone()),
+        ("iterations", (rep.iterations + done).to_string()),
+        ("factorizations", rep.factorizations.to_string()),
+        ("converged", rep.converged.to_string()),
+        ("grad_max", format!("{:.3e}", rep.grad_max)),
+        (
+            "negative_eigenvalues",
+            rep.negative_eigenvalues
+                .map_or(String::new(), |v| v.to_string()),
+        ),
+        (
+            "lowest_eigenvalue",
+            opt_f(rep.lowest_eigenvalues.first().copied(), 4),
+        ),
+        ("total_energy", format!("{:.10e}", rep.total_energy)),
+        ("flat_energy", format!("{flat_energy:.10e}")),
+        ("max_rms", format!("{:.4e}", pat.max_rms)),
+        ("max_rms_radius", format!("{:.3}", pat.max_rms_radius)),
+        ("extent_amplitude", format!("{:.3}", pat.extent_amplitude)),
+        (
+            "extent_stress",
+            pat.extent_stress
+                .map_or(String::new(), |v| format!("{v:.3}")),
+        ),
+        ("extent_tft", format!("{:.3}", pat.extent_theory)),
+        ("seconds_relax", format!("{:.1}", rep.seconds[0])),
+        ("seconds_check", format!("{:.1}", rep.seconds[1])),
+        ("method", rep.method.name().to_string()),
+        ("hessian_products", rep.products.to_string()),
+        ("check_method", rep.check_method.to_string()),
+        ("pencil_lowest", opt_f(rep.pencil_lowest.map(|p| p.0), 4)),
+        ("pencil_residual", opt_f(rep.pencil_lowest.map(|p| p.1), 2)),
+    ];
+    let mut summary = fields.iter().map(|f| f.0).collect::<Vec<_>>().join(",");
+    summary.push('\n');
+    summary.push_str(
+        &fields
+            .iter()
+            .map(|f| f.1.as_str())
+            .collect::<Vec<_>>()
+            .join(","),
     );
+    summary.push('\n');
     write_text(&dir.join("summary.csv"), &summary)?;
     let zeta: Vec<f64> = rep.x.chunks(3).map(|p| p[2]).collect();
     let ur = lame.radial_displacement(&rep.x);

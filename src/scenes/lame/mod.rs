@@ -14,6 +14,8 @@
 //!   wrinkle number of the critical mode, lowest modes at the actual load);
 //! - [`relax::relax`]: relaxed wrinkle pattern from a perturbed flat state;
 //!   [`pattern::analyse`] extracts `m(r)`, the wrinkle extent `L` and `l_∥`;
+//!   [`defects::classify`] tells defect-free from defect-rich patterns;
+//!   [`krylov`]: the memory-lean Newton–Krylov pieces for large scenes;
 //! - [`radial`]: the independent 1-D reference (one Fourier mode, Hermite
 //!   finite elements in `r`).
 //!
@@ -38,6 +40,8 @@
 //! removes the out-of-plane rigid modes.
 
 pub mod buckling;
+pub mod defects;
+pub mod krylov;
 pub mod pattern;
 pub mod radial;
 pub mod relax;
