@@ -1,7 +1,7 @@
 //! `dsm lame`: the Lamé setup of thesis Chapter 4 (floating annulus under
 //! edge tension): linear buckling analysis (`--buckling`, CSV on stdout) and
-//! relaxed wrinkle patterns (`--relax --out DIR`: wrinkles.csv, summary.csv,
-//! zeta_top.png, profile.png, state.vtu, checkpoint.txt). A thin driver over
+//! relaxed wrinkle patterns (`--relax --out DIR`: wrinkles.csv, summary.csv (with the defect
+//! classification and l_∥), m_of_r.csv, zeta_top.png, profile.png, state.vtu, checkpoint.txt). A thin driver over
 //! `dsm::scenes::lame`.
 
 mod plot;
@@ -433,6 +433,82 @@ fn run_relax(
         ("pencil_lowest", opt_f(rep.pencil_lowest.map(|p| p.0), 4)),
         ("pencil_residual", opt_f(rep.pencil_lowest.map(|p| p.1), 2)),
     ];
+    let lambda_bar = lam;
+    let defects = dsm::scenes::lame::defects::classify(lame, &rep.x, None, &Default::default());
+    let mut fields = fields;
+    let blank = String::new;
+    match &defects {
+        Some(d) => fields.extend([
+            ("regime", d.regime.name().to_string()),
+            ("zone_inner", format!("{:.3}", d.zone.0)),
+            ("zone_outer", format!("{:.3}", d.zone.1)),
+            ("zone_rings", d.rings.to_string()),
+            ("m_min", d.m_range.0.to_string()),
+            ("m_max", d.m_range.1.to_string()),
+            ("m_zone_inner", d.m_ends.0.to_string()),
+            ("m_zone_outer", d.m_ends.1.to_string()),
+            ("m_substrate_inner", format!("{:.2}", d.m_substrate.0)),
+            ("m_substrate_outer", format!("{:.2}", d.m_substrate.1)),
+            ("tracking", format!("{:.4}", d.tracking)),
+            ("terminations", d.terminations.to_string()),
+            ("constant_fraction", format!("{:.3}", d.constant_fraction)),
+        ]),
+        None => fields.extend(
+            [
+                "regime",
+                "zone_inner",
+                "zone_outer",
+                "zone_rings",
+                "m_min",
+                "m_max",
+                "m_zone_inner",
+                "m_zone_outer",
+                "m_substrate_inner",
+                "m_substrate_outer",
+                "tracking",
+                "terminations",
+                "constant_fraction",
+            ]
+            .map(|k| (k, blank())),
+        ),
+    }
+    // l_∥ from the two-peak rings of the pattern (eq. 4.38)
+    let lpar: Vec<(f64, f64)> = pat
+        .rings
+        .iter()
+        .filter_map(|r| r.two_peaks.map(|t| (t.l_par(r.radius), t.l_par_over_lambda)))
+        .collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(|a, b| a.total_cmp(b));
+        (!v.is_empty()).then(|| 0.5 * (v[(v.len() - 1) / 2] + v[v.len() / 2]))
+    };
+    fields.extend([
+        ("lambda_bar", format!("{lambda_bar:.4}")),
+        ("two_peak_rings", lpar.len().to_string()),
+        (
+            "l_par_median",
+            median(lpar.iter().map(|p| p.0).collect()).map_or(blank(), |v| format!("{v:.4}")),
+        ),
+        (
+            "l_par_over_lambda_bar_median",
+            median(lpar.iter().map(|p| p.0 / lambda_bar).collect())
+                .map_or(blank(), |v| format!("{v:.4}")),
+        ),
+        (
+            "l_par_over_lambda_median",
+            median(lpar.iter().map(|p| p.1).collect()).map_or(blank(), |v| format!("{v:.4}")),
+        ),
+    ]);
+    if let Some(d) = &defects {
+        let mut t = String::from("radius,wrinkle_number,crossing_count,rms,m_substrate\n");
+        for (r, m, n, a) in &d.per_ring {
+            t.push_str(&format!(
+                "{r:.4},{m},{n},{a:.4e},{:.3}\n",
+                2.0 * std::f64::consts::PI * r / lambda_bar
+            ));
+        }
+        write_text(&dir.join("m_of_r.csv"), &t)?;
+    }
     let mut summary = fields.iter().map(|f| f.0).collect::<Vec<_>>().join(",");
     summary.push('\n');
     summary.push_str(

@@ -97,6 +97,8 @@ pub struct DefectReport {
     pub terminations: usize,
     /// Fraction of zone rings whose dominant `m` is the zone's most frequent one.
     pub constant_fraction: f64,
+    /// Every zone ring: `(radius, dominant m, crossing count n, RMS amplitude)`.
+    pub per_ring: Vec<(f64, usize, usize, f64)>,
 }
 
 /// Half the number of sign changes of `p − mean(p)` around the closed ring.
@@ -213,6 +215,11 @@ pub fn classify_rings(
         tracking,
         terminations,
         constant_fraction: m.iter().filter(|&&v| v == mode).count() as f64 / m.len() as f64,
+        per_ring: zone
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| (rings[k].0, m[i], counts[i], amps[k]))
+            .collect(),
     })
 }
 
