@@ -571,3 +571,33 @@ fn defect_classifier_reads_fields_on_the_lame_mesh() {
     assert_eq!(rich.regime, Regime::DefectRich, "{rich:?}");
     assert!(rich.terminations >= 6, "{rich:?}");
 }
+
+/// Our reading of thesis Table 4.4 (`lame::table4_4`): from τ, t and ρg
+/// (with E = 500, ν = 0.3, R_in = 50, γ_out = 1) the printed ε⁻¹ column is
+/// γ_in R_in²/B (eq. 4.3) and the printed "B_o" column is the inverse of
+/// eq. 4.4, on every row; and √(KB)/γ_out = 0.01 throughout, as the text says.
+#[test]
+fn table_4_4_reading_reproduces_its_printed_columns() {
+    use dsm::scenes::lame::table4_4::{find, ROWS};
+    for r in ROWS {
+        let inv_eps = r.tau * 2500.0 / r.bending();
+        assert!(
+            (inv_eps / r.printed_inv_eps - 1.0).abs() < 5e-3,
+            "{r:?}: {inv_eps}"
+        );
+        assert!(
+            (1.0 / r.b_o() / r.printed_b_o - 1.0).abs() < 1.5e-2,
+            "{r:?}: {}",
+            r.b_o()
+        );
+        assert!(
+            ((r.rho_g * r.bending()).sqrt() / 0.01 - 1.0).abs() < 1e-2,
+            "{r:?}"
+        );
+        let s = r.scene(10.0);
+        assert!(s.validate().is_ok());
+        assert!((s.thickness() - r.thickness).abs() < 1e-12);
+        assert_eq!(find(&r.id()), Some(r));
+    }
+    assert!(find("tau9_t1").is_none());
+}

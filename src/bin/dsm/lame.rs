@@ -51,6 +51,13 @@ pub struct LameArgs {
     /// Element size in the fine (wrinkled) zone.
     #[arg(long)]
     h_inner: Option<f64>,
+    /// Start from a row of thesis Table 4.4 (id `tau<τ>_t<t>`, e.g. tau3.1_t0.1191;
+    /// see dsm::scenes::lame::table4_4), before the flags above are applied.
+    #[arg(long, value_name = "ID")]
+    table4_4_row: Option<String>,
+    /// With --table4-4-row: fine-zone elements per substrate wavelength 2π(B/K)^(1/4).
+    #[arg(long, default_value_t = 10.0)]
+    per_wavelength: f64,
     /// Bending model: hinge or quadfit.
     #[arg(long, value_name = "MODEL")]
     bending_model: Option<String>,
@@ -140,9 +147,28 @@ impl Progress for Lines {
 }
 
 fn scene(a: &LameArgs) -> Result<LameScene> {
-    let mut s: LameScene = match &a.scene {
-        Some(p) => dsm::scenes::from_toml_file(p)?,
-        None => LameScene::default(),
+    let mut s: LameScene = match (&a.scene, &a.table4_4_row) {
+        (Some(_), Some(_)) => {
+            return Err(DsmError::invalid(
+                "give --scene or --table4-4-row, not both",
+            ))
+        }
+        (Some(p), None) => dsm::scenes::from_toml_file(p)?,
+        (None, Some(id)) => {
+            let row = dsm::scenes::lame::table4_4::find(id).ok_or_else(|| {
+                DsmError::invalid(format!(
+                    "--table4-4-row {id}: no such row (ids like tau3.1_t0.1191)"
+                ))
+            })?;
+            if !(a.per_wavelength.is_finite() && a.per_wavelength > 0.0) {
+                return Err(DsmError::invalid(format!(
+                    "--per-wavelength must be finite and > 0 (got {})",
+                    a.per_wavelength
+                )));
+            }
+            row.scene(a.per_wavelength)
+        }
+        (None, None) => LameScene::default(),
     };
     let set = |dst: &mut f64, v: Option<f64>| {
         if let Some(v) = v {
@@ -476,7 +502,10 @@ fn run_relax(
     let lpar: Vec<(f64, f64)> = pat
         .rings
         .iter()
-        .filter_map(|r| r.two_peaks.map(|t| (t.l_par(r.radius), t.l_par_over_lambda)))
+        .filter_map(|r| {
+            r.two_peaks
+                .map(|t| (t.l_par(r.radius), t.l_par_over_lambda))
+        })
         .collect();
     let median = |mut v: Vec<f64>| {
         v.sort_by(|a, b| a.total_cmp(b));

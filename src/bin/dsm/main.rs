@@ -19,6 +19,7 @@ mod cylinder_escape;
 mod cylinder_phase;
 mod disconnectivity;
 mod lame;
+mod lame_table;
 mod progress;
 
 use std::path::{Path, PathBuf};
@@ -147,6 +148,8 @@ enum Command {
     },
     /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
     Lame(lame::LameArgs),
+    /// Compose relaxed thesis Table 4.4 rows into a CSV and the regime diagram (scripts/lame_table4_4.sh).
+    LameTable(lame_table::LameTableArgs),
     /// Energy-landscape databases: `dsm landscape graph --db DIR --out g.png` draws the disconnectivity graph.
     Landscape(disconnectivity::LandscapeArgs),
 }
@@ -167,6 +170,7 @@ fn run(cmd: Command) -> Result<()> {
         Command::Cap(args) => cap::run(&args),
         Command::Cylinder(args) => cylinder::run(args),
         Command::Lame(args) => lame::run(args),
+        Command::LameTable(args) => lame_table::run(&args),
         Command::Landscape(args) => disconnectivity::run(&args),
         Command::Info {
             mesh,

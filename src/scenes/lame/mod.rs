@@ -16,6 +16,7 @@
 //!   [`pattern::analyse`] extracts `m(r)`, the wrinkle extent `L` and `l_∥`;
 //!   [`defects::classify`] tells defect-free from defect-rich patterns;
 //!   [`krylov`]: the memory-lean Newton–Krylov pieces for large scenes;
+//! - [`table4_4`]: the rows of the thesis's Table 4.4 as scenes;
 //! - [`radial`]: the independent 1-D reference (one Fourier mode, Hermite
 //!   finite elements in `r`).
 //!
@@ -46,6 +47,7 @@ pub mod pattern;
 pub mod radial;
 pub mod relax;
 pub mod spectrum;
+pub mod table4_4;
 pub mod theory;
 
 use std::sync::Arc;

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Thesis Table 4.4 rows with dsm: relaxed from the thesis's perturbation (a
+# small uniform initial deflection, our reading of its "small initial
+# pressure"), classified defect-free / defect-rich, composed into a CSV and
+# the regime diagram. Restartable: a row whose OUT/<id>_n<N>/summary.csv
+# exists is skipped, an interrupted one resumes from its checkpoint. One
+# thread (RAYON_NUM_THREADS=1): a rerun gives the same bits.
+#   scripts/lame_table4_4.sh [-o OUT] [-n PER_WAVELENGTH] [-m METHOD] [-c CSV] [-p PNG] [ROW_ID ...]
+# Defaults: OUT = target/lame44, N = 7 elements per substrate wavelength,
+# METHOD = lbfgs (the memory-lean preconditioned L-BFGS, on every row and
+# mesh alike: the relaxed m of these metastable patterns depends on the path),
+# CSV = docs/lame_table4_4.csv, PNG = docs/lame_table4_4.png, and the rows
+# listed below (the cheapest ones; ids as in dsm::scenes::lame::table4_4).
+# Each row's wall time and peak memory (/usr/bin/time) are kept in
+# OUT/<id>_n<N>/time.txt ("seconds kB", summed / maximised over resumed parts).
+set -euo pipefail
+OUT=target/lame44; N=7; METHOD=lbfgs; CSV=docs/lame_table4_4.csv; PNG=docs/lame_table4_4.png
+while getopts "o:n:m:c:p:" opt; do
+  case $opt in
+    o) OUT=$OPTARG ;; n) N=$OPTARG ;; m) METHOD=$OPTARG ;; c) CSV=$OPTARG ;; p) PNG=$OPTARG ;;
+    *) exit 2 ;;
+  esac
+done
+shift $((OPTIND - 1))
+ROWS=("$@")
+[ ${#ROWS[@]} = 0 ] && ROWS=(tau3.1_t0.1191 tau3.8_t0.0972 tau3.1_t0.0946 tau3.6_t0.0624 tau3.8_t0.0772 tau3.1_t0.075)
+export RAYON_NUM_THREADS=1
+mkdir -p "$OUT"
+cargo build --release --bin dsm >&2
+DSM=${CARGO_TARGET_DIR:-target}/release/dsm
+for id in "${ROWS[@]}"; do
+  d="$OUT/${id}_n$N"
+  [ -s "$d/summary.csv" ] && continue
+  mkdir -p "$d"
+  /usr/bin/time -o "$d/time.part" -f "%e %M" \
+    $DSM lame --table4-4-row "$id" --per-wavelength "$N" --relax --method "$METHOD" --perturbation uniform \
+      --out "$d" --resume 2> "$d/log.txt" || { echo "row $id failed (see $d/log.txt)" >&2; cat "$d/time.part" >> "$d/time.parts" 2>/dev/null; continue; }
+  cat "$d/time.part" >> "$d/time.parts"
+  awk '{s += $1; if ($2 > m) m = $2} END {print s, m}' "$d/time.parts" > "$d/time.txt"
+  echo "row $id (N = $N): $(cat "$d/time.txt") (seconds, peak kB)" >&2
+done
+$DSM lame-table --dir "$OUT" --per-wavelength "$N" --csv "$CSV" --png "$PNG"
