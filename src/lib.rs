@@ -26,6 +26,8 @@ pub mod ffi;
 pub mod io;
 pub mod kernels;
 pub mod landscape;
+pub mod limits;
+pub mod linalg;
 pub mod mesh;
 pub mod model;
 pub mod network;

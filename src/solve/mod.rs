@@ -20,6 +20,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 pub mod cg;
+pub mod counted;
 pub mod fire;
 pub mod lanczos;
 pub mod lbfgs;
@@ -28,6 +29,7 @@ pub mod newton;
 pub mod objective;
 pub mod pcg;
 
+pub use counted::Counted;
 pub use objective::{FnObjective, Objective};
 
 use crate::error::{check_finite, DsmError, Result};
