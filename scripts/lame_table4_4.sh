@@ -26,8 +26,12 @@ ROWS=("$@")
 [ ${#ROWS[@]} = 0 ] && ROWS=(tau3.1_t0.1191 tau3.8_t0.0972 tau3.1_t0.0946 tau3.6_t0.0624 tau3.8_t0.0772 tau3.1_t0.075)
 export RAYON_NUM_THREADS=1
 mkdir -p "$OUT"
-cargo build --release --bin dsm >&2
-DSM=${CARGO_TARGET_DIR:-target}/release/dsm
+# DSM=path/to/dsm runs a given binary (e.g. a copy, so rebuilding meanwhile
+# does not change the rows still to run); otherwise build it
+if [ -z "${DSM:-}" ]; then
+  cargo build --release --bin dsm >&2
+  DSM=${CARGO_TARGET_DIR:-target}/release/dsm
+fi
 for id in "${ROWS[@]}"; do
   d="$OUT/${id}_n$N"
   [ -s "$d/summary.csv" ] && continue

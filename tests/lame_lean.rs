@@ -290,9 +290,11 @@ fn lean_methods_return_to_the_direct_minimum_from_nearby() {
     }
 }
 
-/// `--method krylov` and `--method lbfgs` give the same bits twice, and
-/// under rayon pools of 1 and 2 threads (separate processes): the written state and summary agree
-/// byte for byte apart from the timing columns.
+/// `--method lbfgs` (the automatic lean choice) gives the same bits twice,
+/// and both lean methods the same bits under rayon pools of 1 and 2 threads
+/// (separate processes): the written state and summary agree byte for byte
+/// apart from the timing columns; and the state is the scene's converged,
+/// checked minimum.
 #[test]
 fn lean_relaxation_is_deterministic_across_runs_and_pool_sizes() {
     let base = std::env::temp_dir().join(format!("dsm_lame_lean_{}", std::process::id()));
@@ -305,7 +307,7 @@ fn lean_relaxation_is_deterministic_across_runs_and_pool_sizes() {
                 "--r-in",
                 "10",
                 "--r-out",
-                "30",
+                "40",
                 "--bending",
                 "0.05",
                 "--gamma-in",
@@ -313,7 +315,7 @@ fn lean_relaxation_is_deterministic_across_runs_and_pool_sizes() {
                 "--substrate",
                 "0.1",
                 "--h-inner",
-                "1.8",
+                "1.5",
                 "--relax",
                 "--method",
                 method,
@@ -339,13 +341,30 @@ fn lean_relaxation_is_deterministic_across_runs_and_pool_sizes() {
     };
     for method in ["krylov", "lbfgs"] {
         let a = run(&format!("{method}_a"), method, "1");
-        let b = run(&format!("{method}_b"), method, "1");
         let c = run(&format!("{method}_c"), method, "2");
-        assert!(a.0 == b.0, "{method}: two runs on one thread differ");
         assert!(a.0 == c.0, "{method}: one and two rayon threads differ");
-        assert_eq!(a.1, b.1);
         assert_eq!(a.1, c.1);
-        assert!(a.1.contains(&format!("method={method}")));
+        if method == "lbfgs" {
+            let b = run(&format!("{method}_b"), method, "1");
+            assert!(a.0 == b.0, "{method}: two runs on one thread differ");
+            assert_eq!(a.1, b.1);
+        }
+        // a converged, checked minimum of the small scene (the same one as
+        // lean_relaxation_reaches_the_direct_minimum), not any repeatable state
+        for want in [
+            format!("method={method}"),
+            "converged=true".to_string(),
+            "negative_eigenvalues=0".to_string(),
+        ] {
+            assert!(a.1.contains(&want), "{method}: {want} not in {:?}", a.1);
+        }
+        let e: f64 =
+            a.1.iter()
+                .find_map(|f| f.strip_prefix("total_energy="))
+                .unwrap()
+                .parse()
+                .unwrap();
+        assert!((e + 6.49).abs() < 0.01, "{method}: E = {e}");
     }
     let _ = std::fs::remove_dir_all(&base);
 }
