@@ -6,8 +6,9 @@
 //! dsm's own sparse form ([`crate::sparse::SparseHessian`]: values plus a
 //! node-blocked pattern, about 2–3 kB per node) and every product is a sparse
 //! matrix–vector product with it. No factor of the full Hessian is formed:
-//! its Cholesky fill (13–20 kB per node with the direct solver) is what
-//! limits [`super::relax`]'s direct Newton to about 1 M nodes.
+//! its Cholesky fill (13–31 kB per node of peak memory with the direct
+//! solver, `docs/README-lame.md`) is what limits [`super::relax`]'s direct
+//! Newton to about 1 M nodes.
 //!
 //! **Preconditioner** `P = diag(K_in, H_zz + τI)`: the two diagonal blocks
 //! of the Hessian with the membrane–wrinkle coupling dropped.
