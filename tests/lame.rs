@@ -601,3 +601,70 @@ fn table_4_4_reading_reproduces_its_printed_columns() {
     }
     assert!(find("tau9_t1").is_none());
 }
+
+/// `dsm lame` refuses a run whose estimated peak memory (the measured bytes
+/// per node of its method times the scene's estimated node count) exceeds
+/// what the process may use, before building the mesh: under a 4 GB
+/// address-space cap, a Table 4.4 row at 40 elements per wavelength (about
+/// 1.8e5 nodes) is refused for direct Newton (32 KiB per node) and at 100
+/// per wavelength (about 1.1e6) for the buckling analysis (16 KiB per node).
+#[test]
+fn lame_runs_that_cannot_fit_are_refused_up_front() {
+    let out = std::env::temp_dir().join(format!("dsm_lame_mem_{}", std::process::id()));
+    let run = |extra: &[&str]| {
+        let t = std::time::Instant::now();
+        let o = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(r#"ulimit -v 4000000 && exec timeout 60 "$@""#)
+            .arg("sh")
+            .arg(env!("CARGO_BIN_EXE_dsm"))
+            .args(["lame", "--table4-4-row", "tau3.1_t0.1191"])
+            .args(extra)
+            .output()
+            .unwrap();
+        (o, t.elapsed())
+    };
+    let o_dir = out.display().to_string();
+    for (extra, what, per_node) in [
+        (
+            vec![
+                "--per-wavelength",
+                "40",
+                "--relax",
+                "--method",
+                "newton",
+                "--out",
+                &o_dir,
+            ],
+            "by newton",
+            relax::DIRECT_BYTES_PER_NODE,
+        ),
+        (
+            vec!["--per-wavelength", "100", "--buckling"],
+            "the buckling analysis of about",
+            buckling::BYTES_PER_NODE,
+        ),
+    ] {
+        let (o, took) = run(&extra);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?}: {err}");
+        assert!(took.as_secs_f64() < 10.0, "{extra:?}: {took:?}");
+        assert!(
+            err.contains(what)
+                && err.contains("would need about")
+                && err.contains("this machine allows"),
+            "{extra:?}: {err}"
+        );
+        // the figure is the estimate's
+        let n = dsm::scenes::lame::table4_4::find("tau3.1_t0.1191")
+            .unwrap()
+            .scene(extra[1].parse().unwrap())
+            .estimated_nodes();
+        assert!(per_node * n > 4.096e9, "{n}");
+        assert!(
+            err.contains(&dsm::limits::human_bytes(per_node * n)),
+            "{extra:?}: {err}"
+        );
+    }
+    assert!(!out.exists());
+}

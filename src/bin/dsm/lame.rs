@@ -229,8 +229,29 @@ pub fn run(a: LameArgs) -> Result<()> {
         s.bond_number(),
         s.estimated_nodes()
     ));
-    let lame = Lame::build(&s)?;
     let method: relax::RelaxMethod = a.method.parse()?;
+    // refuse a run that cannot fit before building the mesh (the estimate
+    // is within a few % of the mesh's node count)
+    let nodes = s.estimated_nodes();
+    let (what, per_node) = if a.relax {
+        let m = method.resolve(nodes.round() as usize, a.lean_above_nodes);
+        let per = if a.buckling {
+            m.bytes_per_node().max(buckling::BYTES_PER_NODE)
+        } else {
+            m.bytes_per_node()
+        };
+        (
+            format!("relaxing about {nodes:.0} nodes by {}", m.name()),
+            per,
+        )
+    } else {
+        (
+            format!("the buckling analysis of about {nodes:.0} nodes"),
+            buckling::BYTES_PER_NODE,
+        )
+    };
+    dsm::limits::check_memory(&what, per_node * nodes)?;
+    let lame = Lame::build(&s)?;
     let lean = method.resolve(lame.nnode(), a.lean_above_nodes).is_lean();
     // the lean flat state keeps the memory peak of a lean relaxation down
     let flat = if a.relax && lean && !a.buckling {

@@ -89,6 +89,10 @@ impl std::str::FromStr for Scaling {
     }
 }
 
+/// Peak memory per node of [`analyse`] (the `z` block's Cholesky factor and
+/// the Lanczos vectors): 12.6–14.8 kB measured (`docs/README-lame.md`).
+pub const BYTES_PER_NODE: f64 = 16.0 * 1024.0;
+
 /// Options of [`analyse`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BucklingOptions {

@@ -81,7 +81,27 @@ pub enum RelaxMethod {
     Fire,
 }
 
+/// Peak memory per node of a direct relaxation ([`RelaxMethod::Newton`]: the
+/// sparse Cholesky fill of the full free Hessian): 31 KiB measured on a
+/// Table 4.4 row (`docs/README-lame.md`), 13–20 kB on the Table 4.1 meshes.
+pub const DIRECT_BYTES_PER_NODE: f64 = 32.0 * 1024.0;
+/// Peak memory per node of a memory-lean relaxation ([`RelaxMethod::Krylov`],
+/// [`RelaxMethod::Lbfgs`]): 9.0–9.8 KiB measured.
+pub const LEAN_BYTES_PER_NODE: f64 = 10.0 * 1024.0;
+/// Peak memory per node of the direct flat state and of FIRE (the in-plane
+/// Newton factors the free-DOF Hessian at `z = 0`; about 13 kB measured).
+pub const FLAT_BYTES_PER_NODE: f64 = 16.0 * 1024.0;
+
 impl RelaxMethod {
+    /// Peak memory per node of a relaxation by this method (resolved; see
+    /// [`DIRECT_BYTES_PER_NODE`], [`LEAN_BYTES_PER_NODE`]).
+    pub fn bytes_per_node(self) -> f64 {
+        match self {
+            RelaxMethod::Auto | RelaxMethod::Newton => DIRECT_BYTES_PER_NODE,
+            RelaxMethod::Krylov | RelaxMethod::Lbfgs => LEAN_BYTES_PER_NODE,
+            RelaxMethod::Fire => FLAT_BYTES_PER_NODE,
+        }
+    }
     /// Short name (`"auto"`, `"newton"`, `"krylov"`, `"lbfgs"`, `"fire"`).
     pub fn name(self) -> &'static str {
         match self {
