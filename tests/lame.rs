@@ -359,6 +359,50 @@ fn coarse_buckling_matches_the_radial_eigenproblem() {
     assert!(lc < 1.0 && rep.modes_at_load[0].eigenvalue < 0.0);
 }
 
+/// `--scale inner` (γ_out held, γ_in scaled) against the independent 1-D
+/// reference with the inner-tension state scaled and the outer-tension state
+/// as its fixed base (`RadialProblem::for_scaling`, `Scaling::Inner`).
+#[test]
+fn coarse_inner_scaled_buckling_matches_the_radial_eigenproblem() {
+    let s = coarse_scene();
+    let lame = Lame::build(&s).unwrap();
+    let flat = lame.flat_state(&Silent).unwrap();
+    let opt = buckling::BucklingOptions {
+        scaling: buckling::Scaling::Inner,
+        ..Default::default()
+    };
+    let rep = buckling::analyse(&lame, &flat, &opt, &Silent).unwrap();
+    let lc = rep.critical_load_factor.unwrap();
+    let (gi, go) = rep.critical_tensions.unwrap();
+    assert!((gi - lc * s.gamma_in).abs() < 1e-12 && go == s.gamma_out);
+    let m = rep.critical_mode.as_ref().unwrap().wrinkle_number;
+    let nu = s.bending_model.effective_poisson(s.poisson);
+    let radial = RadialProblem::for_scaling(
+        s.bending,
+        nu,
+        s.substrate,
+        s.lame(),
+        buckling::Scaling::Inner,
+    )
+    .scan(2, 100, 6)
+    .unwrap()
+    .unwrap();
+    assert!(
+        m.abs_diff(radial.wrinkle_number) <= 1,
+        "3-D m = {m}, 1-D m = {}",
+        radial.wrinkle_number
+    );
+    assert!(
+        (lc - radial.critical_load_factor).abs() < 0.03 * lc,
+        "{lc} vs {}",
+        radial.critical_load_factor
+    );
+    // threshold of the compressive hoop stress: τ_c > 2, so γ_in,c > 2 γ_out
+    assert!(gi > 2.0 * go && gi < s.gamma_in, "{gi}");
+    // the re-solved flat state at (γ_in,c, γ_out) is critical to O(γ/Y)
+    assert!(rep.check_at_critical.unwrap().abs() < 0.01);
+}
+
 #[test]
 fn radial_reference_converges_with_its_grid() {
     let s = LameScene::default();
@@ -437,4 +481,190 @@ fn scene_descriptions_are_validated_by_key() {
         dsm::scenes::from_toml_str("gamma_in = 3.0\n[mesh]\nh_inner = 1.2\n", "t").unwrap();
     assert_eq!((s.gamma_in, s.mesh.h_inner, s.r_in), (3.0, 1.2, 50.0));
     assert!(s.validate().is_ok());
+}
+
+/// Synthetic ring fields `(radius, ζ at n(r) equally spaced azimuths)`,
+/// `n(r) = round(2πr/0.6)`, over `50 <= r <= 78`, amplitude decaying from 1
+/// to 0.2, the wrinkle number given per ring.
+fn synthetic_rings(m_of: impl Fn(f64) -> usize) -> Vec<(f64, Vec<f64>)> {
+    (0..=40)
+        .map(|k| {
+            let r = 50.0 + 0.7 * k as f64;
+            let n = (2.0 * std::f64::consts::PI * r / 0.6).round() as usize;
+            let amp = 1.0 - 0.8 * k as f64 / 40.0;
+            let m = m_of(r) as f64;
+            let z = (0..n)
+                .map(|j| {
+                    let th = 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+                    amp * (m * th + 0.3).cos() + 0.01
+                })
+                .collect();
+            (r, z)
+        })
+        .collect()
+}
+
+/// The defect classifier on synthetic fields with known content: a clean
+/// 40-fold pattern (constant m, no terminations) is defect-free; a pattern
+/// whose m follows the substrate law round(2πr/λ̄) ring by ring (each change
+/// of m a termination) is defect-rich, with ρ ≈ 1 and T = m(78) − m(50);
+/// one dislocation pair in a wide zone stays defect-free.
+#[test]
+fn defect_classifier_separates_constant_and_substrate_following_patterns() {
+    use dsm::scenes::lame::defects::{classify_rings, crossing_count, DefectOptions, Regime};
+    let lambda = 2.0 * std::f64::consts::PI * 50.0 / 40.0; // m̄(50) = 40, m̄(78) = 62.4
+    let opt = DefectOptions::default();
+    let clean = classify_rings(&synthetic_rings(|_| 40), lambda, &opt).unwrap();
+    assert_eq!(clean.regime, Regime::DefectFree, "{clean:?}");
+    assert_eq!((clean.m_range, clean.terminations), ((40, 40), 0));
+    assert!(clean.tracking.abs() < 1e-12 && clean.constant_fraction == 1.0);
+    assert!((clean.m_substrate.0 - 40.0).abs() < 1e-9);
+    let follow = |r: f64| (2.0 * std::f64::consts::PI * r / lambda).round() as usize;
+    let rich = classify_rings(&synthetic_rings(follow), lambda, &opt).unwrap();
+    assert_eq!(rich.regime, Regime::DefectRich, "{rich:?}");
+    assert_eq!(rich.terminations, follow(78.0) - follow(50.0));
+    assert!((rich.tracking - 1.0).abs() < 0.05, "{}", rich.tracking);
+    // amplitude zone: rings below 10 % of the largest RMS are left out
+    let mut faint = synthetic_rings(|_| 40);
+    faint.push((80.0, vec![1e-3; 800]));
+    assert_eq!(classify_rings(&faint, lambda, &opt).unwrap().rings, 41);
+    // one extra wrinkle between rings 20 and 30 only: a dislocation pair, T = 2
+    let pair = |r: f64| if (64.0..71.0).contains(&r) { 41 } else { 40 };
+    let d = classify_rings(&synthetic_rings(pair), lambda, &opt).unwrap();
+    assert_eq!((d.regime, d.terminations), (Regime::DefectFree, 2), "{d:?}");
+    assert!(classify_rings(&[(50.0, vec![0.0; 300])], lambda, &opt).is_none());
+    assert_eq!(crossing_count(&[1.0, -1.0, 1.0, -1.0]), 2);
+}
+
+/// The same classifier on a mesh (`defects::classify`): ζ = cos(12θ) on
+/// every node of a Lamé mesh is defect-free; ζ = cos(m(r)θ) with m stepping
+/// from 12 to 18 across the zone (6 terminations, a third of the substrate
+/// law's change) is defect-rich.
+#[test]
+fn defect_classifier_reads_fields_on_the_lame_mesh() {
+    use dsm::scenes::lame::defects::{classify, DefectOptions, Regime};
+    let mut s = coarse_scene();
+    s.mesh.h_inner = 0.6;
+    // λ̄ = 2π (B/K)^{1/4} = 3.56: 2πr/λ̄ = 17.7 … 35.3 over the zone 10 ≤ r ≤ 20
+    s.bending = 0.1 * (20.0f64 / (2.0 * std::f64::consts::PI)).powi(4) * 1e-3;
+    let lame = Lame::build(&s).unwrap();
+    let lambda = dsm::scenes::lame::theory::substrate_wavelength(s.bending, s.substrate);
+    let field = |m_of: &dyn Fn(f64) -> f64| {
+        let mut x = lame.rest();
+        for (i, p) in lame.mesh.points.iter().enumerate() {
+            let r = p[0].hypot(p[1]);
+            x[3 * i + 2] = (m_of(r) * p[1].atan2(p[0])).cos() * (1.0 - 0.02 * (r - 10.0));
+        }
+        x
+    };
+    let opt = DefectOptions::default();
+    let clean = classify(&lame, &field(&|_| 12.0), None, &opt).unwrap();
+    assert_eq!(clean.regime, Regime::DefectFree, "{clean:?}");
+    assert_eq!(clean.terminations, 0);
+    // zone r ≤ τ R_in / 2 = 20: 2πr/λ̄ changes by ≥ 2 there for this λ̄
+    assert!(
+        clean.m_substrate.1 - clean.m_substrate.0 >= 2.0,
+        "{clean:?} λ̄ = {lambda}"
+    );
+    let steps = |r: f64| (12.0 + ((r - 10.0) / 10.0 * 6.0).floor()).min(18.0);
+    let rich = classify(&lame, &field(&steps), None, &opt).unwrap();
+    assert_eq!(rich.regime, Regime::DefectRich, "{rich:?}");
+    assert!(rich.terminations >= 6, "{rich:?}");
+}
+
+/// Our reading of thesis Table 4.4 (`lame::table4_4`): from τ, t and ρg
+/// (with E = 500, ν = 0.3, R_in = 50, γ_out = 1) the printed ε⁻¹ column is
+/// γ_in R_in²/B (eq. 4.3) and the printed "B_o" column is the inverse of
+/// eq. 4.4, on every row; and √(KB)/γ_out = 0.01 throughout, as the text says.
+#[test]
+fn table_4_4_reading_reproduces_its_printed_columns() {
+    use dsm::scenes::lame::table4_4::{find, ROWS};
+    for r in ROWS {
+        let inv_eps = r.tau * 2500.0 / r.bending();
+        assert!(
+            (inv_eps / r.printed_inv_eps - 1.0).abs() < 5e-3,
+            "{r:?}: {inv_eps}"
+        );
+        assert!(
+            (1.0 / r.b_o() / r.printed_b_o - 1.0).abs() < 1.5e-2,
+            "{r:?}: {}",
+            r.b_o()
+        );
+        assert!(
+            ((r.rho_g * r.bending()).sqrt() / 0.01 - 1.0).abs() < 1e-2,
+            "{r:?}"
+        );
+        let s = r.scene(10.0);
+        assert!(s.validate().is_ok());
+        assert!((s.thickness() - r.thickness).abs() < 1e-12);
+        assert_eq!(find(&r.id()), Some(r));
+    }
+    assert!(find("tau9_t1").is_none());
+}
+
+/// `dsm lame` refuses a run whose estimated peak memory (the measured bytes
+/// per node of its method times the scene's estimated node count) exceeds
+/// what the process may use, before building the mesh: under a 4 GB
+/// address-space cap, a Table 4.4 row at 40 elements per wavelength (about
+/// 1.8e5 nodes) is refused for direct Newton (32 KiB per node) and at 100
+/// per wavelength (about 1.1e6) for the buckling analysis (16 KiB per node).
+#[test]
+fn lame_runs_that_cannot_fit_are_refused_up_front() {
+    let out = std::env::temp_dir().join(format!("dsm_lame_mem_{}", std::process::id()));
+    let run = |extra: &[&str]| {
+        let t = std::time::Instant::now();
+        let o = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(r#"ulimit -v 4000000 && exec timeout 60 "$@""#)
+            .arg("sh")
+            .arg(env!("CARGO_BIN_EXE_dsm"))
+            .args(["lame", "--table4-4-row", "tau3.1_t0.1191"])
+            .args(extra)
+            .output()
+            .unwrap();
+        (o, t.elapsed())
+    };
+    let o_dir = out.display().to_string();
+    for (extra, what, per_node) in [
+        (
+            vec![
+                "--per-wavelength",
+                "40",
+                "--relax",
+                "--method",
+                "newton",
+                "--out",
+                &o_dir,
+            ],
+            "by newton",
+            relax::DIRECT_BYTES_PER_NODE,
+        ),
+        (
+            vec!["--per-wavelength", "100", "--buckling"],
+            "the buckling analysis of about",
+            buckling::BYTES_PER_NODE,
+        ),
+    ] {
+        let (o, took) = run(&extra);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?}: {err}");
+        assert!(took.as_secs_f64() < 10.0, "{extra:?}: {took:?}");
+        assert!(
+            err.contains(what)
+                && err.contains("would need about")
+                && err.contains("this machine allows"),
+            "{extra:?}: {err}"
+        );
+        // the figure is the estimate's
+        let n = dsm::scenes::lame::table4_4::find("tau3.1_t0.1191")
+            .unwrap()
+            .scene(extra[1].parse().unwrap())
+            .estimated_nodes();
+        assert!(per_node * n > 4.096e9, "{n}");
+        assert!(
+            err.contains(&dsm::limits::human_bytes(per_node * n)),
+            "{extra:?}: {err}"
+        );
+    }
+    assert!(!out.exists());
 }

@@ -1,7 +1,7 @@
 //! `dsm lame`: the Lamé setup of thesis Chapter 4 (floating annulus under
 //! edge tension): linear buckling analysis (`--buckling`, CSV on stdout) and
-//! relaxed wrinkle patterns (`--relax --out DIR`: wrinkles.csv, summary.csv,
-//! zeta_top.png, profile.png, state.vtu, checkpoint.txt). A thin driver over
+//! relaxed wrinkle patterns (`--relax --out DIR`: wrinkles.csv, summary.csv (with the defect
+//! classification and l_∥), m_of_r.csv, zeta_top.png, profile.png, state.vtu, checkpoint.txt). A thin driver over
 //! `dsm::scenes::lame`.
 
 mod plot;
@@ -51,6 +51,13 @@ pub struct LameArgs {
     /// Element size in the fine (wrinkled) zone.
     #[arg(long)]
     h_inner: Option<f64>,
+    /// Start from a row of thesis Table 4.4 (id `tau<τ>_t<t>`, e.g. tau3.1_t0.1191;
+    /// see dsm::scenes::lame::table4_4), before the flags above are applied.
+    #[arg(long, value_name = "ID")]
+    table4_4_row: Option<String>,
+    /// With --table4-4-row: fine-zone elements per substrate wavelength 2π(B/K)^(1/4).
+    #[arg(long, default_value_t = 10.0)]
+    per_wavelength: f64,
     /// Bending model: hinge or quadfit.
     #[arg(long, value_name = "MODEL")]
     bending_model: Option<String>,
@@ -75,15 +82,27 @@ pub struct LameArgs {
     /// Seed of the random perturbation.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Relaxation method: newton (shifted Newton, default) or fire (for comparison).
-    #[arg(long, default_value = "newton")]
+    /// Relaxation method: auto (newton up to --lean-above-nodes nodes, lbfgs
+    /// above), newton (shifted Newton, sparse Cholesky of the full Hessian),
+    /// krylov (shifted Newton by PCG on exact Hessian products; memory-lean),
+    /// lbfgs (L-BFGS with the same block preconditioner; memory-lean) or fire
+    /// (for comparison).
+    #[arg(long, default_value = "auto")]
     method: String,
-    /// Newton iteration limit of --relax (FIRE: steps).
-    #[arg(long, default_value_t = 400)]
-    max_iterations: usize,
+    /// --method auto takes the memory-lean lbfgs method above this many nodes.
+    #[arg(long, default_value_t = 10_000)]
+    lean_above_nodes: usize,
+    /// Iteration limit of --relax (default 400 Newton or Krylov steps,
+    /// 40000 L-BFGS steps, 400 FIRE steps).
+    #[arg(long)]
+    max_iterations: Option<usize>,
     /// Continue --relax from DIR/checkpoint.txt (written every 10 iterations).
     #[arg(long)]
     resume: bool,
+    /// Which tensions the buckling load factor scales: both (gamma_in and
+    /// gamma_out, fixed tau) or inner (gamma_in alone, gamma_out fixed).
+    #[arg(long, default_value = "both")]
+    scale: String,
     /// Skip the re-solve at the critical load (the nonlinearity check) in --buckling.
     #[arg(long)]
     no_check: bool,
@@ -128,9 +147,28 @@ impl Progress for Lines {
 }
 
 fn scene(a: &LameArgs) -> Result<LameScene> {
-    let mut s: LameScene = match &a.scene {
-        Some(p) => dsm::scenes::from_toml_file(p)?,
-        None => LameScene::default(),
+    let mut s: LameScene = match (&a.scene, &a.table4_4_row) {
+        (Some(_), Some(_)) => {
+            return Err(DsmError::invalid(
+                "give --scene or --table4-4-row, not both",
+            ))
+        }
+        (Some(p), None) => dsm::scenes::from_toml_file(p)?,
+        (None, Some(id)) => {
+            let row = dsm::scenes::lame::table4_4::find(id).ok_or_else(|| {
+                DsmError::invalid(format!(
+                    "--table4-4-row {id}: no such row (ids like tau3.1_t0.1191)"
+                ))
+            })?;
+            if !(a.per_wavelength.is_finite() && a.per_wavelength > 0.0) {
+                return Err(DsmError::invalid(format!(
+                    "--per-wavelength must be finite and > 0 (got {})",
+                    a.per_wavelength
+                )));
+            }
+            row.scene(a.per_wavelength)
+        }
+        (None, None) => LameScene::default(),
     };
     let set = |dst: &mut f64, v: Option<f64>| {
         if let Some(v) = v {
@@ -191,8 +229,36 @@ pub fn run(a: LameArgs) -> Result<()> {
         s.bond_number(),
         s.estimated_nodes()
     ));
+    let method: relax::RelaxMethod = a.method.parse()?;
+    // refuse a run that cannot fit before building the mesh (the estimate
+    // is within a few % of the mesh's node count)
+    let nodes = s.estimated_nodes();
+    let (what, per_node) = if a.relax {
+        let m = method.resolve(nodes.round() as usize, a.lean_above_nodes);
+        let per = if a.buckling {
+            m.bytes_per_node().max(buckling::BYTES_PER_NODE)
+        } else {
+            m.bytes_per_node()
+        };
+        (
+            format!("relaxing about {nodes:.0} nodes by {}", m.name()),
+            per,
+        )
+    } else {
+        (
+            format!("the buckling analysis of about {nodes:.0} nodes"),
+            buckling::BYTES_PER_NODE,
+        )
+    };
+    dsm::limits::check_memory(&what, per_node * nodes)?;
     let lame = Lame::build(&s)?;
-    let flat = lame.flat_state(&progress)?;
+    let lean = method.resolve(lame.nnode(), a.lean_above_nodes).is_lean();
+    // the lean flat state keeps the memory peak of a lean relaxation down
+    let flat = if a.relax && lean && !a.buckling {
+        dsm::scenes::lame::krylov::flat_state(&lame, &progress)?
+    } else {
+        lame.flat_state(&progress)?
+    };
     progress.note(&format!(
         "flat state: {} nodes, {} Newton iterations, {:.1} s, total energy {:.6e}",
         lame.nnode(),
@@ -202,6 +268,7 @@ pub fn run(a: LameArgs) -> Result<()> {
     ));
     if a.buckling {
         let opt = buckling::BucklingOptions {
+            scaling: a.scale.parse()?,
             check_at_critical: !a.no_check,
             ..Default::default()
         };
@@ -219,15 +286,20 @@ pub fn run(a: LameArgs) -> Result<()> {
         let mut out = std::io::stdout().lock();
         let w = |e: std::io::Error| DsmError::invalid(format!("cannot write stdout: {e}"));
         if !a.no_header {
-            writeln!(out, "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,nodes,critical_load_factor,wrinkle_number").map_err(w)?;
+            writeln!(out, "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,nodes,critical_load_factor,wrinkle_number,scale,critical_gamma_in,critical_gamma_out").map_err(w)?;
         }
         let (lc, m) = match (&rep.critical_load_factor, &rep.critical_mode) {
             (Some(l), Some(m)) => (format!("{l:.8}"), m.wrinkle_number.to_string()),
             _ => ("inf".into(), "0".into()),
         };
+        let (gic, goc) = rep
+            .critical_tensions
+            .map_or(("inf".into(), "inf".into()), |(i, o)| {
+                (format!("{i:.8}"), format!("{o:.8}"))
+            });
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{gic},{goc}",
             s.r_in,
             s.r_out,
             s.bending,
@@ -237,7 +309,8 @@ pub fn run(a: LameArgs) -> Result<()> {
             s.substrate,
             rep.nodes,
             lc,
-            m
+            m,
+            rep.scaling.name()
         )
         .map_err(w)?;
     }
@@ -305,16 +378,8 @@ fn run_relax(
         },
         amplitude: a.amplitude,
         seed: a.seed,
-        method: match a.method.as_str() {
-            "newton" => relax::RelaxMethod::Newton,
-            "fire" => relax::RelaxMethod::Fire,
-            other => {
-                return Err(DsmError::invalid(format!(
-                    "--method must be newton or fire (got {other})"
-                )))
-            }
-        },
-        max_iterations: a.max_iterations,
+        method: a.method.parse()?,
+        lean_above_nodes: a.lean_above_nodes,
         ..Default::default()
     };
     let ck = dir.join("checkpoint.txt");
@@ -325,15 +390,23 @@ fn run_relax(
     } else {
         (0, relax::perturbed(flat, &opt))
     };
+    let defaults = relax::RelaxOptions::default();
     let opt = relax::RelaxOptions {
-        max_iterations: opt.max_iterations.saturating_sub(done),
+        max_iterations: a
+            .max_iterations
+            .unwrap_or(defaults.max_iterations)
+            .saturating_sub(done),
+        lbfgs_max_iterations: a
+            .max_iterations
+            .unwrap_or(defaults.lbfgs_max_iterations)
+            .saturating_sub(done),
         ..opt
     };
     let mut save = |it: usize, x: &[f64]| write_checkpoint(&ck, done + it, x);
     let rep = relax::relax(lame, &start, &opt, progress, &mut save)?;
     progress.note(&format!(
-        "relax: {} iterations (+{done} before), {} factorisations, converged {}, max|g| {:.2e}, negative eigenvalues {:?}, pushes {}, {:.1} s + {:.1} s check",
-        rep.iterations, rep.factorizations, rep.converged, rep.grad_max, rep.negative_eigenvalues, rep.pushes, rep.seconds[0], rep.seconds[1]
+        "relax ({}): {} iterations (+{done} before), {} factorisations, {} Hessian products, converged {}, max|g| {:.2e}, negative eigenvalues {:?} ({}), pushes {}, {:.1} s + {:.1} s check",
+        rep.method.name(), rep.iterations, rep.factorizations, rep.products, rep.converged, rep.grad_max, rep.negative_eigenvalues, rep.check_method, rep.pushes, rep.seconds[0], rep.seconds[1]
     ));
     let pat = pattern::analyse(lame, &rep.x, &pattern::PatternOptions::default());
     let lam = dsm::scenes::lame::theory::substrate_wavelength(s.bending, s.substrate);
@@ -363,17 +436,139 @@ fn run_relax(
         ));
     }
     write_text(&dir.join("wrinkles.csv"), &csv)?;
-    let summary = format!(
-        "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,poisson,nodes,perturbation,iterations,factorizations,converged,grad_max,negative_eigenvalues,lowest_eigenvalue,total_energy,flat_energy,max_rms,max_rms_radius,extent_amplitude,extent_stress,extent_tft,seconds_relax,seconds_check\n\
-         {},{},{},{},{},{},{},{},{},{},{},{},{},{:.3e},{},{},{:.10e},{:.10e},{:.4e},{:.3},{:.3},{},{:.3},{:.1},{:.1}\n",
-        s.r_in, s.r_out, s.bending, s.stretching, s.gamma_in, s.gamma_out, s.substrate, s.poisson,
-        lame.nnode(), a.perturbation, rep.iterations + done, rep.factorizations, rep.converged, rep.grad_max,
-        rep.negative_eigenvalues.map_or(String::new(), |v| v.to_string()),
-        rep.lowest_eigenvalues.first().map_or(String::new(), |v| format!("{v:.4e}")),
-        rep.total_energy, flat_energy, pat.max_rms, pat.max_rms_radius, pat.extent_amplitude,
-        pat.extent_stress.map_or(String::new(), |v| format!("{v:.3}")), pat.extent_theory,
-        rep.seconds[0], rep.seconds[1]
+    let opt_f = |v: Option<f64>, prec: usize| v.map_or(String::new(), |v| format!("{v:.prec$e}"));
+    let fields: Vec<(&str, String)> = vec![
+        ("r_in", s.r_in.to_string()),
+        ("r_out", s.r_out.to_string()),
+        ("bending", s.bending.to_string()),
+        ("stretching", s.stretching.to_string()),
+        ("gamma_in", s.gamma_in.to_string()),
+        ("gamma_out", s.gamma_out.to_string()),
+        ("substrate", s.substrate.to_string()),
+        ("poisson", s.poisson.to_string()),
+        ("nodes", lame.nnode().to_string()),
+        ("perturbation", a.perturbation.clone()),
+        ("iterations", (rep.iterations + done).to_string()),
+        ("factorizations", rep.factorizations.to_string()),
+        ("converged", rep.converged.to_string()),
+        ("grad_max", format!("{:.3e}", rep.grad_max)),
+        (
+            "negative_eigenvalues",
+            rep.negative_eigenvalues
+                .map_or(String::new(), |v| v.to_string()),
+        ),
+        (
+            "lowest_eigenvalue",
+            opt_f(rep.lowest_eigenvalues.first().copied(), 4),
+        ),
+        ("total_energy", format!("{:.10e}", rep.total_energy)),
+        ("flat_energy", format!("{flat_energy:.10e}")),
+        ("max_rms", format!("{:.4e}", pat.max_rms)),
+        ("max_rms_radius", format!("{:.3}", pat.max_rms_radius)),
+        ("extent_amplitude", format!("{:.3}", pat.extent_amplitude)),
+        (
+            "extent_stress",
+            pat.extent_stress
+                .map_or(String::new(), |v| format!("{v:.3}")),
+        ),
+        ("extent_tft", format!("{:.3}", pat.extent_theory)),
+        ("seconds_relax", format!("{:.1}", rep.seconds[0])),
+        ("seconds_check", format!("{:.1}", rep.seconds[1])),
+        ("method", rep.method.name().to_string()),
+        ("hessian_products", rep.products.to_string()),
+        ("check_method", rep.check_method.to_string()),
+        ("pencil_lowest", opt_f(rep.pencil_lowest.map(|p| p.0), 4)),
+        ("pencil_residual", opt_f(rep.pencil_lowest.map(|p| p.1), 2)),
+    ];
+    let lambda_bar = lam;
+    let defects = dsm::scenes::lame::defects::classify(lame, &rep.x, None, &Default::default());
+    let mut fields = fields;
+    let blank = String::new;
+    match &defects {
+        Some(d) => fields.extend([
+            ("regime", d.regime.name().to_string()),
+            ("zone_inner", format!("{:.3}", d.zone.0)),
+            ("zone_outer", format!("{:.3}", d.zone.1)),
+            ("zone_rings", d.rings.to_string()),
+            ("m_min", d.m_range.0.to_string()),
+            ("m_max", d.m_range.1.to_string()),
+            ("m_zone_inner", d.m_ends.0.to_string()),
+            ("m_zone_outer", d.m_ends.1.to_string()),
+            ("m_substrate_inner", format!("{:.2}", d.m_substrate.0)),
+            ("m_substrate_outer", format!("{:.2}", d.m_substrate.1)),
+            ("tracking", format!("{:.4}", d.tracking)),
+            ("terminations", d.terminations.to_string()),
+            ("constant_fraction", format!("{:.3}", d.constant_fraction)),
+        ]),
+        None => fields.extend(
+            [
+                "regime",
+                "zone_inner",
+                "zone_outer",
+                "zone_rings",
+                "m_min",
+                "m_max",
+                "m_zone_inner",
+                "m_zone_outer",
+                "m_substrate_inner",
+                "m_substrate_outer",
+                "tracking",
+                "terminations",
+                "constant_fraction",
+            ]
+            .map(|k| (k, blank())),
+        ),
+    }
+    // l_∥ from the two-peak rings of the pattern (eq. 4.38)
+    let lpar: Vec<(f64, f64)> = pat
+        .rings
+        .iter()
+        .filter_map(|r| {
+            r.two_peaks
+                .map(|t| (t.l_par(r.radius), t.l_par_over_lambda))
+        })
+        .collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(|a, b| a.total_cmp(b));
+        (!v.is_empty()).then(|| 0.5 * (v[(v.len() - 1) / 2] + v[v.len() / 2]))
+    };
+    fields.extend([
+        ("lambda_bar", format!("{lambda_bar:.4}")),
+        ("two_peak_rings", lpar.len().to_string()),
+        (
+            "l_par_median",
+            median(lpar.iter().map(|p| p.0).collect()).map_or(blank(), |v| format!("{v:.4}")),
+        ),
+        (
+            "l_par_over_lambda_bar_median",
+            median(lpar.iter().map(|p| p.0 / lambda_bar).collect())
+                .map_or(blank(), |v| format!("{v:.4}")),
+        ),
+        (
+            "l_par_over_lambda_median",
+            median(lpar.iter().map(|p| p.1).collect()).map_or(blank(), |v| format!("{v:.4}")),
+        ),
+    ]);
+    if let Some(d) = &defects {
+        let mut t = String::from("radius,wrinkle_number,crossing_count,rms,m_substrate\n");
+        for (r, m, n, a) in &d.per_ring {
+            t.push_str(&format!(
+                "{r:.4},{m},{n},{a:.4e},{:.3}\n",
+                2.0 * std::f64::consts::PI * r / lambda_bar
+            ));
+        }
+        write_text(&dir.join("m_of_r.csv"), &t)?;
+    }
+    let mut summary = fields.iter().map(|f| f.0).collect::<Vec<_>>().join(",");
+    summary.push('\n');
+    summary.push_str(
+        &fields
+            .iter()
+            .map(|f| f.1.as_str())
+            .collect::<Vec<_>>()
+            .join(","),
     );
+    summary.push('\n');
     write_text(&dir.join("summary.csv"), &summary)?;
     let zeta: Vec<f64> = rep.x.chunks(3).map(|p| p[2]).collect();
     let ur = lame.radial_displacement(&rep.x);
