@@ -751,3 +751,84 @@ fn same_inputs_give_the_same_bits() {
         let _ = std::fs::remove_dir_all(dir);
     }
 }
+
+/// `dsm cylinder connect` on a survey's database: bad counts and pairs
+/// refused before any work, `--time-limit 0` starts nothing, and a real run
+/// writes every band's profile with its attempt (the database stays
+/// consistent, as after a survey); the unbuckled state's component never
+/// loses a minimum.
+#[test]
+fn connect_runs_on_a_survey_database() {
+    let dir = tmp("connect");
+    let (o, _) = dsm(&small_survey(&dir), 120);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let d = dir.display().to_string();
+    let connect = |extra: &[&str]| {
+        let mut a = strings(&["cylinder", "connect", "--db", &d]);
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let (o, took) = dsm(&connect(&["--max-attempts", "0"]), 60);
+    assert_refused(
+        &o,
+        took,
+        10.0,
+        "dsm: error: --max-attempts must be at least 1",
+    );
+    let (o, took) = dsm(&connect(&["--pairs", "0,1,2"]), 60);
+    assert_refused(
+        &o,
+        took,
+        10.0,
+        "dsm: error: --pairs takes minimum ids two by two; 3 given",
+    );
+    let n = rows(&dir.join("minima.csv")).len();
+    let (o, took) = dsm(&connect(&["--pairs", "0,999"]), 60);
+    assert_refused(
+        &o,
+        took,
+        30.0,
+        &format!(
+            "dsm: error: pair 0,999: the database has minima 0 to {}",
+            n - 1
+        ),
+    );
+    let attempts = read(&dir.join("attempts.csv"));
+    let (o, _) = dsm(&connect(&["--pairs", "0,1", "--time-limit", "0"]), 60);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(read(&dir.join("attempts.csv")), attempts);
+    // minima joined to the unbuckled state (minimum 0) through transition_states.csv
+    let rooted = || -> usize {
+        let n = rows(&dir.join("minima.csv")).len();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn find(p: &mut [usize], i: usize) -> usize {
+            if p[i] != i {
+                let r = find(p, p[i]);
+                p[i] = r;
+            }
+            p[i]
+        }
+        for t in rows(&dir.join("transition_states.csv")) {
+            let (a, b) = (t[1].parse().unwrap(), t[2].parse().unwrap());
+            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            parent[ra] = rb;
+        }
+        let r0 = find(&mut parent, 0);
+        (0..n).filter(|&i| find(&mut parent, i) == r0).count()
+    };
+    let rooted_before = rooted();
+    // this coarse landscape keeps yielding new minima: the time limit ends it
+    let run = ["--max-attempts", "3", "--images", "6", "--time-limit", "15"];
+    let (o, took) = dsm(&connect(&run), 120);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(took.as_secs_f64() < 60.0, "{took:?}");
+    let after_first = rooted();
+    assert!(after_first >= rooted_before);
+    assert_consistent(&dir);
+    assert!(rows(&dir.join("attempts.csv")).len() > attempts.lines().count() - 1);
+    let (o, _) = dsm(&connect(&run), 120);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(rooted() >= after_first);
+    assert_consistent(&dir);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -168,7 +168,7 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
     let esc = EscapeOptions {
         minima: vec![dimpled],
         modes: 1,
-        max_iterations: 40,
+        max_iterations: 150,
     };
     let before = db.transition_states().len();
     let recs = escape(&mut cyl, &mut db, &opt, &esc, &Silent).unwrap();
@@ -185,9 +185,21 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
                 .min(db.minima()[t.min_b].energy_r);
             assert!(t.energy_r > lo);
         } else {
-            assert!(!r.outcome.starts_with("ts"), "{r:?}");
+            // a converged first-order saddle is stored or matched unless
+            // both its descents end in one minimum (or a descent fails)
+            assert!(
+                [
+                    "not-converged",
+                    "descends-to-one-minimum",
+                    "descent-not-minimum"
+                ]
+                .iter()
+                .any(|w| r.outcome.starts_with(w)),
+                "{r:?}"
+            );
         }
     }
+    assert!(recs.iter().any(|r| r.ts.is_some()), "{recs:?}");
     assert!(db.transition_states().len() >= before);
     let again = escape(&mut cyl, &mut db, &opt, &esc, &Silent).unwrap();
     assert!(again.is_empty());

@@ -414,6 +414,15 @@ fn run_connect(
             )));
         }
     }
+    for (flag, v) in [
+        ("--max-attempts", settings.max_attempts),
+        ("--max-tries", settings.max_tries),
+        ("--path-iterations", settings.path_iterations),
+    ] {
+        if v == 0 {
+            return Err(DsmError::invalid(format!("{flag} must be at least 1")));
+        }
+    }
     if !dir.join("minima.csv").exists() {
         return Err(DsmError::invalid(format!(
             "{}: no minima.csv (not a landscape database)",
@@ -427,7 +436,9 @@ fn run_connect(
     let pairs: Vec<(usize, usize)> = pairs.chunks(2).map(|p| (p[0], p[1])).collect();
     let (system, opt) = connect::engine_options(&cyl, &settings);
     let progress = CliProgress::new();
-    let run = connect::connect(&cyl, &mut db, system, opt, &pairs, &progress)?;
+    let run = dsm::scenes::cylinder::survey::connect_database(
+        &cyl, &mut db, system, opt, &pairs, &progress,
+    )?;
     draw_graph(&cyl, &db, dir)?;
     let comps = db.component_count();
     let (attempts, left) = match &run {

@@ -587,8 +587,10 @@ impl<'a> Connector<'a> {
         }
         let mut ts = TransitionState::new(ma, mb, er, sp.energy);
         ts.negative_eigenvalues = sp.index;
-        ts.path_length =
-            sys.align(&self.minima[ma], &sp.x)?.0 + sys.align(&sp.x, &self.minima[mb])?.0;
+        ts.path_length = sys.path_length(&self.minima[ma], &sp.x, &self.minima[mb])?;
+        for (name, v) in sys.saddle_columns(&sp.x)? {
+            ts.extra.insert(name, v);
+        }
         ts.extra.insert("grad_max".into(), sp.grad_max);
         if let Some(&l) = sp.lowest.first() {
             ts.extra.insert("lowest_eigenvalue".into(), l);

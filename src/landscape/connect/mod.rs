@@ -11,10 +11,12 @@
 //!    or the string method ([`crate::path::string`]); the `t`-th retry of a
 //!    pair uses `t + 1` times the segments and the iterations;
 //! 3. refine **every** interior local maximum of the band's profile to a
-//!    first-order saddle by the hybrid eigenvector-following search on
-//!    Hessian-vector products ([`crate::path::hybrid`]), seeded with the
-//!    band's direction there (preconditioned by [`System::preconditioner`]
-//!    when the system gives one);
+//!    first-order saddle by [`System::search_saddle`]: by default the hybrid
+//!    eigenvector-following search on Hessian-vector products
+//!    ([`crate::path::hybrid`]), seeded with the band's direction there
+//!    (preconditioned by [`System::preconditioner`] when the system gives
+//!    one); a system may search its own way (the cylinder: Newton–Raphson
+//!    along the band);
 //! 4. from each new first-order saddle, step off along ± its unstable mode
 //!    ([`System::push_off`]), relax both sides ([`System::relax`]),
 //!    deduplicate the minima against the database (energy tolerance first,

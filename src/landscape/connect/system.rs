@@ -98,6 +98,19 @@ pub trait System: Sync {
         let pc = self.preconditioner(x)?;
         hybrid::search_with(self.objective(), x, guess, opt, pc.as_deref())
     }
+
+    /// The stored `path_length` of a transition state at `x` between minima
+    /// `a` and `b` (the system's own measure). Default: the aligned
+    /// distances `a`–`x` plus `x`–`b`.
+    fn path_length(&self, a: &[f64], x: &[f64], b: &[f64]) -> Result<f64> {
+        Ok(self.align(a, x)?.0 + self.align(x, b)?.0)
+    }
+
+    /// Extra numeric columns of a transition state stored at `x` (name,
+    /// finite value), beside the engine's own. Default: none.
+    fn saddle_columns(&self, _x: &[f64]) -> Result<Vec<(String, f64)>> {
+        Ok(Vec::new())
+    }
 }
 
 type LabelFn<'a> = dyn Fn(&[f64]) -> String + Send + Sync + 'a;

@@ -2,16 +2,15 @@
 //! ([`crate::landscape::connect`]): every minimum to the unbuckled state's
 //! component, or given pairs, through first-order saddles.
 
-use super::system::{CylinderSystem, SystemOptions};
+use super::system::SystemOptions;
 use super::{Cylinder, CylinderScene};
 use crate::error::{DsmError, Result};
-use crate::landscape::connect::{BandMethod, ConnectOptions, ConnectReport, Connector, PairReport};
+use crate::landscape::connect::{BandMethod, ConnectOptions, ConnectReport, PairReport};
 use crate::landscape::Database;
 use crate::path::dneb::DnebOptions;
 use crate::path::hybrid::HybridOptions;
 use crate::path::string::StringOptions;
 use crate::path::{PathOptimizer, RollbackOptions};
-use crate::progress::Progress;
 
 /// How connection attempts on the cylinder relax bands and refine their maxima.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -117,7 +116,8 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
 pub fn scene_of(db: &Database, threads: usize) -> Result<CylinderScene> {
     let Some(t) = db.scene() else {
         return Err(DsmError::invalid(format!(
-            "database {} records no scene (no scene.toml); give the scene options",
+            "database {} records no scene (no scene.toml): run `dsm cylinder survey` \
+             with its scene options on it once to record one",
             db.dir().display()
         )));
     };
@@ -145,42 +145,11 @@ pub fn root(db: &Database) -> Result<usize> {
     Ok(db.find_minimum(|m| m.label == "0").unwrap_or(0))
 }
 
-/// What [`connect`] did: the sweep (when no pairs were given) or one report per pair.
+/// What [`super::survey::connect_database`] did: the sweep (when no pairs were given) or one report per pair.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ConnectRun {
     /// Every minimum connected to the root's component.
     All(ConnectReport),
     /// The given pairs.
     Pairs(Vec<PairReport>),
-}
-
-/// Connects `db` (which must belong to `cyl`'s scene): every minimum to the
-/// unbuckled state's component when `pairs` is empty, else each pair.
-pub fn connect(
-    cyl: &Cylinder,
-    db: &mut Database,
-    system: SystemOptions,
-    opt: ConnectOptions,
-    pairs: &[(usize, usize)],
-    progress: &dyn Progress,
-) -> Result<ConnectRun> {
-    db.adopt_scene(&cyl.scene.record()?)?;
-    let n = db.minima().len();
-    if let Some(&(a, b)) = pairs.iter().find(|(a, b)| *a >= n || *b >= n) {
-        return Err(DsmError::invalid(format!(
-            "pair {a},{b}: the database has minima 0 to {}",
-            n.saturating_sub(1)
-        )));
-    }
-    let root = root(db)?;
-    let sys = CylinderSystem::new(cyl, system)?;
-    let mut c = Connector::new(&sys, db, opt, progress)?;
-    if pairs.is_empty() {
-        return Ok(ConnectRun::All(c.connect_unconnected(root)?));
-    }
-    let mut out = Vec::new();
-    for &(a, b) in pairs {
-        out.push(c.connect(a, b)?);
-    }
-    Ok(ConnectRun::Pairs(out))
 }

@@ -51,6 +51,8 @@ impl Default for SystemOptions {
 pub struct CylinderSystem<'a> {
     cyl: &'a Cylinder,
     opt: SystemOptions,
+    /// The unbuckled state (free DOFs), the origin of eq. 3.4's `s`.
+    origin: Option<Vec<f64>>,
 }
 
 impl<'a> CylinderSystem<'a> {
@@ -69,7 +71,18 @@ impl<'a> CylinderSystem<'a> {
             )));
         }
         crate::path::budget::check_band(cyl.problem().dim(), opt.images, 1)?;
-        Ok(Self { cyl, opt })
+        Ok(Self {
+            cyl,
+            opt,
+            origin: None,
+        })
+    }
+
+    /// The same system with the unbuckled state `origin` (free DOFs): stored
+    /// transition states then carry `s_from_unbuckled`.
+    pub fn with_origin(mut self, origin: Vec<f64>) -> Self {
+        self.origin = Some(origin);
+        self
     }
 
     /// The cylinder.
@@ -139,6 +152,23 @@ impl System for CylinderSystem<'_> {
     /// tenths of t, as the survey's descents use.
     fn push_off(&self) -> f64 {
         2.0 * self.cyl.thickness
+    }
+
+    /// Eq. 3.4's `s` from `a` to the saddle plus from the saddle to `b`,
+    /// both minima aligned onto the saddle by the lattice symmetries.
+    fn path_length(&self, a: &[f64], x: &[f64], b: &[f64]) -> Result<f64> {
+        let (_, a) = self.align(x, a)?;
+        let (_, b) = self.align(x, b)?;
+        Ok(self.cyl.path_s(x, &a)? + self.cyl.path_s(x, &b)?)
+    }
+
+    /// `s_from_unbuckled` (eq. 3.4 from the unbuckled state) when the
+    /// system knows its origin ([`CylinderSystem::with_origin`]).
+    fn saddle_columns(&self, x: &[f64]) -> Result<Vec<(String, f64)>> {
+        Ok(match &self.origin {
+            Some(o) => vec![("s_from_unbuckled".into(), self.cyl.path_s(x, o)?)],
+            None => Vec::new(),
+        })
     }
 
     fn preconditioner(&self, x: &[f64]) -> Result<Option<Box<dyn Preconditioner + '_>>> {

@@ -50,7 +50,7 @@ use seeds::Seeds;
 pub use seeds::SEEDS_FILE;
 
 pub use super::connect::ConnectMethod;
-use super::connect::{engine_options, ConnectSettings};
+use super::connect::{engine_options, ConnectRun, ConnectSettings};
 use super::label::{shape_distance, Symmetry};
 use super::saddles::escape_search;
 use super::states::{self, eig_options, State};
@@ -88,7 +88,8 @@ pub struct SurveyOptions {
     pub paths: bool,
     /// Intervals of a first band (images − 1); a retry of a pair uses more.
     pub images: usize,
-    /// Iteration limit of each band relaxation (DNEB on L-BFGS).
+    /// Iteration limit of a pair's first band relaxation (the `t`-th retry
+    /// of a pair uses `t + 1` times the intervals and the iterations).
     pub path_iterations: usize,
     /// Attempts of one pair of minima before the gap search gives it up.
     pub max_tries: usize,
@@ -242,7 +243,8 @@ pub struct SurveyReport {
     /// See `seconds_seeds`.
     pub seconds_total: f64,
     /// Minima not connected to the unbuckled state when the run stopped
-    /// (always empty when paths are off: nothing is connected then).
+    /// (always empty when paths are off or the unbuckled state is a saddle:
+    /// nothing is connected then).
     pub unconnected: Vec<usize>,
 }
 
@@ -288,6 +290,8 @@ struct Survey<'a> {
     done: Seeds,
     /// The profile files (`paths.csv`, `probes.csv`).
     log: SurveyLog,
+    /// False when the root is not a minimum (no connection can reach it).
+    connectable: bool,
 }
 
 impl<'a> Survey<'a> {
@@ -344,6 +348,7 @@ impl<'a> Survey<'a> {
             root: 0,
             done,
             log,
+            connectable: true,
         };
         let st0 = states::describe(sv.cyl, &unb)?;
         if !recorded {
@@ -360,13 +365,14 @@ impl<'a> Survey<'a> {
             }
             sv.db.adopt_scene(&record)?;
         }
-        if st0.negative > 0 {
-            // past this mesh's own λ_c: the root is a saddle, and barriers
-            // measured from it are not escapes from a metastable state
+        if st0.negative > 0 && sv.opt.paths {
+            // past this mesh's own λ_c: the root is a saddle, which no
+            // relaxation reaches, so connections to it cannot succeed
+            sv.connectable = false;
             sv.progress.note(&format!(
                 "warning: the unbuckled state is not a minimum of this scene \
                  ({} negative eigenvalue(s), lowest {:.3e}): λ = {} is past \
-                 this mesh's buckling load",
+                 this mesh's buckling load; minima only, no paths",
                 st0.negative, st0.lowest, sv.cyl.scene.lambda
             ));
         }
@@ -456,7 +462,12 @@ impl Survey<'_> {
     /// `paths.csv` before its attempt is recorded. Minima the engine finds
     /// are added to the survey's fields.
     fn connect(&mut self, root: usize, id: usize) -> Result<()> {
-        if !self.opt.paths || root == id || self.db.connected(root, id) || self.out_of_time() {
+        if !self.opt.paths
+            || !self.connectable
+            || root == id
+            || self.db.connected(root, id)
+            || self.out_of_time()
+        {
             return Ok(());
         }
         let t0 = Instant::now();
@@ -471,31 +482,9 @@ impl Survey<'_> {
             ..
         } = self;
         let cyl: &Cylinder = cyl;
-        let sys = CylinderSystem::new(cyl, sysopt)?;
+        let sys = CylinderSystem::new(cyl, sysopt)?.with_origin(origin.to_vec());
         let mut write_profile = |rep: &AttemptReport, attempt: usize| {
-            let (a, b) = rep.pair;
-            let s = rep
-                .band
-                .iter()
-                .map(|im| cyl.path_s(im, origin))
-                .collect::<Result<Vec<_>>>()?;
-            let e: Vec<f64> = rep.band_energies.iter().map(|&v| cyl.energy_r(v)).collect();
-            let top = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let stored = rep.saddles.iter().find_map(|sr| match sr.result {
-                SaddleResult::Stored(t) | SaddleResult::Known(t) => Some(t),
-                _ => None,
-            });
-            let record = PathRecord {
-                a,
-                b,
-                string_barrier: e.first().map_or(f64::NAN, |e0| top - e0),
-                s,
-                energy_r: e,
-                neb_barrier: None,
-                ts: stored,
-                outcome: rep.outcome.to_string(),
-                seconds: rep.seconds,
-            };
+            let record = path_record(cyl, origin, rep)?;
             if !record.s.is_empty() {
                 log.add_path(&record, attempt)?;
             }
@@ -520,11 +509,20 @@ impl Survey<'_> {
     /// both sides, new minima, the saddle between the minima reached);
     /// returns the outcome word and the transition state's id.
     fn store_saddle(&mut self, sp: &StationaryPoint) -> Result<(String, Option<usize>)> {
+        let mut sp = sp.clone();
+        if sp.mode.is_none() {
+            // eigenvector following does not hand back its mode: the
+            // descents need it
+            sp.mode = lowest_modes(self.cyl.problem(), &sp.x, 1, &eig_options())?
+                .into_iter()
+                .next()
+                .map(|m| m.vector);
+        }
         let (sysopt, copt) = self.engine_options();
         let cyl: &Cylinder = self.cyl;
-        let sys = CylinderSystem::new(cyl, sysopt)?;
+        let sys = CylinderSystem::new(cyl, sysopt)?.with_origin(self.origin.clone());
         let mut c = Connector::new(&sys, self.db, copt, self.progress)?;
-        let r = c.store_saddle(sp)?;
+        let r = c.store_saddle(&sp)?;
         drop(c);
         self.sync_minima()?;
         Ok(match r {
@@ -545,7 +543,7 @@ impl Survey<'_> {
         Ok(())
     }
 
-    /// Relaxes a seed and connects it to its nearest known minimum.
+    /// Relaxes a seed and connects it to the unbuckled state.
     fn seed(&mut self, name: &str, y0: &[f64]) -> Result<()> {
         if self.done.contains(name) || self.out_of_time() {
             self.report.skipped_seeds += 1;
@@ -727,17 +725,113 @@ pub fn survey(
         sv.seed(&format!("random{k}"), &y)?;
     }
     // a last sweep: every minimum the run knows, joined to the unbuckled state
-    if opt.paths && !sv.out_of_time() {
-        for id in 0..sv.db.minima().len() {
+    // (minima the sweep itself finds included)
+    if opt.paths && sv.connectable {
+        let mut id = 0;
+        while id < sv.db.minima().len() && !sv.out_of_time() {
             sv.connect(u, id)?;
+            id += 1;
         }
+        sv.report.unconnected = (0..sv.db.minima().len())
+            .filter(|&m| !sv.db.connected(u, m))
+            .collect();
     }
-    sv.report.unconnected = (0..sv.db.minima().len())
-        .filter(|&m| !sv.db.connected(u, m))
-        .collect();
     let mut report = sv.report;
     report.seconds_total = start.elapsed().as_secs_f64();
     Ok(report)
+}
+
+/// The profile of one engine attempt as a `paths.csv` record: `s` of
+/// every band image from `origin` (eq. 3.4), energies in `E_r`, the
+/// transition state stored or matched.
+fn path_record(cyl: &Cylinder, origin: &[f64], rep: &AttemptReport) -> Result<PathRecord> {
+    let (a, b) = rep.pair;
+    let s = rep
+        .band
+        .iter()
+        .map(|im| cyl.path_s(im, origin))
+        .collect::<Result<Vec<_>>>()?;
+    let e: Vec<f64> = rep.band_energies.iter().map(|&v| cyl.energy_r(v)).collect();
+    let top = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let stored = rep.saddles.iter().find_map(|sr| match sr.result {
+        SaddleResult::Stored(t) | SaddleResult::Known(t) => Some(t),
+        _ => None,
+    });
+    Ok(PathRecord {
+        a,
+        b,
+        string_barrier: e.first().map_or(f64::NAN, |e0| top - e0),
+        s,
+        energy_r: e,
+        neb_barrier: None,
+        ts: stored,
+        outcome: rep.outcome.to_string(),
+        seconds: rep.seconds,
+    })
+}
+
+/// Connects a survey's database `db` (which must belong to `cyl`'s scene)
+/// with the engine: every minimum to the unbuckled state's component when
+/// `pairs` is empty, else each pair in turn (`opt.time_limit` bounds the
+/// whole call: no pair starts after it). Each band's profile goes to
+/// `paths.csv` before its attempt is recorded, as in [`survey`].
+pub fn connect_database(
+    cyl: &Cylinder,
+    db: &mut Database,
+    system: SystemOptions,
+    opt: ConnectOptions,
+    pairs: &[(usize, usize)],
+    progress: &dyn Progress,
+) -> Result<ConnectRun> {
+    let start = Instant::now();
+    db.adopt_scene(&cyl.scene.record()?)?;
+    let n = db.minima().len();
+    if let Some(&(a, b)) = pairs.iter().find(|(a, b)| *a >= n || *b >= n) {
+        return Err(DsmError::invalid(format!(
+            "pair {a},{b}: the database has minima 0 to {}",
+            n.saturating_sub(1)
+        )));
+    }
+    let root = super::connect::root(db)?;
+    let origin = db.load_coordinates(StateKind::Minimum, root)?;
+    if origin.len() != cyl.problem().dim() {
+        return Err(DsmError::invalid(format!(
+            "database {}: minimum {root} has {} coordinates, the scene {}",
+            db.dir().display(),
+            origin.len(),
+            cyl.problem().dim()
+        )));
+    }
+    let seeds = Seeds::open(db.dir(), n)?;
+    let mut log = SurveyLog::open(db.dir(), db.attempts().len(), &seeds)?;
+    let sys = CylinderSystem::new(cyl, system)?.with_origin(origin.clone());
+    let mut write_profile = |rep: &AttemptReport, attempt: usize| {
+        let record = path_record(cyl, &origin, rep)?;
+        if !record.s.is_empty() {
+            log.add_path(&record, attempt)?;
+        }
+        Ok(())
+    };
+    if pairs.is_empty() {
+        let mut c = Connector::new(&sys, db, opt, progress)?;
+        c.on_attempt(&mut write_profile);
+        return Ok(ConnectRun::All(c.connect_unconnected(root)?));
+    }
+    let mut out = Vec::new();
+    for &(a, b) in pairs {
+        let mut o = opt;
+        if let Some(limit) = opt.time_limit {
+            let left = limit - start.elapsed().as_secs_f64();
+            if left <= 0.0 {
+                break;
+            }
+            o.time_limit = Some(left);
+        }
+        let mut c = Connector::new(&sys, db, o, progress)?;
+        c.on_attempt(&mut write_profile);
+        out.push(c.connect(a, b)?);
+    }
+    Ok(ConnectRun::Pairs(out))
 }
 
 /// Options of [`escape`].
@@ -776,7 +870,9 @@ pub struct EscapeRecord {
     pub negative: usize,
     /// Iterations of the search.
     pub iterations: usize,
-    /// Outcome (`"ts"`, `"ts-between-3-7"`, `"ts-known-2"`, `"not-converged-…"`, …).
+    /// Outcome: `ts-stored-<id>` / `ts-known-<id>` (transition-state id),
+    /// `descends-to-one-minimum-<id>`, `descent-not-minimum`,
+    /// `not-converged-gmax-…-negative-…`.
     pub outcome: String,
     /// Transition state stored or matched (database id).
     pub ts: Option<usize>,

@@ -34,7 +34,9 @@ pub struct PathRecord {
     pub neb_barrier: Option<f64>,
     /// Stored transition state (database id), if the refinement gave one.
     pub ts: Option<usize>,
-    /// Outcome (`"ts"`, `"split"`, `"no-saddle"`, …).
+    /// The engine's outcome word (`connected-1`, `ts-stored-2`, `ts-known-5`,
+    /// `no-interior-maximum`, …; counts or ids as
+    /// [`crate::landscape::connect::Outcome`] writes them).
     pub outcome: String,
     /// Wall-clock seconds (band relaxation, refinement, descent).
     pub seconds: f64,
