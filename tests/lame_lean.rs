@@ -1,6 +1,6 @@
 //! The memory-lean relaxation of the Lamé scene (`RelaxMethod::Krylov`,
-//! `dsm::scenes::lame::krylov`) and its linear pieces (`dsm::solve::pcg`,
-//! `dsm::solve::lanczos`).
+//! `dsm::scenes::lame::krylov`) and its linear pieces (`dsm::linalg::pcg`,
+//! `dsm::linalg::pencil`).
 //!
 //! References: dense solves and eigenvalues of small explicit matrices
 //! (PCG, preconditioned Lanczos); the direct shifted Newton relaxation
@@ -10,10 +10,10 @@
 
 use std::process::Command;
 
+use dsm::linalg::pcg::{pcg, PcgEnd, PcgOptions};
+use dsm::linalg::pencil::lowest_pencil_pairs;
 use dsm::progress::Silent;
 use dsm::scenes::lame::{relax, Lame, LameScene};
-use dsm::solve::lanczos::lowest_pencil_pairs;
-use dsm::solve::pcg::{pcg, PcgEnd, PcgOptions};
 
 /// The symmetric tridiagonal test matrix `A = tridiag(−1, d_i, −1)` as a product.
 fn tridiag(d: &[f64]) -> impl Fn(&[f64], &mut [f64]) -> dsm::Result<()> + '_ {

@@ -1,9 +1,9 @@
 //! Minimizers on an [`Objective`]: L-BFGS ([`lbfgs`]), Polak–Ribière+
 //! conjugate gradient ([`cg`]), both with a strong-Wolfe line search
 //! ([`linesearch`], thesis §3.2.2 Boxes 3.1–3.2); FIRE damped dynamics
-//! ([`fire`]); and Newton with the exact sparse Hessian ([`newton`]). Linear
-//! pieces for Newton–Krylov methods: preconditioned conjugate gradients
-//! ([`pcg`]) and the preconditioned Lanczos lowest eigenpairs ([`lanczos`]).
+//! ([`fire`]); and Newton with the exact sparse Hessian ([`newton`]). The
+//! linear pieces of Newton–Krylov methods (preconditioned conjugate
+//! gradients, pencil Lanczos) are in [`crate::linalg`].
 //!
 //! All minimizers share [`StopCriteria`] and return a [`MinResult`] that says
 //! which criterion stopped them. Vectors are plain `&[f64]` of length
@@ -22,12 +22,10 @@
 pub mod cg;
 pub mod counted;
 pub mod fire;
-pub mod lanczos;
 pub mod lbfgs;
 pub mod linesearch;
 pub mod newton;
 pub mod objective;
-pub mod pcg;
 
 pub use counted::Counted;
 pub use objective::{FnObjective, Objective};

@@ -23,7 +23,7 @@
 //!   full one), shifted by the smallest value of the ×4 ladder that makes it
 //!   factor, as the direct method shifts the full Hessian.
 //!
-//! **Direction.** `(H + τI) p = −g` by PCG ([`crate::solve::pcg`]) with
+//! **Direction.** `(H + τI) p = −g` by PCG ([`crate::linalg::pcg`]) with
 //! relative tolerance `η = clamp(√max|g|, 1e-8, 0.1)` (an inexact Newton
 //! forcing term: loose far away, superlinear convergence at the end). When
 //! PCG meets negative curvature, `H + τI` is not positive definite (the
@@ -32,7 +32,7 @@
 //! by `1/(λ + τ)`.
 //!
 //! **Stability check.** The lowest Ritz pairs of `H x = θ P x` by
-//! preconditioned Lanczos ([`crate::solve::lanczos`], `P` from `H_zz` at the
+//! preconditioned Lanczos ([`crate::linalg::pencil`], `P` from `H_zz` at the
 //! state, unshifted when it factors): by Sylvester's law the number of
 //! negative `θ` is the number of negative eigenvalues of `H`.
 //!
@@ -53,10 +53,10 @@ use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use super::{FlatState, Lame};
 use crate::cholesky::{self, Factor, Shifts, SymbolicCache};
 use crate::error::{DsmError, Result, Status};
+use crate::linalg::pcg::{pcg, PcgEnd, PcgOptions};
+use crate::linalg::pencil::{lowest_pencil_pairs, PencilPair};
 use crate::progress::Progress;
-use crate::solve::lanczos::{lowest_pencil_pairs, PencilPair};
 use crate::solve::linesearch::{strong_wolfe, WolfeParams};
-use crate::solve::pcg::{pcg, PcgEnd, PcgOptions};
 use crate::solve::{dot, norms, Counter};
 use crate::sparse::SparseHessian;
 

@@ -176,7 +176,7 @@ pub struct RelaxOptions {
     /// Lanczos steps of the final stability check (default 80; shift-invert, direct methods).
     pub lanczos_steps: usize,
     /// Lanczos steps of the lean methods' stability check (default 400; preconditioned,
-    /// without reorthogonalisation, see [`crate::solve::lanczos`]).
+    /// without reorthogonalisation, see [`crate::linalg::pencil`]).
     pub pencil_steps: usize,
 }
 

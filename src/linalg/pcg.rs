@@ -16,8 +16,8 @@
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::dot;
 use crate::error::{DsmError, Result, Status};
+use crate::solve::dot;
 
 /// Options of [`pcg`].
 #[derive(Clone, Copy, Debug, PartialEq)]

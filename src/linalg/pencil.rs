@@ -32,8 +32,8 @@
 
 use faer::Side;
 
-use super::dot;
 use crate::error::{DsmError, Result, Status};
+use crate::solve::dot;
 
 /// One Ritz pair of the pencil `(H, P)`.
 #[derive(Clone, Debug, PartialEq)]
