@@ -5,11 +5,25 @@
 //! energy, gradient and **exact** Hessians (closed form or hyper-dual numbers),
 //! dense or sparse.
 //!
-//! Layers, data flowing one way:
-//! - [`mesh`] and [`topology`]: triangle meshes, edges and hinges;
-//! - [`kernels`]: one file per element energy;
+//! Layers, data flowing one way (each module's own docs say more):
+//! - [`mesh`] and [`topology`]: triangle meshes, edges and hinges; [`io`]:
+//!   ABAQUS in, legacy text, LAMMPS data and VTK out;
+//! - [`kernels`] and [`shell`]: element energies (the legacy network's
+//!   springs and dihedrals; Koiter membrane, hinge, averaged and quadratic-fit
+//!   bending, the liquid substrate);
 //! - [`term`], [`network`]: families of elements and the legacy spring network;
 //! - [`model`], [`sparse`]: assembly of energy, gradient and Hessians;
+//!   [`problem`]: fixed DOFs, loads and indenters on a model;
+//! - [`cholesky`], [`linalg`]: sparse factorisations with dsm's own thread
+//!   count, Lanczos / LOBPCG / PCG and preconditioners;
+//! - [`solve`]: minimizers (L-BFGS, CG, FIRE, Newton); [`path`]: NEB, string,
+//!   DNEB, saddle refinement and searches;
+//! - [`landscape`]: the database of minima and transition states, the
+//!   connection engine, lowest-route barriers, disconnectivity graphs;
+//! - [`scenes`]: the thesis's studies as library code (cap, cylinder, Lamé,
+//!   Chapter 2 benchmarks);
+//! - [`error`], [`limits`], [`progress`], [`fd`]: errors with C status codes,
+//!   size and memory checks, progress sinks, finite differences for tests;
 //! - `ffi`: the C ABI under `include/dsm.h`, on which `fortran/dsm.f90` sits.
 //!
 //! Conventions: node ids are 0-based in the Rust API and 1-based in the legacy

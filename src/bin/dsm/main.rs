@@ -1,5 +1,9 @@
-//! `dsm`: command-line bridge between ABAQUS meshes, the legacy `init` arrays,
-//! LAMMPS data files and ParaView.
+//! `dsm`: the command line over the library. The thesis's studies run from
+//! scene files into output directories (`dsm cap`, `dsm cylinder …`,
+//! `dsm lame`, `dsm lame-table`, `dsm landscape graph`; one module each
+//! here, the protocols themselves in `dsm::scenes`), and the mesh tools
+//! bridge ABAQUS meshes, the legacy `init` arrays, LAMMPS data files and
+//! ParaView:
 //!
 //! ```text
 //! dsm info mesh.inp                                   # counts, quality, bounding box, sets
@@ -35,10 +39,15 @@ use dsm::{DsmError, Result};
 #[command(
     name = "dsm",
     version,
-    about = "Discrete thin-shell mechanics: ABAQUS meshes in, legacy init arrays, LAMMPS data and ParaView files out",
-    long_about = "Discrete thin-shell mechanics (the thesis's legacy spring network: \
-                  E = sum ks (r - r0)^2 + sum kb (1 + cos(phi - phi0)), ks = S sqrt(3)/4, kb = 2 B / sqrt(3)).\n\n\
-                  Typical pipeline:\n  dsm info mesh.inp\n  dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt\n  \
+    about = "Discrete thin-shell mechanics: the thesis's scenes (cap, cylinder, Lamé) from scene files into output directories, landscapes, mesh and LAMMPS tools",
+    long_about = "Discrete thin-shell mechanics (Koiter membrane with hinge, averaged or quadratic-fit \
+                  bending; the thesis's legacy spring network).\n\n\
+                  The studies (each writes CSV, PNG and .vtu into --out, with progress on stderr):\n  \
+                  dsm cap [--scene cap.toml] --out DIR                 spherical-cap snap-through (thesis 3.3)\n  \
+                  dsm cylinder buckling|survey|connect|escape|phase|design ...   compressed cylinder (3.4)\n  \
+                  dsm lame [--buckling|--relax] --out DIR              Lame wrinkling of a floating annulus (ch. 4)\n  \
+                  dsm landscape graph --db DIR --out graph.png         disconnectivity graph of a database\n\n\
+                  Mesh and interop tools:\n  dsm info mesh.inp\n  dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt\n  \
                   dsm lammps-data model.txt -o shell.data --script in.shell\n  dsm vtk model.txt -o shell.vtu"
 )]
 struct Cli {
