@@ -161,3 +161,90 @@ fn landscape_graph_usage_errors() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `dsm landscape route` on the sample: by hand, 0x0 (10.6) → 1x1 (10.7) via
+/// the saddle at 10.75, 1x1 → 1x8 (10.25) via 10.95, 1x8 → 1x9 (10.2) via
+/// 10.5; so the lowest route from the unbuckled state to 1x9 tops out at
+/// 10.95 (transition state 2), 0.35 above 0x0 and 0.75 above 1x9, through
+/// minima 0 3 2 1. Unknown labels and ids, and an unconnected minimum, are
+/// refused with a message.
+#[test]
+fn landscape_route_reads_the_barrier_off_the_graph() {
+    let dir = tmp("route");
+    let db = dir.join("db");
+    sample(&db);
+    let d = db.to_str().unwrap();
+    let o = dsm(&[
+        "landscape",
+        "route",
+        "--db",
+        d,
+        "--from",
+        "0x0",
+        "--to",
+        "1x9",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8(o.stdout).unwrap();
+    let row: Vec<&str> = out.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(row[0].parse::<f64>().unwrap(), 10.95);
+    assert_eq!(row[1], "2");
+    assert_eq!((row[2], row[3]), ("0", "0x0"));
+    assert!((row[5].parse::<f64>().unwrap() - 0.35).abs() < 1e-7);
+    assert_eq!((row[6], row[7]), ("1", "1x9"));
+    assert!((row[9].parse::<f64>().unwrap() - 0.75).abs() < 1e-7);
+    assert_eq!((row[10], row[11]), ("0 3 2 1", "0 2 1"));
+    // a set of two: the route to the nearer of 1x8 / 1x9 ends at the lower
+    // minimum among equally high routes (1x9, through 1x8)
+    let o = dsm(&[
+        "landscape",
+        "route",
+        "--db",
+        d,
+        "--from",
+        "#0",
+        "--to",
+        "1x8,1x9",
+    ]);
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        out.lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("10.95000000,2,0,0x0"),
+        "{out}"
+    );
+    for (args, msg) in [
+        (
+            vec!["--from", "0x0", "--to", "2x6"],
+            "dsm: error: --to 2x6: no minimum has this label",
+        ),
+        (
+            vec!["--from", "#7", "--to", "1x9"],
+            "dsm: error: --from #7: the database has minima 0 to 4",
+        ),
+        (
+            vec!["--from", "#x", "--to", "1x9"],
+            "dsm: error: --from #x: not a minimum id",
+        ),
+    ] {
+        let mut a = vec!["landscape", "route", "--db", d];
+        a.extend(args);
+        let o = dsm(&a);
+        assert_eq!(o.status.code(), Some(1));
+        assert_eq!(String::from_utf8_lossy(&o.stderr).trim(), msg);
+    }
+    let o = dsm(&[
+        "landscape",
+        "route",
+        "--db",
+        d,
+        "--from",
+        "lonely",
+        "--to",
+        "1x9",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not connected"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -25,6 +25,23 @@ enum LandscapeCommand {
     /// transition_states.csv) as PNG: global minimum red, minima with 0 dimples
     /// (an unbuckled branch) blue, others black, leaves labelled by `label`.
     Graph(GraphArgs),
+    /// The lowest route (minimax path through transition states) between two
+    /// sets of minima, with the barrier from each end: every barrier read
+    /// off the database graph (`dsm::landscape::barriers::lowest_route`).
+    Route(RouteArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct RouteArgs {
+    /// Database directory.
+    #[arg(long)]
+    db: PathBuf,
+    /// First set: labels (e.g. `0`, `1x9`) or `#id`, comma-separated.
+    #[arg(long, value_delimiter = ',', required = true)]
+    from: Vec<String>,
+    /// Second set, as --from.
+    #[arg(long, value_delimiter = ',', required = true)]
+    to: Vec<String>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -98,7 +115,89 @@ impl<'a> GraphStyle<'a> {
 pub fn run(args: &LandscapeArgs) -> Result<()> {
     match &args.command {
         LandscapeCommand::Graph(a) => graph(a),
+        LandscapeCommand::Route(a) => route(a),
     }
+}
+
+/// The minima a selector list names: `#id` or every minimum with that label.
+fn select(db: &Database, flag: &str, sel: &[String]) -> Result<Vec<usize>> {
+    let mut ids = Vec::new();
+    for s in sel {
+        let s = s.trim();
+        let found: Vec<usize> = match s.strip_prefix('#') {
+            Some(n) => {
+                let id: usize = n.parse().map_err(|_| {
+                    DsmError::invalid(format!("{flag} {}: not a minimum id", dsm::limits::echo(s)))
+                })?;
+                if id >= db.minima().len() {
+                    return Err(DsmError::invalid(format!(
+                        "{flag} #{id}: the database has minima 0 to {}",
+                        db.minima().len().saturating_sub(1)
+                    )));
+                }
+                vec![id]
+            }
+            None => db
+                .minima()
+                .iter()
+                .filter(|m| m.label == s)
+                .map(|m| m.id)
+                .collect(),
+        };
+        if found.is_empty() {
+            return Err(DsmError::invalid(format!(
+                "{flag} {}: no minimum has this label",
+                dsm::limits::echo(s)
+            )));
+        }
+        ids.extend(found);
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    Ok(ids)
+}
+
+fn route(a: &RouteArgs) -> Result<()> {
+    if !a.db.join("minima.csv").exists() {
+        return Err(DsmError::invalid(format!(
+            "{}: no minima.csv (not a landscape database)",
+            a.db.display()
+        )));
+    }
+    let db = Database::open_read_only(&a.db)?;
+    let from = select(&db, "--from", &a.from)?;
+    let to = select(&db, "--to", &a.to)?;
+    let Some(r) = dsm::landscape::barriers::lowest_route(&db, &from, &to) else {
+        return Err(DsmError::invalid(format!(
+            "no route joins {} and {} in {} (not connected)",
+            a.from.join(","),
+            a.to.join(","),
+            a.db.display()
+        )));
+    };
+    let m = db.minima();
+    let (i, j) = (r.from(), r.to());
+    println!("top,saddle,from,from_label,from_energy_r,barrier_from,to,to_label,to_energy_r,barrier_to,minima,transition_states");
+    let join = |v: &[usize]| {
+        v.iter()
+            .map(|k| k.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    println!(
+        "{:.8},{},{i},{},{:.8},{:.8},{j},{},{:.8},{:.8},{},{}",
+        r.energy,
+        r.saddle.map_or(String::new(), |t| t.to_string()),
+        m[i].label,
+        m[i].energy_r,
+        r.energy - m[i].energy_r,
+        m[j].label,
+        m[j].energy_r,
+        r.energy - m[j].energy_r,
+        join(&r.minima),
+        join(&r.transition_states)
+    );
+    Ok(())
 }
 
 fn graph(a: &GraphArgs) -> Result<()> {
