@@ -6,15 +6,17 @@
 # exists is skipped, an interrupted one resumes from its checkpoint. One
 # thread (RAYON_NUM_THREADS=1): a rerun gives the same bits.
 #   scripts/lame_table4_4.sh [-o OUT] [-n PER_WAVELENGTH] [-m METHOD] [-c CSV] [-p PNG] [ROW_ID ...]
-# Defaults: OUT = target/lame44, N = 7 elements per substrate wavelength,
+# Defaults: OUT = target/lame44, N = 14 elements per substrate wavelength
+# (the coarsest mesh whose m and classification converged, docs/README-lame.md),
 # METHOD = lbfgs (the memory-lean preconditioned L-BFGS, on every row and
 # mesh alike: the relaxed m of these metastable patterns depends on the path),
 # CSV = docs/lame_table4_4.csv, PNG = docs/lame_table4_4.png, and the rows
-# listed below (the cheapest ones; ids as in dsm::scenes::lame::table4_4).
+# listed below (the twelve cheapest at N = 14, 24k to 470k nodes, over four
+# values of tau, in order of size; ids as in dsm::scenes::lame::table4_4).
 # Each row's wall time and peak memory (/usr/bin/time) are kept in
 # OUT/<id>_n<N>/time.txt ("seconds kB", summed / maximised over resumed parts).
 set -euo pipefail
-OUT=target/lame44; N=7; METHOD=lbfgs; CSV=docs/lame_table4_4.csv; PNG=docs/lame_table4_4.png
+OUT=target/lame44; N=14; METHOD=lbfgs; CSV=docs/lame_table4_4.csv; PNG=docs/lame_table4_4.png
 while getopts "o:n:m:c:p:" opt; do
   case $opt in
     o) OUT=$OPTARG ;; n) N=$OPTARG ;; m) METHOD=$OPTARG ;; c) CSV=$OPTARG ;; p) PNG=$OPTARG ;;
@@ -23,7 +25,8 @@ while getopts "o:n:m:c:p:" opt; do
 done
 shift $((OPTIND - 1))
 ROWS=("$@")
-[ ${#ROWS[@]} = 0 ] && ROWS=(tau3.1_t0.1191 tau3.8_t0.0972 tau3.1_t0.0946 tau3.6_t0.0624 tau3.8_t0.0772 tau3.1_t0.075)
+[ ${#ROWS[@]} = 0 ] && ROWS=(tau3.1_t0.1191 tau3.1_t0.0946 tau3.8_t0.0972 tau3.1_t0.075 tau3.8_t0.0772 tau3.1_t0.0596
+  tau3.6_t0.0624 tau3.8_t0.0613 tau3.1_t0.0473 tau3.6_t0.0495 tau3.8_t0.0486 tau3.3_t0.043)
 export RAYON_NUM_THREADS=1
 mkdir -p "$OUT"
 # DSM=path/to/dsm runs a given binary (e.g. a copy, so rebuilding meanwhile
