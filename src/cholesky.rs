@@ -27,6 +27,21 @@ use faer::{Conj, Par, Side};
 
 use crate::error::{DsmError, Result, Status};
 
+/// Numeric factorisations attempted and those that failed (not positive
+/// definite), process-wide; read by [`factorisation_counts`].
+static NUMERIC_CALLS: AtomicUsize = AtomicUsize::new(0);
+static NUMERIC_FAILURES: AtomicUsize = AtomicUsize::new(0);
+
+/// Numeric Cholesky factorisations attempted in this process and how many of
+/// them failed (a shift that left the matrix indefinite). For cost reports:
+/// the difference of two readings counts the factorisations in between.
+pub fn factorisation_counts() -> (usize, usize) {
+    (
+        NUMERIC_CALLS.load(Ordering::Relaxed),
+        NUMERIC_FAILURES.load(Ordering::Relaxed),
+    )
+}
+
 /// Threads of the sparse factorisations and solves (see the module docs).
 static SOLVER_THREADS: AtomicUsize = AtomicUsize::new(1);
 
@@ -63,6 +78,11 @@ pub struct Factor {
 }
 
 impl Factor {
+    /// Bytes held by the numeric factor's values.
+    pub fn value_bytes(&self) -> usize {
+        self.values.len() * std::mem::size_of::<f64>()
+    }
+
     /// Overwrites `rhs` (n × k, column-major) with `(H + σI)⁻¹ rhs`.
     pub fn solve_in_place(&self, rhs: faer::MatMut<'_, f64>) {
         let par = solver_par();
@@ -99,6 +119,18 @@ fn symbolic_of(h: &SparseColMat<usize, f64>) -> Result<Arc<SymbolicCholesky<usiz
 /// The numeric factor of `m` with the symbolic factorisation `symbolic`;
 /// `None` when `m` is not positive definite or memory runs out.
 fn numeric(symbolic: Arc<SymbolicCholesky<usize>>, m: &SparseColMat<usize, f64>) -> Option<Factor> {
+    NUMERIC_CALLS.fetch_add(1, Ordering::Relaxed);
+    let f = numeric_inner(symbolic, m);
+    if f.is_none() {
+        NUMERIC_FAILURES.fetch_add(1, Ordering::Relaxed);
+    }
+    f
+}
+
+fn numeric_inner(
+    symbolic: Arc<SymbolicCholesky<usize>>,
+    m: &SparseColMat<usize, f64>,
+) -> Option<Factor> {
     let par = solver_par();
     let mut values = Vec::new();
     values.try_reserve_exact(symbolic.len_val()).ok()?;
@@ -189,6 +221,16 @@ impl SymbolicCache {
     }
 }
 
+/// The process-wide symbolic cache of calls that bring none: the saddle
+/// checks, eigenvector following and preconditioners factor many Hessians of
+/// one pattern in turn, and the symbolic step costs about as much as the
+/// numeric one. The symbolic factorisation is a function of the pattern
+/// alone, so sharing it changes no result.
+pub fn shared_cache() -> &'static SymbolicCache {
+    static SHARED: std::sync::OnceLock<SymbolicCache> = std::sync::OnceLock::new();
+    SHARED.get_or_init(SymbolicCache::default)
+}
+
 /// Largest absolute diagonal entry of a sparse matrix (0 when none is stored).
 pub fn max_diag(h: &SparseColMat<usize, f64>) -> f64 {
     let sym = h.symbolic();
@@ -228,18 +270,16 @@ pub fn shifted(h: &SparseColMat<usize, f64>, sigma: f64) -> Option<SparseColMat<
     Some(m)
 }
 
-/// The Cholesky factor of `h + σI` (with `cache`'s symbolic factorisation when
-/// given); `None` when it is not positive definite or a diagonal is missing.
+/// The Cholesky factor of `h + σI` (with `cache`'s symbolic factorisation,
+/// else the [`shared_cache`]'s); `None` when it is not positive definite or a
+/// diagonal is missing.
 pub fn factor(
     h: &SparseColMat<usize, f64>,
     sigma: f64,
     cache: Option<&SymbolicCache>,
 ) -> Option<Factor> {
     let m = shifted(h, sigma)?;
-    let symbolic = match cache {
-        Some(c) => c.get(h).ok()?,
-        None => symbolic_of(h).ok()?,
-    };
+    let symbolic = cache.unwrap_or_else(|| shared_cache()).get(h).ok()?;
     numeric(symbolic, &m)
 }
 
@@ -265,7 +305,11 @@ pub fn factor_shifted(
     cache: Option<&SymbolicCache>,
     what: &str,
 ) -> Result<(Factor, f64)> {
-    first_accepted(h, shifts, cache, |f, sigma| Some((f.clone(), sigma))).ok_or_else(|| {
+    let found = shifts
+        .values(h)
+        .into_iter()
+        .find_map(|sigma| factor(h, sigma, cache).map(|f| (f, sigma)));
+    found.ok_or_else(|| {
         DsmError::new(
             Status::NumericalFailure,
             format!("no positive-definite shift of {what} found"),

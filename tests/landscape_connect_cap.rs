@@ -108,7 +108,10 @@ fn connects_the_natural_and_inverted_cap_through_the_snap_through_saddle() {
             tol: 20.0 * cap.gtol(),
             climbing: false,
             max_iterations: 3000,
-            optimizer: PathOptimizer::Newton { max_step: t },
+            optimizer: PathOptimizer::Newton {
+                max_step: t,
+                refresh: 1,
+            },
             progress: false,
             rollback: RollbackOptions {
                 patience: 300,

@@ -215,7 +215,10 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     let f = muller_brown();
     let (a, b) = (minimum(&f, &[-0.5, 1.4]), minimum(&f, &[0.6, 0.0]));
     let band = linear_path(&a, &b, 24).unwrap();
-    let optimizer = PathOptimizer::Newton { max_step: 0.05 };
+    let optimizer = PathOptimizer::Newton {
+        max_step: 0.05,
+        refresh: 1,
+    };
     // Newton NEB falls into a 2-cycle here (the upwind tangent of some images
     // flips every step); the optional force-growth and stagnation rollbacks
     // (which halve the step) break it
@@ -246,4 +249,41 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     let r = string::run(&f, band, &opt).unwrap();
     eprintln!("string (Newton): {} iterations", r.iterations);
     check_ts(&f, &r, "string (Newton)");
+}
+
+/// The Newton string with each image's factorisation kept for three
+/// iterations (`refresh: 3`, as the cylinder's connection runs) still ends
+/// on Müller–Brown's known saddle; `refresh: 0` is refused before any work.
+#[test]
+fn newton_string_with_kept_factorisations_finds_the_same_saddle() {
+    let f = muller_brown();
+    let (a, b) = (minimum(&f, &[-0.5, 1.4]), minimum(&f, &[0.6, 0.0]));
+    let band = linear_path(&a, &b, 24).unwrap();
+    let rollback = RollbackOptions {
+        growth: 1000.0,
+        patience: 3000,
+        ..Default::default()
+    };
+    let opt = string::StringOptions {
+        tol: 1e-4,
+        optimizer: PathOptimizer::Newton {
+            max_step: 0.05,
+            refresh: 3,
+        },
+        max_iterations: 20_000,
+        rollback,
+        ..Default::default()
+    };
+    let r = string::run(&f, band.clone(), &opt).unwrap();
+    eprintln!("string (Newton, refresh 3): {} iterations", r.iterations);
+    check_ts(&f, &r, "string (Newton, refresh 3)");
+    let bad = string::StringOptions {
+        optimizer: PathOptimizer::Newton {
+            max_step: 0.05,
+            refresh: 0,
+        },
+        ..opt
+    };
+    let err = string::run(&f, band, &bad).unwrap_err();
+    assert!(err.to_string().contains("refresh"), "{err}");
 }

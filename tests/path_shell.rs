@@ -189,7 +189,10 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     } = scene();
     let t = thickness();
     let tol = 10.0 * gtol;
-    let optimizer = PathOptimizer::Newton { max_step: t };
+    let optimizer = PathOptimizer::Newton {
+        max_step: t,
+        refresh: 1,
+    };
     // a path may settle on a higher-order saddle (the band is nearly
     // axisymmetric): push it off along the extra unstable modes and relax again
     let push = PushOptions::new(t);

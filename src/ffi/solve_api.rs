@@ -787,7 +787,10 @@ fn path_optimizer(o: &DsmPathOptions) -> Result<PathOptimizer> {
             memory: o.memory,
             max_step,
         }),
-        PATH_NEWTON => Ok(PathOptimizer::Newton { max_step }),
+        PATH_NEWTON => Ok(PathOptimizer::Newton {
+            max_step,
+            refresh: 1,
+        }),
         k => Err(DsmError::invalid(format!(
             "opt->optimizer = {k} must be 0 (DSM_PATH_FIRE), 1 (DSM_PATH_LBFGS) or 2 (DSM_PATH_NEWTON)"
         ))),

@@ -58,6 +58,14 @@ pub enum PathOptimizer {
     Newton {
         /// Largest change of any variable in one step (length units).
         max_step: f64,
+        /// Iterations each image's factorisation serves (≥ 1; 1 = a fresh
+        /// Hessian and Cholesky every iteration). With `k > 1` an image
+        /// keeps its factor as the preconditioner of the next `k − 1` steps
+        /// (a modified Newton step, still downhill: the factor is positive
+        /// definite), refreshed early when the step factor is cut; the band
+        /// then holds one factor per image (refused up front, falling back
+        /// to `k = 1`, when they would not fit a quarter of the memory).
+        refresh: usize,
     },
 }
 
@@ -81,8 +89,8 @@ impl Stepper {
             PathOptimizer::Lbfgs { memory, max_step } => {
                 Self::Lbfgs(ForceLbfgs::new(*memory, *max_step)?)
             }
-            PathOptimizer::Newton { max_step } => {
-                Self::Newton(newton_step::NewtonStepper::new(*max_step)?)
+            PathOptimizer::Newton { max_step, refresh } => {
+                Self::Newton(newton_step::NewtonStepper::new(*max_step)?.with_refresh(*refresh)?)
             }
         })
     }
@@ -99,8 +107,13 @@ impl Stepper {
         images: &[newton_step::ImageData],
     ) -> Result<Vec<f64>> {
         match self {
-            Self::Newton(s) => newton_step::image_steps(obj, images, s.cache()),
-            _ => newton_step::image_steps(obj, images, &Default::default()),
+            Self::Newton(s) => newton_step::image_steps(obj, images, s.cache(), s.reuse()),
+            _ => newton_step::image_steps(
+                obj,
+                images,
+                &Default::default(),
+                &newton_step::Reuse::default(),
+            ),
         }
     }
     /// A force step (FIRE, L-BFGS). The drivers never call it for Newton, which

@@ -408,7 +408,10 @@ impl Cap {
     pub fn path_optimizer(&self) -> PathOptimizer {
         let t = self.thickness;
         match self.scene.path_optimizer {
-            PathOptimizerKind::Newton => PathOptimizer::Newton { max_step: t },
+            PathOptimizerKind::Newton => PathOptimizer::Newton {
+                max_step: t,
+                refresh: 1,
+            },
             PathOptimizerKind::Lbfgs => PathOptimizer::Lbfgs {
                 memory: 20,
                 max_step: 0.05 * t,

@@ -173,6 +173,10 @@ enum CylinderCommand {
         /// Iteration limit of each band relaxation.
         #[arg(long, default_value_t = 60)]
         path_iterations: usize,
+        /// Band iterations each image's Hessian factorisation serves (newton
+        /// method; 1 = refactor every iteration).
+        #[arg(long, default_value_t = 3)]
+        band_refresh: usize,
         /// Band relaxation and saddle refinement: newton (string with
         /// Newton-preconditioned images, Newton–Raphson on the exact Hessian)
         /// or hvp (DNEB on L-BFGS, the hybrid search on Hessian-vector products).
@@ -255,6 +259,10 @@ enum CylinderCommand {
         /// Iteration limit of each band relaxation.
         #[arg(long, default_value_t = 60)]
         path_iterations: usize,
+        /// Band iterations each image's Hessian factorisation serves (newton
+        /// method; 1 = refactor every iteration).
+        #[arg(long, default_value_t = 3)]
+        band_refresh: usize,
         /// Band relaxation and saddle refinement (newton or hvp, as for survey).
         #[arg(long, default_value = "newton", value_parser = parse_method)]
         method: ConnectMethod,
@@ -309,6 +317,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             pattern_depth,
             images,
             path_iterations,
+            band_refresh,
             method,
             max_tries,
             max_attempts,
@@ -326,6 +335,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 pattern_depth,
                 images,
                 path_iterations,
+                band_refresh,
                 method,
                 max_tries,
                 max_attempts,
@@ -369,6 +379,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             max_tries,
             max_attempts,
             path_iterations,
+            band_refresh,
             method,
             threads,
             time_limit,
@@ -377,6 +388,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 method,
                 images,
                 path_iterations,
+                band_refresh,
                 max_tries,
                 max_attempts,
                 time_limit,
@@ -418,6 +430,7 @@ fn run_connect(
         ("--max-attempts", settings.max_attempts),
         ("--max-tries", settings.max_tries),
         ("--path-iterations", settings.path_iterations),
+        ("--band-refresh", settings.band_refresh),
     ] {
         if v == 0 {
             return Err(DsmError::invalid(format!("{flag} must be at least 1")));

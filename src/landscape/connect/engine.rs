@@ -65,6 +65,18 @@ pub struct AttemptReport {
     pub saddles: Vec<SaddleReport>,
     /// Wall-clock seconds of the attempt.
     pub seconds: f64,
+    /// Wall-clock seconds of the band relaxation alone.
+    pub band_seconds: f64,
+    /// Wall-clock seconds of the saddle searches from the band's maxima.
+    pub search_seconds: f64,
+    /// Wall-clock seconds of the descents from the saddles found (both
+    /// relaxations and their minimum checks, deduplication, storing).
+    pub descent_seconds: f64,
+    /// Numeric sparse Cholesky factorisations during the attempt (band,
+    /// saddle searches, relaxations) and how many of them failed (an
+    /// indefinite shift). Process-wide counts: with several attempts running
+    /// at once they include the others' (see [`crate::cholesky::factorisation_counts`]).
+    pub factorisations: (usize, usize),
 }
 
 /// Why [`Connector::connect`] stopped.
@@ -314,10 +326,16 @@ impl<'a> Connector<'a> {
                 .count();
             let rep = self.attempt(i, j, tries)?;
             self.progress.note(&format!(
-                "connect {a}-{b}: pair {i}-{j} (try {}): {} ({:.2} s)",
+                "connect {a}-{b}: pair {i}-{j} (try {}): {} ({:.2} s: band {:.2} s, {} saddle searches {:.2} s, descents {:.2} s; {} factorisations, {} failed)",
                 tries + 1,
                 rep.outcome,
-                rep.seconds
+                rep.seconds,
+                rep.band_seconds,
+                rep.saddles.len(),
+                rep.search_seconds,
+                rep.descent_seconds,
+                rep.factorisations.0,
+                rep.factorisations.1
             ));
             attempts.push(rep);
         };
@@ -394,9 +412,16 @@ impl<'a> Connector<'a> {
             band_gradient_calls: 0,
             saddles: Vec::new(),
             seconds: 0.0,
+            band_seconds: 0.0,
+            search_seconds: 0.0,
+            descent_seconds: 0.0,
+            factorisations: (0, 0),
         };
+        let before = crate::cholesky::factorisation_counts();
         rep.outcome = self.attempt_inner(i, j, tries, &mut rep)?;
         rep.seconds = start.elapsed().as_secs_f64();
+        let after = crate::cholesky::factorisation_counts();
+        rep.factorisations = (after.0 - before.0, after.1 - before.1);
         if let Some(h) = self.hook.as_mut() {
             h(&rep, self.db.attempts().len())?;
         }
@@ -423,6 +448,7 @@ impl<'a> Connector<'a> {
         let segments = (sys.band_images().max(3) - 1) * scale;
         let band0 = sys.initial_band(&self.minima[i], &xb, segments + 1)?;
         let counted = Counted::new(sys.objective());
+        let band_start = Instant::now();
         let band = match self.opt.band {
             BandMethod::Dneb(o) => dneb::run(
                 &counted,
@@ -443,6 +469,7 @@ impl<'a> Connector<'a> {
             ),
         };
         rep.band_gradient_calls = counted.gradients();
+        rep.band_seconds = band_start.elapsed().as_secs_f64();
         let path = match band {
             Ok(p) => p,
             Err(e) if recoverable(&e) => return Ok(Outcome::BandFailed),
@@ -463,7 +490,9 @@ impl<'a> Connector<'a> {
                 .iter()
                 .any(|v| *v != 0.0)
                 .then_some(tangent.as_slice());
+            let search_start = Instant::now();
             let searched = sys.search_saddle(&path.images[k], guess, &self.opt.saddle);
+            rep.search_seconds += search_start.elapsed().as_secs_f64();
             let sp = match searched {
                 Ok(sp) => sp,
                 Err(e) if recoverable(&e) => {
@@ -491,7 +520,10 @@ impl<'a> Connector<'a> {
                     SaddleResult::Duplicate
                 } else {
                     found.push((er, sp.x.clone()));
-                    self.descend(&sp)?
+                    let descent_start = Instant::now();
+                    let r = self.descend(&sp)?;
+                    rep.descent_seconds += descent_start.elapsed().as_secs_f64();
+                    r
                 }
             };
             rep.saddles.push(SaddleReport {

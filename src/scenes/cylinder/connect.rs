@@ -35,6 +35,10 @@ pub struct ConnectSettings {
     pub images: usize,
     /// Iteration limit of each band relaxation.
     pub path_iterations: usize,
+    /// Band iterations each image's Hessian factorisation serves with
+    /// [`ConnectMethod::Newton`] (`PathOptimizer::Newton`'s `refresh`;
+    /// 1 = refactor every iteration). Default 3.
+    pub band_refresh: usize,
     /// Attempts of a pair before the gap search gives it up.
     pub max_tries: usize,
     /// Attempts (bands) of one connection before it is given up.
@@ -53,6 +57,7 @@ impl Default for ConnectSettings {
             method: ConnectMethod::Newton,
             images: 12,
             path_iterations: 60,
+            band_refresh: 3,
             max_tries: 2,
             max_attempts: 50,
             energy_tol: 1e-4,
@@ -74,7 +79,10 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
             tol,
             climbing: false,
             max_iterations: s.path_iterations,
-            optimizer: PathOptimizer::Newton { max_step: t },
+            optimizer: PathOptimizer::Newton {
+                max_step: t,
+                refresh: s.band_refresh,
+            },
             progress: false,
             rollback: RollbackOptions {
                 patience: 100,

@@ -248,7 +248,10 @@ pub(crate) fn transition_options(
     let tol = 2e-3 * cyl.kb / t;
     TransitionOptions {
         methods: Methods { neb, string: true },
-        optimizer: PathOptimizer::Newton { max_step: t },
+        optimizer: PathOptimizer::Newton {
+            max_step: t,
+            refresh: 1,
+        },
         tol,
         climb_threshold: Some(20.0 * tol),
         spring: None,

@@ -91,6 +91,9 @@ pub struct SurveyOptions {
     /// Iteration limit of a pair's first band relaxation (the `t`-th retry
     /// of a pair uses `t + 1` times the intervals and the iterations).
     pub path_iterations: usize,
+    /// Band iterations each image's Hessian factorisation serves
+    /// ([`ConnectSettings::band_refresh`]; default 3).
+    pub band_refresh: usize,
     /// Attempts of one pair of minima before the gap search gives it up.
     pub max_tries: usize,
     /// Attempts (bands) of one connection of a new minimum to the unbuckled
@@ -122,6 +125,7 @@ impl Default for SurveyOptions {
             paths: true,
             images: 12,
             path_iterations: 60,
+            band_refresh: 3,
             max_tries: 2,
             max_attempts: 50,
             method: ConnectMethod::Newton,
@@ -219,6 +223,11 @@ impl SurveyOptions {
         }
         if self.paths {
             crate::path::budget::check_band(dim, self.images, self.path_iterations)?;
+            if self.band_refresh == 0 {
+                return Err(DsmError::invalid(
+                    "band_refresh must be at least 1 (1 = refactor every band iteration)",
+                ));
+            }
         }
         Ok(())
     }
@@ -445,6 +454,7 @@ impl Survey<'_> {
                 method: self.opt.method,
                 images: self.opt.images,
                 path_iterations: self.opt.path_iterations,
+                band_refresh: self.opt.band_refresh,
                 max_tries: self.opt.max_tries,
                 max_attempts: self.opt.max_attempts,
                 energy_tol: self.opt.energy_tol,
