@@ -183,6 +183,16 @@ impl XorShift {
     pub fn new(seed: u64) -> Self {
         Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
     }
+    /// A generator whose internal state is `state` as given (not mixed as by
+    /// [`XorShift::new`]; 0, which xorshift never leaves, becomes 1): for
+    /// sequences that must match a generator seeded that way.
+    pub fn from_state(state: u64) -> Self {
+        Self(if state == 0 { 1 } else { state })
+    }
+    /// Uniform in `[-1, 1)`: `2 · next_f64() − 1`, exactly.
+    pub fn next_signed(&mut self) -> f64 {
+        2.0 * self.next_f64() - 1.0
+    }
     /// Uniform in `[0, 1)`.
     pub fn next_f64(&mut self) -> f64 {
         self.0 ^= self.0 >> 12;

@@ -27,14 +27,14 @@ use dsm::term::node;
 use dsm::topology::Topology;
 use dsm::{HessianMethod, Model};
 
-/// Deterministic xorshift64* generator, uniform in [0, 1).
-struct Rng(u64);
+/// The crate's xorshift64* generator from a raw state, uniform in [0, 1).
+struct Rng(dsm::mesh::XorShift);
 impl Rng {
+    fn new(state: u64) -> Self {
+        Self(dsm::mesh::XorShift::from_state(state))
+    }
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
 }
 
@@ -63,7 +63,7 @@ fn hinge_nodes(phi: f64, edge: f64, wing: f64) -> [[f64; 3]; 4] {
 fn network(n: usize, seed: u64) -> Net {
     let m = mesh::rectangle_equilateral(n, n, 1.0);
     let topo = Topology::new(m.nnode(), &m.triangles).unwrap();
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut x: Vec<f64> = m
         .coordinates()
         .iter()
@@ -453,7 +453,7 @@ fn permutation(n: usize, rng: &mut Rng) -> Vec<usize> {
 #[test]
 fn one_pass_refill_adds_in_element_order_bit_for_bit() {
     let net = network(110, 11);
-    let mut rng = Rng(23);
+    let mut rng = Rng::new(23);
     let other: Vec<f64> = net.x.iter().map(|v| v + 0.1 * (rng.next() - 0.5)).collect();
     let nb = net.bonds.len();
     let nh = net.hinges.len();

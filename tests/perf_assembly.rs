@@ -14,14 +14,14 @@ use dsm::term::{node, HessianMethod, Term};
 use dsm::topology::Topology;
 use dsm::Model;
 
-/// Deterministic xorshift64* generator, uniform in [0, 1).
-struct Rng(u64);
+/// The crate's xorshift64* generator from a raw state, uniform in [0, 1).
+struct Rng(dsm::mesh::XorShift);
 impl Rng {
+    fn new(state: u64) -> Self {
+        Self(dsm::mesh::XorShift::from_state(state))
+    }
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
     fn below(&mut self, n: usize) -> usize {
         (self.next() * n as f64) as usize % n
@@ -38,7 +38,7 @@ impl Rng {
 fn scene(n_around: usize, n_along: usize, seed: u64) -> (BondTerm, DihedralTerm, usize, Vec<f64>) {
     let m = mesh::cylinder(n_around, n_along, 1.0, 2.0);
     let topo = Topology::new(m.nnode(), &m.triangles).unwrap();
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut edges = topo.edges.clone();
     let mut hinges = topo.hinges.clone();
     rng.shuffle(&mut edges);

@@ -5,15 +5,14 @@
 use dsm::kernels::{dihedral, dihedral_hessian};
 use nalgebra::{Rotation3, Vector3};
 
-/// Small deterministic generator (xorshift64*), uniform in [-1, 1).
-struct Rng(u64);
+/// The crate's xorshift64* generator from a raw state, uniform in [-1, 1).
+struct Rng(dsm::mesh::XorShift);
 impl Rng {
+    fn new(state: u64) -> Self {
+        Self(dsm::mesh::XorShift::from_state(state))
+    }
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let v = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        (v >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        self.0.next_signed()
     }
     fn vec(&mut self) -> Vector3<f64> {
         Vector3::new(self.next(), self.next(), self.next())
@@ -74,7 +73,7 @@ fn hinge_at(theta: f64, rng: &mut Rng) -> dihedral::HingeNodes {
 
 #[test]
 fn closed_form_matches_hyper_dual_on_random_hinges() {
-    let mut rng = Rng(0x1234_5678_9abc_def1);
+    let mut rng = Rng::new(0x1234_5678_9abc_def1);
     let mut worst: f64 = 0.0;
     let mut i = 0;
     while i < 2000 {
@@ -92,7 +91,7 @@ fn closed_form_matches_hyper_dual_on_random_hinges() {
 
 #[test]
 fn closed_form_matches_hyper_dual_near_flat_and_folded() {
-    let mut rng = Rng(42);
+    let mut rng = Rng::new(42);
     let pi = std::f64::consts::PI;
     let thetas = [
         0.0,
@@ -126,7 +125,7 @@ fn closed_form_matches_hyper_dual_near_flat_and_folded() {
 #[test]
 fn closed_form_covers_phi_zero_and_pi() {
     // The set of test hinges reaches both cos(phi) = 1 and cos(phi) = -1.
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let (c0, _) = dihedral::cos_sin_phi(&hinge_at(0.0, &mut rng));
     let (c1, _) = dihedral::cos_sin_phi(&hinge_at(std::f64::consts::PI, &mut rng));
     assert!((c0.abs() - 1.0).abs() < 1e-12 && (c1.abs() - 1.0).abs() < 1e-12);
@@ -136,7 +135,7 @@ fn closed_form_covers_phi_zero_and_pi() {
 #[test]
 fn closed_form_matches_hyper_dual_at_large_and_small_scale() {
     // Coordinates of order 750 (thesis's ABAQUS sample) and of order 1e-3.
-    let mut rng = Rng(99);
+    let mut rng = Rng::new(99);
     for scale in [1e-3, 1.0, 750.0] {
         for _ in 0..200 {
             let offset = Vector3::new(750.0, -320.0, 15.0) * (scale / 750.0);

@@ -19,14 +19,14 @@ use dsm::term::{node, HessianMethod};
 use dsm::topology::Topology;
 use dsm::Model;
 
-/// Deterministic xorshift64* generator, uniform in [0, 1).
-struct Rng(u64);
+/// The crate's xorshift64* generator from a raw state, uniform in [0, 1).
+struct Rng(dsm::mesh::XorShift);
 impl Rng {
+    fn new(state: u64) -> Self {
+        Self(dsm::mesh::XorShift::from_state(state))
+    }
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
     fn below(&mut self, n: usize) -> usize {
         (self.next() * n as f64) as usize % n
@@ -39,7 +39,7 @@ fn max_abs(v: &[f64]) -> f64 {
 
 #[test]
 fn array_bond_hessian_matches_nalgebra_closed_form_and_hyper_dual() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for case in 0..500 {
         let xi = [rng.next(), rng.next(), rng.next()].map(|v| 4.0 * v - 2.0);
         // case 0: coincident nodes (the r = 0 guard); others random
@@ -72,7 +72,7 @@ fn array_bond_hessian_matches_nalgebra_closed_form_and_hyper_dual() {
 
 #[test]
 fn hinge_hessian_with_precomputed_sin_cos_is_the_phi0_path() {
-    let mut rng = Rng(9);
+    let mut rng = Rng::new(9);
     for _ in 0..200 {
         let xs: [nalgebra::Vector3<f64>; 4] = std::array::from_fn(|_| {
             nalgebra::Vector3::new(rng.next(), rng.next(), rng.next() - 0.5)
@@ -95,7 +95,7 @@ fn hinge_hessian_with_precomputed_sin_cos_is_the_phi0_path() {
 fn model() -> (Model, Vec<f64>) {
     let m = mesh::cylinder(9, 7, 1.0, 1.5);
     let topo = Topology::new(m.nnode(), &m.triangles).unwrap();
-    let mut rng = Rng(17);
+    let mut rng = Rng::new(17);
     let nnode = m.nnode() + 3; // the last 3 nodes are isolated
     let mut edges = topo.edges.clone();
     let mut hinges = topo.hinges.clone();

@@ -8,18 +8,14 @@ use dsm::Model;
 
 /// A deterministic pseudo-random sequence in [-1, 1) (xorshift64*), so fixtures
 /// are reproducible without a `rand` dependency.
-pub struct Jitter(u64);
+pub struct Jitter(dsm::mesh::XorShift);
 
 impl Jitter {
     pub fn new(seed: u64) -> Self {
-        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+        Self(dsm::mesh::XorShift::new(seed))
     }
     pub fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let v = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        (v >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        self.0.next_signed()
     }
     pub fn perturb(&mut self, x: &mut [f64], amplitude: f64) {
         for v in x {
