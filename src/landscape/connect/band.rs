@@ -1,5 +1,5 @@
-//! Reading a relaxed band: its interior local maxima (every one seeds a
-//! saddle search, not only the highest) and its direction at an image.
+//! Reading a relaxed band: its interior local maxima (every prominent one
+//! seeds a saddle search, not only the highest) and its direction at an image.
 
 /// The interior local maxima of an energy profile `e` (images `1..m`, ends
 /// excluded): `e[k] > e[k − 1]` and `e[k] >= e[k + 1]` (the first image of
@@ -11,6 +11,38 @@ pub fn interior_maxima(e: &[f64]) -> Vec<usize> {
         .collect();
     k.sort_by(|&a, &b| e[b].total_cmp(&e[a]).then(a.cmp(&b)));
     k
+}
+
+/// The prominence of image `k` in the profile `e`: how far it stands above
+/// the higher of the lowest points between it and the nearest higher image
+/// (or the profile's end) on each side, as a summit's topographic prominence.
+pub fn prominence(e: &[f64], k: usize) -> f64 {
+    let lowest_until_higher = |range: &mut dyn Iterator<Item = usize>| {
+        let mut low = e[k];
+        for j in range {
+            if e[j] > e[k] {
+                break;
+            }
+            low = low.min(e[j]);
+        }
+        low
+    };
+    let left = lowest_until_higher(&mut (0..k).rev());
+    let right = lowest_until_higher(&mut (k + 1..e.len()));
+    e[k] - left.max(right)
+}
+
+/// The maxima of [`interior_maxima`] worth a saddle search: the highest
+/// always, the others only when their [`prominence`] is at least `tol`. A
+/// band relaxed to a loose tolerance carries bumps of 1e-5 E_r beside its
+/// ends (images bunched where the path meets a minimum); each costs a full
+/// failed search (measured: 53 s of a 78 s cylinder attempt) and could only
+/// give a saddle that the duplicate tolerance cannot tell from its minimum.
+pub fn significant_maxima(e: &[f64], tol: f64) -> Vec<usize> {
+    let mut all = interior_maxima(e).into_iter();
+    let mut kept: Vec<usize> = all.next().into_iter().collect();
+    kept.extend(all.filter(|&k| prominence(e, k) >= tol));
+    kept
 }
 
 /// The band's direction at interior image `k` (0-based): image `k + 1`
@@ -34,5 +66,23 @@ mod tests {
         assert!(interior_maxima(&[0.0, 1.0, 2.0]).is_empty());
         assert_eq!(interior_maxima(&[0.0, 1.0, 1.0, 0.0]), vec![1]);
         assert!(interior_maxima(&[1.0, 0.0]).is_empty());
+    }
+
+    /// Prominences computed by hand: the bump at 4 (0.30) has the valley
+    /// 0.20 on its left (before the higher image 1) and 0.28 on its right
+    /// (before the higher image 6), so it stands 0.02 above the higher
+    /// valley; the summit at 1 stands 0.8 over 0.2; with tol 0.1 the bump
+    /// goes, and the highest maximum stays even when it is not prominent.
+    #[test]
+    fn prominent_maxima_of_hand_made_profiles() {
+        let e = [0.0, 1.0, 0.2, 0.25, 0.3, 0.28, 2.0, 0.01];
+        assert!((prominence(&e, 4) - 0.02).abs() < 1e-12);
+        assert!((prominence(&e, 1) - 0.8).abs() < 1e-12);
+        assert!((prominence(&e, 6) - 2.0 + 0.01).abs() < 1e-12);
+        assert_eq!(interior_maxima(&e), vec![6, 1, 4]);
+        assert_eq!(significant_maxima(&e, 0.1), vec![6, 1]);
+        assert_eq!(significant_maxima(&e, 0.01), vec![6, 1, 4]);
+        // a lone shallow maximum is still searched
+        assert_eq!(significant_maxima(&[0.0, 1e-9, 0.0], 1.0), vec![1]);
     }
 }

@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
-use super::band::{band_tangent, interior_maxima};
+use super::band::{band_tangent, significant_maxima};
 use super::gap;
 use super::{BandMethod, ConnectOptions, Outcome, Relaxed, System};
 use crate::error::{DsmError, Result, Status};
@@ -42,6 +42,8 @@ pub struct SaddleReport {
     pub point: Option<StationaryPoint>,
     /// What became of it.
     pub result: SaddleResult,
+    /// Wall-clock seconds of the search (the descents excluded).
+    pub seconds: f64,
 }
 
 /// One attempt: a band between a pair and the searches from its maxima.
@@ -325,6 +327,16 @@ impl<'a> Connector<'a> {
                 .filter(|t| (t.min_a, t.min_b) == (i, j) || (t.min_a, t.min_b) == (j, i))
                 .count();
             let rep = self.attempt(i, j, tries)?;
+            for sr in &rep.saddles {
+                let (index, iterations, gmax) = sr
+                    .point
+                    .as_ref()
+                    .map_or((0, 0, f64::NAN), |p| (p.index, p.iterations, p.grad_max));
+                self.progress.note(&format!(
+                    "connect {a}-{b}: pair {i}-{j}: search from image {}: {:?} (index {index}, {iterations} iterations, max|g| {gmax:.1e}, {:.2} s)",
+                    sr.image, sr.result, sr.seconds
+                ));
+            }
             self.progress.note(&format!(
                 "connect {a}-{b}: pair {i}-{j} (try {}): {} ({:.2} s: band {:.2} s, {} saddle searches {:.2} s, descents {:.2} s; {} factorisations, {} failed)",
                 tries + 1,
@@ -478,7 +490,8 @@ impl<'a> Connector<'a> {
         rep.band_energies.clone_from(&path.energies);
         rep.band.clone_from(&path.images);
         rep.band_converged = path.converged;
-        let maxima = interior_maxima(&path.energies);
+        let profile_r: Vec<f64> = path.energies.iter().map(|&e| sys.energy_r(e)).collect();
+        let maxima = significant_maxima(&profile_r, tol.energy_r);
         if maxima.is_empty() {
             return Ok(Outcome::NoMaximum);
         }
@@ -492,7 +505,8 @@ impl<'a> Connector<'a> {
                 .then_some(tangent.as_slice());
             let search_start = Instant::now();
             let searched = sys.search_saddle(&path.images[k], guess, &self.opt.saddle);
-            rep.search_seconds += search_start.elapsed().as_secs_f64();
+            let search_seconds = search_start.elapsed().as_secs_f64();
+            rep.search_seconds += search_seconds;
             let sp = match searched {
                 Ok(sp) => sp,
                 Err(e) if recoverable(&e) => {
@@ -500,6 +514,7 @@ impl<'a> Connector<'a> {
                         image: k,
                         point: None,
                         result: SaddleResult::Failed,
+                        seconds: search_start.elapsed().as_secs_f64(),
                     });
                     continue;
                 }
@@ -530,6 +545,7 @@ impl<'a> Connector<'a> {
                 image: k,
                 point: Some(sp),
                 result,
+                seconds: search_seconds,
             });
         }
         let stored = rep

@@ -10,7 +10,9 @@
 //!    first): a doubly nudged elastic band on L-BFGS ([`crate::path::dneb`])
 //!    or the string method ([`crate::path::string`]); the `t`-th retry of a
 //!    pair uses `t + 1` times the segments and the iterations;
-//! 3. refine **every** interior local maximum of the band's profile to a
+//! 3. refine the interior local maxima of the band's profile (the
+//!    highest, and each other one whose prominence reaches the duplicate
+//!    energy tolerance, [`band::significant_maxima`]) to a
 //!    first-order saddle by [`System::search_saddle`]: by default the hybrid
 //!    eigenvector-following search on Hessian-vector products
 //!    ([`crate::path::hybrid`]), seeded with the band's direction there
