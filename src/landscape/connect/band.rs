@@ -45,6 +45,19 @@ pub fn significant_maxima(e: &[f64], tol: f64) -> Vec<usize> {
     kept
 }
 
+/// The image beside the band's end when that end is the band's highest
+/// image (its barrier then lies within the first interval, unresolved):
+/// 1 or `m − 1` for a profile of `m + 1 ≥ 3` images, else `None`.
+pub fn end_neighbour(e: &[f64]) -> Option<usize> {
+    let m = e.len().checked_sub(1).filter(|&m| m >= 2)?;
+    let top = (0..=m).fold(0, |b, k| if e[k] > e[b] { k } else { b });
+    match top {
+        0 => Some(1),
+        t if t == m => Some(m - 1),
+        _ => None,
+    }
+}
+
 /// The band's direction at interior image `k` (0-based): image `k + 1`
 /// minus image `k − 1`.
 pub fn band_tangent(images: &[Vec<f64>], k: usize) -> Vec<f64> {
@@ -84,5 +97,16 @@ mod tests {
         assert_eq!(significant_maxima(&e, 0.01), vec![6, 1, 4]);
         // a lone shallow maximum is still searched
         assert_eq!(significant_maxima(&[0.0, 1e-9, 0.0], 1.0), vec![1]);
+    }
+
+    /// A band falling from its first image is searched beside that end, one
+    /// rising to its last beside the last; an interior top or a band of two
+    /// images gives none.
+    #[test]
+    fn end_neighbours_of_hand_made_profiles() {
+        assert_eq!(end_neighbour(&[3.0, 2.0, 2.5, 1.0]), Some(1));
+        assert_eq!(end_neighbour(&[0.0, 1.0, 0.5, 2.0]), Some(2));
+        assert_eq!(end_neighbour(&[0.0, 3.0, 1.0]), None);
+        assert_eq!(end_neighbour(&[1.0, 0.0]), None);
     }
 }

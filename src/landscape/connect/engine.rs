@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
-use super::band::{band_tangent, significant_maxima};
+use super::band::{band_tangent, end_neighbour, significant_maxima};
 use super::gap;
 use super::{BandMethod, ConnectOptions, Outcome, Relaxed, System};
 use crate::error::{DsmError, Result, Status};
@@ -492,61 +492,27 @@ impl<'a> Connector<'a> {
         rep.band_converged = path.converged;
         let profile_r: Vec<f64> = path.energies.iter().map(|&e| sys.energy_r(e)).collect();
         let maxima = significant_maxima(&profile_r, tol.energy_r);
-        if maxima.is_empty() {
+        let end_seed = end_neighbour(&profile_r);
+        if maxima.is_empty() && end_seed.is_none() {
             return Ok(Outcome::NoMaximum);
         }
         let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
-        for k in maxima {
-            let tangent = band_tangent(&path.images, k);
-            // a collapsed band has no direction there: start from the lowest mode
-            let guess = tangent
+        for &k in &maxima {
+            self.search_at(&path.images, k, &mut found, rep)?;
+        }
+        // no saddle joins two minima and the band's highest image is an end:
+        // its barrier lies within the first interval, unresolved; follow up
+        // from the image beside it
+        let joined = |rep: &AttemptReport| {
+            rep.saddles
                 .iter()
-                .any(|v| *v != 0.0)
-                .then_some(tangent.as_slice());
-            let search_start = Instant::now();
-            let searched = sys.search_saddle(&path.images[k], guess, &self.opt.saddle);
-            let search_seconds = search_start.elapsed().as_secs_f64();
-            rep.search_seconds += search_seconds;
-            let sp = match searched {
-                Ok(sp) => sp,
-                Err(e) if recoverable(&e) => {
-                    rep.saddles.push(SaddleReport {
-                        image: k,
-                        point: None,
-                        result: SaddleResult::Failed,
-                        seconds: search_start.elapsed().as_secs_f64(),
-                    });
-                    continue;
-                }
-                Err(e) => return Err(e),
-            };
-            let result = if !sp.converged {
-                SaddleResult::NotFirstOrder
-            } else {
-                let er = sys.energy_r(sp.energy);
-                let mut dup = false;
-                for (e, x) in &found {
-                    if (e - er).abs() <= tol.energy_r && sys.align(x, &sp.x)?.0 <= tol.distance {
-                        dup = true;
-                        break;
-                    }
-                }
-                if dup {
-                    SaddleResult::Duplicate
-                } else {
-                    found.push((er, sp.x.clone()));
-                    let descent_start = Instant::now();
-                    let r = self.descend(&sp)?;
-                    rep.descent_seconds += descent_start.elapsed().as_secs_f64();
-                    r
-                }
-            };
-            rep.saddles.push(SaddleReport {
-                image: k,
-                point: Some(sp),
-                result,
-                seconds: search_seconds,
-            });
+                .any(|s| matches!(s.result, SaddleResult::Stored(_) | SaddleResult::Known(_)))
+        };
+        if let Some(k) = end_seed.filter(|k| !joined(rep) && !maxima.contains(k)) {
+            self.search_at(&path.images, k, &mut found, rep)?;
+        }
+        if maxima.is_empty() && found.is_empty() {
+            return Ok(Outcome::NoMaximum);
         }
         let stored = rep
             .saddles
@@ -581,6 +547,71 @@ impl<'a> Connector<'a> {
         } else {
             Outcome::NoSaddle
         })
+    }
+
+    /// Searches a saddle from band image `k` (seeded with the band's
+    /// direction there), descends from it when it is a new first-order
+    /// saddle of this attempt, and records the search in `rep`.
+    fn search_at(
+        &mut self,
+        images: &[Vec<f64>],
+        k: usize,
+        found: &mut Vec<(f64, Vec<f64>)>,
+        rep: &mut AttemptReport,
+    ) -> Result<()> {
+        let sys = self.sys;
+        let tol = sys.tolerances();
+        let tangent = band_tangent(images, k);
+        // a collapsed band has no direction there: start from the lowest mode
+        let guess = tangent
+            .iter()
+            .any(|v| *v != 0.0)
+            .then_some(tangent.as_slice());
+        let search_start = Instant::now();
+        let searched = sys.search_saddle(&images[k], guess, &self.opt.saddle);
+        let search_seconds = search_start.elapsed().as_secs_f64();
+        rep.search_seconds += search_seconds;
+        let sp = match searched {
+            Ok(sp) => sp,
+            Err(e) if recoverable(&e) => {
+                rep.saddles.push(SaddleReport {
+                    image: k,
+                    point: None,
+                    result: SaddleResult::Failed,
+                    seconds: search_seconds,
+                });
+                return Ok(());
+            }
+            Err(e) => return Err(e),
+        };
+        let result = if !sp.converged {
+            SaddleResult::NotFirstOrder
+        } else {
+            let er = sys.energy_r(sp.energy);
+            let mut dup = false;
+            for (e, x) in found.iter() {
+                if (e - er).abs() <= tol.energy_r && sys.align(x, &sp.x)?.0 <= tol.distance {
+                    dup = true;
+                    break;
+                }
+            }
+            if dup {
+                SaddleResult::Duplicate
+            } else {
+                found.push((er, sp.x.clone()));
+                let descent_start = Instant::now();
+                let r = self.descend(&sp)?;
+                rep.descent_seconds += descent_start.elapsed().as_secs_f64();
+                r
+            }
+        };
+        rep.saddles.push(SaddleReport {
+            image: k,
+            point: Some(sp),
+            result,
+            seconds: search_seconds,
+        });
+        Ok(())
     }
 
     /// Coordinates of transition state `id` (cached; `None` when its file
