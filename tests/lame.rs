@@ -434,6 +434,7 @@ fn relaxation_reaches_a_wrinkled_minimum_below_the_flat_energy() {
     let mut calls = 0;
     let rep = relax::relax(
         &lame,
+        &flat.x,
         &relax::perturbed(&flat.x, &opt),
         &opt,
         &Silent,

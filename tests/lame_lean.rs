@@ -184,6 +184,7 @@ fn relaxed(lame: &Lame, method: relax::RelaxMethod) -> relax::RelaxReport {
     };
     relax::relax(
         lame,
+        &flat.x,
         &relax::perturbed(&flat.x, &opt),
         &opt,
         &Silent,
@@ -255,23 +256,55 @@ fn lean_flat_state_matches_the_direct_one() {
 /// Both lean methods started next to the direct method's minimum (perturbed
 /// by 1e-3 in z, seeded) return to it: the same energy to 1e-8 relative and
 /// the same state to 1e-4 (the minimum is a point the three methods agree
-/// on, whatever path each takes from the far-away flat state).
+/// on, whatever path each takes from the far-away flat state). The start
+/// also has one crushed patch (nodes within two element sizes of a point
+/// pulled to 40% of their distance from it), as a checkpoint taken mid-way
+/// can hold: the in-plane block there is
+/// indefinite (asserted), which is why the lean methods factor it at the
+/// flat state they are given, not at the start.
 #[test]
 fn lean_methods_return_to_the_direct_minimum_from_nearby() {
     let lame = Lame::build(&small_scene()).unwrap();
+    let flat = lame.flat_state(&Silent).unwrap();
     let direct = relaxed(&lame, relax::RelaxMethod::Newton);
     let mut start = direct.x.clone();
     let mut rng = dsm::mesh::XorShift::new(7);
     for z in start.iter_mut().skip(2).step_by(3) {
         *z += 1e-3 * (2.0 * rng.next_f64() - 1.0);
     }
+    // crush a patch: nodes within 2 element sizes of a mid-annulus node
+    // pulled to 40% of their distance from it
+    let h = small_scene().mesh.h_inner;
+    let mid = 0.5 * (small_scene().r_in + small_scene().r_out);
+    let centre = [mid, 0.0];
+    let mut crushed = 0;
+    for k in 0..lame.nnode() {
+        let d = [flat.x[3 * k] - centre[0], flat.x[3 * k + 1] - centre[1]];
+        if d[0].hypot(d[1]) < 2.0 * h {
+            for c in 0..2 {
+                start[3 * k + c] = centre[c] + 0.4 * d[c] + (start[3 * k + c] - flat.x[3 * k + c]);
+            }
+            crushed += 1;
+        }
+    }
+    assert!(crushed > 5, "{crushed} nodes crushed");
+    let mut projected = start.clone();
+    projected
+        .iter_mut()
+        .skip(2)
+        .step_by(3)
+        .for_each(|z| *z = 0.0);
+    assert!(
+        dsm::scenes::lame::krylov::LeanHessian::new(&lame, &projected).is_err(),
+        "the crushed start should make the in-plane block indefinite"
+    );
     for method in [relax::RelaxMethod::Krylov, relax::RelaxMethod::Lbfgs] {
         let opt = relax::RelaxOptions {
             method,
             checkpoint_every: 0,
             ..Default::default()
         };
-        let r = relax::relax(&lame, &start, &opt, &Silent, &mut |_, _| Ok(())).unwrap();
+        let r = relax::relax(&lame, &flat.x, &start, &opt, &Silent, &mut |_, _| Ok(())).unwrap();
         assert!(
             r.converged && r.negative_eigenvalues == Some(0),
             "{method:?}"
@@ -287,6 +320,13 @@ fn lean_methods_return_to_the_direct_minimum_from_nearby() {
             .zip(&r.x)
             .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
         assert!(dx < 1e-4, "{method:?}: {dx}");
+    }
+    // a flat state with z != 0, or of the wrong length, is refused
+    let opt = relax::RelaxOptions::default();
+    let quiet = &mut |_: usize, _: &[f64]| Ok(());
+    for bad in [start.clone(), flat.x[..3].to_vec()] {
+        let e = relax::relax(&lame, &bad, &start, &opt, &Silent, quiet).unwrap_err();
+        assert!(e.message.contains("flat"), "{}", e.message);
     }
 }
 

@@ -403,7 +403,7 @@ fn run_relax(
         ..opt
     };
     let mut save = |it: usize, x: &[f64]| write_checkpoint(&ck, done + it, x);
-    let rep = relax::relax(lame, &start, &opt, progress, &mut save)?;
+    let rep = relax::relax(lame, flat, &start, &opt, progress, &mut save)?;
     progress.note(&format!(
         "relax ({}): {} iterations (+{done} before), {} factorisations, {} Hessian products, converged {}, max|g| {:.2e}, negative eigenvalues {:?} ({}), pushes {}, {:.1} s + {:.1} s check",
         rep.method.name(), rep.iterations, rep.factorizations, rep.products, rep.converged, rep.grad_max, rep.negative_eigenvalues, rep.check_method, rep.pushes, rep.seconds[0], rep.seconds[1]

@@ -335,10 +335,16 @@ fn stability(
 }
 
 /// Relaxes `lame` from full coordinates `start` (e.g. [`perturbed`] flat
-/// state, or a checkpoint) to a stable state. `checkpoint(iteration, x)` is
-/// called every `opt.checkpoint_every` iterations and at the end.
+/// state, or a checkpoint) to a stable state. `flat` is the flat state's
+/// full coordinates ([`Lame::flat_state`]; length `3 nnode`): the lean
+/// methods factor their in-plane preconditioner block there, never at
+/// `start`, whose in-plane part may be far from it (a checkpoint taken
+/// mid-way can hold crushed triangles, where that block is indefinite).
+/// `checkpoint(iteration, x)` is called every `opt.checkpoint_every`
+/// iterations and at the end.
 pub fn relax(
     lame: &Lame,
+    flat: &[f64],
     start: &[f64],
     opt: &RelaxOptions,
     progress: &dyn Progress,
@@ -355,6 +361,20 @@ pub fn relax(
     {
         return Err(DsmError::invalid(format!("invalid relax options {opt:?}")));
     }
+    let ndof = 3 * lame.nnode();
+    if flat.len() != ndof || start.len() != ndof {
+        return Err(DsmError::invalid(format!(
+            "relax: flat and start must hold 3 nnode = {ndof} coordinates (got {} and {})",
+            flat.len(),
+            start.len()
+        )));
+    }
+    if let Some(i) = flat.iter().skip(2).step_by(3).position(|z| *z != 0.0) {
+        return Err(DsmError::invalid(format!(
+            "relax: flat is not a flat state (node {i} has z = {})",
+            flat[3 * i + 2]
+        )));
+    }
     let method = opt.method.resolve(lame.nnode(), opt.lean_above_nodes);
     let p = &lame.problem;
     let offset = lame.load_offset();
@@ -365,10 +385,7 @@ pub fn relax(
     let mut pushes = 0;
     let mut fact = Factorizer::default();
     let mut lean = if method.is_lean() {
-        // K_in is factored at the flat state: `start` with every z set to 0
-        let mut flat = start.to_vec();
-        flat.iter_mut().skip(2).step_by(3).for_each(|z| *z = 0.0);
-        Some(LeanHessian::new(lame, &flat)?)
+        Some(LeanHessian::new(lame, flat)?)
     } else {
         None
     };
