@@ -284,17 +284,18 @@ pub fn factor(
 }
 
 /// Tries the shifts in order; returns the first `accept(factor, σ)` that is
-/// `Some`, or `None` when no shift factors and is accepted.
+/// `Some` (the factor is handed over, so `accept` may keep it), or `None`
+/// when no shift factors and is accepted.
 pub fn first_accepted<T>(
     h: &SparseColMat<usize, f64>,
     shifts: &Shifts,
     cache: Option<&SymbolicCache>,
-    mut accept: impl FnMut(&Factor, f64) -> Option<T>,
+    mut accept: impl FnMut(Factor, f64) -> Option<T>,
 ) -> Option<T> {
     shifts
         .values(h)
         .into_iter()
-        .find_map(|sigma| factor(h, sigma, cache).and_then(|f| accept(&f, sigma)))
+        .find_map(|sigma| factor(h, sigma, cache).and_then(|f| accept(f, sigma)))
 }
 
 /// The first factorisation of `h + σI` over `shifts`, with its σ; an error
@@ -305,11 +306,7 @@ pub fn factor_shifted(
     cache: Option<&SymbolicCache>,
     what: &str,
 ) -> Result<(Factor, f64)> {
-    let found = shifts
-        .values(h)
-        .into_iter()
-        .find_map(|sigma| factor(h, sigma, cache).map(|f| (f, sigma)));
-    found.ok_or_else(|| {
+    first_accepted(h, shifts, cache, |f, sigma| Some((f, sigma))).ok_or_else(|| {
         DsmError::new(
             Status::NumericalFailure,
             format!("no positive-definite shift of {what} found"),

@@ -208,30 +208,40 @@ fn force_lbfgs_optimizer_finds_the_same_saddle() {
     check_ts(&f, &string::run(&f, band, &opt).unwrap(), "string (L-BFGS)");
 }
 
-#[test]
-fn newton_path_optimizer_finds_the_same_saddle() {
-    // Hessian-preconditioned image steps (the Hessian here is by differences
-    // of the analytic gradient, `Objective::hessian`'s default)
+/// The Newton optimizer cases' common set-up: Müller–Brown, the straight
+/// 24-interval band between minima A and B, and the rollback that breaks
+/// Newton NEB's 2-cycle here (the upwind tangent of some images flips every
+/// step; the optional force-growth and stagnation rollbacks halve the step).
+fn newton_case() -> (FnObjective, Vec<Vec<f64>>, RollbackOptions) {
     let f = muller_brown();
     let (a, b) = (minimum(&f, &[-0.5, 1.4]), minimum(&f, &[0.6, 0.0]));
     let band = linear_path(&a, &b, 24).unwrap();
-    let optimizer = PathOptimizer::Newton {
-        max_step: 0.05,
-        refresh: 1,
-    };
-    // Newton NEB falls into a 2-cycle here (the upwind tangent of some images
-    // flips every step); the optional force-growth and stagnation rollbacks
-    // (which halve the step) break it
     let rollback = RollbackOptions {
         growth: 1000.0,
         patience: 3000,
         ..Default::default()
     };
+    (f, band, rollback)
+}
+
+/// Newton optimizer with `refresh` iterations per kept factor.
+fn newton(refresh: usize) -> PathOptimizer {
+    PathOptimizer::Newton {
+        max_step: 0.05,
+        refresh,
+    }
+}
+
+#[test]
+fn newton_path_optimizer_finds_the_same_saddle() {
+    // Hessian-preconditioned image steps (the Hessian here is by differences
+    // of the analytic gradient, `Objective::hessian`'s default)
+    let (f, band, rollback) = newton_case();
     let opt = neb::NebOptions {
         spring: 100.0,
         tol: 1e-4,
         climb_threshold: 5.0,
-        optimizer,
+        optimizer: newton(1),
         max_iterations: 20_000,
         rollback,
         ..Default::default()
@@ -241,7 +251,7 @@ fn newton_path_optimizer_finds_the_same_saddle() {
     check_ts(&f, &r, "NEB (Newton)");
     let opt = string::StringOptions {
         tol: 1e-4,
-        optimizer,
+        optimizer: newton(1),
         max_iterations: 20_000,
         rollback,
         ..Default::default()
@@ -256,20 +266,10 @@ fn newton_path_optimizer_finds_the_same_saddle() {
 /// on Müller–Brown's known saddle; `refresh: 0` is refused before any work.
 #[test]
 fn newton_string_with_kept_factorisations_finds_the_same_saddle() {
-    let f = muller_brown();
-    let (a, b) = (minimum(&f, &[-0.5, 1.4]), minimum(&f, &[0.6, 0.0]));
-    let band = linear_path(&a, &b, 24).unwrap();
-    let rollback = RollbackOptions {
-        growth: 1000.0,
-        patience: 3000,
-        ..Default::default()
-    };
+    let (f, band, rollback) = newton_case();
     let opt = string::StringOptions {
         tol: 1e-4,
-        optimizer: PathOptimizer::Newton {
-            max_step: 0.05,
-            refresh: 3,
-        },
+        optimizer: newton(3),
         max_iterations: 20_000,
         rollback,
         ..Default::default()
@@ -278,10 +278,7 @@ fn newton_string_with_kept_factorisations_finds_the_same_saddle() {
     eprintln!("string (Newton, refresh 3): {} iterations", r.iterations);
     check_ts(&f, &r, "string (Newton, refresh 3)");
     let bad = string::StringOptions {
-        optimizer: PathOptimizer::Newton {
-            max_step: 0.05,
-            refresh: 0,
-        },
+        optimizer: newton(0),
         ..opt
     };
     let err = string::run(&f, band, &bad).unwrap_err();

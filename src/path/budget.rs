@@ -12,6 +12,9 @@ pub const MAX_IMAGES: usize = 1000;
 /// `dim`-vectors per image (images, gradients, tangents, steps, the
 /// rollback copy) plus one sparse Hessian and Cholesky factor (about 7 kB
 /// per DOF on these meshes) per image evaluated at once (one per core).
+/// Factors kept between iterations (`PathOptimizer::Newton { refresh > 1 }`)
+/// are not counted: they are optional, and dropped at run time when they
+/// would take more than a quarter of the memory (`path::newton_step`).
 pub fn band_memory(dim: usize, images: usize) -> f64 {
     let per_image = 12.0 * 8.0 * dim as f64;
     let direct = 7.0e3 * dim as f64;

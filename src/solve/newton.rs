@@ -64,7 +64,7 @@ fn direction(
         last: 1e10,
     };
     cholesky::first_accepted(h, &shifts, Some(cache), |f, _| {
-        cholesky::solve(f, &rhs).filter(|p| dot(p, g) < 0.0)
+        cholesky::solve(&f, &rhs).filter(|p| dot(p, g) < 0.0)
     })
     .unwrap_or(rhs)
 }

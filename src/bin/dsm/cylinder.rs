@@ -36,6 +36,7 @@ use dsm::scenes::cylinder::{buckling, Cylinder, CylinderScene, EndRings};
 use dsm::{DsmError, Result};
 use plotters::prelude::*;
 
+use super::cylinder_convergence::{run_convergence, ConvergenceArgs};
 use super::cylinder_design::{run_design, DesignCommand};
 use super::cylinder_escape::{run_escape, EscapeArgs};
 use super::cylinder_phase::{parse_pattern, run_phase};
@@ -191,8 +192,9 @@ enum CylinderCommand {
         /// Skip the .vtu files.
         #[arg(long)]
         no_vtk: bool,
-        /// Wall-clock limit of the whole run: no new seed or connection
-        /// attempt starts after it (resume later with the same --out).
+        /// Wall-clock limit of the whole run: no connection attempt starts
+        /// after it, and no new seed once the time left is less than the mean
+        /// cost of a seed plus a connection so far (resume later with the same --out).
         #[arg(long, value_name = "SECONDS")]
         time_limit: Option<f64>,
     },
@@ -236,6 +238,11 @@ enum CylinderCommand {
     /// Single-ended saddle searches out of a survey's minima (eigenvector
     /// following along their softest modes); adds what it finds to the database.
     Escape(EscapeArgs),
+    /// Mesh convergence of the landscape figures (0 → 1x1 barrier from the graph, ring-state
+    /// energies) over resolutions, one database each in DIR/r<R>/; writes DIR/convergence.csv
+    /// (with Richardson limits) and DIR/convergence.png (distance from the limit against cost).
+    /// Resumable from --out
+    Convergence(ConvergenceArgs),
     /// The connect loop alone on an existing database (scene from DIR/scene.toml):
     /// every minimum joined to the unbuckled state's component through
     /// first-order saddles, or the given pairs; redraws DIR/graph.png.
@@ -372,6 +379,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             run_phase(&sc, &aspects, &lambdas, &opt, &out)
         }
         CylinderCommand::Escape(args) => run_escape(args),
+        CylinderCommand::Convergence(args) => run_convergence(args),
         CylinderCommand::Connect {
             db,
             pairs,

@@ -18,6 +18,7 @@
 mod cap;
 mod cap_plots;
 mod cylinder;
+mod cylinder_convergence;
 mod cylinder_design;
 mod cylinder_escape;
 mod cylinder_phase;

@@ -40,13 +40,19 @@
 //! Submodules: [`buckling`] (linear buckling: lowest Hessian eigenvalue of the
 //! unbuckled state against λ), [`label`] (dimple labels and symmetry-aware
 //! shape distance), [`states`] (seeding and relaxing stable states),
-//! [`survey`] (transition paths and the landscape database).
+//! [`saddles`] (band tops refined to first-order saddles, escape searches),
+//! [`system`] (the scene as a [`crate::landscape::connect::System`]),
+//! [`connect`] (the engine's settings for this scene), [`survey`] (seeds,
+//! connections and the landscape database), [`convergence`] (the landscape
+//! figures against the resolution), [`phase`] (lowest minima over A0 × λ),
+//! [`design`] (landscape design by thickness, §3.4.5–3.4.6).
 
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod buckling;
 pub mod connect;
+pub mod convergence;
 pub mod design;
 pub mod label;
 pub mod phase;

@@ -107,8 +107,10 @@ pub struct SurveyOptions {
     /// Largest symmetry-reduced RMS radial difference of duplicate minima (thicknesses).
     pub shape_tol: f64,
     /// Wall-clock limit of the whole run in seconds (`None`: no limit): no
-    /// new seed or connection attempt starts after it; the survey can be
-    /// resumed later.
+    /// connection attempt starts after it, and no new seed starts once the
+    /// time left is less than the mean cost of a seed plus a connection so
+    /// far in this run (so the last seed's minimum is still connected); the
+    /// survey can be resumed later.
     pub time_limit: Option<f64>,
 }
 
@@ -301,6 +303,10 @@ struct Survey<'a> {
     log: SurveyLog,
     /// False when the root is not a minimum (no connection can reach it).
     connectable: bool,
+    /// Seeds and probes relaxed in this run, and their seconds.
+    seeds_timed: (usize, f64),
+    /// Connections of new minima that ran in this run, and their seconds.
+    connections_timed: (usize, f64),
 }
 
 impl<'a> Survey<'a> {
@@ -358,6 +364,8 @@ impl<'a> Survey<'a> {
             done,
             log,
             connectable: true,
+            seeds_timed: (0, 0.0),
+            connections_timed: (0, 0.0),
         };
         let st0 = states::describe(sv.cyl, &unb)?;
         if !recorded {
@@ -397,6 +405,18 @@ impl Survey<'_> {
         self.opt
             .time_limit
             .is_some_and(|t| self.start.elapsed().as_secs_f64() > t)
+    }
+
+    /// True when no new seed should start: the time left is less than the
+    /// mean cost of a seed and of a connection so far in this run (so the
+    /// last seed's minimum still gets its connection within the limit).
+    fn no_time_for_a_seed(&self) -> bool {
+        let Some(limit) = self.opt.time_limit else {
+            return false;
+        };
+        let mean = |(n, t): (usize, f64)| if n == 0 { 0.0 } else { t / n as f64 };
+        let left = limit - self.start.elapsed().as_secs_f64();
+        left <= 0.0 || left < mean(self.seeds_timed) + mean(self.connections_timed)
     }
 
     fn load_minimum(&self, id: usize) -> Result<Vec<f64>> {
@@ -511,7 +531,10 @@ impl Survey<'_> {
             pr.attempts.len(),
             t0.elapsed().as_secs_f64()
         ));
-        self.report.seconds_paths += t0.elapsed().as_secs_f64();
+        let took = t0.elapsed().as_secs_f64();
+        self.report.seconds_paths += took;
+        self.connections_timed.0 += 1;
+        self.connections_timed.1 += took;
         self.sync_minima()
     }
 
@@ -553,15 +576,23 @@ impl Survey<'_> {
         Ok(())
     }
 
+    /// Counts a seed or probe that started at `t0`.
+    fn timed_seed(&mut self, t0: Instant) {
+        let took = t0.elapsed().as_secs_f64();
+        self.report.seconds_seeds += took;
+        self.seeds_timed.0 += 1;
+        self.seeds_timed.1 += took;
+    }
+
     /// Relaxes a seed and connects it to the unbuckled state.
     fn seed(&mut self, name: &str, y0: &[f64]) -> Result<()> {
-        if self.done.contains(name) || self.out_of_time() {
+        if self.done.contains(name) || self.no_time_for_a_seed() {
             self.report.skipped_seeds += 1;
             return Ok(());
         }
         let t0 = Instant::now();
         let st = states::relax(self.cyl, y0)?;
-        self.report.seconds_seeds += t0.elapsed().as_secs_f64();
+        self.timed_seed(t0);
         if st.negative != 0 || !st.converged {
             self.progress.note(&format!(
                 "seed {name}: not a minimum ({} negative, converged {})",
@@ -577,7 +608,7 @@ impl Survey<'_> {
 
     /// A probe of minimum `from` at (θ, z); connects it to the released state.
     fn probe(&mut self, name: &str, from: usize, theta: f64, z: f64) -> Result<Option<usize>> {
-        if self.out_of_time() && !self.done.contains(name) {
+        if self.no_time_for_a_seed() && !self.done.contains(name) {
             return Ok(None);
         }
         if self.done.contains(name) {
@@ -587,7 +618,7 @@ impl Survey<'_> {
         let t0 = Instant::now();
         let y = self.load_minimum(from)?;
         let pr = states::probe(self.cyl, &y, theta, z, self.progress)?;
-        self.report.seconds_seeds += t0.elapsed().as_secs_f64();
+        self.timed_seed(t0);
         let st = &pr.released;
         if st.negative != 0 || !st.converged {
             self.done.add(name, None)?;
