@@ -18,7 +18,7 @@ module dsm_bind
   integer, parameter, public :: DSM_OK = 0, DSM_INVALID_ARGUMENT = 1, &
     DSM_SHAPE_MISMATCH = 2, DSM_NON_FINITE = 3, DSM_NOT_INITIALIZED = 4, &
     DSM_NULL_POINTER = 5, DSM_NUMERICAL_FAILURE = 6, DSM_BUFFER_TOO_SMALL = 7, &
-    DSM_OUT_OF_MEMORY = 8, DSM_INTERNAL = 99
+    DSM_OUT_OF_MEMORY = 8, DSM_IO = 9, DSM_INTERNAL = 99
   !> Minimizers of dsm_ext's `minimize` (dsm.h DSM_MIN_*).
   integer, parameter, public :: DSM_MIN_LBFGS = 0, DSM_MIN_CG = 1, DSM_MIN_FIRE = 2, &
     DSM_MIN_NEWTON = 3

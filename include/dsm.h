@@ -52,6 +52,7 @@ extern "C" {
 #define DSM_NUMERICAL_FAILURE 6 /* a numerical method failed */
 #define DSM_BUFFER_TOO_SMALL 7  /* an output buffer is too short */
 #define DSM_OUT_OF_MEMORY 8     /* valid sizes, but a buffer they need could not be allocated */
+#define DSM_IO 9                /* reading or writing a file failed (the message names the path) */
 #define DSM_INTERNAL 99         /* internal error (caught Rust panic); please report */
 
 /* Hessian methods (argument `method`). Both are exact. */

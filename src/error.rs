@@ -31,6 +31,9 @@ pub enum Status {
     /// A buffer the input needs could not be allocated (the sizes were valid,
     /// the memory is not there); nothing was changed.
     OutOfMemory = 8,
+    /// Reading or writing a file failed (the message names the path;
+    /// [`DsmError::io_cause`] keeps the operating system's error).
+    Io = 9,
     /// An internal error (a Rust panic caught at the C boundary). Please report it.
     Internal = 99,
 }
@@ -42,14 +45,28 @@ impl Status {
     }
 }
 
-/// An error with a stable [`Status`] and a message naming the offending input.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// An error with a stable [`Status`] and a message naming the offending
+/// input; a file-system failure also keeps its [`std::io::Error`]
+/// ([`DsmError::io_cause`], and [`std::error::Error::source`]).
+#[derive(Clone, Debug)]
 pub struct DsmError {
     /// Stable category of the failure.
     pub status: Status,
     /// Message naming the argument and the offending entry (1-based where the caller is 1-based).
     pub message: String,
+    /// The operating system's error behind a [`Status::Io`] failure.
+    cause: Option<std::sync::Arc<std::io::Error>>,
 }
+
+/// Two errors are equal when their status and message are (the kept
+/// `io::Error` is not comparable; its text is in the message).
+impl PartialEq for DsmError {
+    fn eq(&self, other: &Self) -> bool {
+        self.status == other.status && self.message == other.message
+    }
+}
+
+impl Eq for DsmError {}
 
 impl DsmError {
     /// Builds an error from a status and a message.
@@ -57,7 +74,25 @@ impl DsmError {
         Self {
             status,
             message: message.into(),
+            cause: None,
         }
+    }
+    /// A [`Status::Io`] error: `cannot {action} {path}: {cause}`, keeping `cause`.
+    pub fn io(action: &str, path: &std::path::Path, cause: std::io::Error) -> Self {
+        Self {
+            status: Status::Io,
+            message: format!("cannot {action} {}: {cause}", path.display()),
+            cause: Some(std::sync::Arc::new(cause)),
+        }
+    }
+    /// The same error with `prefix: ` before its message (status and cause kept).
+    pub fn prefixed(mut self, prefix: impl fmt::Display) -> Self {
+        self.message = format!("{prefix}: {}", self.message);
+        self
+    }
+    /// The operating system's error behind a [`Status::Io`] failure.
+    pub fn io_cause(&self) -> Option<&std::io::Error> {
+        self.cause.as_deref()
     }
     /// Shorthand for [`Status::InvalidArgument`].
     pub fn invalid(message: impl Into<String>) -> Self {
@@ -79,7 +114,13 @@ impl fmt::Display for DsmError {
     }
 }
 
-impl std::error::Error for DsmError {}
+impl std::error::Error for DsmError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.cause
+            .as_deref()
+            .map(|e| e as &(dyn std::error::Error + 'static))
+    }
+}
 
 /// A vector of `n` copies of `value`, or a [`Status::OutOfMemory`] error naming
 /// `what` when the allocation fails (instead of aborting the process).
@@ -122,5 +163,37 @@ pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
             i + 1,
             values[i]
         ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file-system failure keeps its `io::Error` (kind and `source()`),
+    /// through a prefix too; equality ignores the cause.
+    #[test]
+    fn io_errors_keep_their_cause() {
+        let path = std::env::temp_dir().join(format!("dsm_no_such_file_{}", std::process::id()));
+        let e = crate::io::read_text(&path).unwrap_err();
+        assert_eq!(e.status, Status::Io);
+        assert_eq!(e.status.code(), 9);
+        assert!(e
+            .message
+            .starts_with(&format!("cannot read {}", path.display())));
+        assert_eq!(
+            e.io_cause().map(std::io::Error::kind),
+            Some(std::io::ErrorKind::NotFound)
+        );
+        assert!(std::error::Error::source(&e).is_some());
+        let p = e.clone().prefixed("scene");
+        assert!(p.message.starts_with("scene: cannot read"));
+        assert_eq!(
+            p.io_cause().map(std::io::Error::kind),
+            e.io_cause().map(std::io::Error::kind)
+        );
+        assert_eq!(e, DsmError::new(Status::Io, e.message.clone()));
+        assert!(DsmError::invalid("x").io_cause().is_none());
+        assert!(std::error::Error::source(&DsmError::invalid("x")).is_none());
     }
 }

@@ -210,6 +210,7 @@ fn status_macros_match_the_rust_enum() {
         ("DSM_NUMERICAL_FAILURE", NumericalFailure),
         ("DSM_BUFFER_TOO_SMALL", BufferTooSmall),
         ("DSM_OUT_OF_MEMORY", OutOfMemory),
+        ("DSM_IO", Io),
         ("DSM_INTERNAL", Internal),
     ];
     for (name, status) in expected {

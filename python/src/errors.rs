@@ -11,7 +11,10 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use dsm::{DsmError, Status};
-use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PySystemError, PyTypeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyMemoryError, PyOSError, PyPermissionError, PyRuntimeError,
+    PySystemError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 
 /// The Python exception for a dsm error, with `status` set to its code.
@@ -21,6 +24,11 @@ pub fn to_py(e: DsmError) -> PyErr {
             PyValueError::new_err(e.message)
         }
         Status::OutOfMemory => PyMemoryError::new_err(e.message),
+        Status::Io => match e.io_cause().map(std::io::Error::kind) {
+            Some(std::io::ErrorKind::NotFound) => PyFileNotFoundError::new_err(e.message),
+            Some(std::io::ErrorKind::PermissionDenied) => PyPermissionError::new_err(e.message),
+            _ => PyOSError::new_err(e.message),
+        },
         Status::Internal => PySystemError::new_err(e.message),
         _ => PyRuntimeError::new_err(e.message),
     };

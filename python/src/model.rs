@@ -93,7 +93,7 @@ fn in_file(path: &std::path::Path, e: DsmError) -> DsmError {
     if e.message.starts_with(&path.display().to_string()) {
         e
     } else {
-        DsmError::new(e.status, format!("{}: {}", path.display(), e.message))
+        e.prefixed(path.display())
     }
 }
 

@@ -82,8 +82,10 @@ def test_bad_constructor_arguments(sheet, tmp_path):
         dsm.Model.from_inp(sheet[0], "shell", E=1.0, nu=0.3, t=0.1)
     with pytest.raises(ValueError, match="nu"):
         dsm.Model.from_inp(sheet[0], "hinge", E=1.0, nu=0.7, t=0.1)
-    with pytest.raises(ValueError, match="cannot read"):
+    # a file-system failure is an OSError (here FileNotFoundError), status DSM_IO = 9
+    with pytest.raises(FileNotFoundError, match="cannot read") as missing:
         dsm.Model.from_inp(tmp_path / "missing.inp", "hinge", E=1.0, nu=0.3, t=0.1)
+    assert missing.value.status == 9
     bad = tmp_path / "bad.inp"
     bad.write_text("*Node\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n*Element, type=S3\n1, 1, 2, 9\n")
     with pytest.raises(ValueError, match="bad.inp"):

@@ -66,6 +66,7 @@ pub extern "C" fn dsm_status_name(status: i32) -> *const c_char {
         6 => b"DSM_NUMERICAL_FAILURE\0",
         7 => b"DSM_BUFFER_TOO_SMALL\0",
         8 => b"DSM_OUT_OF_MEMORY\0",
+        9 => b"DSM_IO\0",
         99 => b"DSM_INTERNAL\0",
         _ => b"DSM_UNKNOWN_STATUS\0",
     };

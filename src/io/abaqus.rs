@@ -121,8 +121,7 @@ impl AbaqusMesh {
 /// Reads an `.inp` file; errors are prefixed with the path.
 pub fn read_inp(path: &Path, options: InpOptions) -> Result<AbaqusMesh> {
     let text = read_text(path)?;
-    parse_inp(&text, options)
-        .map_err(|e| DsmError::new(e.status, format!("{}: {}", path.display(), e.message)))
+    parse_inp(&text, options).map_err(|e| e.prefixed(path.display()))
 }
 
 /// One logical line (continuations joined): its first physical line and text.

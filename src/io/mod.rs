@@ -4,6 +4,8 @@
 //!
 //! Every reader returns a [`crate::DsmError`] (status `InvalidArgument`) whose
 //! message starts with `line N:` (1-based) when a line is at fault; none panics.
+//! A failure of the file system itself is [`crate::Status::Io`], naming the
+//! path and keeping the `std::io::Error` ([`DsmError::io`]).
 
 pub mod abaqus;
 pub mod lammps;
@@ -25,8 +27,7 @@ pub fn exists(path: &std::path::Path) -> bool {
 /// blocks the caller.
 pub fn check_regular_file(path: &std::path::Path, within: Option<&std::path::Path>) -> Result<()> {
     let bad = |what: &str| DsmError::invalid(format!("{}: {what}", path.display()));
-    let meta = std::fs::metadata(path)
-        .map_err(|e| DsmError::invalid(format!("cannot read {}: {e}", path.display())))?;
+    let meta = std::fs::metadata(path).map_err(|e| DsmError::io("read", path, e))?;
     if !meta.file_type().is_file() {
         return Err(bad(
             "not a regular file (a FIFO, device, socket or directory)",
@@ -57,8 +58,7 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);
-    let err =
-        |e: std::io::Error| DsmError::invalid(format!("cannot write {}: {e}", path.display()));
+    let err = |e: std::io::Error| DsmError::io("write", path, e);
     match std::fs::remove_file(&tmp) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(err(e)),
         _ => {}
@@ -77,14 +77,12 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
 
 /// Reads a whole file as text, with a message naming the path on failure.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path)
-        .map_err(|e| DsmError::invalid(format!("cannot read {}: {e}", path.display())))
+    std::fs::read_to_string(path).map_err(|e| DsmError::io("read", path, e))
 }
 
 /// Writes a whole text file, with a message naming the path on failure.
 pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
-    std::fs::write(path, text)
-        .map_err(|e| DsmError::invalid(format!("cannot write {}: {e}", path.display())))
+    std::fs::write(path, text).map_err(|e| DsmError::io("write", path, e))
 }
 
 /// Parses one finite `f64` token (Fortran `D` exponents accepted), or an error

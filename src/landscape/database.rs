@@ -186,8 +186,7 @@ impl Database {
     pub fn open_or_create(dir: impl AsRef<Path>) -> Result<Self> {
         let dir = dir.as_ref().to_path_buf();
         let states = dir.join("states");
-        std::fs::create_dir_all(&states)
-            .map_err(|e| DsmError::invalid(format!("cannot create {}: {e}", states.display())))?;
+        std::fs::create_dir_all(&states).map_err(|e| DsmError::io("create", &states, e))?;
         let lock = take_lock(&dir)?;
         let mut db = Self::read(dir)?;
         db.lock = Some(Arc::new(lock));
@@ -532,7 +531,7 @@ fn take_lock(dir: &Path) -> Result<std::fs::File> {
     if crate::io::exists(&path) {
         crate::io::check_regular_file(&path, Some(dir))?;
     }
-    let err = |e: std::io::Error| DsmError::invalid(format!("cannot lock {}: {e}", path.display()));
+    let err = |e: std::io::Error| DsmError::io("lock", &path, e);
     let mut f = std::fs::OpenOptions::new()
         .read(true)
         .write(true)

@@ -27,8 +27,7 @@ pub(crate) fn write(path: &Path, x: &[f64]) -> Result<()> {
 
 /// Reads a coordinate file written by [`write`], checking magic and length.
 pub(crate) fn read(path: &Path) -> Result<Vec<f64>> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| DsmError::invalid(format!("cannot read {}: {e}", path.display())))?;
+    let bytes = std::fs::read(path).map_err(|e| DsmError::io("read", path, e))?;
     let bad = |what: &str| DsmError::invalid(format!("{}: {what}", path.display()));
     if bytes.len() < 16 || &bytes[..8] != MAGIC {
         return Err(bad("not a dsm state file (missing DSMSTATE header)"));

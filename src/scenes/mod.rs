@@ -38,9 +38,8 @@ pub fn from_toml_str<T: DeserializeOwned>(text: &str, what: &str) -> Result<T> {
 
 /// Reads and parses a scene description from a TOML file (see [`from_toml_str`]).
 pub fn from_toml_file<T: DeserializeOwned>(path: &std::path::Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        DsmError::invalid(format!("cannot read scene file {}: {e}", path.display()))
-    })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| DsmError::io("read scene file", path, e))?;
     from_toml_str(&text, &path.display().to_string())
 }
 

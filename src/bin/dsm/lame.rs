@@ -316,8 +316,7 @@ pub fn run(a: LameArgs) -> Result<()> {
     }
     if a.relax {
         let dir = a.out.clone().unwrap_or_default();
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| DsmError::invalid(format!("cannot create {}: {e}", dir.display())))?;
+        std::fs::create_dir_all(&dir).map_err(|e| DsmError::io("create", &dir, e))?;
         run_relax(&a, &lame, &flat.x, flat.total_energy, &dir, &progress)?;
     }
     Ok(())
@@ -328,10 +327,8 @@ fn write_checkpoint(path: &Path, iteration: usize, x: &[f64]) -> Result<()> {
     for p in x.chunks(3) {
         t.push_str(&format!("{:.17e} {:.17e} {:.17e}\n", p[0], p[1], p[2]));
     }
-    let tmp = path.with_extension("tmp");
-    write_text(&tmp, &t)?;
-    std::fs::rename(&tmp, path)
-        .map_err(|e| DsmError::invalid(format!("cannot write {}: {e}", path.display())))
+    // atomic: an interrupted write leaves the previous checkpoint
+    dsm::io::write_atomic(path, t.as_bytes())
 }
 
 fn read_checkpoint(path: &Path, nnode: usize) -> Result<(usize, Vec<f64>)> {

@@ -67,8 +67,7 @@ fn read_summary(path: &Path) -> Result<BTreeMap<String, String>> {
 
 fn runs(a: &LameTableArgs) -> Result<Vec<Run>> {
     let mut out = Vec::new();
-    let entries = std::fs::read_dir(&a.dir)
-        .map_err(|e| err(format!("cannot read {}: {e}", a.dir.display())))?;
+    let entries = std::fs::read_dir(&a.dir).map_err(|e| DsmError::io("read", &a.dir, e))?;
     for e in entries {
         let e = e.map_err(err)?;
         let name = e.file_name().to_string_lossy().into_owned();

@@ -408,7 +408,7 @@ fn shell_lammps_data(
 }
 
 fn in_file(path: &Path, e: DsmError) -> DsmError {
-    DsmError::new(e.status, format!("{}: {}", path.display(), e.message))
+    e.prefixed(path.display())
 }
 
 fn read_model(path: &Path) -> Result<LegacyModel> {

@@ -88,8 +88,7 @@ pub fn phase_diagram(
         paths: false,
         ..opt.clone()
     };
-    std::fs::create_dir_all(dir)
-        .map_err(|e| DsmError::invalid(format!("cannot create {}: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir).map_err(|e| DsmError::io("create", dir, e))?;
     let csv = dir.join("phase.csv");
     let mut rows = existing_rows(&csv)?;
     let mut points = Vec::new();
