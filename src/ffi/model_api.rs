@@ -150,8 +150,7 @@ pub unsafe extern "C" fn dsm_model_energy(
     e: *mut f64,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let h = unsafe { handle(m)? };
         h.expect_len("x", nx, Want::X)?;
         // SAFETY: pointer contract forwarded from the caller; length checked.
@@ -178,8 +177,7 @@ pub unsafe extern "C" fn dsm_model_energy_gradient(
     ng: usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let h = unsafe { handle(m)? };
         h.expect_len("x", nx, Want::X)?;
         h.expect_len("gradient", ng, Want::Ndof)?;
@@ -207,8 +205,7 @@ pub unsafe extern "C" fn dsm_model_hessian(
     nh: usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let m = unsafe { handle(m)? };
         m.expect_len("x", nx, Want::X)?;
         m.expect_len("h", nh, Want::Dense)?;
@@ -232,8 +229,7 @@ pub unsafe extern "C" fn dsm_model_hessian_fd(
     nh: usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let m = unsafe { handle(m)? };
         m.expect_len("x", nx, Want::X)?;
         m.expect_len("h", nh, Want::Dense)?;
@@ -274,8 +270,7 @@ pub unsafe extern "C" fn dsm_model_sparse_pattern(
     nrow_idx: usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let m = unsafe { handle(m)? };
         super::handle::check_base(index_base)?;
         m.expect_len("col_ptr", ncol_ptr, Want::ColPtr)?;
@@ -305,8 +300,7 @@ pub unsafe extern "C" fn dsm_model_sparse_values(
     nvalues: usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let m = unsafe { handle(m)? };
         m.expect_len("x", nx, Want::X)?;
         m.expect_len("values", nvalues, Want::Nnz)?;
@@ -333,8 +327,7 @@ pub unsafe extern "C" fn dsm_model_hvp(
     nout: usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let m = unsafe { handle(m)? };
         m.expect_len("x", nx, Want::X)?;
         m.expect_len("v", nv, Want::Ndof)?;
@@ -363,8 +356,7 @@ pub unsafe extern "C" fn dsm_model_degenerate_count(
     count: *mut usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let m = unsafe { handle(m)? };
         m.expect_len("x", nx, Want::X)?;
         // SAFETY: pointer contract forwarded from the caller; length checked.
@@ -396,8 +388,7 @@ pub unsafe extern "C" fn dsm_model_degenerate_list(
     count: *mut usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: pointer contract forwarded from the caller.
-        // SAFETY: handle contract forwarded from the caller.
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
         let m = unsafe { handle(m)? };
         m.expect_len("x", nx, Want::X)?;
         // SAFETY: pointer contract forwarded from the caller; x's length checked,
