@@ -200,3 +200,44 @@ fn well_escapes_match_brute_force() {
     assert!(well_escape(&Database::open_or_create(&dir).unwrap(), &[]).is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `escape_table` on a hand-made database where the lowest saddle next to
+/// a minimum leads to higher ground: A (1.0) has its lowest adjacent saddle
+/// at 1.3 towards D (1.2), which only reaches lower ground over 3.0; its
+/// way down is the saddle at 2.0 to B (0.5). So `escape_barrier_r` (the
+/// adjacent bound) is 0.3 and the graph's escape barrier 1.0; C (0.0) is
+/// reached over the same 2.0, and the lowest minimum wins the tie. C is
+/// the global minimum: no graph escape. D escapes to A over 1.3. E (4.0) is
+/// isolated.
+#[test]
+fn escape_table_reads_escapes_off_the_graph() {
+    let dir = tmp("escape_table");
+    let mut db = Database::open_or_create(&dir).unwrap();
+    for (e, l) in [(1.0, "A"), (0.5, "B"), (0.0, "C"), (1.2, "D"), (4.0, "E")] {
+        db.add_minimum(Minimum::new(e, e, l)).unwrap();
+    }
+    for (a, b, e) in [(0, 3, 1.3), (3, 2, 3.0), (0, 1, 2.0), (1, 2, 1.5)] {
+        db.add_transition_state(TransitionState::new(a, b, e, e))
+            .unwrap();
+    }
+    let text = dsm::landscape::barriers::escape_table(&db);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], dsm::landscape::barriers::ESCAPE_TABLE_HEADER);
+    assert_eq!(
+        lines[1],
+        "0,A,1.00000000,2,0,1.30000000,0.30000000,1.00000000,2"
+    );
+    // B: adjacent saddles 2.0 (to A) and 1.5 (to C); down to C over 1.5
+    assert_eq!(
+        lines[2],
+        "1,B,0.50000000,2,3,1.50000000,1.00000000,1.00000000,2"
+    );
+    assert_eq!(lines[3], "2,C,0.00000000,2,3,1.50000000,1.50000000,,");
+    // D: lowest adjacent 1.3, to A, which is lower: the graph agrees
+    assert_eq!(
+        lines[4],
+        "3,D,1.20000000,2,0,1.30000000,0.10000000,0.10000000,0"
+    );
+    assert_eq!(lines[5], "4,E,4.00000000,0,,,,,");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -199,6 +199,46 @@ pub fn escape_barrier(db: &Database, id: usize) -> Option<Escape> {
     })
 }
 
+/// Header of [`escape_table`].
+pub const ESCAPE_TABLE_HEADER: &str = "minimum,label,energy_r,transition_states,lowest_ts,\
+lowest_ts_energy_r,escape_barrier_r,graph_escape_barrier_r,graph_escape_to";
+
+/// One row per minimum (`energy_r` units): its adjacent transition states,
+/// the lowest of them and its height above the minimum (`escape_barrier_r`:
+/// where a single-ended search out of it left, which need not lead to lower
+/// ground), then the escape barrier from the graph ([`escape_barrier`]: the
+/// lowest route to any strictly lower minimum) and that minimum; empty
+/// cells where a value does not exist. Header [`ESCAPE_TABLE_HEADER`].
+pub fn escape_table(db: &Database) -> String {
+    let mut text = format!("{ESCAPE_TABLE_HEADER}\n");
+    for m in db.minima() {
+        let adjacent: Vec<_> = db
+            .transition_states()
+            .iter()
+            .filter(|t| t.min_a == m.id || t.min_b == m.id)
+            .collect();
+        let lowest = adjacent
+            .iter()
+            .min_by(|a, b| a.energy_r.total_cmp(&b.energy_r).then(a.id.cmp(&b.id)));
+        let near = match lowest {
+            Some(t) => format!("{},{:.8},{:.8}", t.id, t.energy_r, t.energy_r - m.energy_r),
+            None => ",,".to_string(),
+        };
+        let graph = match escape_barrier(db, m.id) {
+            Some(e) => format!("{:.8},{}", e.barrier, e.to),
+            None => ",".to_string(),
+        };
+        text.push_str(&format!(
+            "{},{},{:.8},{},{near},{graph}\n",
+            m.id,
+            m.label,
+            m.energy_r,
+            adjacent.len()
+        ));
+    }
+    text
+}
+
 /// `f64` ordered by `total_cmp`, for the heap.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Key(f64);

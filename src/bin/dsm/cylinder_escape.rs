@@ -9,19 +9,19 @@
 //! Appends one row per search to `DIR/escapes.csv` (header
 //! `minimum,label,minimum_energy_r,mode,sign,end_energy_r,negative_eigenvalues,iterations,outcome,ts,seconds`),
 //! rewrites `DIR/escape_barriers.csv` (header
-//! `minimum,label,energy_r,transition_states,lowest_ts,lowest_ts_energy_r,escape_barrier_r`:
-//! the lowest stored transition state adjacent to each minimum, an upper
-//! bound of its escape barrier) and redraws `DIR/graph.png`.
+//! `minimum,label,energy_r,transition_states,lowest_ts,lowest_ts_energy_r,escape_barrier_r,graph_escape_barrier_r,graph_escape_to`:
+//! the lowest stored transition state adjacent to each minimum, then the
+//! escape barrier from the graph, `dsm::landscape::barriers::escape_table`)
+//! and redraws `DIR/graph.png`.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
 use dsm::landscape::Database;
 use dsm::scenes::cylinder::survey::{self, EscapeOptions, SurveyOptions};
 use dsm::Result;
 
-use super::cylinder::{draw_graph, io_err, SceneArgs};
+use super::cylinder::{draw_graph, SceneArgs};
 use super::progress::CliProgress;
 
 /// Options of `dsm cylinder escape`.
@@ -67,40 +67,9 @@ pub(super) fn run_escape(args: EscapeArgs) -> Result<()> {
     };
     let progress = CliProgress::new();
     let records = survey::escape(&mut cyl, &mut db, &opt, &esc, &progress)?;
-    let path = args.out.join("escapes.csv");
-    let new = !path.exists();
-    let mut f = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .map_err(|e| io_err(&path, e))?;
-    if new {
-        writeln!(
-            f,
-            "minimum,label,minimum_energy_r,mode,sign,end_energy_r,negative_eigenvalues,iterations,outcome,ts,seconds"
-        )
-        .map_err(|e| io_err(&path, e))?;
-    }
-    for r in &records {
-        let m = &db.minima()[r.minimum];
-        writeln!(
-            f,
-            "{},{},{:.8},{},{},{:.8},{},{},{},{},{:.1}",
-            r.minimum,
-            m.label,
-            m.energy_r,
-            r.mode,
-            if r.sign > 0.0 { "+" } else { "-" },
-            r.energy_r,
-            r.negative,
-            r.iterations,
-            r.outcome,
-            r.ts.map(|t| t.to_string()).unwrap_or_default(),
-            r.seconds
-        )
-        .map_err(|e| io_err(&path, e))?;
-    }
-    write_barriers(&db, &args.out.join("escape_barriers.csv"))?;
+    survey::append_escapes(&args.out.join("escapes.csv"), &db, &records)?;
+    let barriers = args.out.join("escape_barriers.csv");
+    dsm::io::write_text(&barriers, &dsm::landscape::barriers::escape_table(&db))?;
     draw_graph(&cyl, &db, &args.out)?;
     eprintln!(
         "dsm: escape: {} searches in this run, {} minima, {} transition states, {:.0} s",
@@ -110,35 +79,4 @@ pub(super) fn run_escape(args: EscapeArgs) -> Result<()> {
         start.elapsed().as_secs_f64()
     );
     Ok(())
-}
-
-/// The lowest stored transition state adjacent to every minimum.
-fn write_barriers(db: &Database, path: &Path) -> Result<()> {
-    let mut text = String::from(
-        "minimum,label,energy_r,transition_states,lowest_ts,lowest_ts_energy_r,escape_barrier_r\n",
-    );
-    for m in db.minima() {
-        let adjacent: Vec<_> = db
-            .transition_states()
-            .iter()
-            .filter(|t| t.min_a == m.id || t.min_b == m.id)
-            .collect();
-        let lowest = adjacent
-            .iter()
-            .min_by(|a, b| a.energy_r.total_cmp(&b.energy_r));
-        match lowest {
-            Some(t) => text.push_str(&format!(
-                "{},{},{:.8},{},{},{:.8},{:.8}\n",
-                m.id,
-                m.label,
-                m.energy_r,
-                adjacent.len(),
-                t.id,
-                t.energy_r,
-                t.energy_r - m.energy_r
-            )),
-            None => text.push_str(&format!("{},{},{:.8},0,,,\n", m.id, m.label, m.energy_r)),
-        }
-    }
-    std::fs::write(path, text).map_err(|e| io_err(path, e))
 }

@@ -921,6 +921,49 @@ pub struct EscapeRecord {
     pub seconds: f64,
 }
 
+/// Header of [`append_escapes`].
+pub const ESCAPES_HEADER: &str = "minimum,label,minimum_energy_r,mode,sign,end_energy_r,\
+negative_eigenvalues,iterations,outcome,ts,seconds";
+
+/// Appends one row per record to `path` (`escapes.csv`, header
+/// [`ESCAPES_HEADER`] when new), rewriting it atomically; labels and
+/// energies of the minima from `db`.
+pub fn append_escapes(
+    path: &std::path::Path,
+    db: &Database,
+    records: &[EscapeRecord],
+) -> Result<()> {
+    let mut text = if crate::io::exists(path) {
+        crate::io::check_regular_file(path, None)?;
+        crate::io::read_text(path)?
+    } else {
+        format!("{ESCAPES_HEADER}\n")
+    };
+    for r in records {
+        let m = db.minima().get(r.minimum).ok_or_else(|| {
+            DsmError::invalid(format!(
+                "escape record names minimum {}, not in the database",
+                r.minimum
+            ))
+        })?;
+        text.push_str(&format!(
+            "{},{},{:.8},{},{},{:.8},{},{},{},{},{:.1}\n",
+            r.minimum,
+            m.label,
+            m.energy_r,
+            r.mode,
+            if r.sign > 0.0 { "+" } else { "-" },
+            r.energy_r,
+            r.negative,
+            r.iterations,
+            r.outcome,
+            r.ts.map(|t| t.to_string()).unwrap_or_default(),
+            r.seconds
+        ));
+    }
+    crate::io::write_atomic(path, text.as_bytes())
+}
+
 /// Single-ended saddle searches out of known minima (eigenvector following
 /// along each minimum's `modes` softest modes, both sides,
 /// [`super::saddles::escape_search`]); every first-order saddle found is
