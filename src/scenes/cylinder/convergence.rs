@@ -8,7 +8,10 @@
 //! databases: the `0 → 1x1` barrier as the lowest route in the graph
 //! ([`lowest_route`]), never a band's maximum, and the energies of the ring
 //! states relative to the unbuckled one. [`richardson`] estimates each
-//! figure's limit from the three finest meshes (`h = 1/R`).
+//! figure's limit from the three finest meshes, with the mesh size taken
+//! from the node count, `h = nodes^{-1/2}` (the mesh generator rounds the
+//! node counts around and along, so `1/R` is not proportional to the edge
+//! length at low resolutions: 2755 nodes at R = 3, 3162 at R = 4).
 //!
 //! Restartable: a resolution whose database is complete costs nothing
 //! again; `DIR/r<R>/cost.txt` keeps the nodes, free DOFs and the seconds
@@ -331,7 +334,7 @@ pub fn richardson(h: [f64; 3], v: [f64; 3]) -> Option<Extrapolation> {
 }
 
 /// Each figure's Richardson estimate from the three finest resolutions of
-/// `rows` that have it (`h = 1/R`), in [`ConvergenceRow::figures`] order.
+/// `rows` that have it (`h = nodes^{-1/2}`), in [`ConvergenceRow::figures`] order.
 pub fn limits(rows: &[ConvergenceRow]) -> Vec<(String, Option<Extrapolation>)> {
     let Some(first) = rows.first() else {
         return Vec::new();
@@ -343,7 +346,10 @@ pub fn limits(rows: &[ConvergenceRow]) -> Vec<(String, Option<Extrapolation>)> {
         .map(|(k, name)| {
             let have: Vec<(f64, f64)> = rows
                 .iter()
-                .filter_map(|row| row.figures()[k].1.map(|v| (1.0 / row.resolution, v)))
+                .filter_map(|row| {
+                    let h = 1.0 / (row.cost.nodes.max(1) as f64).sqrt();
+                    row.figures()[k].1.map(|v| (h, v))
+                })
                 .collect();
             let e = (have.len() >= 3).then(|| {
                 let t = &have[have.len() - 3..];
