@@ -13,9 +13,10 @@
 //! node counts around and along, so `1/R` is not proportional to the edge
 //! length at low resolutions: 2755 nodes at R = 3, 3162 at R = 4).
 //!
-//! Restartable: a resolution whose database is complete costs nothing
+//! Restartable: a resolution whose database is complete is not worked on
 //! again; `DIR/r<R>/cost.txt` keeps the nodes, free DOFs and the seconds
-//! spent over all runs (the cost axis of the speed-against-accuracy chart).
+//! spent over the runs that added to its database (the cost axis of the
+//! speed-against-accuracy chart; a resume that adds nothing adds no time).
 
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -181,6 +182,14 @@ pub fn run(
             cyl.nnode(),
             cyl.problem().free_dofs().len()
         ));
+        let size = |db: &Database| {
+            (
+                db.minima().len(),
+                db.transition_states().len(),
+                db.attempts().len(),
+            )
+        };
+        let before = size(&db);
         let minima = SurveyOptions {
             probe_z: Vec::new(),
             chain: 0,
@@ -204,7 +213,12 @@ pub fn run(
                 opt.seed_depth
             ));
         }
-        let mut cost = read_cost(&rdir)?.unwrap_or_default();
+        let known = read_cost(&rdir)?;
+        if known.is_some() && size(&db) == before {
+            // a resumed resolution with nothing left to do: its cost stands
+            continue;
+        }
+        let mut cost = known.unwrap_or_default();
         cost.nodes = cyl.nnode();
         cost.free_dofs = cyl.problem().free_dofs().len();
         cost.seconds += start.elapsed().as_secs_f64();
