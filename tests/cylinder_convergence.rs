@@ -4,7 +4,8 @@
 //! protocol's own reading: the barrier in the table against the transition
 //! states and minima as written in each database's CSV files (a direct
 //! saddle between the unbuckled state and a 1x1 minimum; every other stored
-//! saddle on the way lies below it), and a resumed run that adds nothing.
+//! saddle on the way lies below it), and a resumed run that adds nothing,
+//! to the databases or to the recorded costs.
 
 use std::path::Path;
 
@@ -125,6 +126,11 @@ fn convergence_tables_read_their_figures_from_each_database() {
     for (r, b) in rows.iter().zip(&before) {
         let after = read_db(&convergence::resolution_dir(&dir, r.resolution));
         assert_eq!((after.0.len(), after.1.len()), (b.0.len(), b.1.len()));
+    }
+    // ... and no time to the costs
+    let again = convergence::table(&dir, &opt).unwrap();
+    for (a, r) in again.iter().zip(&rows) {
+        assert_eq!(a.cost, r.cost);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
