@@ -573,6 +573,33 @@ fn defect_classifier_reads_fields_on_the_lame_mesh() {
     assert!(rich.terminations >= 6, "{rich:?}");
 }
 
+/// Our reading of thesis Table 4.3 (`lame::table4_3`): with E = 800,
+/// ν = 0.3, R_in = 50, γ_in = 4 and γ_out = 1, the printed ε⁻¹ column is
+/// γ_in R_in²/B (eq. 4.3) and the printed B_o column the inverse of eq. 4.4,
+/// on every row, to the digits printed; every scene validates and keeps its
+/// thickness, and ids are found.
+#[test]
+fn table_4_3_reading_reproduces_its_printed_columns() {
+    use dsm::scenes::lame::table4_3::{find, ROWS, TAU};
+    for r in ROWS {
+        let inv_eps = TAU * 2500.0 / r.bending();
+        assert!(
+            (inv_eps / r.printed_inv_eps - 1.0).abs() < 1e-5,
+            "{r:?}: {inv_eps}"
+        );
+        let b_o_inverse = TAU / (r.rho_g * 2500.0);
+        assert!(
+            (b_o_inverse / r.printed_b_o - 1.0).abs() < 2e-4,
+            "{r:?}: {b_o_inverse}"
+        );
+        let s = r.scene(10.0);
+        assert!(s.validate().is_ok());
+        assert!((s.thickness() - r.thickness).abs() < 1e-12);
+        assert_eq!(find(r.id), Some(r));
+    }
+    assert_eq!(find("tau3.1_t0.1191"), None);
+}
+
 /// Our reading of thesis Table 4.4 (`lame::table4_4`): from τ, t and ρg
 /// (with E = 500, ν = 0.3, R_in = 50, γ_out = 1) the printed ε⁻¹ column is
 /// γ_in R_in²/B (eq. 4.3) and the printed "B_o" column is the inverse of

@@ -55,7 +55,12 @@ pub struct LameArgs {
     /// see dsm::scenes::lame::table4_4), before the flags above are applied.
     #[arg(long, value_name = "ID")]
     table4_4_row: Option<String>,
-    /// With --table4-4-row: fine-zone elements per substrate wavelength 2π(B/K)^(1/4).
+    /// Start from a scene of thesis Table 4.3 (the perturbation test; its ids
+    /// 4EHJBD, 7ZBKYN, DHPGRO, IH8VZW; see dsm::scenes::lame::table4_3).
+    #[arg(long, value_name = "ID")]
+    table4_3_row: Option<String>,
+    /// With --table4-4-row or --table4-3-row: fine-zone elements per substrate
+    /// wavelength 2π(B/K)^(1/4).
     #[arg(long, default_value_t = 10.0)]
     per_wavelength: f64,
     /// Bending model: hinge or quadfit.
@@ -147,28 +152,42 @@ impl Progress for Lines {
 }
 
 fn scene(a: &LameArgs) -> Result<LameScene> {
-    let mut s: LameScene = match (&a.scene, &a.table4_4_row) {
-        (Some(_), Some(_)) => {
-            return Err(DsmError::invalid(
-                "give --scene or --table4-4-row, not both",
+    let given = [
+        a.scene.is_some(),
+        a.table4_4_row.is_some(),
+        a.table4_3_row.is_some(),
+    ];
+    if given.iter().filter(|g| **g).count() > 1 {
+        return Err(DsmError::invalid(
+            "give one of --scene, --table4-4-row and --table4-3-row",
+        ));
+    }
+    if (a.table4_4_row.is_some() || a.table4_3_row.is_some())
+        && !(a.per_wavelength.is_finite() && a.per_wavelength > 0.0)
+    {
+        return Err(DsmError::invalid(format!(
+            "--per-wavelength must be finite and > 0 (got {})",
+            a.per_wavelength
+        )));
+    }
+    let mut s: LameScene = if let Some(p) = &a.scene {
+        dsm::scenes::from_toml_file(p)?
+    } else if let Some(id) = &a.table4_4_row {
+        let row = dsm::scenes::lame::table4_4::find(id).ok_or_else(|| {
+            DsmError::invalid(format!(
+                "--table4-4-row {id}: no such row (ids like tau3.1_t0.1191)"
             ))
-        }
-        (Some(p), None) => dsm::scenes::from_toml_file(p)?,
-        (None, Some(id)) => {
-            let row = dsm::scenes::lame::table4_4::find(id).ok_or_else(|| {
-                DsmError::invalid(format!(
-                    "--table4-4-row {id}: no such row (ids like tau3.1_t0.1191)"
-                ))
-            })?;
-            if !(a.per_wavelength.is_finite() && a.per_wavelength > 0.0) {
-                return Err(DsmError::invalid(format!(
-                    "--per-wavelength must be finite and > 0 (got {})",
-                    a.per_wavelength
-                )));
-            }
-            row.scene(a.per_wavelength)
-        }
-        (None, None) => LameScene::default(),
+        })?;
+        row.scene(a.per_wavelength)
+    } else if let Some(id) = &a.table4_3_row {
+        let row = dsm::scenes::lame::table4_3::find(id).ok_or_else(|| {
+            DsmError::invalid(format!(
+                "--table4-3-row {id}: no such row (4EHJBD, 7ZBKYN, DHPGRO or IH8VZW)"
+            ))
+        })?;
+        row.scene(a.per_wavelength)
+    } else {
+        LameScene::default()
     };
     let set = |dst: &mut f64, v: Option<f64>| {
         if let Some(v) = v {

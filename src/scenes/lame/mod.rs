@@ -47,6 +47,7 @@ pub mod pattern;
 pub mod radial;
 pub mod relax;
 pub mod spectrum;
+pub mod table4_3;
 pub mod table4_4;
 pub mod theory;
 
