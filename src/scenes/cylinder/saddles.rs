@@ -70,15 +70,26 @@ pub(crate) fn band_tangent(images: &[Vec<f64>], k: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Why [`refine_saddle_along`] found no first-order saddle, with the
+/// point where its last method stopped (eigenvector following's end, else
+/// Newton–Raphson's), so a log can say what was reached.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct NoSaddle {
+    /// Outcome word, e.g. `no-saddle-refined-gmax-…-negative-…-followed-…`.
+    pub why: String,
+    /// Where the last method stopped (not a qualifying saddle).
+    pub reached: Refined,
+}
+
 /// Refines a band's top image `guess` (free DOFs) to a first-order saddle of
 /// `cyl` (see the module docs); `tangent` is the band's direction at the top
-/// (e.g. the next image minus the previous one). `Ok(Err(why))` when no
+/// (e.g. the next image minus the previous one). `Ok(Err(..))` when no
 /// first-order saddle qualifies.
 pub(crate) fn refine_saddle_along(
     cyl: &Cylinder,
     guess: &[f64],
     tangent: Option<&[f64]>,
-) -> Result<std::result::Result<Refined, String>> {
+) -> Result<std::result::Result<Refined, NoSaddle>> {
     let t = cyl.thickness;
     let ropt = refine_options(cyl);
     let mut r = refine(cyl.problem(), guess, &ropt)?;
@@ -127,6 +138,7 @@ pub(crate) fn refine_saddle_along(
     let check = saddle::check(cyl.problem(), guess, &eig_options())?;
     if !(check.is_first_order_saddle() && gm <= band_tol) {
         let ef = followed
+            .as_ref()
             .map(|f| {
                 format!(
                     "-followed-gmax-{:.1e}-negative-{}",
@@ -134,10 +146,13 @@ pub(crate) fn refine_saddle_along(
                 )
             })
             .unwrap_or_default();
-        return Ok(Err(format!(
+        let why = format!(
             "no-saddle-refined-gmax-{:.1e}-negative-{}{ef}-image-gmax-{gm:.1e}-negative-{}",
             r.grad_max, r.saddle.negative, check.negative
-        )));
+        );
+        let mut reached = followed.unwrap_or(r);
+        reached.converged = false;
+        return Ok(Err(NoSaddle { why, reached }));
     }
     Ok(Ok(Refined {
         x: guess.to_vec(),

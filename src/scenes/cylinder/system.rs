@@ -209,22 +209,9 @@ impl System for CylinderSystem<'_> {
                 sp.converged = sp.index == 1 && sp.mode.is_some();
                 Ok(sp)
             }
-            Err(_) => {
-                let mut g = vec![0.0; x.len()];
-                let e = self.cyl.problem().value_gradient(x, &mut g)?;
-                Ok(StationaryPoint {
-                    x: x.to_vec(),
-                    energy: e,
-                    grad_max: g.iter().fold(0.0f64, |m, v| m.max(v.abs())),
-                    index: 0,
-                    lowest: Vec::new(),
-                    mode: None,
-                    converged: false,
-                    iterations: 0,
-                    gradient_calls: 1,
-                    hvps: 0,
-                })
-            }
+            // not a first-order saddle: report where the search stopped
+            // (its index and iterations), never as converged
+            Err(no) => Ok(StationaryPoint::from(no.reached)),
         }
     }
 }

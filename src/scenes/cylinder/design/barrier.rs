@@ -186,7 +186,7 @@ fn barrier_at(
         let k = path.ts_index;
         let tangent = band_tangent(&path.images, k);
         match refine_saddle_along(cyl, &path.images[k], Some(&tangent))? {
-            Err(why) => out.outcome = why,
+            Err(no) => out.outcome = no.why,
             Ok(r) => {
                 let es = cyl.energy_r(r.energy);
                 out.saddle_energy_r = Some(es);
