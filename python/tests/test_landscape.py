@@ -71,7 +71,7 @@ def test_states_on_demand(db_dir):
     d, x = db_dir
     db = dsm.landscape.Database(d)
     np.testing.assert_array_equal(db.load_minimum(2), x)
-    with pytest.raises(ValueError, match="min_0.f64"):
+    with pytest.raises(FileNotFoundError, match="min_0.f64"):  # DSM_IO, an OSError
         db.load_minimum(0)  # no file
     with pytest.raises(ValueError, match="outside 0..4"):
         db.load_minimum(4)
@@ -157,7 +157,7 @@ def test_opening_creates_nothing(tmp_path):
     db = dsm.landscape.Database(d)
     assert len(db.minima) == 4 and len(db.attempts) == 0
     db.graph(levels=5)
-    with pytest.raises(ValueError, match="min_0.f64"):
+    with pytest.raises(FileNotFoundError, match="min_0.f64"):  # DSM_IO, an OSError
         db.load_minimum(0)
     del db
     assert snapshot(d) == before
