@@ -13,12 +13,11 @@
 //!
 //! **Mesh.** As Table 4.4's: fine-zone element size `λ̄ / per_wavelength`.
 
+use super::table4_4::{bending, thesis_annulus};
 use super::LameScene;
 
-/// Young's modulus of every row.
+/// Young's modulus of every row (ν = 0.3, [`super::table4_4::POISSON`]).
 pub const YOUNG: f64 = 800.0;
-/// Poisson ratio of every row.
-pub const POISSON: f64 = 0.3;
 /// `γ_i` of every row (with `γ_o = 1`).
 pub const TAU: f64 = 4.0;
 
@@ -73,7 +72,7 @@ pub const ROWS: [Row; 4] = [
 impl Row {
     /// Bending modulus `B = Et³/(12(1−ν²))`.
     pub fn bending(&self) -> f64 {
-        YOUNG * self.thickness.powi(3) / (12.0 * (1.0 - POISSON * POISSON))
+        bending(YOUNG, self.thickness)
     }
     /// Stretching modulus `Y = Et`.
     pub fn stretching(&self) -> f64 {
@@ -85,19 +84,7 @@ impl Row {
     }
     /// The scene, with fine-zone element size `λ̄ / per_wavelength`.
     pub fn scene(&self, per_wavelength: f64) -> LameScene {
-        let mut s = LameScene {
-            r_in: 50.0,
-            r_out: 500.0,
-            bending: self.bending(),
-            stretching: self.stretching(),
-            gamma_in: TAU,
-            gamma_out: 1.0,
-            substrate: self.rho_g,
-            poisson: POISSON,
-            ..LameScene::default()
-        };
-        s.mesh.h_inner = self.lambda_bar() / per_wavelength;
-        s
+        thesis_annulus(YOUNG, TAU, self.thickness, self.rho_g, per_wavelength)
     }
 }
 

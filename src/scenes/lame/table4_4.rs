@@ -86,7 +86,7 @@ impl Row {
     }
     /// Bending modulus `B = Et³/(12(1−ν²))`.
     pub fn bending(&self) -> f64 {
-        YOUNG * self.thickness.powi(3) / (12.0 * (1.0 - POISSON * POISSON))
+        bending(YOUNG, self.thickness)
     }
     /// Stretching modulus `Y = Et`.
     pub fn stretching(&self) -> f64 {
@@ -102,20 +102,40 @@ impl Row {
     }
     /// The scene, with fine-zone element size `λ̄ / per_wavelength`.
     pub fn scene(&self, per_wavelength: f64) -> LameScene {
-        let mut s = LameScene {
-            r_in: 50.0,
-            r_out: 500.0,
-            bending: self.bending(),
-            stretching: self.stretching(),
-            gamma_in: self.tau,
-            gamma_out: 1.0,
-            substrate: self.rho_g,
-            poisson: POISSON,
-            ..LameScene::default()
-        };
-        s.mesh.h_inner = self.lambda_bar() / per_wavelength;
-        s
+        thesis_annulus(YOUNG, self.tau, self.thickness, self.rho_g, per_wavelength)
     }
+}
+
+/// `B = Et³/(12(1−ν²))` of the thesis's sheets (ν = [`POISSON`]).
+pub fn bending(young: f64, thickness: f64) -> f64 {
+    young * thickness.powi(3) / (12.0 * (1.0 - POISSON * POISSON))
+}
+
+/// The annulus of the thesis's Lamé tables (`r_i = 50`, `r_o = 500`,
+/// `γ_o = 1`, ν = [`POISSON`]) with Young's modulus `young`, `γ_i = tau`,
+/// `thickness` and `ρg = rho_g`, and fine-zone element size
+/// `λ̄ / per_wavelength` (`λ̄ = 2π(B/K)^{1/4}`, eq. 4.25).
+pub fn thesis_annulus(
+    young: f64,
+    tau: f64,
+    thickness: f64,
+    rho_g: f64,
+    per_wavelength: f64,
+) -> LameScene {
+    let b = bending(young, thickness);
+    let mut s = LameScene {
+        r_in: 50.0,
+        r_out: 500.0,
+        bending: b,
+        stretching: young * thickness,
+        gamma_in: tau,
+        gamma_out: 1.0,
+        substrate: rho_g,
+        poisson: POISSON,
+        ..LameScene::default()
+    };
+    s.mesh.h_inner = super::theory::substrate_wavelength(b, rho_g) / per_wavelength;
+    s
 }
 
 /// The row with identifier `id` ([`Row::id`]).
