@@ -68,13 +68,6 @@ pub(super) fn run_convergence(a: ConvergenceArgs) -> Result<()> {
         },
     };
     opt.validate()?;
-    if let Some(t) = a.time_limit {
-        if !(t >= 0.0 && t.is_finite()) {
-            return Err(dsm::DsmError::invalid(format!(
-                "--time-limit {t}: must be finite and >= 0 seconds"
-            )));
-        }
-    }
     if !a.table_only {
         convergence::run(&sc, &a.out, &opt, &CliProgress::new())?;
     }

@@ -60,7 +60,7 @@ impl Default for ConvergenceOptions {
 impl ConvergenceOptions {
     /// Rejects bad options before any work: at least one resolution, each
     /// finite and > 0, strictly increasing; ring counts >= 1; a finite
-    /// positive seed depth.
+    /// positive seed depth; a connection time limit finite and >= 0.
     pub fn validate(&self) -> Result<()> {
         if self.resolutions.is_empty() {
             return Err(DsmError::invalid("resolutions: give at least one"));
@@ -88,6 +88,13 @@ impl ConvergenceOptions {
                 "seed_depth {}: must be finite and > 0 thicknesses",
                 self.seed_depth
             )));
+        }
+        if let Some(t) = self.connect.time_limit {
+            if !(t >= 0.0 && t.is_finite()) {
+                return Err(DsmError::invalid(format!(
+                    "time_limit {t}: must be finite and >= 0 seconds"
+                )));
+            }
         }
         Ok(())
     }
@@ -470,6 +477,13 @@ mod tests {
             },
             ConvergenceOptions {
                 seed_depth: -1.0,
+                ..Default::default()
+            },
+            ConvergenceOptions {
+                connect: ConnectSettings {
+                    time_limit: Some(f64::NAN),
+                    ..Default::default()
+                },
                 ..Default::default()
             },
         ];

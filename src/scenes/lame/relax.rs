@@ -363,7 +363,7 @@ pub fn relax(
     }
     let ndof = 3 * lame.nnode();
     if flat.len() != ndof || start.len() != ndof {
-        return Err(DsmError::invalid(format!(
+        return Err(DsmError::shape(format!(
             "relax: flat and start must hold 3 nnode = {ndof} coordinates (got {} and {})",
             flat.len(),
             start.len()
