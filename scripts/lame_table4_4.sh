@@ -35,15 +35,11 @@ if [ -z "${DSM:-}" ]; then
   cargo build --release --bin dsm >&2
   DSM=${CARGO_TARGET_DIR:-target}/release/dsm
 fi
+# shellcheck source=scripts/lame_run_timed.sh
+. "$(dirname "$0")/lame_run_timed.sh"
 for id in "${ROWS[@]}"; do
-  d="$OUT/${id}_n$N"
-  [ -s "$d/summary.csv" ] && continue
-  mkdir -p "$d"
-  /usr/bin/time -o "$d/time.part" -f "%e %M" \
+  run_timed "$OUT/${id}_n$N" "row $id (N = $N)" \
     $DSM lame --table4-4-row "$id" --per-wavelength "$N" --relax --method "$METHOD" --perturbation uniform \
-      --out "$d" --resume 2> "$d/log.txt" || { echo "row $id failed (see $d/log.txt)" >&2; cat "$d/time.part" >> "$d/time.parts" 2>/dev/null; continue; }
-  cat "$d/time.part" >> "$d/time.parts"
-  awk '{s += $1; if ($2 > m) m = $2} END {print s, m}' "$d/time.parts" > "$d/time.txt"
-  echo "row $id (N = $N): $(cat "$d/time.txt") (seconds, peak kB)" >&2
+      --out "$OUT/${id}_n$N" --resume
 done
 $DSM lame-table --dir "$OUT" --per-wavelength "$N" --csv "$CSV" --png "$PNG"
