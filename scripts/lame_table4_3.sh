@@ -7,8 +7,9 @@
 # checkpoint. One thread (RAYON_NUM_THREADS=1): a rerun gives the same bits.
 #   scripts/lame_table4_3.sh [-o OUT] [-n PER_WAVELENGTH] [-m METHOD] [ID ...]
 # Defaults: OUT = target/lame43, N = 14 elements per substrate wavelength (as
-# Table 4.4's rows), METHOD = lbfgs, ids in order of size (IH8VZW 115k nodes,
-# DHPGRO, 7ZBKYN, 4EHJBD about 400k at N = 14; dsm::scenes::lame::table4_3).
+# Table 4.4's rows), METHOD = lbfgs, ids in order of size (dsm's estimate at
+# N = 14: IH8VZW 114k nodes, DHPGRO 150k, 7ZBKYN 222k, 4EHJBD 434k;
+# dsm::scenes::lame::table4_3).
 # Each run's wall time and peak memory (/usr/bin/time) are kept in
 # OUT/<id>_<perturbation>/time.txt ("seconds kB", summed / maximised over parts).
 set -euo pipefail
