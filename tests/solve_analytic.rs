@@ -428,3 +428,172 @@ fn newton_first_shift_on_a_stiff_soft_saddle() {
         assert!(e.message.contains("first_shift"), "{}", e.message);
     }
 }
+
+/// A curved, nearly flat valley like a dimple sliding on a fine lattice:
+/// `f = ½ k (r − 1)² + ε (1 − x/r) + Σ_i (½ z_i² + ¼ z_i⁴)` with `r = |(x, y)|`,
+/// minimum f = 0 at (1, 0, 0, …) by inspection. The tangential curvature ε
+/// (1e-10) is far below the radial k = 1, and at the start (θ = 0.5 on the
+/// circle) the tangential force ε sin θ ≈ 5e-11 is already below the
+/// tolerance, but the Newton step along the tangent is −tan θ, which leaves
+/// the circle and raises the energy (the start is near convergence, z_i at
+/// 1e-2: from z_i = 1 the first full step is accepted and lands on the axis). The Hessian is closed form; the test
+/// checks it against central differences of the gradient first.
+fn curved_valley() -> FnObjective {
+    const K: f64 = 1.0;
+    const EPS: f64 = 1e-10;
+    FnObjective::new(5, |v, g| {
+        let (x, y) = (v[0], v[1]);
+        let r = (x * x + y * y).sqrt();
+        g[0] = K * (r - 1.0) * x / r - EPS * (1.0 / r - x * x / r.powi(3));
+        g[1] = K * (r - 1.0) * y / r + EPS * x * y / r.powi(3);
+        let mut f = 0.5 * K * (r - 1.0).powi(2) + EPS * (1.0 - x / r);
+        for i in 2..5 {
+            let z = v[i];
+            g[i] = z + z * z * z;
+            f += 0.5 * z * z + 0.25 * z.powi(4);
+        }
+        f
+    })
+    .with_hessian(|v, h| {
+        let n = 5;
+        h.iter_mut().for_each(|a| *a = 0.0);
+        let (x, y) = (v[0], v[1]);
+        let r = (x * x + y * y).sqrt();
+        let u = [x, y];
+        for a in 0..2 {
+            for b in 0..2 {
+                let id = if a == b { 1.0 } else { 0.0 };
+                let radial =
+                    K * (u[a] * u[b] / (r * r) + (r - 1.0) / r * (id - u[a] * u[b] / (r * r)));
+                let ex = |i: usize| if i == 0 { 1.0 } else { 0.0 };
+                // ∂²(−x/r)/∂u_a∂u_b
+                let tang = ex(a) * u[b] / r.powi(3) + u[a] * ex(b) / r.powi(3) + x * id / r.powi(3)
+                    - 3.0 * x * u[a] * u[b] / r.powi(5);
+                h[a * n + b] = radial + EPS * tang;
+            }
+        }
+        for i in 2..5 {
+            h[i * n + i] = 1.0 + 3.0 * v[i] * v[i];
+        }
+    })
+}
+
+/// Newton's trust region converges in the curved flat valley where the line
+/// search stalls (the failure measured on the cylinder at resolution 8: a probe
+/// step stopped at 300 iterations with the line search, 11 with the trust
+/// region). The line search is run to show the failure is real on this
+/// problem: it scales the whole step, so the stiff `z_i` converge only
+/// linearly.
+#[test]
+fn newton_trust_region_in_a_curved_flat_valley() {
+    let f = curved_valley();
+    // near convergence, as after a push-off: the stiff z_i at 1e-2
+    let x0 = [0.5f64.cos(), 0.5f64.sin(), 1e-2, -7e-3, 4e-3];
+    // the closed-form Hessian against differences of the gradient
+    let h = f.hessian(&x0).unwrap().to_dense();
+    let n = 5;
+    let mut g0 = vec![0.0; n];
+    let mut g1 = vec![0.0; n];
+    for j in 0..n {
+        let step = 1e-6;
+        let mut xp = x0.to_vec();
+        xp[j] += step;
+        let mut xm = x0.to_vec();
+        xm[j] -= step;
+        f.value_gradient(&xp, &mut g0).unwrap();
+        f.value_gradient(&xm, &mut g1).unwrap();
+        for i in 0..n {
+            let fd = (g0[i] - g1[i]) / (2.0 * step);
+            assert!(
+                (fd - h[(i, j)]).abs() < 1e-8,
+                "H[{i},{j}] = {} against {fd}",
+                h[(i, j)]
+            );
+        }
+    }
+    let run = |globalisation| {
+        newton::minimize(
+            &f,
+            &x0,
+            &newton::NewtonOptions {
+                globalisation,
+                max_step: 1.0,
+                stop: StopCriteria {
+                    grad_max: 1e-9,
+                    max_iterations: 200,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    let tr = run(newton::Globalisation::TrustRegion);
+    assert!(
+        tr.converged(),
+        "{:?} after {} iterations",
+        tr.reason,
+        tr.iterations
+    );
+    assert!(tr.iterations < 15, "{} iterations", tr.iterations);
+    // converged where the force is below tolerance: z at 0, on the circle;
+    // the angle is free to within the (sub-tolerance) tangential force
+    for z in &tr.x[2..] {
+        assert!(z.abs() < 1e-9, "{:?}", tr.x);
+    }
+    let r = (tr.x[0].powi(2) + tr.x[1].powi(2)).sqrt();
+    assert!((r - 1.0).abs() < 1e-8, "r = {r}");
+    assert!(tr.energy < 1e-10 && tr.energy >= 0.0, "{}", tr.energy);
+    let ls = run(newton::Globalisation::LineSearch);
+    assert!(
+        !ls.converged(),
+        "the line search converged in {} iterations",
+        ls.iterations
+    );
+}
+
+/// The trust region on the classical tests: Rosenbrock from (−1.2, 1), the
+/// stiff-soft saddle start, and a 30-variable quadratic (one step: the
+/// Newton step fits the radius and the model is exact).
+#[test]
+fn newton_trust_region_on_the_classical_problems() {
+    let opt = |max_step: f64| newton::NewtonOptions {
+        globalisation: newton::Globalisation::TrustRegion,
+        max_step,
+        stop: StopCriteria::grad_max(1e-9),
+        ..Default::default()
+    };
+    let r = newton::minimize(&rosenbrock(), &[-1.2, 1.0], &opt(f64::INFINITY)).unwrap();
+    check(&r, &[1.0, 1.0], 1e-7, "trust-region Newton, Rosenbrock");
+    assert!(r.iterations < 60, "{} iterations", r.iterations);
+    let r = newton::minimize(&rosenbrock(), &[-1.2, 1.0], &opt(0.1)).unwrap();
+    check(
+        &r,
+        &[1.0, 1.0],
+        1e-7,
+        "trust-region Newton, Rosenbrock, max_step 0.1",
+    );
+    let (q, xs) = quadratic(30);
+    let r = newton::minimize(&q, &vec![0.0; 30], &opt(f64::INFINITY)).unwrap();
+    check(&r, &xs, 1e-8, "trust-region Newton, quadratic");
+    assert!(r.iterations <= 2, "{} iterations", r.iterations);
+    let saddle = FnObjective::new(2, |x, g| {
+        let (a, b) = (x[0], x[1]);
+        g[0] = a * a * a - a;
+        g[1] = 1e6 * b;
+        0.5e6 * b * b + 0.25 * a.powi(4) - 0.5 * a * a
+    })
+    .with_hessian(|x, h| {
+        h[0] = 3.0 * x[0] * x[0] - 1.0;
+        h[1] = 0.0;
+        h[2] = 0.0;
+        h[3] = 1e6;
+    });
+    let r = newton::minimize(&saddle, &[1e-3, 0.1], &opt(f64::INFINITY)).unwrap();
+    check(
+        &r,
+        &[1.0, 0.0],
+        1e-8,
+        "trust-region Newton, stiff-soft saddle",
+    );
+}

@@ -446,11 +446,17 @@ impl Cylinder {
     }
 
     /// Newton minimisation from `y0` (free DOFs) to [`Cylinder::gtol`] (≤ 300
-    /// iterations, steps capped at one thickness, shifts from 1e-8 max|H_ii|
-    /// where the Hessian is indefinite: see [`newton::NewtonOptions::first_shift`]).
+    /// iterations, shifts from 1e-8 max|H_ii| where the Hessian is indefinite:
+    /// see [`newton::NewtonOptions::first_shift`]), globalised by a trust
+    /// region of at most one thickness ([`newton::Globalisation::TrustRegion`]).
+    /// The trust region, not a line search, because a buckled state on a fine
+    /// mesh has a near-zero sliding mode: at resolution 8 a probe step from
+    /// 1x2 took 300 line-search iterations without converging and 11
+    /// trust-region iterations to converge (231 s against 11 s).
     pub fn minimise(&self, y0: &[f64]) -> Result<MinResult> {
         let opt = newton::NewtonOptions {
             first_shift: 1e-8,
+            globalisation: newton::Globalisation::TrustRegion,
             max_step: self.thickness,
             stop: StopCriteria {
                 grad_max: self.gtol(),
