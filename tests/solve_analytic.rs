@@ -46,6 +46,23 @@ fn quadratic(n: usize) -> (FnObjective, Vec<f64>) {
     (obj, xs)
 }
 
+/// `f = ½ 10⁶ b² + ¼ a⁴ − ½ a²`: a stiff direction and a soft double well,
+/// minima at (±1, 0) with f = −¼ (by inspection), a saddle at the origin.
+fn stiff_soft_saddle() -> FnObjective {
+    FnObjective::new(2, |x, g| {
+        let (a, b) = (x[0], x[1]);
+        g[0] = a * a * a - a;
+        g[1] = 1e6 * b;
+        0.5e6 * b * b + 0.25 * a.powi(4) - 0.5 * a * a
+    })
+    .with_hessian(|x, h| {
+        h[0] = 3.0 * x[0] * x[0] - 1.0;
+        h[1] = 0.0;
+        h[2] = 0.0;
+        h[3] = 1e6;
+    })
+}
+
 fn check(r: &MinResult, xs: &[f64], tol: f64, what: &str) {
     assert!(
         r.converged(),
@@ -388,18 +405,7 @@ fn unreachable_tolerance_stops_at_the_rounding_floor() {
 /// by name.
 #[test]
 fn newton_first_shift_on_a_stiff_soft_saddle() {
-    let f = FnObjective::new(2, |x, g| {
-        let (a, b) = (x[0], x[1]);
-        g[0] = a * a * a - a;
-        g[1] = 1e6 * b;
-        0.5e6 * b * b + 0.25 * a.powi(4) - 0.5 * a * a
-    })
-    .with_hessian(|x, h| {
-        h[0] = 3.0 * x[0] * x[0] - 1.0;
-        h[1] = 0.0;
-        h[2] = 0.0;
-        h[3] = 1e6;
-    });
+    let f = stiff_soft_saddle();
     let x0 = [1e-3, 0.1];
     let run = |first_shift: f64| {
         newton::minimize(
@@ -577,19 +583,7 @@ fn newton_trust_region_on_the_classical_problems() {
     let r = newton::minimize(&q, &vec![0.0; 30], &opt(f64::INFINITY)).unwrap();
     check(&r, &xs, 1e-8, "trust-region Newton, quadratic");
     assert!(r.iterations <= 2, "{} iterations", r.iterations);
-    let saddle = FnObjective::new(2, |x, g| {
-        let (a, b) = (x[0], x[1]);
-        g[0] = a * a * a - a;
-        g[1] = 1e6 * b;
-        0.5e6 * b * b + 0.25 * a.powi(4) - 0.5 * a * a
-    })
-    .with_hessian(|x, h| {
-        h[0] = 3.0 * x[0] * x[0] - 1.0;
-        h[1] = 0.0;
-        h[2] = 0.0;
-        h[3] = 1e6;
-    });
-    let r = newton::minimize(&saddle, &[1e-3, 0.1], &opt(f64::INFINITY)).unwrap();
+    let r = newton::minimize(&stiff_soft_saddle(), &[1e-3, 0.1], &opt(f64::INFINITY)).unwrap();
     check(
         &r,
         &[1.0, 0.0],

@@ -59,6 +59,40 @@ pub enum CapModel {
     Network,
 }
 
+impl CapModel {
+    /// Every model, in the order of the docs.
+    pub const ALL: [CapModel; 4] = [
+        CapModel::KoiterHinge,
+        CapModel::KoiterAveraged,
+        CapModel::KoiterQuadfit,
+        CapModel::Network,
+    ];
+    /// The scene-file and command-line name (`koiter-hinge`, …, `network`).
+    pub fn name(self) -> &'static str {
+        match self {
+            CapModel::KoiterHinge => "koiter-hinge",
+            CapModel::KoiterAveraged => "koiter-averaged",
+            CapModel::KoiterQuadfit => "koiter-quadfit",
+            CapModel::Network => "network",
+        }
+    }
+}
+
+impl std::str::FromStr for CapModel {
+    type Err = DsmError;
+    /// Parses [`CapModel::name`]'s names.
+    fn from_str(s: &str) -> Result<Self> {
+        CapModel::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                DsmError::invalid(format!(
+                    "the cap model must be koiter-hinge, koiter-averaged, koiter-quadfit or network (got {s:?})"
+                ))
+            })
+    }
+}
+
 /// How path images move (see [`PathOptimizer`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -69,6 +103,36 @@ pub enum PathOptimizerKind {
     Lbfgs,
     /// FIRE (dt 0.002, dt_max 0.02, step cap 0.01 t).
     Fire,
+}
+
+impl PathOptimizerKind {
+    /// The scene-file and command-line name (`newton`, `lbfgs`, `fire`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PathOptimizerKind::Newton => "newton",
+            PathOptimizerKind::Lbfgs => "lbfgs",
+            PathOptimizerKind::Fire => "fire",
+        }
+    }
+}
+
+impl std::str::FromStr for PathOptimizerKind {
+    type Err = DsmError;
+    /// Parses [`PathOptimizerKind::name`]'s names.
+    fn from_str(s: &str) -> Result<Self> {
+        [
+            PathOptimizerKind::Newton,
+            PathOptimizerKind::Lbfgs,
+            PathOptimizerKind::Fire,
+        ]
+        .into_iter()
+        .find(|k| k.name() == s)
+        .ok_or_else(|| {
+            DsmError::invalid(format!(
+                "the path optimizer must be newton, lbfgs or fire (got {s:?})"
+            ))
+        })
+    }
 }
 
 /// Most nodes of a cap mesh (as for the cylinder).

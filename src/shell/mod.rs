@@ -60,6 +60,26 @@ impl Bending {
     }
 }
 
+impl std::str::FromStr for Bending {
+    type Err = crate::error::DsmError;
+    /// Parses [`Bending::name`]'s names: `hinge`, `averaged`, `quadfit`, `none`.
+    fn from_str(s: &str) -> Result<Self> {
+        [
+            Bending::None,
+            Bending::Hinge,
+            Bending::Averaged,
+            Bending::QuadFit,
+        ]
+        .into_iter()
+        .find(|b| b.name() == s)
+        .ok_or_else(|| {
+            crate::error::DsmError::invalid(format!(
+                "the bending model must be hinge, averaged, quadfit or none (got {s:?})"
+            ))
+        })
+    }
+}
+
 /// Adds the bending term of `bending` for a mesh at rest in `mesh.points`.
 pub fn add_bending(
     model: &mut Model,

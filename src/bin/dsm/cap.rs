@@ -78,24 +78,11 @@ pub struct CapArgs {
 }
 
 fn parse_optimizer(s: &str) -> std::result::Result<PathOptimizerKind, String> {
-    match s {
-        "newton" => Ok(PathOptimizerKind::Newton),
-        "lbfgs" => Ok(PathOptimizerKind::Lbfgs),
-        "fire" => Ok(PathOptimizerKind::Fire),
-        _ => Err(format!("must be newton, lbfgs or fire (got {s:?})")),
-    }
+    s.parse().map_err(|e: DsmError| e.message)
 }
 
 fn parse_model(s: &str) -> std::result::Result<CapModel, String> {
-    match s {
-        "koiter-hinge" => Ok(CapModel::KoiterHinge),
-        "koiter-averaged" => Ok(CapModel::KoiterAveraged),
-        "koiter-quadfit" => Ok(CapModel::KoiterQuadfit),
-        "network" => Ok(CapModel::Network),
-        _ => Err(format!(
-            "must be koiter-hinge, koiter-averaged, koiter-quadfit or network (got {s:?})"
-        )),
-    }
+    s.parse().map_err(|e: DsmError| e.message)
 }
 
 impl CapArgs {

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use dsm::io::{read_text, vtk, write_text};
 use dsm::progress::Progress;
-use dsm::scenes::lame::{buckling, pattern, relax, BendingModel, Lame, LameScene};
+use dsm::scenes::lame::{buckling, pattern, relax, Lame, LameScene};
 use dsm::shell::substrate::AreaWeight;
 use dsm::{DsmError, Result};
 
@@ -204,15 +204,7 @@ fn scene(a: &LameArgs) -> Result<LameScene> {
     set(&mut s.poisson, a.poisson);
     set(&mut s.mesh.h_inner, a.h_inner);
     if let Some(m) = &a.bending_model {
-        s.bending_model = match m.as_str() {
-            "hinge" => BendingModel::Hinge,
-            "quadfit" => BendingModel::Quadfit,
-            other => {
-                return Err(DsmError::invalid(format!(
-                    "--bending-model must be hinge or quadfit (got {other})"
-                )))
-            }
-        };
+        s.bending_model = m.parse()?;
     }
     if let Some(w) = &a.area_weight {
         s.area_weight = match w.as_str() {

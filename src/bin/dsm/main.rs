@@ -366,17 +366,9 @@ fn shell_lammps_data(
 ) -> Result<()> {
     use dsm::io::lammps_shell::{shell_lammps, ShellLammpsOptions};
     use dsm::shell::{Bending, Koiter};
-    let bending = match bending {
-        "hinge" => Bending::Hinge,
-        "averaged" => Bending::Averaged,
-        "quadfit" => Bending::QuadFit,
-        "none" => Bending::None,
-        other => {
-            return Err(DsmError::invalid(format!(
-                "--shell {other}: expected hinge, averaged, quadfit or none"
-            )))
-        }
-    };
+    let bending: Bending = bending
+        .parse()
+        .map_err(|e: DsmError| DsmError::invalid(format!("--shell: {}", e.message)))?;
     let [Some(e), Some(nu), Some(t)] = material else {
         return Err(DsmError::invalid("--shell needs --E, --nu and --t"));
     };

@@ -80,6 +80,21 @@ pub enum BendingModel {
     Quadfit,
 }
 
+impl std::str::FromStr for BendingModel {
+    type Err = DsmError;
+    /// Parses [`BendingModel::name`]'s names: `hinge`, `quadfit`.
+    fn from_str(s: &str) -> Result<Self> {
+        [BendingModel::Hinge, BendingModel::Quadfit]
+            .into_iter()
+            .find(|b| b.name() == s)
+            .ok_or_else(|| {
+                DsmError::invalid(format!(
+                    "the Lamé bending model must be hinge or quadfit (got {s:?})"
+                ))
+            })
+    }
+}
+
 impl BendingModel {
     fn shell(self) -> Bending {
         match self {
