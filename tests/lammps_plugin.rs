@@ -316,7 +316,13 @@ fn cli_lammps_data_from_inp_runs_in_lammps() {
         "-o",
         "x.data",
     ]);
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("expected hinge"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("hinge, averaged, quadfit or none")
+            && err.contains("bogus"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
