@@ -77,16 +77,14 @@ impl PyModel {
 
 /// The bending model named `shell` (`None` for the spring network).
 fn bending(shell: &str) -> PyResult<Option<Bending>> {
-    match shell {
-        "hinge" => Ok(Some(Bending::Hinge)),
-        "averaged" => Ok(Some(Bending::Averaged)),
-        "quadfit" => Ok(Some(Bending::QuadFit)),
-        "none" => Ok(Some(Bending::None)),
-        "network" => Ok(None),
-        other => Err(value_error(format!(
-            "shell = {other:?}: expected \"hinge\", \"averaged\", \"quadfit\", \"network\" or \"none\""
-        ))),
+    if shell == "network" {
+        return Ok(None);
     }
+    shell.parse::<Bending>().map(Some).map_err(|_| {
+        value_error(format!(
+            "shell = {shell:?}: expected \"hinge\", \"averaged\", \"quadfit\", \"network\" or \"none\""
+        ))
+    })
 }
 
 fn in_file(path: &std::path::Path, e: DsmError) -> DsmError {
