@@ -16,6 +16,19 @@
 //! over the whole value array (issue 14, round 4).
 
 use crate::error::{reserve, try_copy, try_vec, Result};
+
+/// `H v` for a `faer` CSC matrix storing both triangles (`v.len()` columns).
+pub fn csc_mul_vec(h: &faer::sparse::SparseColMat<usize, f64>, v: &[f64]) -> Vec<f64> {
+    let sym = h.symbolic();
+    let (cp, ri, val) = (sym.col_ptr(), sym.row_idx(), h.val());
+    let mut out = vec![0.0; h.nrows()];
+    for (j, &vj) in v.iter().enumerate() {
+        for k in cp[j]..cp[j + 1] {
+            out[ri[k]] += val[k] * vj;
+        }
+    }
+    out
+}
 use crate::term::Term;
 
 /// Local node indices are packed below this factor (elements have at most

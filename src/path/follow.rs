@@ -97,18 +97,7 @@ pub struct Followed {
     pub mode: Option<Mode>,
 }
 
-/// `H v` for a CSC matrix storing both triangles.
-fn matvec(h: &SparseColMat<usize, f64>, v: &[f64]) -> Vec<f64> {
-    let sym = h.symbolic();
-    let (cp, ri, val) = (sym.col_ptr(), sym.row_idx(), h.val());
-    let mut out = vec![0.0; v.len()];
-    for (j, &vj) in v.iter().enumerate() {
-        for k in cp[j]..cp[j + 1] {
-            out[ri[k]] += val[k] * vj;
-        }
-    }
-    out
-}
+use crate::sparse::csc_mul_vec as matvec;
 
 /// Removes the components along the (orthonormal) `modes` from `v`.
 fn project_out(v: &mut [f64], modes: &[Mode]) {
