@@ -118,36 +118,25 @@ fn shifted_direction(
     })
 }
 
-/// `vᵀ H v` for a sparse `H` with both triangles stored.
-fn quadratic_form(h: &SparseColMat<usize, f64>, v: &[f64]) -> f64 {
-    let (cp, ri, vals) = (h.col_ptr(), h.row_idx(), h.val());
-    let mut s = 0.0;
-    for (c, &vc) in v.iter().enumerate() {
-        let mut col = 0.0;
-        for k in cp[c]..cp[c + 1] {
-            col += vals[k] * v[ri[k]];
-        }
-        s += col * vc;
-    }
-    s
-}
-
 /// The trust-region step of radius `delta` (max-norm): the (shifted) Newton
 /// step when it fits, else the Levenberg–Marquardt step `(H + (σ + τ)I) p =
 /// −g` with the smallest τ of `1e-3 |g|/Δ · 10^k` (k = 0…3) that fits, σ the
 /// shift that made the Newton system positive definite. Steepest descent cut
 /// to Δ when nothing fits.
+///
+/// `newton` is [`shifted_direction`] at this `h` and `g` (computed once per
+/// Hessian: a rejected trial retries with the same one and a smaller Δ).
 fn trust_step(
     h: &SparseColMat<usize, f64>,
     g: &[f64],
     delta: f64,
-    first_shift: f64,
+    newton: &Option<(Vec<f64>, f64)>,
     cache: &SymbolicCache,
 ) -> Vec<f64> {
     let fits = |p: &[f64]| norms(p).0 <= delta;
-    let sigma = match shifted_direction(h, g, first_shift, cache) {
-        Some((p, _)) if fits(&p) => return p,
-        Some((_, sigma)) => sigma,
+    let sigma = match newton {
+        Some((p, _)) if fits(p) => return p.clone(),
+        Some((_, sigma)) => *sigma,
         None => f64::NAN,
     };
     if sigma.is_finite() {
@@ -283,16 +272,20 @@ fn trust_region(
         if !(delta > 1e-15 * (1.0 + norms(&x).0)) {
             return Ok(finish(x, f, g, StopReason::LineSearchFailed));
         }
-        let hx = match h.take() {
-            Some(hx) => hx,
-            None => c.obj.hessian(&x)?,
+        let (hx, newton) = match h.take() {
+            Some(kept) => kept,
+            None => {
+                let hx = c.obj.hessian(&x)?;
+                let newton = shifted_direction(&hx, &g, opt.first_shift, cache);
+                (hx, newton)
+            }
         };
-        let p = trust_step(&hx, &g, delta, opt.first_shift, cache);
+        let p = trust_step(&hx, &g, delta, &newton, cache);
         let step = norms(&p).0;
         if !delta.is_finite() {
             delta = step;
         }
-        let predicted = dot(&g, &p) + 0.5 * quadratic_form(&hx, &p);
+        let predicted = dot(&g, &p) + 0.5 * dot(&p, &crate::sparse::csc_mul_vec(&hx, &p));
         let trial: Vec<f64> = x.iter().zip(&p).map(|(a, b)| a + b).collect();
         let mut gt = vec![0.0; n];
         let ft = c.eval(&trial, &mut gt);
@@ -308,9 +301,9 @@ fn trust_region(
         } else if ratio > 0.75 {
             delta = opt.max_step.min(delta.max(2.0 * step));
         }
-        if ratio > 1e-4 {
+        if let (true, Ok(ft)) = (ratio > 1e-4, ft) {
             let f_old = f;
-            (x, f, g) = (trial, ft.expect("a finite trial energy"), gt);
+            (x, f, g) = (trial, ft, gt);
             if opt.stop.energy_met(f_old, f) {
                 return Ok(MinResult {
                     x,
@@ -322,8 +315,9 @@ fn trust_region(
                 });
             }
         } else {
-            // rejected: the Hessian at x serves the next, shorter trial
-            h = Some(hx);
+            // rejected: the Hessian at x and its Newton step serve the
+            // next, shorter trial
+            h = Some((hx, newton));
         }
     }
 }
