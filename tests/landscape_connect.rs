@@ -183,6 +183,59 @@ fn every_band_maximum_is_refined_on_the_curved_valley() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// When the saddle searches fail (one iteration each), the curved valley's
+/// band from (−2, 2) to (3, 4.5) still dips into the basin of the middle
+/// minimum (0, 0), E = 0 (closed form, [`valley`]): its ends lie at
+/// f(−2) = −26/15 and f(3) = −12.15, the barriers beside it at f(−1) = 103/60
+/// and f(1.5); the dip is relaxed and stored as a new minimum, the outcome
+/// is `minima-stored-1`. With `band_minima = 0` the same attempt stores
+/// nothing (`no-saddle`).
+#[test]
+fn a_band_that_dips_into_another_basin_stores_its_minimum() {
+    let f = valley();
+    let sys = Analytic::new(&f);
+    for (band_minima, outcome, minima) in [
+        (2, Outcome::MinimaStored { stored: 1 }, 3),
+        (0, Outcome::NoSaddle, 2),
+    ] {
+        let dir = tmp_db(&format!("dip{band_minima}"));
+        let mut db = Database::open_or_create(&dir).unwrap();
+        let opt = ConnectOptions {
+            max_attempts: 1,
+            band_minima,
+            saddle: HybridOptions {
+                max_iterations: 1,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+        let (a, _) = c.add_minimum(&[-2.1, 2.1]).unwrap().unwrap();
+        let (b, _) = c.add_minimum(&[3.1, 4.4]).unwrap().unwrap();
+        let rep = c.connect(a, b).unwrap();
+        let first = &rep.attempts[0];
+        assert_eq!(first.outcome, outcome, "{first:?}");
+        assert!(first
+            .saddles
+            .iter()
+            .all(|s| s.point.as_ref().is_none_or(|p| !p.converged)));
+        drop(c);
+        assert_eq!(db.minima().len(), minima);
+        if minima == 3 {
+            let bm = &first.band_minima;
+            assert_eq!(bm.len(), 1, "{bm:?}");
+            assert_eq!((bm[0].minimum, bm[0].new), (Some(2), true));
+            let x = db.load_coordinates(StateKind::Minimum, 2).unwrap();
+            assert!(x[0].abs() < 1e-6 && x[1].abs() < 1e-6, "{x:?}");
+            assert!(db.minima()[2].energy_r.abs() < 1e-10);
+            assert_eq!(db.attempts()[0].outcome, "minima-stored-1");
+        } else {
+            assert!(first.band_minima.is_empty());
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
 /// 30 rotated double wells (`connect_common::Wells`): from y = (1, …, 1) to
 /// y with six wells flipped, on bands of 8 images: the straight band crosses
 /// several wells at once, so its maxima lie where up to six nearly equal

@@ -45,6 +45,19 @@ pub fn significant_maxima(e: &[f64], tol: f64) -> Vec<usize> {
     kept
 }
 
+/// The interior local minima of the profile `e` worth relaxing: `e[k] <
+/// e[k − 1]` and `e[k] <= e[k + 1]`, at least `tol` deep (the
+/// [`prominence`] of the inverted profile), lowest first (ties: lower
+/// index first). A band that dips between its ends passes through another
+/// basin; its minimum is a stepping stone for the gap search.
+pub fn significant_minima(e: &[f64], tol: f64) -> Vec<usize> {
+    let inverted: Vec<f64> = e.iter().map(|v| -v).collect();
+    interior_maxima(&inverted)
+        .into_iter()
+        .filter(|&k| prominence(&inverted, k) >= tol)
+        .collect()
+}
+
 /// The image beside the band's end when that end is the band's highest
 /// image (its barrier then lies within the first interval, unresolved):
 /// 1 or `m − 1` for a profile of `m + 1 ≥ 3` images, else `None`.
@@ -97,6 +110,20 @@ mod tests {
         assert_eq!(significant_maxima(&e, 0.01), vec![6, 1, 4]);
         // a lone shallow maximum is still searched
         assert_eq!(significant_maxima(&[0.0, 1e-9, 0.0], 1.0), vec![1]);
+    }
+
+    /// The dips of a hand-made profile, depths by hand: the one at 2 (0.2)
+    /// has 1.0 on its left and 2.0 on its right, so it is 0.8 deep; the one
+    /// at 5 (0.27) rises only to 0.3 on its left before a lower image, so
+    /// it is 0.03 deep.
+    #[test]
+    fn significant_minima_of_hand_made_profiles() {
+        let e = [0.0, 1.0, 0.2, 0.25, 0.3, 0.27, 2.0, 0.01];
+        assert_eq!(significant_minima(&e, 0.01), vec![2, 5]);
+        assert_eq!(significant_minima(&e, 0.05), vec![2]);
+        // a monotonic band and a band with a single maximum have none
+        assert!(significant_minima(&[0.0, 1.0, 2.0], 0.0).is_empty());
+        assert!(significant_minima(&[0.0, 1.0, 0.5], 0.0).is_empty());
     }
 
     /// A band falling from its first image is searched beside that end, one

@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
-use super::band::{band_tangent, end_neighbour, significant_maxima};
+use super::band::{band_tangent, end_neighbour, significant_maxima, significant_minima};
 use super::gap;
 use super::{BandMethod, ConnectOptions, Outcome, Relaxed, System};
 use crate::error::{DsmError, Result, Status};
@@ -65,6 +65,9 @@ pub struct AttemptReport {
     pub band_gradient_calls: usize,
     /// The saddle searches, highest band maximum first.
     pub saddles: Vec<SaddleReport>,
+    /// The band's interior local minima relaxed when its saddles did not
+    /// connect the pair (lowest first).
+    pub band_minima: Vec<BandMinimum>,
     /// Wall-clock seconds of the attempt.
     pub seconds: f64,
     /// Wall-clock seconds of the band relaxation alone.
@@ -79,6 +82,20 @@ pub struct AttemptReport {
     /// indefinite shift). Process-wide counts: with several attempts running
     /// at once they include the others' (see [`crate::cholesky::factorisation_counts`]).
     pub factorisations: (usize, usize),
+}
+
+/// A band image at an interior local minimum of the profile, relaxed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BandMinimum {
+    /// The image (0-based, ends included in the count).
+    pub image: usize,
+    /// The minimum it relaxed to, when the relaxation ended on a checked
+    /// minimum.
+    pub minimum: Option<usize>,
+    /// Whether that minimum was new to the database.
+    pub new: bool,
+    /// Wall-clock seconds of the relaxation and the store.
+    pub seconds: f64,
 }
 
 /// Why [`Connector::connect`] stopped.
@@ -349,6 +366,18 @@ impl<'a> Connector<'a> {
                 rep.factorisations.0,
                 rep.factorisations.1
             ));
+            for bm in &rep.band_minima {
+                self.progress.note(&format!(
+                    "connect {a}-{b}: pair {i}-{j}: band minimum at image {}: {} ({:.2} s)",
+                    bm.image,
+                    match (bm.minimum, bm.new) {
+                        (Some(id), true) => format!("new minimum {id}"),
+                        (Some(id), false) => format!("known minimum {id}"),
+                        (None, _) => "no checked minimum".into(),
+                    },
+                    bm.seconds
+                ));
+            }
             attempts.push(rep);
         };
         Ok(PairReport {
@@ -376,7 +405,7 @@ impl<'a> Connector<'a> {
         self.progress
             .start("connect", Some(apart(self.db).len() as u64));
         'sweeps: loop {
-            let stored_before = self.db.transition_states().len();
+            let stored_before = (self.db.transition_states().len(), self.db.minima().len());
             let mut m = 0;
             while m < self.db.minima().len() {
                 if !self.db.connected(root, m) {
@@ -397,7 +426,8 @@ impl<'a> Connector<'a> {
                 }
                 m += 1;
             }
-            if self.db.transition_states().len() == stored_before || apart(self.db).is_empty() {
+            let stored_after = (self.db.transition_states().len(), self.db.minima().len());
+            if stored_after == stored_before || apart(self.db).is_empty() {
                 break;
             }
         }
@@ -423,6 +453,7 @@ impl<'a> Connector<'a> {
             band_converged: false,
             band_gradient_calls: 0,
             saddles: Vec::new(),
+            band_minima: Vec::new(),
             seconds: 0.0,
             band_seconds: 0.0,
             search_seconds: 0.0,
@@ -511,8 +542,41 @@ impl<'a> Connector<'a> {
         if let Some(k) = end_seed.filter(|k| !joined(rep) && !maxima.contains(k)) {
             self.search_at(&path.images, k, &mut found, rep)?;
         }
+        // the band dips into another basin between its ends and its saddles
+        // did not join the pair: relax the deepest dips (stepping stones)
+        if !self.db.connected(i, j) {
+            for k in significant_minima(&profile_r, tol.energy_r)
+                .into_iter()
+                .take(self.opt.band_minima)
+            {
+                let t0 = Instant::now();
+                let relaxed = match sys.relax(&path.images[k]) {
+                    Ok(r) => Some(r).filter(|r| r.minimum),
+                    Err(e) if recoverable(&e) => None,
+                    Err(e) => return Err(e),
+                };
+                let (minimum, new) = match relaxed {
+                    Some(r) => {
+                        let (id, new) = self.store_relaxed(&r)?;
+                        (Some(id), new)
+                    }
+                    None => (None, false),
+                };
+                rep.band_minima.push(BandMinimum {
+                    image: k,
+                    minimum,
+                    new,
+                    seconds: t0.elapsed().as_secs_f64(),
+                });
+            }
+        }
+        let new_minima = rep.band_minima.iter().filter(|m| m.new).count();
         if maxima.is_empty() && found.is_empty() {
-            return Ok(Outcome::NoMaximum);
+            return Ok(if new_minima > 0 {
+                Outcome::MinimaStored { stored: new_minima }
+            } else {
+                Outcome::NoMaximum
+            });
         }
         let stored = rep
             .saddles
@@ -528,6 +592,8 @@ impl<'a> Connector<'a> {
             } else {
                 Outcome::TsStored { stored }
             }
+        } else if new_minima > 0 {
+            Outcome::MinimaStored { stored: new_minima }
         } else if let Some(id) = lowest(|r| match r {
             SaddleResult::Known(id) => Some(*id),
             _ => None,

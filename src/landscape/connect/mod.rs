@@ -27,7 +27,10 @@
 //!    then the system's distance after alignment), store new minima, and
 //!    store the saddle between the two minima it actually joins (unless an
 //!    equal one joins them already);
-//! 5. record the attempt's [`Outcome`] in `attempts.csv` and save.
+//! 5. when the saddles leave the pair apart, relax the band's lowest
+//!    interior local minima ([`ConnectOptions::band_minima`]) and store the
+//!    new minima: stepping stones the gap search tries next;
+//! 6. record the attempt's [`Outcome`] in `attempts.csv` and save.
 //!
 //! [`Connector::connect_unconnected`] connects every minimum to the
 //! component of a root minimum. Everything it decides from is on disk (the
@@ -41,8 +44,8 @@ mod outcome;
 mod system;
 
 pub use engine::{
-    AttemptHook, AttemptReport, ConnectReport, Connector, PairReport, SaddleReport, SaddleResult,
-    Stop,
+    AttemptHook, AttemptReport, BandMinimum, ConnectReport, Connector, PairReport, SaddleReport,
+    SaddleResult, Stop,
 };
 pub use outcome::Outcome;
 pub use system::{Analytic, Relaxed, System, Tolerances};
@@ -78,6 +81,12 @@ pub struct ConnectOptions {
     pub band: BandMethod,
     /// The saddle search from each band maximum.
     pub saddle: HybridOptions,
+    /// When an attempt's saddles leave the pair apart, this many of the
+    /// band's interior local minima (those deeper than the duplicate energy
+    /// tolerance, lowest first, [`band::significant_minima`]) are relaxed
+    /// and stored as new minima: a band that dips below its ends crosses
+    /// another basin. 0 turns this off. Default 2.
+    pub band_minima: usize,
     /// Wall-clock limit in seconds of one `connect` or
     /// `connect_unconnected` call (checked before each attempt). Default none.
     pub time_limit: Option<f64>,
@@ -90,6 +99,7 @@ impl Default for ConnectOptions {
             max_attempts: 50,
             band: BandMethod::default(),
             saddle: HybridOptions::default(),
+            band_minima: 2,
             time_limit: None,
         }
     }

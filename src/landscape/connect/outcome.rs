@@ -23,6 +23,13 @@ pub enum Outcome {
         /// Transition states stored by the attempt.
         stored: usize,
     },
+    /// No transition state was stored, but the band's interior local minima
+    /// relaxed to new minima (stepping stones for the gap search). Word
+    /// `minima-stored-<stored>`.
+    MinimaStored {
+        /// Minima stored by the attempt.
+        stored: usize,
+    },
     /// Every first-order saddle found was already stored (the lowest such
     /// id). Word `ts-known-<id>`.
     TsKnown(usize),
@@ -55,6 +62,7 @@ impl fmt::Display for Outcome {
         match self {
             Self::Connected { stored } => write!(f, "connected-{stored}"),
             Self::TsStored { stored } => write!(f, "ts-stored-{stored}"),
+            Self::MinimaStored { stored } => write!(f, "minima-stored-{stored}"),
             Self::TsKnown(id) => write!(f, "ts-known-{id}"),
             Self::DescendsToOneMinimum(id) => write!(f, "descends-to-one-minimum-{id}"),
             Self::DescentNotMinimum => f.write_str("descent-not-minimum"),
@@ -89,6 +97,7 @@ impl FromStr for Outcome {
         fixed
             .or_else(|| number("connected-").map(|stored| Self::Connected { stored }))
             .or_else(|| number("ts-stored-").map(|stored| Self::TsStored { stored }))
+            .or_else(|| number("minima-stored-").map(|stored| Self::MinimaStored { stored }))
             .or_else(|| number("ts-known-").map(Self::TsKnown))
             .or_else(|| number("descends-to-one-minimum-").map(Self::DescendsToOneMinimum))
             .ok_or_else(|| DsmError::invalid(format!("'{s}' is not a connection outcome word")))
@@ -104,6 +113,7 @@ mod tests {
         let all = [
             Outcome::Connected { stored: 2 },
             Outcome::TsStored { stored: 1 },
+            Outcome::MinimaStored { stored: 2 },
             Outcome::TsKnown(17),
             Outcome::DescendsToOneMinimum(0),
             Outcome::DescentNotMinimum,
@@ -121,6 +131,7 @@ mod tests {
             "",
             "connected",
             "connected-",
+            "minima-stored",
             "ts-known-x",
             "ts-known-1-2",
             "split-at-3",

@@ -114,6 +114,7 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
             tangent_max_step: 0.25 * t,
             ..Default::default()
         },
+        band_minima: ConnectOptions::default().band_minima,
         time_limit: s.time_limit,
     };
     (system, connect)
