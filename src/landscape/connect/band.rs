@@ -47,14 +47,19 @@ pub fn significant_maxima(e: &[f64], tol: f64) -> Vec<usize> {
 
 /// The interior local minima of the profile `e` worth relaxing: `e[k] <
 /// e[k − 1]` and `e[k] <= e[k + 1]`, at least `tol` deep (the
-/// [`prominence`] of the inverted profile), lowest first (ties: lower
-/// index first). A band that dips between its ends passes through another
-/// basin; its minimum is a stepping stone for the gap search.
+/// [`prominence`] of the inverted profile), not beside an end (images
+/// `2..=m − 2` of `m + 1`), lowest first (ties: lower index first). A band
+/// that dips between its ends passes through another basin; its minimum is
+/// a stepping stone for the gap search. A dip beside an end is left out:
+/// there the relaxed band bunches its images in the end's own basin, and on
+/// the cylinder the one such dip relaxed gave a lattice-shifted copy of the
+/// end that the survey then could not connect in its time.
 pub fn significant_minima(e: &[f64], tol: f64) -> Vec<usize> {
     let inverted: Vec<f64> = e.iter().map(|v| -v).collect();
+    let m = e.len().saturating_sub(1);
     interior_maxima(&inverted)
         .into_iter()
-        .filter(|&k| prominence(&inverted, k) >= tol)
+        .filter(|&k| k >= 2 && k + 2 <= m && prominence(&inverted, k) >= tol)
         .collect()
 }
 
@@ -124,6 +129,10 @@ mod tests {
         // a monotonic band and a band with a single maximum have none
         assert!(significant_minima(&[0.0, 1.0, 2.0], 0.0).is_empty());
         assert!(significant_minima(&[0.0, 1.0, 0.5], 0.0).is_empty());
+        // a dip beside an end is left out
+        assert!(significant_minima(&[1.0, 0.0, 2.0, 3.0, 4.0], 0.1).is_empty());
+        assert!(significant_minima(&[4.0, 3.0, 2.0, 0.0, 1.0], 0.1).is_empty());
+        assert_eq!(significant_minima(&[4.0, 3.0, 0.0, 2.0, 1.0], 0.1), vec![2]);
     }
 
     /// A band falling from its first image is searched beside that end, one
