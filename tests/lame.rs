@@ -696,3 +696,44 @@ fn lame_runs_that_cannot_fit_are_refused_up_front() {
     }
     assert!(!out.exists());
 }
+
+/// The thesis-row lookups behind `dsm lame --table4-4-row/--table4-3-row`:
+/// a known id gives the row's own scene, an unknown id or a mesh density
+/// that is not finite and positive a clear InvalidArgument error.
+#[test]
+fn thesis_rows_are_looked_up_with_clear_errors() {
+    use dsm::scenes::lame::{table4_3, table4_4};
+    let s = table4_4::scene_of("tau3.1_t0.1191", 14.0).unwrap();
+    let r = table4_4::find("tau3.1_t0.1191").unwrap().scene(14.0);
+    assert_eq!(s.estimated_nodes(), r.estimated_nodes());
+    assert_eq!((s.r_in, s.r_out, s.bending), (r.r_in, r.r_out, r.bending));
+    let s = table4_3::scene_of("IH8VZW", 10.0).unwrap();
+    assert_eq!(
+        s.estimated_nodes(),
+        table4_3::find("IH8VZW")
+            .unwrap()
+            .scene(10.0)
+            .estimated_nodes()
+    );
+    for (e, what) in [
+        (
+            table4_4::scene_of("tau9_t1", 14.0).unwrap_err(),
+            "Table 4.4 has no row tau9_t1",
+        ),
+        (
+            table4_3::scene_of("XXXXXX", 14.0).unwrap_err(),
+            "Table 4.3 has no row XXXXXX",
+        ),
+        (
+            table4_4::scene_of("tau3.1_t0.1191", 0.0).unwrap_err(),
+            "per_wavelength",
+        ),
+        (
+            table4_3::scene_of("IH8VZW", f64::NAN).unwrap_err(),
+            "per_wavelength",
+        ),
+    ] {
+        assert_eq!(e.status, dsm::Status::InvalidArgument);
+        assert!(e.message.contains(what), "{}", e.message);
+    }
+}

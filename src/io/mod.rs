@@ -1,6 +1,7 @@
 //! Readers and writers for the thesis's toolchain: ABAQUS `.inp` meshes in,
 //! LAMMPS data files in and out, VTK (`.vtu`, `.pvd`) out, and the small text
-//! format of the legacy `init` arrays used by the `dsm` CLI.
+//! format of the legacy `init` arrays used by the `dsm` CLI, and the
+//! restart files of long relaxations ([`checkpoint`]).
 //!
 //! Every reader returns a [`crate::DsmError`] (status `InvalidArgument`) whose
 //! message starts with `line N:` (1-based) when a line is at fault; none panics.
@@ -8,6 +9,7 @@
 //! path and keeping the `std::io::Error` ([`DsmError::io`]).
 
 pub mod abaqus;
+pub mod checkpoint;
 pub mod lammps;
 pub mod lammps_shell;
 pub mod legacy_text;

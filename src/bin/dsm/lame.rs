@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use dsm::io::{read_text, vtk, write_text};
+use dsm::io::{vtk, write_text};
 use dsm::progress::Progress;
 use dsm::scenes::lame::{buckling, pattern, relax, Lame, LameScene};
 use dsm::shell::substrate::AreaWeight;
@@ -162,30 +162,14 @@ fn scene(a: &LameArgs) -> Result<LameScene> {
             "give one of --scene, --table4-4-row and --table4-3-row",
         ));
     }
-    if (a.table4_4_row.is_some() || a.table4_3_row.is_some())
-        && !(a.per_wavelength.is_finite() && a.per_wavelength > 0.0)
-    {
-        return Err(DsmError::invalid(format!(
-            "--per-wavelength must be finite and > 0 (got {})",
-            a.per_wavelength
-        )));
-    }
     let mut s: LameScene = if let Some(p) = &a.scene {
         dsm::scenes::from_toml_file(p)?
     } else if let Some(id) = &a.table4_4_row {
-        let row = dsm::scenes::lame::table4_4::find(id).ok_or_else(|| {
-            DsmError::invalid(format!(
-                "--table4-4-row {id}: no such row (ids like tau3.1_t0.1191)"
-            ))
-        })?;
-        row.scene(a.per_wavelength)
+        dsm::scenes::lame::table4_4::scene_of(id, a.per_wavelength)
+            .map_err(|e| e.prefixed("--table4-4-row"))?
     } else if let Some(id) = &a.table4_3_row {
-        let row = dsm::scenes::lame::table4_3::find(id).ok_or_else(|| {
-            DsmError::invalid(format!(
-                "--table4-3-row {id}: no such row (4EHJBD, 7ZBKYN, DHPGRO or IH8VZW)"
-            ))
-        })?;
-        row.scene(a.per_wavelength)
+        dsm::scenes::lame::table4_3::scene_of(id, a.per_wavelength)
+            .map_err(|e| e.prefixed("--table4-3-row"))?
     } else {
         LameScene::default()
     };
@@ -333,38 +317,6 @@ pub fn run(a: LameArgs) -> Result<()> {
     Ok(())
 }
 
-fn write_checkpoint(path: &Path, iteration: usize, x: &[f64]) -> Result<()> {
-    let mut t = format!("# dsm lame checkpoint: iteration, then x y z per node\n{iteration}\n");
-    for p in x.chunks(3) {
-        t.push_str(&format!("{:.17e} {:.17e} {:.17e}\n", p[0], p[1], p[2]));
-    }
-    // atomic: an interrupted write leaves the previous checkpoint
-    dsm::io::write_atomic(path, t.as_bytes())
-}
-
-fn read_checkpoint(path: &Path, nnode: usize) -> Result<(usize, Vec<f64>)> {
-    let text = read_text(path)?;
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let bad = || {
-        DsmError::invalid(format!(
-            "{}: not a checkpoint of this scene",
-            path.display()
-        ))
-    };
-    let it: usize = lines
-        .next()
-        .and_then(|l| l.trim().parse().ok())
-        .ok_or_else(bad)?;
-    let x: Vec<f64> = lines
-        .flat_map(|l| l.split_whitespace().map(|v| v.parse::<f64>()))
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|_| bad())?;
-    if x.len() != 3 * nnode || x.iter().any(|v| !v.is_finite()) {
-        return Err(bad());
-    }
-    Ok((it, x))
-}
-
 fn run_relax(
     a: &LameArgs,
     lame: &Lame,
@@ -392,7 +344,7 @@ fn run_relax(
     };
     let ck = dir.join("checkpoint.txt");
     let (done, start) = if a.resume && ck.exists() {
-        let (it, x) = read_checkpoint(&ck, lame.nnode())?;
+        let (it, x) = dsm::io::checkpoint::read(&ck, lame.nnode())?;
         progress.note(&format!("resuming from {} (iteration {it})", ck.display()));
         (it, x)
     } else {
@@ -410,7 +362,7 @@ fn run_relax(
             .saturating_sub(done),
         ..opt
     };
-    let mut save = |it: usize, x: &[f64]| write_checkpoint(&ck, done + it, x);
+    let mut save = |it: usize, x: &[f64]| dsm::io::checkpoint::write(&ck, done + it, x);
     let rep = relax::relax(lame, flat, &start, &opt, progress, &mut save)?;
     progress.note(&format!(
         "relax ({}): {} iterations (+{done} before), {} factorisations, {} Hessian products, converged {}, max|g| {:.2e}, negative eigenvalues {:?} ({}), pushes {}, {:.1} s + {:.1} s check",

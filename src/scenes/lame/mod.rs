@@ -69,6 +69,18 @@ use crate::solve::newton::{self, NewtonOptions};
 use crate::solve::{Objective, StopCriteria};
 use theory::LameSolution;
 
+/// Checks a mesh density in elements per substrate wavelength: finite and
+/// positive.
+fn check_per_wavelength(per_wavelength: f64) -> Result<()> {
+    if per_wavelength.is_finite() && per_wavelength > 0.0 {
+        Ok(())
+    } else {
+        Err(DsmError::invalid(format!(
+            "per_wavelength must be finite and > 0 (got {per_wavelength})"
+        )))
+    }
+}
+
 /// Bending discretisation of the sheet.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -92,3 +92,16 @@ impl Row {
 pub fn find(id: &str) -> Option<Row> {
     ROWS.iter().copied().find(|r| r.id == id)
 }
+
+/// The scene of row `id` at `per_wavelength` elements per substrate
+/// wavelength ([`Row::scene`]); an unknown id or a `per_wavelength` that is
+/// not finite and positive is an `InvalidArgument` error.
+pub fn scene_of(id: &str, per_wavelength: f64) -> crate::error::Result<LameScene> {
+    super::check_per_wavelength(per_wavelength)?;
+    let row = find(id).ok_or_else(|| {
+        crate::error::DsmError::invalid(format!(
+            "Table 4.3 has no row {id} (4EHJBD, 7ZBKYN, DHPGRO or IH8VZW)"
+        ))
+    })?;
+    Ok(row.scene(per_wavelength))
+}

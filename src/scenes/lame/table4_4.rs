@@ -143,6 +143,19 @@ pub fn find(id: &str) -> Option<Row> {
     ROWS.iter().copied().find(|r| r.id() == id)
 }
 
+/// The scene of row `id` at `per_wavelength` elements per substrate
+/// wavelength ([`Row::scene`]); an unknown id or a `per_wavelength` that is
+/// not finite and positive is an `InvalidArgument` error.
+pub fn scene_of(id: &str, per_wavelength: f64) -> crate::error::Result<LameScene> {
+    super::check_per_wavelength(per_wavelength)?;
+    let row = find(id).ok_or_else(|| {
+        crate::error::DsmError::invalid(format!(
+            "Table 4.4 has no row {id} (ids like tau3.1_t0.1191)"
+        ))
+    })?;
+    Ok(row.scene(per_wavelength))
+}
+
 /// `B_o^c(τ) = c (τ − 2)^{−3.4}` (eq. 4.39, prefactor `c`).
 pub fn boundary(c: f64, tau: f64) -> f64 {
     c * (tau - 2.0).powf(-3.4)
