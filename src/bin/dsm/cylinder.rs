@@ -189,6 +189,10 @@ enum CylinderCommand {
         /// Band attempts of one connection before it is left unconnected.
         #[arg(long, default_value_t = 50)]
         max_attempts: usize,
+        /// Interior dips of a band relaxed to stepping-stone minima when an
+        /// attempt leaves its pair apart (0 = none).
+        #[arg(long, default_value_t = 2)]
+        band_minima: usize,
         /// Skip the .vtu files.
         #[arg(long)]
         no_vtk: bool,
@@ -263,6 +267,10 @@ enum CylinderCommand {
         /// Band attempts of one connection before it is left unconnected.
         #[arg(long, default_value_t = 50)]
         max_attempts: usize,
+        /// Interior dips of a band relaxed to stepping-stone minima when an
+        /// attempt leaves its pair apart (0 = none).
+        #[arg(long, default_value_t = 2)]
+        band_minima: usize,
         /// Iteration limit of each band relaxation.
         #[arg(long, default_value_t = 60)]
         path_iterations: usize,
@@ -328,6 +336,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             method,
             max_tries,
             max_attempts,
+            band_minima,
             no_vtk,
             time_limit,
         } => {
@@ -346,6 +355,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 method,
                 max_tries,
                 max_attempts,
+                band_minima,
                 time_limit,
                 ..Default::default()
             };
@@ -386,6 +396,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             images,
             max_tries,
             max_attempts,
+            band_minima,
             path_iterations,
             band_refresh,
             method,
@@ -399,6 +410,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 band_refresh,
                 max_tries,
                 max_attempts,
+                band_minima,
                 time_limit,
                 ..Default::default()
             };

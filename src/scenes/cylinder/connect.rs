@@ -43,6 +43,9 @@ pub struct ConnectSettings {
     pub max_tries: usize,
     /// Attempts (bands) of one connection before it is given up.
     pub max_attempts: usize,
+    /// Band dips relaxed to stepping-stone minima per attempt that leaves
+    /// its pair apart ([`ConnectOptions::band_minima`]; 0 = none).
+    pub band_minima: usize,
     /// Largest `|ΔE_r|` of duplicates.
     pub energy_tol: f64,
     /// Largest symmetry-reduced RMS radial difference of duplicates (thicknesses).
@@ -60,6 +63,7 @@ impl Default for ConnectSettings {
             band_refresh: 3,
             max_tries: 2,
             max_attempts: 50,
+            band_minima: ConnectOptions::default().band_minima,
             energy_tol: 1e-4,
             shape_tol: 0.05,
             time_limit: None,
@@ -114,7 +118,7 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
             tangent_max_step: 0.25 * t,
             ..Default::default()
         },
-        band_minima: ConnectOptions::default().band_minima,
+        band_minima: s.band_minima,
         time_limit: s.time_limit,
     };
     (system, connect)

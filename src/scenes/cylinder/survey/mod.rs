@@ -99,6 +99,9 @@ pub struct SurveyOptions {
     /// Attempts (bands) of one connection of a new minimum to the unbuckled
     /// state before it is left unconnected (a later run tries again).
     pub max_attempts: usize,
+    /// Band dips relaxed to stepping-stone minima per attempt that leaves
+    /// its pair apart ([`ConnectSettings::band_minima`]; 0 = none).
+    pub band_minima: usize,
     /// How bands are relaxed and their maxima refined (default:
     /// Newton-preconditioned string and Newton–Raphson on the exact Hessian).
     pub method: ConnectMethod,
@@ -130,6 +133,7 @@ impl Default for SurveyOptions {
             band_refresh: 3,
             max_tries: 2,
             max_attempts: 50,
+            band_minima: ConnectSettings::default().band_minima,
             method: ConnectMethod::Newton,
             energy_tol: 1e-4,
             shape_tol: 0.05,
@@ -477,6 +481,7 @@ impl Survey<'_> {
                 band_refresh: self.opt.band_refresh,
                 max_tries: self.opt.max_tries,
                 max_attempts: self.opt.max_attempts,
+                band_minima: self.opt.band_minima,
                 energy_tol: self.opt.energy_tol,
                 shape_tol: self.opt.shape_tol,
                 time_limit: self
