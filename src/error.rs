@@ -154,6 +154,29 @@ pub fn reserve<T>(v: &mut Vec<T>, what: &str, additional: usize) -> Result<()> {
 /// Result alias used throughout the crate.
 pub type Result<T> = std::result::Result<T, DsmError>;
 
+/// The member of `all` whose `name` is `s`, for `FromStr` of a model
+/// choice; otherwise an `InvalidArgument` error "the `what` must be a, b or
+/// c (got "s")" listing the names of `all` in order.
+pub fn parse_name<T: Copy>(
+    all: &[T],
+    name: fn(T) -> &'static str,
+    what: &str,
+    s: &str,
+) -> Result<T> {
+    if let Some(&t) = all.iter().find(|&&t| name(t) == s) {
+        return Ok(t);
+    }
+    let names: Vec<&str> = all.iter().map(|&t| name(t)).collect();
+    let list = match names.split_last() {
+        Some((last, [])) => last.to_string(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    };
+    Err(DsmError::invalid(format!(
+        "the {what} must be {list} (got {s:?})"
+    )))
+}
+
 /// Checks that every entry of `values` is finite; the error names `what` and the 1-based index.
 pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
     match values.iter().position(|v| !v.is_finite()) {

@@ -82,14 +82,7 @@ impl std::str::FromStr for CapModel {
     type Err = DsmError;
     /// Parses [`CapModel::name`]'s names.
     fn from_str(s: &str) -> Result<Self> {
-        CapModel::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| {
-                DsmError::invalid(format!(
-                    "the cap model must be koiter-hinge, koiter-averaged, koiter-quadfit or network (got {s:?})"
-                ))
-            })
+        crate::error::parse_name(&CapModel::ALL, CapModel::name, "cap model", s)
     }
 }
 
@@ -120,18 +113,12 @@ impl std::str::FromStr for PathOptimizerKind {
     type Err = DsmError;
     /// Parses [`PathOptimizerKind::name`]'s names.
     fn from_str(s: &str) -> Result<Self> {
-        [
+        let all = [
             PathOptimizerKind::Newton,
             PathOptimizerKind::Lbfgs,
             PathOptimizerKind::Fire,
-        ]
-        .into_iter()
-        .find(|k| k.name() == s)
-        .ok_or_else(|| {
-            DsmError::invalid(format!(
-                "the path optimizer must be newton, lbfgs or fire (got {s:?})"
-            ))
-        })
+        ];
+        crate::error::parse_name(&all, PathOptimizerKind::name, "path optimizer", s)
     }
 }
 

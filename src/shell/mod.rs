@@ -64,19 +64,13 @@ impl std::str::FromStr for Bending {
     type Err = crate::error::DsmError;
     /// Parses [`Bending::name`]'s names: `hinge`, `averaged`, `quadfit`, `none`.
     fn from_str(s: &str) -> Result<Self> {
-        [
-            Bending::None,
+        let all = [
             Bending::Hinge,
             Bending::Averaged,
             Bending::QuadFit,
-        ]
-        .into_iter()
-        .find(|b| b.name() == s)
-        .ok_or_else(|| {
-            crate::error::DsmError::invalid(format!(
-                "the bending model must be hinge, averaged, quadfit or none (got {s:?})"
-            ))
-        })
+            Bending::None,
+        ];
+        crate::error::parse_name(&all, Bending::name, "bending model", s)
     }
 }
 
