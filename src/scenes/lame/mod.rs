@@ -69,16 +69,24 @@ use crate::solve::newton::{self, NewtonOptions};
 use crate::solve::{Objective, StopCriteria};
 use theory::LameSolution;
 
-/// Checks a mesh density in elements per substrate wavelength: finite and
-/// positive.
-fn check_per_wavelength(per_wavelength: f64) -> Result<()> {
-    if per_wavelength.is_finite() && per_wavelength > 0.0 {
-        Ok(())
-    } else {
-        Err(DsmError::invalid(format!(
+/// The scene of a thesis table's row, `scene(per_wavelength)` of the row
+/// found (`None`: no row `id`, an error naming the `table` and the ids it
+/// has, `hint`), after checking `per_wavelength` is finite and positive.
+fn row_scene(
+    table: &str,
+    hint: &str,
+    id: &str,
+    per_wavelength: f64,
+    scene: Option<impl FnOnce(f64) -> LameScene>,
+) -> Result<LameScene> {
+    if !(per_wavelength.is_finite() && per_wavelength > 0.0) {
+        return Err(DsmError::invalid(format!(
             "per_wavelength must be finite and > 0 (got {per_wavelength})"
-        )))
+        )));
     }
+    let scene =
+        scene.ok_or_else(|| DsmError::invalid(format!("{table} has no row {id} ({hint})")))?;
+    Ok(scene(per_wavelength))
 }
 
 /// Bending discretisation of the sheet.
@@ -96,14 +104,12 @@ impl std::str::FromStr for BendingModel {
     type Err = DsmError;
     /// Parses [`BendingModel::name`]'s names: `hinge`, `quadfit`.
     fn from_str(s: &str) -> Result<Self> {
-        [BendingModel::Hinge, BendingModel::Quadfit]
-            .into_iter()
-            .find(|b| b.name() == s)
-            .ok_or_else(|| {
-                DsmError::invalid(format!(
-                    "the Lamé bending model must be hinge or quadfit (got {s:?})"
-                ))
-            })
+        crate::error::parse_name(
+            &[BendingModel::Hinge, BendingModel::Quadfit],
+            BendingModel::name,
+            "Lamé bending model",
+            s,
+        )
     }
 }
 

@@ -97,11 +97,12 @@ pub fn find(id: &str) -> Option<Row> {
 /// wavelength ([`Row::scene`]); an unknown id or a `per_wavelength` that is
 /// not finite and positive is an `InvalidArgument` error.
 pub fn scene_of(id: &str, per_wavelength: f64) -> crate::error::Result<LameScene> {
-    super::check_per_wavelength(per_wavelength)?;
-    let row = find(id).ok_or_else(|| {
-        crate::error::DsmError::invalid(format!(
-            "Table 4.3 has no row {id} (4EHJBD, 7ZBKYN, DHPGRO or IH8VZW)"
-        ))
-    })?;
-    Ok(row.scene(per_wavelength))
+    let scene = find(id).map(|r| move |n| r.scene(n));
+    super::row_scene(
+        "Table 4.3",
+        "4EHJBD, 7ZBKYN, DHPGRO or IH8VZW",
+        id,
+        per_wavelength,
+        scene,
+    )
 }

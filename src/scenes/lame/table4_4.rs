@@ -147,13 +147,14 @@ pub fn find(id: &str) -> Option<Row> {
 /// wavelength ([`Row::scene`]); an unknown id or a `per_wavelength` that is
 /// not finite and positive is an `InvalidArgument` error.
 pub fn scene_of(id: &str, per_wavelength: f64) -> crate::error::Result<LameScene> {
-    super::check_per_wavelength(per_wavelength)?;
-    let row = find(id).ok_or_else(|| {
-        crate::error::DsmError::invalid(format!(
-            "Table 4.4 has no row {id} (ids like tau3.1_t0.1191)"
-        ))
-    })?;
-    Ok(row.scene(per_wavelength))
+    let scene = find(id).map(|r| move |n| r.scene(n));
+    super::row_scene(
+        "Table 4.4",
+        "ids like tau3.1_t0.1191",
+        id,
+        per_wavelength,
+        scene,
+    )
 }
 
 /// `B_o^c(τ) = c (τ − 2)^{−3.4}` (eq. 4.39, prefactor `c`).
