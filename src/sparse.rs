@@ -16,6 +16,7 @@
 //! over the whole value array (issue 14, round 4).
 
 use crate::error::{reserve, try_copy, try_vec, Result};
+use crate::term::Term;
 
 /// `H v` for a `faer` CSC matrix storing both triangles (`v.len()` columns).
 pub fn csc_mul_vec(h: &faer::sparse::SparseColMat<usize, f64>, v: &[f64]) -> Vec<f64> {
@@ -29,7 +30,6 @@ pub fn csc_mul_vec(h: &faer::sparse::SparseColMat<usize, f64>, v: &[f64]) -> Vec
     }
     out
 }
-use crate::term::Term;
 
 /// Local node indices are packed below this factor (elements have at most
 /// [`crate::term::MAX_NODES`] nodes).

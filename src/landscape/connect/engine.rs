@@ -543,7 +543,7 @@ impl<'a> Connector<'a> {
             self.search_at(&path.images, k, &mut found, rep)?;
         }
         // the band dips into another basin between its ends and its saddles
-        // did not join the pair: relax the deepest dips (stepping stones)
+        // did not join the pair: relax its lowest dips (stepping stones)
         if !self.db.connected(i, j) {
             for k in significant_minima(&profile_r, tol.energy_r)
                 .into_iter()
