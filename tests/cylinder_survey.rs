@@ -323,3 +323,146 @@ fn phase_point_reports_lowest_minimum_without_paths_and_resumes() {
     assert!(e.message.contains("header"), "{}", e.message);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Records the progress notes of a run.
+#[derive(Default)]
+struct Notes(std::sync::Mutex<Vec<String>>);
+
+impl dsm::progress::Progress for Notes {
+    fn note(&self, message: &str) {
+        self.0.lock().unwrap().push(message.to_string());
+    }
+}
+
+/// Writes a state file in the documented format (`DSMSTATE`, a little-endian
+/// `u64` count, the `f64` values), independently of the library's writer.
+fn write_state_file(path: &std::path::Path, x: &[f64]) {
+    let mut b = b"DSMSTATE".to_vec();
+    b.extend_from_slice(&(x.len() as u64).to_le_bytes());
+    for v in x {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
+    std::fs::write(path, b).unwrap();
+}
+
+/// A probe killed mid-way resumes at its last accepted step. Oracle: the same
+/// survey run without interruption. The probe is stopped after step 3 through
+/// `probe_resumable`'s step hook (its samples 0–3 must equal the uninterrupted
+/// run's), its checkpoint written in the documented format
+/// (`probes_in_progress/<seed>/profile.txt` and `state_3.f64`) into a fresh
+/// database, and the survey run there: it must say it resumed, take the
+/// checkpoint's rows for the samples before the resumed step (one energy is
+/// marked to prove it), give bit for bit the uninterrupted run's later
+/// samples and released minimum, and remove the checkpoint.
+#[test]
+fn a_probe_killed_mid_way_resumes_at_its_last_step() {
+    let scene = CylinderScene {
+        aspect: 0.4,
+        resolution: 3.0,
+        lambda: 0.9984,
+        ends: EndRings::Pinned,
+        ..Default::default()
+    };
+    let opt = SurveyOptions {
+        probe_z: vec![0.5],
+        chain: 0,
+        modes: 0,
+        random: 0,
+        patterns: vec![],
+        paths: false,
+        ..Default::default()
+    };
+    let base = std::env::temp_dir().join(format!("dsm_probe_resume_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let (dir_a, dir_b) = (base.join("a"), base.join("b"));
+    // uninterrupted
+    let mut cyl = scene.build().unwrap();
+    let mut db = Database::open_or_create(&dir_a).unwrap();
+    let whole = survey(&mut cyl, &mut db, &opt, &Silent).unwrap();
+    assert_eq!(whole.probes.len(), 1, "{:?}", whole.probes);
+    let rec_a = whole.probes[0].clone();
+    assert!(
+        rec_a.s.len() > 5,
+        "the probe must run past step 3: {rec_a:?}"
+    );
+    let unbuckled = db.load_coordinates(StateKind::Minimum, 0).unwrap();
+    let minima_a: Vec<f64> = db.minima().iter().map(|m| m.energy_r).collect();
+    drop(db);
+    // stopped after step 3
+    let z = 0.5 * scene.length();
+    let mut samples = Vec::new();
+    let mut at = None;
+    let mut stop = |c: &dsm::scenes::cylinder::Cylinder,
+                    step: &dsm::scenes::cylinder::states::ProbeStep,
+                    p: &dsm::scenes::cylinder::states::ProbeSample| {
+        samples.push((c.path_s(&p.state, &unbuckled)?, p.energy_r, p.force));
+        at = Some(step.clone());
+        Ok(step.step < 3)
+    };
+    let cut = dsm::scenes::cylinder::states::probe_resumable(
+        &mut cyl, &unbuckled, 0.0, z, None, &mut stop, &Silent,
+    )
+    .unwrap();
+    assert!(cut.is_none(), "a stopped probe returns no result");
+    let at = at.unwrap();
+    assert_eq!((at.step, samples.len()), (3, 3));
+    for (k, (s, e, f)) in samples.iter().enumerate() {
+        assert_eq!(
+            (*s, *e, *f),
+            (rec_a.s[k + 1], rec_a.energy_r[k + 1], rec_a.force[k + 1])
+        );
+    }
+    // its checkpoint, with sample 1's energy marked
+    let ck = dir_b.join("probes_in_progress").join("probe-z0.5");
+    std::fs::create_dir_all(&ck).unwrap();
+    write_state_file(&ck.join("state_3.f64"), &at.y);
+    let mut profile = format!("from 0\nstep 3\npushed {}\n", u8::from(at.pushed));
+    let mark = 12345.0;
+    for k in 0..=3 {
+        let e = if k == 1 { mark } else { rec_a.energy_r[k] };
+        profile.push_str(&format!(
+            "{:.17e} {:.17e} {:.17e}\n",
+            rec_a.s[k], e, rec_a.force[k]
+        ));
+    }
+    std::fs::write(ck.join("profile.txt"), profile).unwrap();
+    let mut db = Database::open_or_create(&dir_b).unwrap();
+    let notes = Notes::default();
+    let resumed = survey(&mut cyl, &mut db, &opt, &notes).unwrap();
+    let notes = notes.0.into_inner().unwrap();
+    assert!(
+        notes.iter().any(|n| n.contains("resumed at step 3")),
+        "{notes:?}"
+    );
+    let rec_b = &resumed.probes[0];
+    assert_eq!(
+        rec_b.energy_r[1], mark,
+        "the samples before step 3 come from the checkpoint"
+    );
+    let mut expected = rec_a.clone();
+    expected.energy_r[1] = mark;
+    assert_eq!(rec_b, &expected);
+    let minima_b: Vec<f64> = db.minima().iter().map(|m| m.energy_r).collect();
+    assert_eq!(minima_b, minima_a);
+    assert!(
+        !ck.exists(),
+        "the checkpoint is removed once the seed is done"
+    );
+    // a checkpoint of another minimum is refused with its folder named
+    drop(db);
+    let dir_c = base.join("c");
+    let ck = dir_c.join("probes_in_progress").join("probe-z0.5");
+    std::fs::create_dir_all(&ck).unwrap();
+    write_state_file(&ck.join("state_3.f64"), &at.y);
+    std::fs::write(
+        ck.join("profile.txt"),
+        "from 7\nstep 3\npushed 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n",
+    )
+    .unwrap();
+    let mut db = Database::open_or_create(&dir_c).unwrap();
+    let e = survey(&mut cyl, &mut db, &opt, &Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("probe-z0.5") && e.contains("minimum 7"), "{e}");
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -12,7 +12,7 @@ pub mod barriers;
 pub mod connect;
 pub mod database;
 pub mod disconnectivity;
-mod states;
+pub(crate) mod states;
 pub(crate) mod table;
 
 pub use database::{Attempt, Database, Minimum, StateKind, TransitionState};

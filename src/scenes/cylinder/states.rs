@@ -158,6 +158,20 @@ pub fn probe_radius(cyl: &Cylinder) -> f64 {
     0.08 * cyl.scene.radius
 }
 
+/// Where a probe stands after an accepted step: enough to resume it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeStep {
+    /// The step reached (1-based; the travel is `step · t / 4`).
+    pub step: usize,
+    /// True once the indenter's force has been positive.
+    pub pushed: bool,
+    /// The relaxed state under the indenter at this step (free DOFs).
+    pub y: Vec<f64>,
+}
+
+/// Steps of a probe at most (travel 20 t).
+pub const PROBE_STEPS: usize = 80;
+
 /// The local probe at azimuth `theta` and rest height `z` from state `from`
 /// (see the module docs).
 pub fn probe(
@@ -167,6 +181,40 @@ pub fn probe(
     z: f64,
     progress: &dyn Progress,
 ) -> Result<Probe> {
+    let mut go_on = |_: &Cylinder, _: &ProbeStep, _: &ProbeSample| Ok(true);
+    let run = probe_resumable(cyl, from, theta, z, None, &mut go_on, progress)?;
+    Ok(run.expect("a probe that is never stopped finishes"))
+}
+
+/// [`probe`], resumable: `on_step` is called after every accepted step with
+/// the scene, where the probe stands and that step's sample (a caller
+/// checkpoints it there; the step at which the shell snaps off is not
+/// reported, the release follows it), and returns false to stop the probe, which then returns
+/// `Ok(None)` with the indenter removed. `resume` (a [`ProbeStep`] an
+/// earlier `on_step` was given for the same `from`, `theta` and `z`) starts
+/// at that step instead of travel 0: the first sample is then the resumed
+/// state, and the steps after it are those an uninterrupted probe takes.
+pub fn probe_resumable(
+    cyl: &mut Cylinder,
+    from: &[f64],
+    theta: f64,
+    z: f64,
+    resume: Option<&ProbeStep>,
+    on_step: &mut dyn FnMut(&Cylinder, &ProbeStep, &ProbeSample) -> Result<bool>,
+    progress: &dyn Progress,
+) -> Result<Option<Probe>> {
+    let dim = cyl.problem().free_dofs().len();
+    if from.len() != dim || resume.is_some_and(|r| r.y.len() != dim) {
+        return Err(crate::error::DsmError::shape(format!(
+            "a probe's start and resumed states hold the scene's {dim} free DOFs"
+        )));
+    }
+    if let Some(r) = resume.filter(|r| r.step == 0 || r.step > PROBE_STEPS) {
+        return Err(crate::error::DsmError::invalid(format!(
+            "a probe resumes at a step from 1 to {PROBE_STEPS} (got {})",
+            r.step
+        )));
+    }
     let t = cyl.thickness;
     let r_ind = probe_radius(cyl);
     let zc = cyl.lambda() * z;
@@ -189,24 +237,33 @@ pub fn probe(
         let r = r_surface + r_ind - travel;
         [r * c, r * s, zc]
     };
+    let travel_at = |step: usize| 0.25 * t * step as f64;
     let k = 100.0 * cyl.scene.young;
+    let first = resume.map_or(0, |r| r.step);
     cyl.problem_mut()
-        .set_indenter(Some(Indenter::new(centre(0.0), r_ind, k)?));
-    let mut y = from.to_vec();
-    let e0 = cyl.energy_r(cyl.problem().elastic_energy(&y)?);
-    let mut samples = vec![ProbeSample {
-        travel: 0.0,
-        force: 0.0,
-        energy_r: e0,
-        state: y.clone(),
-    }];
-    let steps = 80;
+        .set_indenter(Some(Indenter::new(centre(travel_at(first)), r_ind, k)?));
+    let mut y = resume.map_or_else(|| from.to_vec(), |r| r.y.clone());
+    let mut pushed = resume.is_some_and(|r| r.pushed);
     let mut snapped = false;
-    let mut pushed = false;
-    progress.start("probe", Some(steps));
+    let mut stopped = false;
+    let mut samples = Vec::new();
+    progress.start("probe", Some(PROBE_STEPS as u64));
     let run = (|| {
-        for step in 1..=steps {
-            let travel = 0.25 * t * step as f64;
+        // the first sample: the start state (no contact yet) or the resumed one
+        let force = if resume.is_some() {
+            let f = cyl.problem().indenter_force(&y)?;
+            -(f[0] * c + f[1] * s)
+        } else {
+            0.0
+        };
+        samples.push(ProbeSample {
+            travel: travel_at(first),
+            force,
+            energy_r: cyl.energy_r(cyl.problem().elastic_energy(&y)?),
+            state: y.clone(),
+        });
+        for step in first + 1..=PROBE_STEPS {
+            let travel = travel_at(step);
             if let Some(ind) = cyl.problem_mut().indenter_mut() {
                 ind.move_to(centre(travel));
             }
@@ -215,20 +272,33 @@ pub fn probe(
             y = r.x;
             let f = cyl.problem().indenter_force(&y)?;
             let force = -(f[0] * c + f[1] * s);
-            samples.push(ProbeSample {
+            let sample = ProbeSample {
                 travel,
                 force,
                 energy_r: cyl.energy_r(cyl.problem().elastic_energy(&y)?),
                 state: y.clone(),
-            });
+            };
             progress.update(
-                step,
+                step as u64,
                 &format!("travel {travel:.2}, force {force:.3e}, Newton {its} ({reason:?})"),
             );
             if force > 0.0 {
                 pushed = true;
             } else if pushed {
+                // snapped off: the release follows (a kill before it redoes this step)
                 snapped = true;
+                samples.push(sample);
+                break;
+            }
+            let at = ProbeStep {
+                step,
+                pushed,
+                y: y.clone(),
+            };
+            let go_on = on_step(cyl, &at, &sample)?;
+            samples.push(sample);
+            if !go_on {
+                stopped = true;
                 break;
             }
         }
@@ -237,13 +307,16 @@ pub fn probe(
     progress.finish();
     cyl.problem_mut().set_indenter(None);
     run?;
+    if stopped {
+        return Ok(None);
+    }
     let released = relax(cyl, &y)?;
-    Ok(Probe {
+    Ok(Some(Probe {
         at: (theta, z),
         samples,
         released,
         snapped,
-    })
+    }))
 }
 
 /// Unit-free scaling of a mode: the free-DOF vector `v` times `amplitude / max|radial component|`.

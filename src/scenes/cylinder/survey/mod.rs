@@ -28,6 +28,9 @@
 //! 7. a final sweep over minima still not connected to the unbuckled state;
 //!    what is left is reported in [`SurveyReport::unconnected`].
 //!
+//! A probe in progress is checkpointed after every indenter step
+//! (`DIR/probes_in_progress/`, see `probe_checkpoint`) and resumed there.
+//!
 //! Each band's profile goes to `paths.csv` (with its attempt number) before
 //! the attempt is recorded, so a killed survey loses no profile of work it
 //! recorded. Transition states that duplicate known ones (same minima,
@@ -36,6 +39,7 @@
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod probe_checkpoint;
 mod records;
 mod seeds;
 
@@ -622,32 +626,93 @@ impl Survey<'_> {
         }
         let t0 = Instant::now();
         let y = self.load_minimum(from)?;
-        let pr = states::probe(self.cyl, &y, theta, z, self.progress)?;
+        let ck_dir = probe_checkpoint::dir_of(self.db.dir(), name);
+        let resumed = probe_checkpoint::read(&ck_dir, from, y.len())?;
+        if let Some(ck) = &resumed {
+            self.progress.note(&format!(
+                "probe {name}: resumed at step {} of {}",
+                ck.at.step,
+                states::PROBE_STEPS
+            ));
+        }
+        // rows (s, E_r, force) of every sample up to the last accepted step
+        let mut rows: Vec<[f64; 3]> = match &resumed {
+            Some(ck) => (0..=ck.at.step)
+                .map(|k| [ck.s[k], ck.energy_r[k], ck.force[k]])
+                .collect(),
+            None => {
+                let e = self.cyl.energy_r(self.cyl.problem().elastic_energy(&y)?);
+                vec![[self.s_of(&y)?, e, 0.0]]
+            }
+        };
+        // the probe's first sample repeats the last of these
+        let before = rows.len() - 1;
+        let (origin, limit, start) = (&self.origin, self.opt.time_limit, self.start);
+        let mut on_step = |cyl: &Cylinder, at: &states::ProbeStep, p: &states::ProbeSample| {
+            rows.push([cyl.path_s(&p.state, origin)?, p.energy_r, p.force]);
+            let column = |c: usize| rows.iter().map(|r| r[c]).collect();
+            let ck = probe_checkpoint::ProbeCheckpoint {
+                from,
+                at: at.clone(),
+                s: column(0),
+                energy_r: column(1),
+                force: column(2),
+            };
+            probe_checkpoint::write(&ck_dir, &ck)?;
+            Ok(limit.is_none_or(|l| start.elapsed().as_secs_f64() < l))
+        };
+        let run = states::probe_resumable(
+            self.cyl,
+            &y,
+            theta,
+            z,
+            resumed.as_ref().map(|ck| &ck.at),
+            &mut on_step,
+            self.progress,
+        )?;
         self.timed_seed(t0);
+        let Some(pr) = run else {
+            self.progress.note(&format!(
+                "probe {name}: stopped at the time limit, checkpointed in {}",
+                ck_dir.display()
+            ));
+            return Ok(None);
+        };
         let st = &pr.released;
         if st.negative != 0 || !st.converged {
             self.done.add(name, None)?;
+            probe_checkpoint::remove(&ck_dir)?;
             return Ok(None);
         }
         let (id, _) = self.add_minimum(st, name)?;
-        let s = pr
-            .samples
-            .iter()
-            .map(|p| self.s_of(&p.state))
-            .collect::<Result<Vec<_>>>()?;
+        // the checkpointed samples before this run's first, then this run's
+        let head = &rows[..before];
+        let mut s: Vec<f64> = head.iter().map(|r| r[0]).collect();
+        for p in &pr.samples {
+            s.push(self.s_of(&p.state)?);
+        }
         let record = ProbeRecord {
             name: name.into(),
             from,
             to: id,
             s,
-            energy_r: pr.samples.iter().map(|p| p.energy_r).collect(),
-            force: pr.samples.iter().map(|p| p.force).collect(),
+            energy_r: head
+                .iter()
+                .map(|r| r[1])
+                .chain(pr.samples.iter().map(|p| p.energy_r))
+                .collect(),
+            force: head
+                .iter()
+                .map(|r| r[2])
+                .chain(pr.samples.iter().map(|p| p.force))
+                .collect(),
         };
         // the profile is on disk before the seed is listed as done
         self.log.add_probe(&record)?;
         self.report.probes.push(record);
         self.connect(self.root, id)?;
         self.done.add(name, Some(id))?;
+        probe_checkpoint::remove(&ck_dir)?;
         Ok(Some(id))
     }
 }
