@@ -203,6 +203,8 @@ fn a_band_that_dips_into_another_basin_stores_its_minimum() {
         let opt = ConnectOptions {
             max_attempts: 1,
             band_minima,
+            // the dips alone (the failed searches' ends are not relaxed)
+            search_minima: 0,
             saddle: HybridOptions {
                 max_iterations: 1,
                 ..Default::default()
@@ -462,5 +464,109 @@ fn index_check_and_search_on_exactly_degenerate_unstable_modes() {
             assert!(dist(&xs, &r.x) < 1e-6 && (r.energy - e).abs() < 1e-10);
             assert_eq!(dense_index(&w.hessian_dense(&r.x)).0, 1);
         }
+    }
+}
+
+/// Four Gaussian wells `−D exp(−|p − c|² / (2 σ²))`, σ = 0.5: depth 1 at
+/// A = (−1, 0) and B = (1, 0), depth 3/2 at C = (0, 1) and C' = (0, −1).
+/// The landscape is symmetric under x → −x and y → −y, so the straight band
+/// from A to B stays on y = 0 (the y-gradient vanishes there exactly) and its
+/// top is the origin, a stationary point of index 2 by symmetry and by the
+/// Hessian (`∂²E/∂x² ≈ −1.62`, `∂²E/∂y² ≈ −3.79`: the deeper C and C' pull
+/// harder); no band image dips below its ends.
+fn four_wells() -> dsm::solve::FnObjective {
+    const WELLS: [(f64, f64, f64); 4] = [
+        (-1.0, 0.0, 1.0),
+        (1.0, 0.0, 1.0),
+        (0.0, 1.0, 1.5),
+        (0.0, -1.0, 1.5),
+    ];
+    dsm::solve::FnObjective::new(2, |p, g| {
+        let s2 = 0.25;
+        let (mut e, mut gx, mut gy) = (0.0, 0.0, 0.0);
+        for (cx, cy, d) in WELLS {
+            let (dx, dy) = (p[0] - cx, p[1] - cy);
+            let w = d * (-(dx * dx + dy * dy) / (2.0 * s2)).exp();
+            e -= w;
+            gx += w * dx / s2;
+            gy += w * dy / s2;
+        }
+        g[0] = gx;
+        g[1] = gy;
+        e
+    })
+}
+
+/// A failed saddle search from an index-2 band top leaves stepping stones:
+/// on [`four_wells`], the band from A to B tops out at the origin, and the
+/// saddle search there is cut to one iteration, so it fails after its first
+/// step has left y = 0 (the symmetry) towards C or C'. Relaxing both sides of
+/// where it stopped, along its followed mode, reaches the deeper well on
+/// that side, which is stored: outcome `minima-stored-1`. Oracles: the new
+/// minimum lies on the side the search moved to, on the mirror line x = 0
+/// (symmetry), near (0, ±1) (within the overlap shift of the other wells),
+/// with zero closed-form gradient and a positive-definite finite-difference
+/// Hessian. With `search_minima = 0` the same attempt stores nothing
+/// (`no-saddle`).
+#[test]
+fn a_failed_search_from_an_index_two_band_top_stores_the_minimum_beside_it() {
+    let f = four_wells();
+    let sys = Analytic::new(&f);
+    for (search_minima, outcome, minima) in [
+        (2, Outcome::MinimaStored { stored: 1 }, 3),
+        (0, Outcome::NoSaddle, 2),
+    ] {
+        let dir = tmp_db(&format!("fourwells{search_minima}"));
+        let mut db = Database::open_or_create(&dir).unwrap();
+        let opt = ConnectOptions {
+            max_attempts: 1,
+            search_minima,
+            saddle: HybridOptions {
+                max_iterations: 1,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+        let (a, _) = c.add_minimum(&[-1.1, 0.0]).unwrap().unwrap();
+        let (b, _) = c.add_minimum(&[1.1, 0.0]).unwrap().unwrap();
+        let rep = c.connect(a, b).unwrap();
+        let first = &rep.attempts[0];
+        assert_eq!(first.outcome, outcome, "{first:?}");
+        assert!(first.band_minima.is_empty(), "{first:?}");
+        assert!(
+            first.band.iter().all(|x| x[1] == 0.0),
+            "the band keeps the symmetry"
+        );
+        let end = first.saddles[0].point.as_ref().unwrap();
+        assert!(!end.converged && end.x[1] != 0.0, "{end:?}");
+        drop(c);
+        assert_eq!(db.minima().len(), minima);
+        if minima == 2 {
+            assert!(first.search_minima.is_empty());
+            let _ = std::fs::remove_dir_all(&dir);
+            continue;
+        }
+        assert_eq!(first.search_minima.len(), 2, "two descents");
+        let new: Vec<usize> = first
+            .search_minima
+            .iter()
+            .filter(|m| m.new)
+            .filter_map(|m| m.minimum)
+            .collect();
+        assert_eq!(new, vec![2], "{:?}", first.search_minima);
+        let x = db.load_coordinates(StateKind::Minimum, 2).unwrap();
+        assert!(
+            x[0].abs() < 1e-6 && (x[1].abs() - 1.0).abs() < 0.05,
+            "{x:?}"
+        );
+        assert!(x[1] * end.x[1] > 0.0, "on the side the search moved to");
+        let mut g = [0.0; 2];
+        f.value_gradient(&x, &mut g).unwrap();
+        assert!(g.iter().all(|v| v.abs() < 1e-8), "{g:?}");
+        let h = fd_hessian(&f, &x);
+        assert!(h[(0, 0)] > 0.0 && h[(0, 0)] * h[(1, 1)] - h[(0, 1)] * h[(1, 0)] > 0.0);
+        assert_eq!(db.attempts()[0].outcome, "minima-stored-1");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

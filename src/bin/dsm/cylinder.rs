@@ -193,6 +193,11 @@ enum CylinderCommand {
         /// attempt leaves its pair apart (0 = none).
         #[arg(long, default_value_t = 2)]
         band_minima: usize,
+        /// Failed saddle searches whose end points are relaxed (both sides of
+        /// their mode) to stepping-stone minima when an attempt leaves its
+        /// pair apart (0 = none).
+        #[arg(long, default_value_t = 2)]
+        search_minima: usize,
         /// Skip the .vtu files.
         #[arg(long)]
         no_vtk: bool,
@@ -271,6 +276,11 @@ enum CylinderCommand {
         /// attempt leaves its pair apart (0 = none).
         #[arg(long, default_value_t = 2)]
         band_minima: usize,
+        /// Failed saddle searches whose end points are relaxed (both sides of
+        /// their mode) to stepping-stone minima when an attempt leaves its
+        /// pair apart (0 = none).
+        #[arg(long, default_value_t = 2)]
+        search_minima: usize,
         /// Iteration limit of each band relaxation.
         #[arg(long, default_value_t = 60)]
         path_iterations: usize,
@@ -337,6 +347,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             max_tries,
             max_attempts,
             band_minima,
+            search_minima,
             no_vtk,
             time_limit,
         } => {
@@ -356,6 +367,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 max_tries,
                 max_attempts,
                 band_minima,
+                search_minima,
                 time_limit,
                 ..Default::default()
             };
@@ -397,6 +409,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             max_tries,
             max_attempts,
             band_minima,
+            search_minima,
             path_iterations,
             band_refresh,
             method,
@@ -411,6 +424,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 max_tries,
                 max_attempts,
                 band_minima,
+                search_minima,
                 time_limit,
                 ..Default::default()
             };

@@ -68,6 +68,10 @@ pub struct AttemptReport {
     /// The band's interior local minima relaxed when its saddles did not
     /// connect the pair (lowest first).
     pub band_minima: Vec<BandMinimum>,
+    /// Minima reached from the end points of failed saddle searches when
+    /// the attempt left the pair apart ([`super::ConnectOptions::search_minima`];
+    /// `image` is the search's start image), in search order.
+    pub search_minima: Vec<BandMinimum>,
     /// Wall-clock seconds of the attempt.
     pub seconds: f64,
     /// Wall-clock seconds of the band relaxation alone.
@@ -337,47 +341,9 @@ impl<'a> Connector<'a> {
             let Some((i, j)) = self.next_gap(a, b)? else {
                 break Stop::NoPair;
             };
-            let tries = self
-                .db
-                .attempts()
-                .iter()
-                .filter(|t| (t.min_a, t.min_b) == (i, j) || (t.min_a, t.min_b) == (j, i))
-                .count();
+            let tries = self.tries(i, j);
             let rep = self.attempt(i, j, tries)?;
-            for sr in &rep.saddles {
-                let (index, iterations, gmax) = sr
-                    .point
-                    .as_ref()
-                    .map_or((0, 0, f64::NAN), |p| (p.index, p.iterations, p.grad_max));
-                self.progress.note(&format!(
-                    "connect {a}-{b}: pair {i}-{j}: search from image {}: {:?} (index {index}, {iterations} iterations, max|g| {gmax:.1e}, {:.2} s)",
-                    sr.image, sr.result, sr.seconds
-                ));
-            }
-            self.progress.note(&format!(
-                "connect {a}-{b}: pair {i}-{j} (try {}): {} ({:.2} s: band {:.2} s, {} saddle searches {:.2} s, descents {:.2} s; {} factorisations, {} failed)",
-                tries + 1,
-                rep.outcome,
-                rep.seconds,
-                rep.band_seconds,
-                rep.saddles.len(),
-                rep.search_seconds,
-                rep.descent_seconds,
-                rep.factorisations.0,
-                rep.factorisations.1
-            ));
-            for bm in &rep.band_minima {
-                self.progress.note(&format!(
-                    "connect {a}-{b}: pair {i}-{j}: band minimum at image {}: {} ({:.2} s)",
-                    bm.image,
-                    match (bm.minimum, bm.new) {
-                        (Some(id), true) => format!("new minimum {id}"),
-                        (Some(id), false) => format!("known minimum {id}"),
-                        (None, _) => "no checked minimum".into(),
-                    },
-                    bm.seconds
-                ));
-            }
+            self.note_attempt(&format!("connect {a}-{b}"), &rep);
             attempts.push(rep);
         };
         Ok(PairReport {
@@ -441,6 +407,61 @@ impl<'a> Connector<'a> {
         })
     }
 
+    /// Progress notes of one attempt (`head` starts each line): its saddle
+    /// searches, its outcome and costs, its stepping stones.
+    fn note_attempt(&self, head: &str, rep: &AttemptReport) {
+        let (i, j) = rep.pair;
+        let tries = rep.try_index;
+        for sr in &rep.saddles {
+            let (index, iterations, gmax) = sr
+                .point
+                .as_ref()
+                .map_or((0, 0, f64::NAN), |p| (p.index, p.iterations, p.grad_max));
+            self.progress.note(&format!(
+                "{head}: pair {i}-{j}: search from image {}: {:?} (index {index}, {iterations} iterations, max|g| {gmax:.1e}, {:.2} s)",
+                sr.image, sr.result, sr.seconds
+            ));
+        }
+        self.progress.note(&format!(
+            "{head}: pair {i}-{j} (try {}): {} ({:.2} s: band {:.2} s, {} saddle searches {:.2} s, descents {:.2} s; {} factorisations, {} failed)",
+            tries + 1,
+            rep.outcome,
+            rep.seconds,
+            rep.band_seconds,
+            rep.saddles.len(),
+            rep.search_seconds,
+            rep.descent_seconds,
+            rep.factorisations.0,
+            rep.factorisations.1
+        ));
+        let stones = rep
+            .band_minima
+            .iter()
+            .map(|m| ("band minimum at", m))
+            .chain(rep.search_minima.iter().map(|m| ("search end from", m)));
+        for (kind, bm) in stones {
+            self.progress.note(&format!(
+                "{head}: pair {i}-{j}: {kind} image {}: {} ({:.2} s)",
+                bm.image,
+                match (bm.minimum, bm.new) {
+                    (Some(id), true) => format!("new minimum {id}"),
+                    (Some(id), false) => format!("known minimum {id}"),
+                    (None, _) => "no checked minimum".into(),
+                },
+                bm.seconds
+            ));
+        }
+    }
+
+    /// Attempts recorded so far on the pair `{i, j}`.
+    fn tries(&self, i: usize, j: usize) -> usize {
+        self.db
+            .attempts()
+            .iter()
+            .filter(|t| (t.min_a, t.min_b) == (i, j) || (t.min_a, t.min_b) == (j, i))
+            .count()
+    }
+
     /// One attempt on the pair `(i, j)`, its `tries`-th; records and saves.
     fn attempt(&mut self, i: usize, j: usize, tries: usize) -> Result<AttemptReport> {
         let start = Instant::now();
@@ -454,6 +475,7 @@ impl<'a> Connector<'a> {
             band_gradient_calls: 0,
             saddles: Vec::new(),
             band_minima: Vec::new(),
+            search_minima: Vec::new(),
             seconds: 0.0,
             band_seconds: 0.0,
             search_seconds: 0.0,
@@ -570,7 +592,57 @@ impl<'a> Connector<'a> {
                 });
             }
         }
-        let new_minima = rep.band_minima.iter().filter(|m| m.new).count();
+        // failed searches descended from the band top: relax both sides of
+        // where they stopped (stepping stones on the way between the ends)
+        if !self.db.connected(i, j) {
+            let mut ends: Vec<(usize, StationaryPoint)> = rep
+                .saddles
+                .iter()
+                .filter(|s| s.result == SaddleResult::NotFirstOrder)
+                .filter_map(|s| s.point.clone().map(|p| (s.image, p)))
+                .collect();
+            ends.sort_by(|a, b| a.1.energy.total_cmp(&b.1.energy));
+            for (image, sp) in ends.into_iter().take(self.opt.search_minima) {
+                let t0 = Instant::now();
+                let starts = match &sp.mode {
+                    Some(m) => {
+                        let push = sys.push_off();
+                        vec![pushed(&sp.x, m, push), pushed(&sp.x, m, -push)]
+                    }
+                    None => vec![sp.x.clone()],
+                };
+                let mut reached = Vec::new();
+                for x in &starts {
+                    let relaxed = match sys.relax(x) {
+                        Ok(r) => Some(r).filter(|r| r.minimum),
+                        Err(e) if recoverable(&e) => None,
+                        Err(e) => return Err(e),
+                    };
+                    reached.push(match relaxed {
+                        Some(r) => {
+                            let (id, new) = self.store_relaxed(&r)?;
+                            (Some(id), new)
+                        }
+                        None => (None, false),
+                    });
+                }
+                let seconds = t0.elapsed().as_secs_f64() / reached.len() as f64;
+                for (minimum, new) in reached {
+                    rep.search_minima.push(BandMinimum {
+                        image,
+                        minimum,
+                        new,
+                        seconds,
+                    });
+                }
+            }
+        }
+        let new_minima = rep
+            .band_minima
+            .iter()
+            .chain(&rep.search_minima)
+            .filter(|m| m.new)
+            .count();
         if maxima.is_empty() && found.is_empty() {
             return Ok(if new_minima > 0 {
                 Outcome::MinimaStored { stored: new_minima }

@@ -87,6 +87,14 @@ pub struct ConnectOptions {
     /// and stored as new minima: a band that dips below its ends crosses
     /// another basin. 0 turns this off. Default 2.
     pub band_minima: usize,
+    /// When an attempt's saddles leave the pair apart, the end points of
+    /// this many of its failed saddle searches (lowest first) are relaxed on
+    /// both sides of their followed mode (± [`System::push_off`]; the point
+    /// itself when the search gives no mode) and the minima reached stored:
+    /// a search that wandered off a band top of higher index has descended
+    /// towards the intermediate minima the band passes over. 0 turns this
+    /// off. Default 2.
+    pub search_minima: usize,
     /// Wall-clock limit in seconds of one `connect` or
     /// `connect_unconnected` call (checked before each attempt). Default none.
     pub time_limit: Option<f64>,
@@ -100,6 +108,7 @@ impl Default for ConnectOptions {
             band: BandMethod::default(),
             saddle: HybridOptions::default(),
             band_minima: 2,
+            search_minima: 2,
             time_limit: None,
         }
     }

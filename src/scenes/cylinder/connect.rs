@@ -46,6 +46,10 @@ pub struct ConnectSettings {
     /// Band dips relaxed to stepping-stone minima per attempt that leaves
     /// its pair apart ([`ConnectOptions::band_minima`]; 0 = none).
     pub band_minima: usize,
+    /// Failed saddle searches whose end points are relaxed to stepping-stone
+    /// minima per attempt that leaves its pair apart
+    /// ([`ConnectOptions::search_minima`]; 0 = none).
+    pub search_minima: usize,
     /// Largest `|ΔE_r|` of duplicates.
     pub energy_tol: f64,
     /// Largest symmetry-reduced RMS radial difference of duplicates (thicknesses).
@@ -64,6 +68,7 @@ impl Default for ConnectSettings {
             max_tries: 2,
             max_attempts: 50,
             band_minima: ConnectOptions::default().band_minima,
+            search_minima: ConnectOptions::default().search_minima,
             energy_tol: 1e-4,
             shape_tol: 0.05,
             time_limit: None,
@@ -119,6 +124,7 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
             ..Default::default()
         },
         band_minima: s.band_minima,
+        search_minima: s.search_minima,
         time_limit: s.time_limit,
     };
     (system, connect)

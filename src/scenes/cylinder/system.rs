@@ -210,8 +210,16 @@ impl System for CylinderSystem<'_> {
                 Ok(sp)
             }
             // not a first-order saddle: report where the search stopped
-            // (its index and iterations), never as converged
-            Err(no) => Ok(StationaryPoint::from(no.reached)),
+            // (its index, iterations and lowest mode, along which the engine
+            // may descend from it), never as converged
+            Err(no) => {
+                let mut sp = StationaryPoint::from(no.reached);
+                sp.mode = lowest_modes(self.cyl.problem(), &sp.x, 1, &states::eig_options())?
+                    .into_iter()
+                    .next()
+                    .map(|m| m.vector);
+                Ok(sp)
+            }
         }
     }
 }

@@ -106,6 +106,10 @@ pub struct SurveyOptions {
     /// Band dips relaxed to stepping-stone minima per attempt that leaves
     /// its pair apart ([`ConnectSettings::band_minima`]; 0 = none).
     pub band_minima: usize,
+    /// Failed saddle searches whose end points are relaxed to stepping-stone
+    /// minima per attempt that leaves its pair apart
+    /// ([`ConnectSettings::search_minima`]; 0 = none).
+    pub search_minima: usize,
     /// How bands are relaxed and their maxima refined (default:
     /// Newton-preconditioned string and Newton–Raphson on the exact Hessian).
     pub method: ConnectMethod,
@@ -138,6 +142,7 @@ impl Default for SurveyOptions {
             max_tries: 2,
             max_attempts: 50,
             band_minima: ConnectSettings::default().band_minima,
+            search_minima: ConnectSettings::default().search_minima,
             method: ConnectMethod::Newton,
             energy_tol: 1e-4,
             shape_tol: 0.05,
@@ -486,6 +491,7 @@ impl Survey<'_> {
                 max_tries: self.opt.max_tries,
                 max_attempts: self.opt.max_attempts,
                 band_minima: self.opt.band_minima,
+                search_minima: self.opt.search_minima,
                 energy_tol: self.opt.energy_tol,
                 shape_tol: self.opt.shape_tol,
                 time_limit: self
