@@ -18,9 +18,10 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use dsm::path::PathResult;
 use dsm::progress::Progress;
-use dsm::scenes::cap::{self, Cap, CapModel, CapReport, CapScene, PathOptimizerKind};
+use dsm::scenes::cap::{
+    self, report, studies, Cap, CapModel, CapReport, CapScene, PathOptimizerKind,
+};
 use dsm::{DsmError, Result};
 
 use super::cap_plots;
@@ -134,11 +135,7 @@ pub fn run(args: &CapArgs) -> Result<()> {
     for s in &scenes {
         s.validate()?;
     }
-    let header = "alpha,lambda_d,thickness,nodes,regime,max_indent_force,released_apex_z,barrier,\
-                  neb_barrier,string_barrier,neb_iterations,string_iterations,rollbacks,pushes,\
-                  ts_negative_eigenvalues,seconds";
-    println!("{header}");
-    let mut rows = vec![header.to_string()];
+    println!("{}", report::CAP_HEADER);
     let mut reports = Vec::new();
     for (k, s) in scenes.iter().enumerate() {
         progress.note(&format!(
@@ -148,14 +145,12 @@ pub fn run(args: &CapArgs) -> Result<()> {
             s.alpha,
             s.lambda_d
         ));
-        let (cap, report) = cap::run(s, &progress)?;
-        let row = csv_row(&report);
-        println!("{row}");
-        rows.push(row);
-        write_case_files(&args.out, &cap, &report, !args.no_vtk)?;
+        let (cap, r) = cap::run(s, &progress)?;
+        println!("{}", report::cap_row(&r));
+        write_case_files(&args.out, &cap, &r, !args.no_vtk)?;
+        reports.push(r);
         // the table so far, so an interrupted scan keeps what it found
-        write_file(&args.out.join("cap.csv"), &(rows.join("\n") + "\n"))?;
-        reports.push(report);
+        write_file(&args.out.join("cap.csv"), &report::cap_csv(&reports))?;
     }
     if args.scan {
         cap_plots::force_displacement(&args.out.join("fig3_6_force.png"), &reports)
@@ -171,67 +166,13 @@ pub fn tag(s: &CapScene) -> String {
     format!("a{}_l{}", s.alpha, s.lambda_d)
 }
 
-fn csv_row(r: &CapReport) -> String {
-    let s = &r.scene;
-    let mut fields = vec![
-        s.alpha.to_string(),
-        s.lambda_d.to_string(),
-        format!("{:.6}", r.thickness),
-        r.nodes.to_string(),
-        r.regime().to_string(),
-        format!("{:.10e}", r.max_force),
-        format!("{:.6}", r.release.apex_z),
-    ];
-    match &r.transition {
-        Some(t) => {
-            // a barrier field stays empty when its method did not converge
-            let barrier = |m: Option<&dsm::path::pipeline::MethodReport>| {
-                m.filter(|m| m.path.converged)
-                    .map(|m| format!("{:.10e}", m.path.barrier))
-                    .unwrap_or_default()
-            };
-            let iterations = |m: Option<&dsm::path::pipeline::MethodReport>| {
-                m.map(|m| m.path.iterations.to_string()).unwrap_or_default()
-            };
-            let methods = [t.neb.as_ref(), t.string.as_ref()];
-            fields.extend([
-                t.barrier().map(|b| format!("{b:.10e}")).unwrap_or_default(),
-                barrier(t.neb.as_ref()),
-                barrier(t.string.as_ref()),
-                iterations(t.neb.as_ref()),
-                iterations(t.string.as_ref()),
-                methods
-                    .iter()
-                    .flatten()
-                    .map(|m| m.path.rollbacks)
-                    .sum::<usize>()
-                    .to_string(),
-                methods
-                    .iter()
-                    .flatten()
-                    .map(|m| m.pushes)
-                    .sum::<usize>()
-                    .to_string(),
-                t.saddle.negative.to_string(),
-            ]);
-        }
-        None => fields.extend(std::iter::repeat_n(String::new(), 8)),
-    }
-    fields.push(format!("{:.2}", r.seconds.total));
-    fields.join(",")
-}
-
 /// The indentation curve, the paths, the `.vtu` states and the two figures of one cap.
 fn write_case_files(out: &Path, cap: &Cap, r: &CapReport, vtk: bool) -> Result<()> {
     let tag = tag(&r.scene);
-    let mut text = String::from("travel,apex_z,force,elastic_energy,converged\n");
-    for s in &r.samples {
-        text += &format!(
-            "{:.10e},{:.10e},{:.10e},{:.10e},{}\n",
-            s.travel, s.apex_z, s.force, s.energy, s.converged
-        );
-    }
-    write_file(&out.join(format!("indentation_{tag}.csv")), &text)?;
+    write_file(
+        &out.join(format!("indentation_{tag}.csv")),
+        &report::indentation_csv(&r.samples),
+    )?;
     let Some(t) = &r.transition else {
         return Ok(());
     };
@@ -239,7 +180,7 @@ fn write_case_files(out: &Path, cap: &Cap, r: &CapReport, vtk: bool) -> Result<(
         if let Some(m) = m {
             write_file(
                 &out.join(format!("path_{tag}_{name}.csv")),
-                &path_csv(cap, &m.path)?,
+                &report::path_csv(cap, &m.path)?,
             )?;
         }
     }
@@ -271,20 +212,6 @@ fn write_case_files(out: &Path, cap: &Cap, r: &CapReport, vtk: bool) -> Result<(
     Ok(())
 }
 
-fn path_csv(cap: &Cap, p: &PathResult) -> Result<String> {
-    let mut text = String::from("image,arc_length,s_l1,energy,apex_z\n");
-    for (k, y) in p.images.iter().enumerate() {
-        text += &format!(
-            "{k},{:.10e},{:.10e},{:.10e},{:.10e}\n",
-            p.arc_length[k],
-            p.s_l1[k],
-            p.energies[k],
-            cap.apex_z(y)?
-        );
-    }
-    Ok(text)
-}
-
 /// ParaView file of one state: point data `radial_displacement` (distance
 /// from the sphere centre minus R) and `displacement`.
 fn write_vtu(path: &Path, cap: &Cap, y: &[f64]) -> Result<()> {
@@ -300,91 +227,48 @@ fn write_vtu(path: &Path, cap: &Cap, y: &[f64]) -> Result<()> {
 
 /// Indentation and release of the scene's cap at several mesh resolutions.
 fn convergence(scene: &CapScene, out: &Path, progress: &dyn Progress) -> Result<()> {
-    let header = "rings,nodes,element_size,max_indent_force,released_apex_z,seconds";
-    println!("{header}");
-    let mut rows = vec![header.to_string()];
-    for rings in [8, 11, 14, 18] {
-        let start = std::time::Instant::now();
-        let s = CapScene {
-            rings,
-            ..scene.clone()
-        };
-        let mut cap = s.build()?;
-        let samples = cap::indent(&mut cap, progress)?;
-        let maxf = samples.iter().map(|s| s.force).fold(0.0, f64::max);
-        let rel = cap::release(&cap, &samples)?;
-        let row = format!(
-            "{rings},{},{:.4},{maxf:.6e},{:.6},{:.2}",
-            cap.mesh.nnode(),
-            s.radius * s.alpha / rings as f64,
-            rel.apex_z,
-            start.elapsed().as_secs_f64()
-        );
-        println!("{row}");
-        rows.push(row);
+    println!("{}", studies::CONVERGENCE_HEADER);
+    let mut study = studies::Convergence::default();
+    for rings in studies::CONVERGENCE_RINGS {
+        let row = studies::resolution(scene, rings, progress)?;
+        println!("{}", row.csv_row());
+        study.rows.push(row);
     }
-    write_file(&out.join("convergence.csv"), &(rows.join("\n") + "\n"))
+    write_file(&out.join("convergence.csv"), &study.to_csv())
 }
 
 /// NEB and string with each path optimizer on the scene's cap.
 fn compare_optimizers(scene: &CapScene, out: &Path, progress: &dyn Progress) -> Result<()> {
-    let header = "optimizer,method,converged,iterations,rollbacks,barrier,seconds";
-    println!("{header}");
-    let mut rows = vec![header.to_string()];
-    let mut curves = Vec::new();
-    let mut tol = 0.0;
-    for (name, kind) in [
-        ("newton", PathOptimizerKind::Newton),
-        ("lbfgs", PathOptimizerKind::Lbfgs),
-        ("fire", PathOptimizerKind::Fire),
-    ] {
-        let s = CapScene {
-            path_optimizer: kind,
-            ..scene.clone()
-        };
-        let (cap, report) = cap::run(&s, progress)?;
-        let Some(t) = &report.transition else {
-            return Err(DsmError::invalid(
-                "the cap is not bistable: nothing to compare",
-            ));
-        };
-        for (method, m) in [("neb", &t.neb), ("string", &t.string)] {
-            let Some(m) = m else { continue };
-            let r = &m.path;
-            let row = format!(
-                "{name},{method},{},{},{},{:.9e},{:.2}",
-                r.converged, r.iterations, r.rollbacks, r.barrier, m.seconds
-            );
-            println!("{row}");
-            rows.push(row);
-            // wall time of an iteration taken as the run's mean; the force as
-            // the smallest so far (force L-BFGS and FIRE bands are noisy)
-            let per = m.seconds / r.history.len().max(1) as f64;
-            let mut best = f64::INFINITY;
-            let running: Vec<f64> = r
-                .history
-                .iter()
-                .map(|h| {
-                    best = best.min(h.0);
-                    best
-                })
-                .collect();
-            let pts: Vec<(f64, f64)> = running
+    println!("{}", studies::OPTIMIZERS_HEADER);
+    let mut all = studies::OptimizerComparison::default();
+    for kind in studies::OPTIMIZERS {
+        let c = studies::optimizer_runs(scene, kind, progress)?;
+        c.runs.iter().for_each(|r| println!("{}", r.csv_row()));
+        all.append(c);
+    }
+    write_file(&out.join("optimizers.csv"), &all.to_csv())?;
+    // the chart: force (smallest so far) against time, an iteration's wall
+    // time taken as the run's mean
+    let curves: Vec<(String, Vec<(f64, f64)>)> = all
+        .runs
+        .iter()
+        .map(|r| {
+            let per = r.seconds_per_iteration();
+            let running = r.best_force();
+            let pts = running
                 .iter()
                 .enumerate()
                 .step_by((running.len() / 2000).max(1))
                 .filter(|(_, f)| **f > 0.0)
                 .map(|(k, f)| (per * (k + 1) as f64, *f))
                 .collect();
-            curves.push((format!("{name} {method}"), pts));
-        }
-        tol = cap::transition_options(&cap).tol;
-    }
-    write_file(&out.join("optimizers.csv"), &(rows.join("\n") + "\n"))?;
+            (format!("{} {}", r.optimizer.name(), r.method), pts)
+        })
+        .collect();
     cap_plots::optimizers(
         &out.join("path_optimizers.png"),
         &curves,
-        tol,
+        all.tol,
         &format!(
             "NEB / string on the α = {}, λ_d = {} cap: force vs time",
             scene.alpha, scene.lambda_d

@@ -22,11 +22,18 @@
 //!   saddle check);
 //! - [`run`]: all three, with a typed [`CapReport`].
 //!
+//! The CSV text of a run (`cap.csv` rows, indentation curves, paths) is built
+//! by [`report`]; the mesh-convergence and path-optimizer studies of
+//! `dsm cap --convergence` / `--compare-optimizers` are in [`studies`].
+//!
 //! Units: the thesis's (R = 151, E = 71 000, lengths and moduli in any
 //! consistent set).
 
 // `!(a > b)` deliberately rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod report;
+pub mod studies;
 
 use std::sync::Arc;
 use std::time::Instant;
