@@ -503,10 +503,11 @@ pub fn annulus(r_inner: f64, r_outer: f64, n_radial: usize) -> (TriMesh, Vec<usi
     (TriMesh { points, triangles }, inner, outer)
 }
 
-/// Quality of a triangle mesh: angles (degrees), edge-length spread and node valence.
+/// Quality of a triangle mesh: angles (degrees), edge lengths, areas, shape
+/// quality, node valence and edge counts. Lengths and areas in the mesh's units.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeshQuality {
-    /// Smallest interior angle of any triangle (degrees).
+    /// Smallest interior angle of any triangle (degrees; 0 without triangles).
     pub min_angle: f64,
     /// Largest interior angle of any triangle (degrees).
     pub max_angle: f64,
@@ -516,10 +517,34 @@ pub struct MeshQuality {
     pub max_edge: f64,
     /// Standard deviation of edge lengths divided by their mean.
     pub edge_cv: f64,
+    /// Mean side length over the triangles' three sides each (an interior
+    /// edge counts twice, once per triangle; 0 without triangles).
+    pub mean_side: f64,
     /// Root-mean-square deviation of all angles from 60° (degrees).
     pub angle_rms_dev: f64,
+    /// Smallest triangle area (0 without triangles).
+    pub min_area: f64,
+    /// Largest triangle area.
+    pub max_area: f64,
+    /// Sum of the triangle areas.
+    pub total_area: f64,
+    /// Smallest shape quality `q = 4 √3 area / (sum of squared sides)` of any
+    /// triangle (1 = equilateral, 0 = degenerate; 1 without triangles).
+    pub worst_shape: f64,
+    /// Mean shape quality `q` over the triangles (0 without triangles).
+    pub mean_shape: f64,
+    /// Triangles with shape quality `q > 0.9`.
+    pub near_equilateral: usize,
     /// `valence[k]` = number of interior nodes with `k` neighbours (boundary nodes excluded).
     pub valence: Vec<usize>,
+    /// Distinct edges.
+    pub edges: usize,
+    /// Edges of exactly one triangle.
+    pub boundary_edges: usize,
+    /// Edges shared by more than two triangles.
+    pub nonmanifold_edges: usize,
+    /// Nodes used by at least one triangle.
+    pub used_nodes: usize,
 }
 
 impl MeshQuality {
@@ -532,6 +557,36 @@ impl MeshQuality {
             self.valence.get(6).copied().unwrap_or(0) as f64 / total as f64
         }
     }
+
+    /// Edges of exactly two triangles (the dihedrals of a hinge model).
+    pub fn interior_edges(&self) -> usize {
+        self.edges - self.boundary_edges - self.nonmanifold_edges
+    }
+
+    /// Euler characteristic `V − E + F` over the [`used_nodes`](Self::used_nodes)
+    /// (`F` = `triangles`, the mesh's triangle count).
+    pub fn euler_characteristic(&self, triangles: usize) -> i64 {
+        self.used_nodes as i64 - self.edges as i64 + triangles as i64
+    }
+
+    /// True when every length, area, angle and shape figure is finite (false
+    /// when the coordinates are too large to measure in double precision).
+    pub fn is_finite(&self) -> bool {
+        [
+            self.min_angle,
+            self.max_angle,
+            self.min_edge,
+            self.max_edge,
+            self.mean_side,
+            self.min_area,
+            self.max_area,
+            self.total_area,
+            self.worst_shape,
+            self.mean_shape,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
 }
 
 /// Computes [`MeshQuality`] of `mesh` (in its current coordinates).
@@ -540,6 +595,9 @@ pub fn quality(mesh: &TriMesh) -> MeshQuality {
     let p = |i: usize| nalgebra::Vector3::from(mesh.points[i]);
     let (mut amin, mut amax, mut dev2, mut na) = (f64::INFINITY, 0.0f64, 0.0, 0usize);
     let mut edge_count: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut side_sum = 0.0;
+    let (mut area_min, mut area_max, mut area_total) = (f64::INFINITY, 0.0f64, 0.0);
+    let (mut worst, mut shape_sum, mut near_equilateral) = (1.0f64, 0.0, 0usize);
     for t in &mesh.triangles {
         for k in 0..3 {
             let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
@@ -550,6 +608,25 @@ pub fn quality(mesh: &TriMesh) -> MeshQuality {
             dev2 += (ang - 60.0).powi(2);
             na += 1;
             *edge_count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+        let q = t.map(p);
+        let e = [q[1] - q[0], q[2] - q[1], q[0] - q[2]];
+        let sides = e.map(|v| v.norm());
+        let area = 0.5 * e[0].cross(&e[2]).norm();
+        sides.iter().for_each(|l| side_sum += l);
+        area_min = area_min.min(area);
+        area_max = area_max.max(area);
+        area_total += area;
+        let sq: f64 = sides.iter().map(|l| l * l).sum();
+        let shape = if sq > 0.0 {
+            4.0 * 3f64.sqrt() * area / sq
+        } else {
+            0.0
+        };
+        worst = worst.min(shape);
+        shape_sum += shape;
+        if shape > 0.9 {
+            near_equilateral += 1;
         }
     }
     let lengths: Vec<f64> = edge_count
@@ -579,18 +656,34 @@ pub fn quality(mesh: &TriMesh) -> MeshQuality {
         }
         valence[s.len()] += 1;
     }
+    let nt = mesh.triangles.len();
     MeshQuality {
         min_angle: if na > 0 { amin } else { 0.0 },
         max_angle: amax,
         min_edge: lengths.iter().copied().fold(f64::INFINITY, f64::min),
         max_edge: lengths.iter().copied().fold(0.0, f64::max),
         edge_cv: if mean > 0.0 { var.sqrt() / mean } else { 0.0 },
+        mean_side: if nt > 0 {
+            side_sum / (3.0 * nt as f64)
+        } else {
+            0.0
+        },
         angle_rms_dev: if na > 0 {
             (dev2 / na as f64).sqrt()
         } else {
             0.0
         },
+        min_area: if nt > 0 { area_min } else { 0.0 },
+        max_area: area_max,
+        total_area: area_total,
+        worst_shape: worst,
+        mean_shape: if nt > 0 { shape_sum / nt as f64 } else { 0.0 },
+        near_equilateral,
         valence,
+        edges: edge_count.len(),
+        boundary_edges: edge_count.values().filter(|&&c| c == 1).count(),
+        nonmanifold_edges: edge_count.values().filter(|&&c| c > 2).count(),
+        used_nodes: nbrs.iter().filter(|s| !s.is_empty()).count(),
     }
 }
 

@@ -1,7 +1,8 @@
 //! Readers and writers for the thesis's toolchain: ABAQUS `.inp` meshes in,
 //! LAMMPS data files in and out, VTK (`.vtu`, `.pvd`) out, and the small text
-//! format of the legacy `init` arrays used by the `dsm` CLI, and the
-//! restart files of long relaxations ([`checkpoint`]).
+//! format of the legacy `init` arrays used by the `dsm` CLI, node coordinate
+//! files ([`read_coords`]), and the restart files of long relaxations
+//! ([`checkpoint`]).
 //!
 //! Every reader returns a [`crate::DsmError`] (status `InvalidArgument`) whose
 //! message starts with `line N:` (1-based) when a line is at fault; none panics.
@@ -10,12 +11,15 @@
 
 pub mod abaqus;
 pub mod checkpoint;
+pub mod coords;
 pub mod lammps;
 pub mod lammps_shell;
 pub mod legacy_text;
 pub mod vtk;
 
 use crate::error::{DsmError, Result};
+
+pub use coords::{parse_coords, read_coords};
 
 /// Whether `path` exists as anything (a broken symlink counts).
 pub fn exists(path: &std::path::Path) -> bool {

@@ -193,7 +193,7 @@ fn run(cmd: Command) -> Result<()> {
                     allow_unknown_keywords: allow_unknown,
                 },
             )?;
-            print!("{}", info(&mesh, &m)?);
+            print!("{}", info(&mesh, m)?);
             Ok(())
         }
         Command::Topology {
@@ -331,7 +331,7 @@ fn run(cmd: Command) -> Result<()> {
                 }
                 let rest = &legacy.coordinates;
                 let x = match &coords {
-                    Some(c) => read_coords(c, legacy.nnode)?,
+                    Some(c) => dsm::io::read_coords(c, legacy.nnode)?,
                     None => rest.clone(),
                 };
                 let model = legacy.to_model()?;
@@ -407,90 +407,37 @@ fn read_model(path: &Path) -> Result<LegacyModel> {
     legacy_text::from_str(&read_text(path)?).map_err(|e| in_file(path, e))
 }
 
-/// Reads `nnode` rows of "x y z" (`#` comments, blank lines skipped).
-fn read_coords(path: &Path, nnode: usize) -> Result<Vec<f64>> {
-    let text = read_text(path)?;
-    let mut x = Vec::with_capacity(3 * nnode);
-    for (k, line) in text.lines().enumerate() {
-        let body = line.split('#').next().unwrap_or("");
-        let f: Vec<&str> = body.split_whitespace().collect();
-        if f.is_empty() {
-            continue;
-        }
-        if f.len() != 3 {
-            return Err(in_file(
-                path,
-                DsmError::invalid(format!(
-                    "line {}: expected 'x y z', found {} fields",
-                    k + 1,
-                    f.len()
-                )),
-            ));
-        }
-        for t in f {
-            let v: f64 = t
-                .parse()
-                .ok()
-                .filter(|v: &f64| v.is_finite())
-                .ok_or_else(|| {
-                    in_file(
-                        path,
-                        DsmError::invalid(format!("line {}: bad coordinate '{t}'", k + 1)),
-                    )
-                })?;
-            x.push(v);
-        }
-    }
-    if x.len() != 3 * nnode {
-        return Err(in_file(
-            path,
-            DsmError::shape(format!(
-                "{} coordinate rows, the model has {nnode} nodes",
-                x.len() / 3
-            )),
-        ));
-    }
-    Ok(x)
-}
-
 /// The `dsm info` report; an error when the geometry overflows (no NaN or inf is printed).
-fn info(path: &Path, m: &AbaqusMesh) -> Result<String> {
-    use std::collections::HashMap;
+fn info(path: &Path, m: AbaqusMesh) -> Result<String> {
     use std::fmt::Write as _;
     let mut s = String::new();
     let _ = writeln!(s, "file:       {}", path.display());
     let _ = writeln!(s, "nodes:      {}", m.points.len());
     let _ = writeln!(s, "triangles:  {}", m.triangles.len());
-    let mut edges: HashMap<[usize; 2], usize> = HashMap::new();
-    for t in &m.triangles {
-        for k in 0..3 {
-            let (i, j) = (t[k], t[(k + 1) % 3]);
-            *edges.entry([i.min(j), i.max(j)]).or_default() += 1;
-        }
-    }
-    let boundary = edges.values().filter(|&&c| c == 1).count();
-    let nonmanifold = edges.values().filter(|&&c| c > 2).count();
+    let tri = dsm::mesh::TriMesh {
+        points: m.points,
+        triangles: m.triangles,
+    };
+    let q = dsm::mesh::quality(&tri);
     let _ = writeln!(
         s,
         "edges:      {} ({} interior = dihedrals, {} boundary, {} non-manifold)",
-        edges.len(),
-        edges.len() - boundary - nonmanifold,
-        boundary,
-        nonmanifold
+        q.edges,
+        q.interior_edges(),
+        q.boundary_edges,
+        q.nonmanifold_edges
     );
-    let used: std::collections::HashSet<usize> = m.triangles.iter().flatten().copied().collect();
     let _ = writeln!(
         s,
         "euler char: {} (V - E + F over the {} nodes used by triangles)",
-        used.len() as i64 - edges.len() as i64 + m.triangles.len() as i64,
-        used.len()
+        q.euler_characteristic(tri.triangles.len()),
+        q.used_nodes
     );
-    let x: Vec<f64> = m.points.iter().flatten().copied().collect();
+    let x: Vec<f64> = tri.points.iter().flatten().copied().collect();
     let (lo, hi) = lammps::bounding_box(&x);
     let _ = writeln!(s, "bbox min:   {:.6e} {:.6e} {:.6e}", lo[0], lo[1], lo[2]);
     let _ = writeln!(s, "bbox max:   {:.6e} {:.6e} {:.6e}", hi[0], hi[1], hi[2]);
-    if !m.triangles.is_empty() {
-        let q = quality(&m.points, &m.triangles);
+    if !tri.triangles.is_empty() {
         if !q.is_finite() {
             return Err(in_file(
                 path,
@@ -503,23 +450,21 @@ fn info(path: &Path, m: &AbaqusMesh) -> Result<String> {
         let _ = writeln!(
             s,
             "edge:       min {:.6e}  max {:.6e}  mean {:.6e}",
-            q.edge_min, q.edge_max, q.edge_mean
+            q.min_edge, q.max_edge, q.mean_side
         );
         let _ = writeln!(
             s,
             "area:       min {:.6e}  max {:.6e}  total {:.6e}",
-            q.area_min, q.area_max, q.area_total
+            q.min_area, q.max_area, q.total_area
         );
-        let _ = writeln!(
-            s,
-            "min angle:  {:.3} deg (equilateral: 60)",
-            q.min_angle_deg
-        );
+        let _ = writeln!(s, "min angle:  {:.3} deg (equilateral: 60)", q.min_angle);
         let _ = writeln!(
             s,
             "quality:    worst {:.4}, mean {:.4} (q = 4 sqrt(3) area / sum of squared edges; 1 = equilateral, 0 = degenerate); \
              {:.1} % of triangles have q > 0.9",
-            q.worst, q.mean, q.near_equilateral_percent
+            q.worst_shape,
+            q.mean_shape,
+            100.0 * q.near_equilateral as f64 / tri.triangles.len() as f64
         );
     }
     for (kind, sets) in [("nset", &m.nsets), ("elset", &m.elsets)] {
@@ -528,89 +473,4 @@ fn info(path: &Path, m: &AbaqusMesh) -> Result<String> {
         }
     }
     Ok(s)
-}
-
-struct Quality {
-    edge_min: f64,
-    edge_max: f64,
-    edge_mean: f64,
-    area_min: f64,
-    area_max: f64,
-    area_total: f64,
-    min_angle_deg: f64,
-    worst: f64,
-    mean: f64,
-    near_equilateral_percent: f64,
-}
-
-impl Quality {
-    fn is_finite(&self) -> bool {
-        [
-            self.edge_min,
-            self.edge_max,
-            self.edge_mean,
-            self.area_min,
-            self.area_max,
-            self.area_total,
-            self.min_angle_deg,
-            self.worst,
-            self.mean,
-        ]
-        .iter()
-        .all(|v| v.is_finite())
-    }
-}
-
-fn quality(points: &[[f64; 3]], triangles: &[[usize; 3]]) -> Quality {
-    let mut q = Quality {
-        edge_min: f64::INFINITY,
-        edge_max: 0.0,
-        edge_mean: 0.0,
-        area_min: f64::INFINITY,
-        area_max: 0.0,
-        area_total: 0.0,
-        min_angle_deg: 180.0,
-        worst: 1.0,
-        mean: 0.0,
-        near_equilateral_percent: 0.0,
-    };
-    let mut good = 0usize;
-    for t in triangles {
-        let p = t.map(|v| nalgebra::Vector3::from(points[v]));
-        let e = [p[1] - p[0], p[2] - p[1], p[0] - p[2]];
-        let l: Vec<f64> = e.iter().map(|v| v.norm()).collect();
-        let area = 0.5 * e[0].cross(&e[2]).norm();
-        for (k, &len) in l.iter().enumerate() {
-            q.edge_min = q.edge_min.min(len);
-            q.edge_max = q.edge_max.max(len);
-            q.edge_mean += len;
-            // angle opposite edge k, by the law of cosines
-            let (a, b) = (l[(k + 1) % 3], l[(k + 2) % 3]);
-            if a > 0.0 && b > 0.0 {
-                let c = ((a * a + b * b - len * len) / (2.0 * a * b)).clamp(-1.0, 1.0);
-                q.min_angle_deg = q.min_angle_deg.min(c.acos().to_degrees());
-            } else {
-                q.min_angle_deg = 0.0;
-            }
-        }
-        q.area_min = q.area_min.min(area);
-        q.area_max = q.area_max.max(area);
-        q.area_total += area;
-        let sq: f64 = l.iter().map(|v| v * v).sum();
-        let quality = if sq > 0.0 {
-            4.0 * 3f64.sqrt() * area / sq
-        } else {
-            0.0
-        };
-        q.worst = q.worst.min(quality);
-        q.mean += quality;
-        if quality > 0.9 {
-            good += 1;
-        }
-    }
-    let n = triangles.len() as f64;
-    q.edge_mean /= 3.0 * n;
-    q.mean /= n;
-    q.near_equilateral_percent = 100.0 * good as f64 / n;
-    q
 }
