@@ -64,7 +64,7 @@ fn path(barrier: f64, iterations: usize, converged: bool, rollbacks: usize) -> P
 
 /// A report built by hand: α = 0.2, λ_d = 4.5, t = 0.5, 91 nodes, largest
 /// force 325.5, released apex z (negative: bistable when `transition` is
-/// given), 3.14159 s.
+/// given), 3.137 s (printed 3.14).
 fn report(apex_z: f64, transition: Option<TransitionReport>) -> CapReport {
     CapReport {
         scene: CapScene {
@@ -92,7 +92,7 @@ fn report(apex_z: f64, transition: Option<TransitionReport>) -> CapReport {
         },
         transition,
         seconds: Timings {
-            total: 3.14159,
+            total: 3.137,
             ..Timings::default()
         },
     }
