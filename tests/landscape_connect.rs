@@ -570,3 +570,36 @@ fn a_failed_search_from_an_index_two_band_top_stores_the_minimum_beside_it() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `attempt_pair` runs one attempt on exactly the pair asked for, with C
+/// stored beside A and B on [`four_wells`] (so the gap search has the route
+/// A–C–B, of the same squared length as A–B, to choose instead): one
+/// attempt, recorded as (A, B) in the report and in `attempts.csv`. A
+/// minimum with itself, or a pair the full loop has since connected, gets no
+/// attempt; an unknown id is an error.
+#[test]
+fn attempt_pair_tries_exactly_the_pair_asked_for() {
+    let f = four_wells();
+    let sys = Analytic::new(&f);
+    let dir = tmp_db("attempt_pair");
+    let mut db = Database::open_or_create(&dir).unwrap();
+    let mut c = Connector::new(&sys, &mut db, ConnectOptions::default(), &Silent).unwrap();
+    let (a, _) = c.add_minimum(&[-1.1, 0.0]).unwrap().unwrap();
+    let (b, _) = c.add_minimum(&[1.1, 0.0]).unwrap().unwrap();
+    let (m, _) = c.add_minimum(&[0.0, 1.1]).unwrap().unwrap();
+    let rep = c.attempt_pair(a, b).unwrap();
+    assert_eq!(rep.attempts.len(), 1);
+    assert_eq!(rep.attempts[0].pair, (a, b));
+    assert_eq!(c.attempt_pair(m, m).unwrap().attempts.len(), 0);
+    let e = c.attempt_pair(a, 9).unwrap_err().to_string();
+    assert!(e.contains("no minimum 9"), "{e}");
+    // once the full loop has joined them, a direct attempt has nothing to do
+    assert_eq!(c.connect(a, b).unwrap().stop, Stop::Connected);
+    let n = c.database().attempts().len();
+    let again = c.attempt_pair(b, a).unwrap();
+    assert_eq!((again.attempts.len(), again.stop), (0, Stop::Connected));
+    assert_eq!(c.database().attempts().len(), n);
+    drop(c);
+    assert_eq!((db.attempts()[0].min_a, db.attempts()[0].min_b), (a, b));
+    let _ = std::fs::remove_dir_all(&dir);
+}

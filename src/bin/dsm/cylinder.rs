@@ -263,6 +263,10 @@ enum CylinderCommand {
         /// `3,7` or `3,7,2,9`; default: every minimum to the unbuckled state).
         #[arg(long, value_delimiter = ',')]
         pairs: Vec<usize>,
+        /// One attempt on exactly each pair of `--pairs` (a band between the
+        /// two), instead of the gap search's choice of pairs on a route.
+        #[arg(long, requires = "pairs")]
+        direct: bool,
         /// Band intervals of a first attempt.
         #[arg(long, default_value_t = 12)]
         images: usize,
@@ -405,6 +409,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
         CylinderCommand::Connect {
             db,
             pairs,
+            direct,
             images,
             max_tries,
             max_attempts,
@@ -428,7 +433,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 time_limit,
                 ..Default::default()
             };
-            run_connect(&db, &pairs, settings, threads)
+            run_connect(&db, &pairs, direct, settings, threads)
         }
         CylinderCommand::Design { what } => run_design(what),
     }
@@ -441,6 +446,7 @@ pub(super) fn io_err(path: &Path, e: impl std::fmt::Display) -> DsmError {
 fn run_connect(
     dir: &Path,
     pairs: &[usize],
+    direct: bool,
     settings: dsm::scenes::cylinder::connect::ConnectSettings,
     threads: usize,
 ) -> Result<()> {
@@ -484,7 +490,7 @@ fn run_connect(
     let (system, opt) = connect::engine_options(&cyl, &settings);
     let progress = CliProgress::new();
     let run = dsm::scenes::cylinder::survey::connect_database(
-        &cyl, &mut db, system, opt, &pairs, &progress,
+        &cyl, &mut db, system, opt, &pairs, direct, &progress,
     )?;
     draw_graph(&cyl, &db, dir)?;
     let comps = db.component_count();

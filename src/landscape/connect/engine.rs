@@ -303,6 +303,39 @@ impl<'a> Connector<'a> {
         self.connect_until(a, b, deadline)
     }
 
+    /// One attempt on exactly the pair `(a, b)`, whatever pair the gap
+    /// search would pick (e.g. a pair the missing-connection search passes
+    /// over because others are nearer); recorded and saved as any attempt.
+    /// No attempt when the two are connected already (`Stop::Connected`);
+    /// else `Stop::Connected` or `Stop::AttemptLimit` after the one attempt.
+    pub fn attempt_pair(&mut self, a: usize, b: usize) -> Result<PairReport> {
+        self.check_id(a)?;
+        self.check_id(b)?;
+        let mut attempts = Vec::new();
+        if a != b && !self.db.connected(a, b) {
+            let tries = self
+                .db
+                .attempts()
+                .iter()
+                .filter(|t| (t.min_a, t.min_b) == (a, b) || (t.min_a, t.min_b) == (b, a))
+                .count();
+            let rep = self.attempt(a, b, tries)?;
+            self.note_attempt(&format!("attempt {a}-{b}"), &rep);
+            attempts.push(rep);
+        }
+        let stop = if self.db.connected(a, b) {
+            Stop::Connected
+        } else {
+            Stop::AttemptLimit
+        };
+        Ok(PairReport {
+            a,
+            b,
+            stop,
+            attempts,
+        })
+    }
+
     fn deadline(&self) -> Option<Instant> {
         self.opt
             .time_limit

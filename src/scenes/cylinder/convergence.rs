@@ -212,7 +212,7 @@ pub fn run(
         if let Some(single) = lowest_labelled(&db, "1x1") {
             if !db.connected(u, single) {
                 let (system, copt) = engine_options(&cyl, &opt.connect);
-                connect_database(&cyl, &mut db, system, copt, &[(u, single)], progress)?;
+                connect_database(&cyl, &mut db, system, copt, &[(u, single)], false, progress)?;
             }
         } else {
             progress.note(&format!(

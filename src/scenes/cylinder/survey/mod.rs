@@ -890,7 +890,9 @@ fn path_record(cyl: &Cylinder, origin: &[f64], rep: &AttemptReport) -> Result<Pa
 /// Connects a survey's database `db` (which must belong to `cyl`'s scene)
 /// with the engine: every minimum to the unbuckled state's component when
 /// `pairs` is empty, else each pair in turn (`opt.time_limit` bounds the
-/// whole call: no pair starts after it). Each band's profile goes to
+/// whole call: no pair starts after it); with `direct`, each pair gets one
+/// attempt on exactly that pair ([`Connector::attempt_pair`]) instead of
+/// the gap search's choices. Each band's profile goes to
 /// `paths.csv` before its attempt is recorded, as in [`survey`].
 pub fn connect_database(
     cyl: &Cylinder,
@@ -898,6 +900,7 @@ pub fn connect_database(
     system: SystemOptions,
     opt: ConnectOptions,
     pairs: &[(usize, usize)],
+    direct: bool,
     progress: &dyn Progress,
 ) -> Result<ConnectRun> {
     let start = Instant::now();
@@ -946,7 +949,11 @@ pub fn connect_database(
         }
         let mut c = Connector::new(&sys, db, o, progress)?;
         c.on_attempt(&mut write_profile);
-        out.push(c.connect(a, b)?);
+        out.push(if direct {
+            c.attempt_pair(a, b)?
+        } else {
+            c.connect(a, b)?
+        });
     }
     Ok(ConnectRun::Pairs(out))
 }
