@@ -313,12 +313,7 @@ impl<'a> Connector<'a> {
         self.check_id(b)?;
         let mut attempts = Vec::new();
         if a != b && !self.db.connected(a, b) {
-            let tries = self
-                .db
-                .attempts()
-                .iter()
-                .filter(|t| (t.min_a, t.min_b) == (a, b) || (t.min_a, t.min_b) == (b, a))
-                .count();
+            let tries = self.tries(a, b);
             let rep = self.attempt(a, b, tries)?;
             self.note_attempt(&format!("attempt {a}-{b}"), &rep);
             attempts.push(rep);
@@ -486,6 +481,24 @@ impl<'a> Connector<'a> {
         }
     }
 
+    /// Relaxes `x` and stores the minimum reached: its id and whether it
+    /// was new, `(None, false)` when the relaxation failed numerically or
+    /// did not end on a checked minimum.
+    fn relax_and_store(&mut self, x: &[f64]) -> Result<(Option<usize>, bool)> {
+        let relaxed = match self.sys.relax(x) {
+            Ok(r) => Some(r).filter(|r| r.minimum),
+            Err(e) if recoverable(&e) => None,
+            Err(e) => return Err(e),
+        };
+        match relaxed {
+            Some(r) => {
+                let (id, new) = self.store_relaxed(&r)?;
+                Ok((Some(id), new))
+            }
+            None => Ok((None, false)),
+        }
+    }
+
     /// Attempts recorded so far on the pair `{i, j}`.
     fn tries(&self, i: usize, j: usize) -> usize {
         self.db
@@ -605,18 +618,7 @@ impl<'a> Connector<'a> {
                 .take(self.opt.band_minima)
             {
                 let t0 = Instant::now();
-                let relaxed = match sys.relax(&path.images[k]) {
-                    Ok(r) => Some(r).filter(|r| r.minimum),
-                    Err(e) if recoverable(&e) => None,
-                    Err(e) => return Err(e),
-                };
-                let (minimum, new) = match relaxed {
-                    Some(r) => {
-                        let (id, new) = self.store_relaxed(&r)?;
-                        (Some(id), new)
-                    }
-                    None => (None, false),
-                };
+                let (minimum, new) = self.relax_and_store(&path.images[k])?;
                 rep.band_minima.push(BandMinimum {
                     image: k,
                     minimum,
@@ -646,18 +648,7 @@ impl<'a> Connector<'a> {
                 };
                 let mut reached = Vec::new();
                 for x in &starts {
-                    let relaxed = match sys.relax(x) {
-                        Ok(r) => Some(r).filter(|r| r.minimum),
-                        Err(e) if recoverable(&e) => None,
-                        Err(e) => return Err(e),
-                    };
-                    reached.push(match relaxed {
-                        Some(r) => {
-                            let (id, new) = self.store_relaxed(&r)?;
-                            (Some(id), new)
-                        }
-                        None => (None, false),
-                    });
+                    reached.push(self.relax_and_store(x)?);
                 }
                 let seconds = t0.elapsed().as_secs_f64() / reached.len() as f64;
                 for (minimum, new) in reached {
