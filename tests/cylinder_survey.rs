@@ -203,6 +203,33 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
     assert!(db.transition_states().len() >= before);
     let again = escape(&mut cyl, &mut db, &opt, &esc, &Silent).unwrap();
     assert!(again.is_empty());
+    // the connection engine's escape out of the same minimum (the
+    // cylinder's `System::escape_search`, one mode) repeats those two
+    // searches: each saddle the survey stored is matched, nothing is added
+    {
+        use dsm::landscape::connect::{ConnectOptions, Connector, SaddleResult};
+        use dsm::scenes::cylinder::system::{CylinderSystem, SystemOptions};
+        let sys = CylinderSystem::new(&cyl, SystemOptions::default()).unwrap();
+        let copt = ConnectOptions {
+            escape_modes: 1,
+            ..Default::default()
+        };
+        let nts = db.transition_states().len();
+        let mut c = Connector::new(&sys, &mut db, copt, &Silent).unwrap();
+        let rep = c.escape(dimpled).unwrap();
+        assert_eq!(rep.pair, (dimpled, dimpled));
+        assert_eq!(rep.saddles.len(), 2, "{rep:?}");
+        for (r, s) in recs.iter().zip(&rep.saddles) {
+            match r.ts {
+                Some(id) => assert_eq!(s.result, SaddleResult::Known(id), "{r:?} {s:?}"),
+                None => assert!(!matches!(s.result, SaddleResult::Stored(_)), "{s:?}"),
+            }
+        }
+        drop(c);
+        assert_eq!(db.transition_states().len(), nts);
+        let last = db.attempts().last().unwrap();
+        assert_eq!((last.min_a, last.min_b), (dimpled, dimpled));
+    }
     // resume: the same survey again does no new work and adds nothing
     let (nm, nt) = (db.minima().len(), db.transition_states().len());
     drop(db);

@@ -603,3 +603,123 @@ fn attempt_pair_tries_exactly_the_pair_asked_for() {
     assert_eq!((db.attempts()[0].min_a, db.attempts()[0].min_b), (a, b));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// [`Analytic`] on [`four_wells`] whose band maxima never refine (every
+/// search from a band fails numerically, as on a ridge of many soft modes):
+/// only single-ended escape searches out of minima can find saddles.
+struct RidgeTops<'a>(Analytic<'a>);
+
+impl dsm::landscape::connect::System for RidgeTops<'_> {
+    fn objective(&self) -> &dyn Objective {
+        self.0.objective()
+    }
+    fn relax(&self, x: &[f64]) -> dsm::Result<dsm::landscape::connect::Relaxed> {
+        self.0.relax(x)
+    }
+    fn align(&self, r: &[f64], x: &[f64]) -> dsm::Result<(f64, Vec<f64>)> {
+        self.0.align(r, x)
+    }
+    fn describe(&self, x: &[f64], e: f64) -> dsm::Result<Minimum> {
+        self.0.describe(x, e)
+    }
+    fn energy_r(&self, e: f64) -> f64 {
+        self.0.energy_r(e)
+    }
+    fn tolerances(&self) -> dsm::landscape::connect::Tolerances {
+        self.0.tolerances()
+    }
+    fn band_images(&self) -> usize {
+        self.0.band_images()
+    }
+    fn push_off(&self) -> f64 {
+        self.0.push_off()
+    }
+    fn search_saddle(
+        &self,
+        _x: &[f64],
+        _guess: Option<&[f64]>,
+        _opt: &HybridOptions,
+    ) -> dsm::Result<dsm::path::StationaryPoint> {
+        Err(dsm::DsmError::new(
+            dsm::Status::NumericalFailure,
+            "a ridge top: no saddle search converges here",
+        ))
+    }
+}
+
+/// When bands cannot find saddles, escapes out of their end minima do: on
+/// [`four_wells`] with [`RidgeTops`], A and B are attempted twice (both
+/// fail), then B is escaped from (the `b` side first on a tie), then A. The
+/// escapes' saddles lead to C and C′, and A and B are joined A–C–B.
+/// Oracles: every stored transition state has index 1 by a dense
+/// finite-difference Hessian and zero gradient; the x → −x and y → −y
+/// symmetries of the landscape give the four saddles (A–C, A–C′, B–C,
+/// B–C′) one energy; C and C′ lie on x = 0. The run stopped after B's
+/// escape resumes with A's and never repeats B's (one `(B, B)` row in
+/// `attempts.csv`). With `escape_modes = 0` the pair is left apart
+/// (`NoPair`) after the same two attempts.
+#[test]
+fn escape_searches_join_minima_whose_bands_find_no_saddle() {
+    let f = four_wells();
+    for escape_modes in [2, 0] {
+        let sys = RidgeTops(Analytic::new(&f));
+        let dir = tmp_db(&format!("ridge{escape_modes}"));
+        let mut db = Database::open_or_create(&dir).unwrap();
+        let opt = ConnectOptions {
+            escape_modes,
+            band_minima: 0,
+            search_minima: 0,
+            max_attempts: 3,
+            ..Default::default()
+        };
+        let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+        let (a, _) = c.add_minimum(&[-1.1, 0.0]).unwrap().unwrap();
+        let (b, _) = c.add_minimum(&[1.1, 0.0]).unwrap().unwrap();
+        let rep = c.connect(a, b).unwrap();
+        let pairs: Vec<(usize, usize)> = rep.attempts.iter().map(|t| t.pair).collect();
+        if escape_modes == 0 {
+            assert_eq!(rep.stop, Stop::NoPair, "{pairs:?}");
+            assert_eq!(pairs, vec![(a, b), (a, b)]);
+            drop(c);
+            assert!(db.transition_states().is_empty());
+            let _ = std::fs::remove_dir_all(&dir);
+            continue;
+        }
+        // the attempt limit stops the run right after B's escape
+        assert_eq!(rep.stop, Stop::AttemptLimit, "{pairs:?}");
+        assert_eq!(pairs, vec![(a, b), (a, b), (b, b)]);
+        let escape = &rep.attempts[2];
+        assert!(escape.band.is_empty() && escape.band_energies.is_empty());
+        assert_eq!(escape.saddles.len(), 4, "two modes, both sides");
+        assert!(
+            matches!(escape.outcome, Outcome::TsStored { stored } if stored >= 2),
+            "{escape:?}"
+        );
+        drop(c);
+        // resume: A's escape, never B's again
+        let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+        let rep = c.connect(a, b).unwrap();
+        assert_eq!(rep.stop, Stop::Connected);
+        assert_eq!(rep.attempts[0].pair, (a, a), "{:?}", rep.attempts[0]);
+        drop(c);
+        let rows: Vec<(usize, usize)> = db.attempts().iter().map(|t| (t.min_a, t.min_b)).collect();
+        assert_eq!(rows.iter().filter(|&&r| r == (b, b)).count(), 1, "{rows:?}");
+        assert!(db.connected(a, b));
+        let xs = check_stored_saddles(&db, |x| fd_hessian(&f, x));
+        let mut g = [0.0; 2];
+        for x in &xs {
+            f.value_gradient(x, &mut g).unwrap();
+            assert!(g.iter().all(|v| v.abs() < 1e-5), "{x:?} {g:?}");
+        }
+        let energies: Vec<f64> = db.transition_states().iter().map(|t| t.energy).collect();
+        assert_eq!(energies.len(), 4, "{energies:?}");
+        for e in &energies {
+            assert!((e - energies[0]).abs() < 1e-8, "{energies:?}");
+        }
+        for m in db.minima().iter().filter(|m| m.id != a && m.id != b) {
+            let x = db.load_coordinates(StateKind::Minimum, m.id).unwrap();
+            assert!(x[0].abs() < 1e-6, "{x:?}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

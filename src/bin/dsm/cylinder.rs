@@ -198,6 +198,14 @@ enum CylinderCommand {
         /// pair apart (0 = none).
         #[arg(long, default_value_t = 2)]
         search_minima: usize,
+        /// Softest modes of a minimum followed (both sides) by single-ended
+        /// escape searches out of it, once it has ended max-tries attempts
+        /// without a transition state (0 = none).
+        #[arg(long, default_value_t = 2)]
+        escape_modes: usize,
+        /// Iteration limit of each escape search.
+        #[arg(long, default_value_t = 150)]
+        escape_iterations: usize,
         /// Skip the .vtu files.
         #[arg(long)]
         no_vtk: bool,
@@ -285,6 +293,14 @@ enum CylinderCommand {
         /// pair apart (0 = none).
         #[arg(long, default_value_t = 2)]
         search_minima: usize,
+        /// Softest modes of a minimum followed (both sides) by single-ended
+        /// escape searches out of it, once it has ended max-tries attempts
+        /// without a transition state (0 = none).
+        #[arg(long, default_value_t = 2)]
+        escape_modes: usize,
+        /// Iteration limit of each escape search.
+        #[arg(long, default_value_t = 150)]
+        escape_iterations: usize,
         /// Iteration limit of each band relaxation.
         #[arg(long, default_value_t = 60)]
         path_iterations: usize,
@@ -352,6 +368,8 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             max_attempts,
             band_minima,
             search_minima,
+            escape_modes,
+            escape_iterations,
             no_vtk,
             time_limit,
         } => {
@@ -372,6 +390,8 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 max_attempts,
                 band_minima,
                 search_minima,
+                escape_modes,
+                escape_iterations,
                 time_limit,
                 ..Default::default()
             };
@@ -415,6 +435,8 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             max_attempts,
             band_minima,
             search_minima,
+            escape_modes,
+            escape_iterations,
             path_iterations,
             band_refresh,
             method,
@@ -430,6 +452,8 @@ pub fn run(args: CylinderArgs) -> Result<()> {
                 max_attempts,
                 band_minima,
                 search_minima,
+                escape_modes,
+                escape_iterations,
                 time_limit,
                 ..Default::default()
             };

@@ -168,6 +168,57 @@ fn pushed(x: &[f64], v: &[f64], a: f64) -> Vec<f64> {
     x.iter().zip(v).map(|(p, q)| p + a * q).collect()
 }
 
+/// New minima among an attempt's stepping stones.
+fn new_minima(rep: &AttemptReport) -> usize {
+    rep.band_minima
+        .iter()
+        .chain(&rep.search_minima)
+        .filter(|m| m.new)
+        .count()
+}
+
+/// The outcome of an attempt whose searches are in `rep`; `pair_connected`:
+/// its pair is now in one component.
+fn outcome_of(rep: &AttemptReport, pair_connected: bool) -> Outcome {
+    let stored = rep
+        .saddles
+        .iter()
+        .filter(|s| matches!(s.result, SaddleResult::Stored(_)))
+        .count();
+    let lowest = |f: fn(&SaddleResult) -> Option<usize>| {
+        rep.saddles.iter().filter_map(|s| f(&s.result)).min()
+    };
+    if stored > 0 {
+        if pair_connected {
+            Outcome::Connected { stored }
+        } else {
+            Outcome::TsStored { stored }
+        }
+    } else if new_minima(rep) > 0 {
+        Outcome::MinimaStored {
+            stored: new_minima(rep),
+        }
+    } else if let Some(id) = lowest(|r| match r {
+        SaddleResult::Known(id) => Some(*id),
+        _ => None,
+    }) {
+        Outcome::TsKnown(id)
+    } else if let Some(id) = lowest(|r| match r {
+        SaddleResult::OneMinimum(id) => Some(*id),
+        _ => None,
+    }) {
+        Outcome::DescendsToOneMinimum(id)
+    } else if rep
+        .saddles
+        .iter()
+        .any(|s| s.result == SaddleResult::DescentNotMinimum)
+    {
+        Outcome::DescentNotMinimum
+    } else {
+        Outcome::NoSaddle
+    }
+}
+
 impl<'a> Connector<'a> {
     /// A connector on `db` (its minima's coordinates are loaded and checked
     /// against the system's dimension).
@@ -179,6 +230,11 @@ impl<'a> Connector<'a> {
     ) -> Result<Self> {
         if opt.max_tries == 0 {
             return Err(DsmError::invalid("connect: max_tries must be at least 1"));
+        }
+        if opt.escape_after == 0 {
+            return Err(DsmError::invalid(
+                "connect: escape_after must be at least 1",
+            ));
         }
         if let Some(t) = opt.time_limit {
             if !(t >= 0.0 && t.is_finite()) {
@@ -331,6 +387,53 @@ impl<'a> Connector<'a> {
         })
     }
 
+    /// Single-ended escape searches out of minimum `m` (see [`super`]):
+    /// along ± each of its [`ConnectOptions::escape_modes`] softest modes
+    /// ([`System::escape_directions`], [`System::escape_search`]); each new
+    /// first-order saddle is descended and stored, the failed searches'
+    /// ends are relaxed to stepping stones
+    /// ([`ConnectOptions::search_minima`]). Recorded and saved as an attempt
+    /// on the pair `(m, m)`; `saddles[k].image` is the search's position
+    /// (direction `k / 2`, side `+` for even `k`).
+    ///
+    /// [`ConnectOptions::escape_modes`]: super::ConnectOptions::escape_modes
+    /// [`ConnectOptions::search_minima`]: super::ConnectOptions::search_minima
+    pub fn escape(&mut self, m: usize) -> Result<AttemptReport> {
+        self.check_id(m)?;
+        let tries = self.tries(m, m);
+        self.recorded(m, m, tries, |c, rep| c.escape_inner(m, rep))
+    }
+
+    /// The minimum to escape from before the next attempt to join `a` and
+    /// `b`: one of their two components with `escape_after` failed attempts
+    /// (no transition state stored) and no escape yet; the one with the most
+    /// failures, then one of `b`'s component, then the lowest id.
+    fn escape_due(&self, a: usize, b: usize) -> Option<usize> {
+        if self.opt.escape_modes == 0 {
+            return None;
+        }
+        let mut failures: HashMap<usize, usize> = HashMap::new();
+        let mut escaped = std::collections::HashSet::new();
+        for t in self.db.attempts() {
+            if t.min_a == t.min_b {
+                escaped.insert(t.min_a);
+            } else if t
+                .outcome
+                .parse::<Outcome>()
+                .is_ok_and(|o| !o.stored_any() && o != Outcome::EndsCoincide)
+            {
+                *failures.entry(t.min_a).or_default() += 1;
+                *failures.entry(t.min_b).or_default() += 1;
+            }
+        }
+        failures
+            .into_iter()
+            .filter(|&(m, f)| f >= self.opt.escape_after && !escaped.contains(&m))
+            .filter(|&(m, _)| self.db.connected(a, m) || self.db.connected(b, m))
+            .max_by_key(|&(m, f)| (f, self.db.connected(b, m), std::cmp::Reverse(m)))
+            .map(|(m, _)| m)
+    }
+
     fn deadline(&self) -> Option<Instant> {
         self.opt
             .time_limit
@@ -366,11 +469,15 @@ impl<'a> Connector<'a> {
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 break Stop::TimeLimit;
             }
-            let Some((i, j)) = self.next_gap(a, b)? else {
-                break Stop::NoPair;
+            let rep = if let Some(m) = self.escape_due(a, b) {
+                self.escape(m)?
+            } else {
+                let Some((i, j)) = self.next_gap(a, b)? else {
+                    break Stop::NoPair;
+                };
+                let tries = self.tries(i, j);
+                self.attempt(i, j, tries)?
             };
-            let tries = self.tries(i, j);
-            let rep = self.attempt(i, j, tries)?;
             self.note_attempt(&format!("connect {a}-{b}"), &rep);
             attempts.push(rep);
         };
@@ -510,6 +617,18 @@ impl<'a> Connector<'a> {
 
     /// One attempt on the pair `(i, j)`, its `tries`-th; records and saves.
     fn attempt(&mut self, i: usize, j: usize, tries: usize) -> Result<AttemptReport> {
+        self.recorded(i, j, tries, |c, rep| c.attempt_inner(i, j, tries, rep))
+    }
+
+    /// Runs `body` as the `tries`-th attempt on `(i, j)`: times it, counts
+    /// its factorisations, runs the hook, records its outcome and saves.
+    fn recorded(
+        &mut self,
+        i: usize,
+        j: usize,
+        tries: usize,
+        body: impl FnOnce(&mut Self, &mut AttemptReport) -> Result<Outcome>,
+    ) -> Result<AttemptReport> {
         let start = Instant::now();
         let mut rep = AttemptReport {
             pair: (i, j),
@@ -529,7 +648,7 @@ impl<'a> Connector<'a> {
             factorisations: (0, 0),
         };
         let before = crate::cholesky::factorisation_counts();
-        rep.outcome = self.attempt_inner(i, j, tries, &mut rep)?;
+        rep.outcome = body(self, &mut rep)?;
         rep.seconds = start.elapsed().as_secs_f64();
         let after = crate::cholesky::factorisation_counts();
         rep.factorisations = (after.0 - before.0, after.1 - before.1);
@@ -630,85 +749,89 @@ impl<'a> Connector<'a> {
         // failed searches descended from the band top: relax both sides of
         // where they stopped (stepping stones on the way between the ends)
         if !self.db.connected(i, j) {
-            let mut ends: Vec<(usize, StationaryPoint)> = rep
-                .saddles
-                .iter()
-                .filter(|s| s.result == SaddleResult::NotFirstOrder)
-                .filter_map(|s| s.point.clone().map(|p| (s.image, p)))
-                .collect();
-            ends.sort_by(|a, b| a.1.energy.total_cmp(&b.1.energy));
-            for (image, sp) in ends.into_iter().take(self.opt.search_minima) {
-                let t0 = Instant::now();
-                let starts = match &sp.mode {
-                    Some(m) => {
-                        let push = sys.push_off();
-                        vec![pushed(&sp.x, m, push), pushed(&sp.x, m, -push)]
-                    }
-                    None => vec![sp.x.clone()],
-                };
-                let mut reached = Vec::new();
-                for x in &starts {
-                    reached.push(self.relax_and_store(x)?);
-                }
-                let seconds = t0.elapsed().as_secs_f64() / reached.len() as f64;
-                for (minimum, new) in reached {
-                    rep.search_minima.push(BandMinimum {
-                        image,
-                        minimum,
-                        new,
-                        seconds,
-                    });
-                }
-            }
+            self.search_stones(rep)?;
         }
-        let new_minima = rep
-            .band_minima
-            .iter()
-            .chain(&rep.search_minima)
-            .filter(|m| m.new)
-            .count();
         if maxima.is_empty() && found.is_empty() {
-            return Ok(if new_minima > 0 {
-                Outcome::MinimaStored { stored: new_minima }
+            return Ok(if new_minima(rep) > 0 {
+                Outcome::MinimaStored {
+                    stored: new_minima(rep),
+                }
             } else {
                 Outcome::NoMaximum
             });
         }
-        let stored = rep
-            .saddles
-            .iter()
-            .filter(|s| matches!(s.result, SaddleResult::Stored(_)))
-            .count();
-        let lowest = |f: fn(&SaddleResult) -> Option<usize>| {
-            rep.saddles.iter().filter_map(|s| f(&s.result)).min()
+        Ok(outcome_of(rep, self.db.connected(i, j)))
+    }
+
+    /// The searches of [`Connector::escape`] out of minimum `m`.
+    fn escape_inner(&mut self, m: usize, rep: &mut AttemptReport) -> Result<Outcome> {
+        let sys = self.sys;
+        let x = self.minima[m].clone();
+        let t0 = Instant::now();
+        let directions = match sys.escape_directions(&x, self.opt.escape_modes.max(1)) {
+            Ok(d) => d,
+            Err(e) if recoverable(&e) => Vec::new(),
+            Err(e) => return Err(e),
         };
-        Ok(if stored > 0 {
-            if self.db.connected(i, j) {
-                Outcome::Connected { stored }
-            } else {
-                Outcome::TsStored { stored }
+        rep.search_seconds += t0.elapsed().as_secs_f64();
+        let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
+        let mut k = 0;
+        for d in &directions {
+            for sign in [1.0, -1.0] {
+                let d: Vec<f64> = d.iter().map(|v| sign * v).collect();
+                let t0 = Instant::now();
+                let searched = sys.escape_search(&x, &d, &self.opt.saddle);
+                let seconds = t0.elapsed().as_secs_f64();
+                rep.search_seconds += seconds;
+                self.record_search(k, searched, seconds, &mut found, rep)?;
+                k += 1;
             }
-        } else if new_minima > 0 {
-            Outcome::MinimaStored { stored: new_minima }
-        } else if let Some(id) = lowest(|r| match r {
-            SaddleResult::Known(id) => Some(*id),
-            _ => None,
-        }) {
-            Outcome::TsKnown(id)
-        } else if let Some(id) = lowest(|r| match r {
-            SaddleResult::OneMinimum(id) => Some(*id),
-            _ => None,
-        }) {
-            Outcome::DescendsToOneMinimum(id)
-        } else if rep
+        }
+        self.search_stones(rep)?;
+        if rep.saddles.is_empty() {
+            return Ok(Outcome::NoSaddle);
+        }
+        Ok(outcome_of(rep, false))
+    }
+
+    /// Relaxes both sides (± [`System::push_off`] along its mode) of the
+    /// end points of the lowest [`ConnectOptions::search_minima`] failed
+    /// searches of `rep` and stores the minima reached.
+    ///
+    /// [`ConnectOptions::search_minima`]: super::ConnectOptions::search_minima
+    fn search_stones(&mut self, rep: &mut AttemptReport) -> Result<()> {
+        let sys = self.sys;
+        let mut ends: Vec<(usize, StationaryPoint)> = rep
             .saddles
             .iter()
-            .any(|s| s.result == SaddleResult::DescentNotMinimum)
-        {
-            Outcome::DescentNotMinimum
-        } else {
-            Outcome::NoSaddle
-        })
+            .filter(|s| s.result == SaddleResult::NotFirstOrder)
+            .filter_map(|s| s.point.clone().map(|p| (s.image, p)))
+            .collect();
+        ends.sort_by(|a, b| a.1.energy.total_cmp(&b.1.energy));
+        for (image, sp) in ends.into_iter().take(self.opt.search_minima) {
+            let t0 = Instant::now();
+            let starts = match &sp.mode {
+                Some(m) => {
+                    let push = sys.push_off();
+                    vec![pushed(&sp.x, m, push), pushed(&sp.x, m, -push)]
+                }
+                None => vec![sp.x.clone()],
+            };
+            let mut reached = Vec::new();
+            for x in &starts {
+                reached.push(self.relax_and_store(x)?);
+            }
+            let seconds = t0.elapsed().as_secs_f64() / reached.len() as f64;
+            for (minimum, new) in reached {
+                rep.search_minima.push(BandMinimum {
+                    image,
+                    minimum,
+                    new,
+                    seconds,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Searches a saddle from band image `k` (seeded with the band's
@@ -722,7 +845,6 @@ impl<'a> Connector<'a> {
         rep: &mut AttemptReport,
     ) -> Result<()> {
         let sys = self.sys;
-        let tol = sys.tolerances();
         let tangent = band_tangent(images, k);
         // a collapsed band has no direction there: start from the lowest mode
         let guess = tangent
@@ -733,6 +855,23 @@ impl<'a> Connector<'a> {
         let searched = sys.search_saddle(&images[k], guess, &self.opt.saddle);
         let search_seconds = search_start.elapsed().as_secs_f64();
         rep.search_seconds += search_seconds;
+        self.record_search(k, searched, search_seconds, found, rep)
+    }
+
+    /// Records the search from `image` (its result `searched`, its
+    /// `search_seconds`) in `rep`; descends from it when it is a first-order
+    /// saddle not among the attempt's `found` ones.
+    fn record_search(
+        &mut self,
+        image: usize,
+        searched: Result<StationaryPoint>,
+        search_seconds: f64,
+        found: &mut Vec<(f64, Vec<f64>)>,
+        rep: &mut AttemptReport,
+    ) -> Result<()> {
+        let k = image;
+        let sys = self.sys;
+        let tol = sys.tolerances();
         let sp = match searched {
             Ok(sp) => sp,
             Err(e) if recoverable(&e) => {

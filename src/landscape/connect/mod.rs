@@ -32,6 +32,16 @@
 //!    new minima: stepping stones the gap search tries next;
 //! 6. record the attempt's [`Outcome`] in `attempts.csv` and save.
 //!
+//! Before an attempt, a minimum of the two components being joined that
+//! has ended [`ConnectOptions::escape_after`] attempts without a transition
+//! state is escaped from instead, once ([`Connector::escape`]): single-ended searches
+//! along ± its softest modes ([`System::escape_search`]), each first-order
+//! saddle found descended and stored as in step 4, the failed searches'
+//! ends relaxed as in step 5. A band whose top is a ridge of many soft
+//! modes rarely refines to a saddle; the saddles out of its end minima
+//! lead to the neighbours the gap search tries next. An escape is recorded
+//! in `attempts.csv` as an attempt whose two minima are the same.
+//!
 //! [`Connector::connect_unconnected`] connects every minimum to the
 //! component of a root minimum. Everything it decides from is on disk (the
 //! attempts count towards the `max_tries` limit of a pair), so a rerun
@@ -95,6 +105,15 @@ pub struct ConnectOptions {
     /// towards the intermediate minima the band passes over. 0 turns this
     /// off. Default 2.
     pub search_minima: usize,
+    /// Softest modes of a minimum followed (each on both sides) by the
+    /// single-ended escape searches out of it ([`System::escape_search`]),
+    /// run once per minimum, before the next attempt, when a minimum of the
+    /// two components being joined has ended `escape_after` attempts without
+    /// a transition state. 0 turns escapes off. Default 2.
+    pub escape_modes: usize,
+    /// Failed attempts (no transition state stored) of a minimum before it
+    /// is escaped from (≥ 1). Default 2.
+    pub escape_after: usize,
     /// Wall-clock limit in seconds of one `connect` or
     /// `connect_unconnected` call (checked before each attempt). Default none.
     pub time_limit: Option<f64>,
@@ -109,6 +128,8 @@ impl Default for ConnectOptions {
             saddle: HybridOptions::default(),
             band_minima: 2,
             search_minima: 2,
+            escape_modes: 2,
+            escape_after: 2,
             time_limit: None,
         }
     }

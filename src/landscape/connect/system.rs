@@ -10,6 +10,7 @@ use crate::landscape::Minimum;
 use crate::linalg::precond::Preconditioner;
 use crate::path::hybrid::{self, index_check, HybridOptions, IndexOptions};
 use crate::path::linear_path;
+use crate::path::saddle::{lowest_modes, SaddleOptions};
 use crate::path::StationaryPoint;
 use crate::solve::lbfgs::{self, LbfgsOptions};
 use crate::solve::{Objective, StopCriteria};
@@ -97,6 +98,35 @@ pub trait System: Sync {
     ) -> Result<StationaryPoint> {
         let pc = self.preconditioner(x)?;
         hybrid::search_with(self.objective(), x, guess, opt, pc.as_deref())
+    }
+
+    /// Directions of single-ended escape searches out of the minimum `x`:
+    /// unit vectors, at most `count` (the engine searches along ± each,
+    /// [`System::escape_search`]). Default: the `count` softest Hessian
+    /// modes ([`lowest_modes`] on [`Objective::hessian`]).
+    fn escape_directions(&self, x: &[f64], count: usize) -> Result<Vec<Vec<f64>>> {
+        Ok(
+            lowest_modes(self.objective(), x, count, &SaddleOptions::default())?
+                .into_iter()
+                .map(|m| m.vector)
+                .collect(),
+        )
+    }
+
+    /// A single-ended search for a first-order saddle out of the minimum
+    /// `x` along the unit direction `d` (one of
+    /// [`System::escape_directions`], with its sign); the result counts as a
+    /// saddle when it is `converged` with index 1 and carries its unstable
+    /// `mode`. Default: the hybrid search ([`System::search_saddle`]'s
+    /// default) from `x + push_off · d`, seeded with `d`.
+    fn escape_search(&self, x: &[f64], d: &[f64], opt: &HybridOptions) -> Result<StationaryPoint> {
+        let start: Vec<f64> = x
+            .iter()
+            .zip(d)
+            .map(|(a, b)| a + self.push_off() * b)
+            .collect();
+        let pc = self.preconditioner(&start)?;
+        hybrid::search_with(self.objective(), &start, Some(d), opt, pc.as_deref())
     }
 
     /// The stored `path_length` of a transition state at `x` between minima

@@ -50,6 +50,13 @@ pub struct ConnectSettings {
     /// minima per attempt that leaves its pair apart
     /// ([`ConnectOptions::search_minima`]; 0 = none).
     pub search_minima: usize,
+    /// Softest modes of a minimum followed (both sides) by the escape
+    /// searches out of it, once it has ended `max_tries` attempts without a
+    /// transition state ([`ConnectOptions::escape_modes`]; 0 = none).
+    pub escape_modes: usize,
+    /// Iteration limit of each escape search
+    /// ([`SystemOptions::escape_iterations`]).
+    pub escape_iterations: usize,
     /// Largest `|ΔE_r|` of duplicates.
     pub energy_tol: f64,
     /// Largest symmetry-reduced RMS radial difference of duplicates (thicknesses).
@@ -69,6 +76,8 @@ impl Default for ConnectSettings {
             max_attempts: 50,
             band_minima: ConnectOptions::default().band_minima,
             search_minima: ConnectOptions::default().search_minima,
+            escape_modes: ConnectOptions::default().escape_modes,
+            escape_iterations: SystemOptions::default().escape_iterations,
             energy_tol: 1e-4,
             shape_tol: 0.05,
             time_limit: None,
@@ -112,6 +121,7 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
         shape_tol: s.shape_tol,
         images: s.images,
         hybrid: s.method == ConnectMethod::Hvp,
+        escape_iterations: s.escape_iterations,
     };
     let connect = ConnectOptions {
         max_tries: s.max_tries,
@@ -125,6 +135,8 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
         },
         band_minima: s.band_minima,
         search_minima: s.search_minima,
+        escape_modes: s.escape_modes,
+        escape_after: s.max_tries,
         time_limit: s.time_limit,
     };
     (system, connect)

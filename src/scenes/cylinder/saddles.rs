@@ -186,8 +186,20 @@ pub fn escape_search(
     max_iterations: usize,
 ) -> Result<Refined> {
     let d: Vec<f64> = mode.vector.iter().map(|v| sign * v).collect();
-    let x0 = pushed_along(x, &d, 0.25 * cyl.thickness);
-    let f = follow(cyl.problem(), &x0, &d, &follow_options(cyl, max_iterations))?;
+    escape_along(cyl, x, &d, max_iterations)
+}
+
+/// [`escape_search`] along the direction `d` (free DOFs, any nonzero
+/// length): eigenvector following from `x` moved t/4 (largest component)
+/// along `d`.
+pub fn escape_along(
+    cyl: &Cylinder,
+    x: &[f64],
+    d: &[f64],
+    max_iterations: usize,
+) -> Result<Refined> {
+    let x0 = pushed_along(x, d, 0.25 * cyl.thickness);
+    let f = follow(cyl.problem(), &x0, d, &follow_options(cyl, max_iterations))?;
     Ok(as_refined(f))
 }
 

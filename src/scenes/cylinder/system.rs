@@ -7,7 +7,7 @@
 //! stiff shell.
 
 use super::label::shape_distance;
-use super::saddles::refine_saddle_along;
+use super::saddles::{escape_along, refine_saddle_along};
 use super::states;
 use super::survey::transform;
 use super::Cylinder;
@@ -34,6 +34,8 @@ pub struct SystemOptions {
     /// Newton with the exact Hessian (default false; see
     /// [`CylinderSystem`]'s `search_saddle`).
     pub hybrid: bool,
+    /// Iteration limit of each single-ended escape search (default 150).
+    pub escape_iterations: usize,
 }
 
 impl Default for SystemOptions {
@@ -43,6 +45,7 @@ impl Default for SystemOptions {
             shape_tol: 0.05,
             images: 12,
             hybrid: false,
+            escape_iterations: 150,
         }
     }
 }
@@ -69,6 +72,9 @@ impl<'a> CylinderSystem<'a> {
                 "shape_tol = {} must be finite and >= 0",
                 opt.shape_tol
             )));
+        }
+        if opt.escape_iterations == 0 {
+            return Err(DsmError::invalid("escape_iterations must be at least 1"));
         }
         crate::path::budget::check_band(cyl.problem().dim(), opt.images, 1)?;
         Ok(Self {
@@ -169,6 +175,36 @@ impl System for CylinderSystem<'_> {
             Some(o) => vec![("s_from_unbuckled".into(), self.cyl.path_s(x, o)?)],
             None => Vec::new(),
         })
+    }
+
+    /// The `count` softest modes by the sparse shift-invert eigensolver.
+    fn escape_directions(&self, x: &[f64], count: usize) -> Result<Vec<Vec<f64>>> {
+        Ok(
+            lowest_modes(self.cyl.problem(), x, count, &states::eig_options())?
+                .into_iter()
+                .map(|m| m.vector)
+                .collect(),
+        )
+    }
+
+    /// Eigenvector following on the exact sparse Hessian from `x` moved
+    /// t/4 (largest component) along `d`, at most
+    /// [`SystemOptions::escape_iterations`] iterations
+    /// ([`escape_along`], as `dsm cylinder escape`); the end counts as a
+    /// saddle when it has index 1 and `max|g| <= 2e-3 kb/t`, the bands'
+    /// tolerance (the first-order saddles out of the A0 = 0.8 1x8 minimum
+    /// at resolution 3 stop there, docs/README-cylinder.md).
+    fn escape_search(&self, x: &[f64], d: &[f64], _opt: &HybridOptions) -> Result<StationaryPoint> {
+        let r = escape_along(self.cyl, x, d, self.opt.escape_iterations)?;
+        let tol = 2e-3 * self.cyl.kb / self.cyl.thickness;
+        let first = r.saddle.is_first_order_saddle() && r.grad_max <= tol;
+        let mut sp = StationaryPoint::from(r);
+        sp.mode = lowest_modes(self.cyl.problem(), &sp.x, 1, &states::eig_options())?
+            .into_iter()
+            .next()
+            .map(|m| m.vector);
+        sp.converged = first && sp.mode.is_some();
+        Ok(sp)
     }
 
     fn preconditioner(&self, x: &[f64]) -> Result<Option<Box<dyn Preconditioner + '_>>> {

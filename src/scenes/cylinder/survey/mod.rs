@@ -110,6 +110,13 @@ pub struct SurveyOptions {
     /// minima per attempt that leaves its pair apart
     /// ([`ConnectSettings::search_minima`]; 0 = none).
     pub search_minima: usize,
+    /// Softest modes followed by the escape searches out of a minimum that
+    /// has ended `max_tries` attempts without a transition state
+    /// ([`ConnectSettings::escape_modes`]; 0 = none).
+    pub escape_modes: usize,
+    /// Iteration limit of each escape search
+    /// ([`ConnectSettings::escape_iterations`]).
+    pub escape_iterations: usize,
     /// How bands are relaxed and their maxima refined (default:
     /// Newton-preconditioned string and Newton–Raphson on the exact Hessian).
     pub method: ConnectMethod,
@@ -143,6 +150,8 @@ impl Default for SurveyOptions {
             max_attempts: 50,
             band_minima: ConnectSettings::default().band_minima,
             search_minima: ConnectSettings::default().search_minima,
+            escape_modes: ConnectSettings::default().escape_modes,
+            escape_iterations: ConnectSettings::default().escape_iterations,
             method: ConnectMethod::Newton,
             energy_tol: 1e-4,
             shape_tol: 0.05,
@@ -492,6 +501,8 @@ impl Survey<'_> {
                 max_attempts: self.opt.max_attempts,
                 band_minima: self.opt.band_minima,
                 search_minima: self.opt.search_minima,
+                escape_modes: self.opt.escape_modes,
+                escape_iterations: self.opt.escape_iterations,
                 energy_tol: self.opt.energy_tol,
                 shape_tol: self.opt.shape_tol,
                 time_limit: self
