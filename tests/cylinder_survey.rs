@@ -117,6 +117,38 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
     assert!((cyl.energy_r(e) - ts.energy_r).abs() < 1e-9);
     assert!(ts.energy_r > minima[ts.min_a].energy_r && ts.energy_r > minima[ts.min_b].energy_r);
     assert!((ts.barrier_from_a - (ts.energy_r - minima[ts.min_a].energy_r)).abs() < 1e-12);
+    // the route profile (Fig. 3.12B) from the unbuckled state to that
+    // saddle's dimpled minimum: s starts at 0 and grows; on each one-step
+    // route (one exists: that saddle joins the two), the saddle's s is the stored
+    // `s_from_unbuckled` and the route's one-step length the stored
+    // `path_length` (both computed when the saddle was stored)
+    {
+        use dsm::scenes::cylinder::routes::{route_profiles, routes_csv, ROUTES_HEADER};
+        let dimpled = ts_other_dimpled(&ts, unbuckled.id);
+        let profiles = route_profiles(&cyl, &db, unbuckled.id, dimpled, 3).unwrap();
+        assert!(!profiles.is_empty());
+        for pr in &profiles {
+            assert_eq!((pr[0].id, pr[0].s), (unbuckled.id, 0.0));
+            assert_eq!(pr.last().unwrap().id, dimpled);
+            assert!(pr.windows(2).all(|w| w[1].s > w[0].s), "{pr:?}");
+        }
+        let direct: Vec<_> = profiles.iter().filter(|pr| pr.len() == 3).collect();
+        assert!(!direct.is_empty(), "{profiles:?}");
+        for pr in direct {
+            let t = &db.transition_states()[pr[1].id];
+            let s0 = t.extra["s_from_unbuckled"];
+            assert!((pr[1].s - s0).abs() <= 1e-9 * s0, "{} {s0}", pr[1].s);
+            assert!((pr[2].s - t.path_length).abs() <= 1e-9 * t.path_length);
+            assert_eq!(pr[1].energy_r, t.energy_r);
+        }
+        let csv = routes_csv(&profiles);
+        assert!(csv.starts_with(ROUTES_HEADER));
+        assert_eq!(
+            csv.lines().count(),
+            1 + profiles.iter().map(Vec::len).sum::<usize>()
+        );
+        assert!(route_profiles(&cyl, &db, unbuckled.id, 999, 1).is_err());
+    }
     // eigenvector following (a second, single-ended method) from the middle
     // of the straight band between the saddle's minima, along the band: it
     // must end on a first-order saddle too (dense oracle as above)

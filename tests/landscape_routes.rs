@@ -5,7 +5,9 @@
 //! enumerated and the lowest highest energy taken (a transition state counts
 //! at least at its two minima's energies, a self-loop not at all).
 
-use dsm::landscape::barriers::{escape_barrier, lowest_path_energies, lowest_route, well_escape};
+use dsm::landscape::barriers::{
+    distinct_routes, escape_barrier, lowest_path_energies, lowest_route, well_escape,
+};
 use dsm::landscape::{Database, Minimum, TransitionState};
 use dsm::mesh::XorShift;
 
@@ -51,8 +53,14 @@ fn height(db: &Database, t: usize) -> f64 {
 /// Brute force: the lowest highest energy over all simple paths from any
 /// minimum of `from` to any of `to` (a path of one minimum: its energy).
 fn oracle(db: &Database, from: &[usize], to: &[usize]) -> Option<f64> {
+    oracle_without(db, from, to, &[])
+}
+
+/// [`oracle`] on the graph without the transition states `excluded`.
+fn oracle_without(db: &Database, from: &[usize], to: &[usize], excluded: &[usize]) -> Option<f64> {
     fn dfs(
         db: &Database,
+        excluded: &[usize],
         at: usize,
         top: f64,
         seen: &mut Vec<bool>,
@@ -63,7 +71,7 @@ fn oracle(db: &Database, from: &[usize], to: &[usize]) -> Option<f64> {
             *best = Some(top);
         }
         for t in db.transition_states() {
-            if t.min_a == t.min_b {
+            if t.min_a == t.min_b || excluded.contains(&t.id) {
                 continue;
             }
             let next = if t.min_a == at {
@@ -75,7 +83,15 @@ fn oracle(db: &Database, from: &[usize], to: &[usize]) -> Option<f64> {
             };
             if !seen[next] {
                 seen[next] = true;
-                dfs(db, next, top.max(height(db, t.id)), seen, to, best);
+                dfs(
+                    db,
+                    excluded,
+                    next,
+                    top.max(height(db, t.id)),
+                    seen,
+                    to,
+                    best,
+                );
                 seen[next] = false;
             }
         }
@@ -84,7 +100,15 @@ fn oracle(db: &Database, from: &[usize], to: &[usize]) -> Option<f64> {
     for &s in from {
         let mut seen = vec![false; db.minima().len()];
         seen[s] = true;
-        dfs(db, s, db.minima()[s].energy_r, &mut seen, to, &mut best);
+        dfs(
+            db,
+            excluded,
+            s,
+            db.minima()[s].energy_r,
+            &mut seen,
+            to,
+            &mut best,
+        );
     }
     best
 }
@@ -239,5 +263,51 @@ fn escape_table_reads_escapes_off_the_graph() {
         "3,D,1.20000000,2,0,1.30000000,0.10000000,0.10000000,0"
     );
     assert_eq!(lines[5], "4,E,4.00000000,0,,,,,");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `distinct_routes` against the brute-force oracle: the k-th route's
+/// highest energy is the lowest over all simple paths that avoid every
+/// transition state of the routes before it; the routes share no
+/// transition state; fewer than asked only when no such path is left (or a
+/// route has no step).
+#[test]
+fn distinct_routes_match_brute_force_without_earlier_steps() {
+    let mut rng = XorShift::new(77);
+    let dir = tmp("distinct");
+    let mut second = 0;
+    for case in 0..300 {
+        let n = 2 + case % 7;
+        let t = (rng.next_f64() * 16.0) as usize;
+        let _ = std::fs::remove_dir_all(&dir);
+        let db = random_db(&dir, &mut rng, n, t);
+        let (from, to) = (random_set(&mut rng, n), random_set(&mut rng, n));
+        let routes = distinct_routes(&db, &from, &to, 3);
+        let mut used: Vec<usize> = Vec::new();
+        for r in &routes {
+            assert_eq!(
+                Some(r.energy),
+                oracle_without(&db, &from, &to, &used),
+                "case {case}"
+            );
+            check_route(&db, r, &from, &to);
+            assert!(
+                r.transition_states.iter().all(|t| !used.contains(t)),
+                "case {case}"
+            );
+            used.extend(&r.transition_states);
+        }
+        let stepless = routes
+            .last()
+            .is_some_and(|r| r.transition_states.is_empty());
+        if routes.len() < 3 && !stepless {
+            assert_eq!(oracle_without(&db, &from, &to, &used), None, "case {case}");
+        }
+        if routes.len() >= 2 {
+            second += 1;
+        }
+    }
+    assert!(second > 50, "only {second} cases with a second route");
+    assert!(distinct_routes(&Database::open_or_create(&dir).unwrap(), &[0], &[1], 0).is_empty());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -9,7 +9,7 @@
 //! joining a minimum to itself is ignored. Energies are `energy_r`.
 
 use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use std::collections::{BinaryHeap, HashSet};
 
 use super::Database;
 
@@ -31,6 +31,11 @@ struct Bottleneck {
 /// two minima's energies, one joining a minimum to itself is ignored. Ties
 /// go to the lower id. `O((M + T) log M)`.
 fn bottleneck(db: &Database, sources: &[usize]) -> Bottleneck {
+    bottleneck_without(db, sources, &HashSet::new())
+}
+
+/// [`bottleneck`] on the graph without the transition states `excluded`.
+fn bottleneck_without(db: &Database, sources: &[usize], excluded: &HashSet<usize>) -> Bottleneck {
     let m = db.minima();
     let n = m.len();
     let mut out = Bottleneck {
@@ -40,7 +45,7 @@ fn bottleneck(db: &Database, sources: &[usize]) -> Bottleneck {
     };
     let mut adj: Vec<Vec<(usize, f64, usize)>> = vec![Vec::new(); n];
     for t in db.transition_states() {
-        if t.min_a != t.min_b {
+        if t.min_a != t.min_b && !excluded.contains(&t.id) {
             let e = t.energy_r.max(m[t.min_a].energy_r).max(m[t.min_b].energy_r);
             adj[t.min_a].push((t.min_b, e, t.id));
             adj[t.min_b].push((t.min_a, e, t.id));
@@ -109,8 +114,42 @@ impl Route {
 /// minimum (then the lower id). `None` when no route exists (or a set is
 /// empty, or has no id in range).
 pub fn lowest_route(db: &Database, from: &[usize], to: &[usize]) -> Option<Route> {
+    lowest_route_without(db, from, to, &HashSet::new())
+}
+
+/// Up to `count` lowest routes from `from` to `to` that share no
+/// transition state: the first is [`lowest_route`]; each next one is the
+/// lowest route of the graph without every transition state of the routes
+/// before it (so each is as low as a route can be that does not reuse an
+/// earlier route's steps; thesis Fig. 3.12B's "multiple minimum energy
+/// paths"). Fewer when the graph has fewer such routes; a route without a
+/// step (the sets share a minimum) ends the list.
+pub fn distinct_routes(db: &Database, from: &[usize], to: &[usize], count: usize) -> Vec<Route> {
+    let mut used = HashSet::new();
+    let mut out = Vec::new();
+    while out.len() < count {
+        let Some(r) = lowest_route_without(db, from, to, &used) else {
+            break;
+        };
+        let stepless = r.transition_states.is_empty();
+        used.extend(r.transition_states.iter().copied());
+        out.push(r);
+        if stepless {
+            break;
+        }
+    }
+    out
+}
+
+/// [`lowest_route`] on the graph without the transition states `excluded`.
+fn lowest_route_without(
+    db: &Database,
+    from: &[usize],
+    to: &[usize],
+    excluded: &HashSet<usize>,
+) -> Option<Route> {
     let m = db.minima();
-    let b = bottleneck(db, from);
+    let b = bottleneck_without(db, from, excluded);
     let end = to
         .iter()
         .copied()

@@ -774,7 +774,6 @@ impl<'a> Connector<'a> {
             Err(e) => return Err(e),
         };
         rep.search_seconds += t0.elapsed().as_secs_f64();
-        let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
         let mut k = 0;
         for d in &directions {
             for sign in [1.0, -1.0] {
@@ -783,7 +782,10 @@ impl<'a> Connector<'a> {
                 let searched = sys.escape_search(&x, &d, &self.opt.saddle);
                 let seconds = t0.elapsed().as_secs_f64();
                 rep.search_seconds += seconds;
-                self.record_search(k, searched, seconds, &mut found, rep)?;
+                // no deduplication within the escape: saddles equal in
+                // energy and shape near a shallow minimum may still lead to
+                // different minima (the store compares the minima joined)
+                self.record_search(k, searched, seconds, &mut Vec::new(), rep)?;
                 k += 1;
             }
         }

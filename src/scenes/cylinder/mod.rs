@@ -56,6 +56,7 @@ pub mod convergence;
 pub mod design;
 pub mod label;
 pub mod phase;
+pub mod routes;
 pub mod saddles;
 pub mod states;
 pub mod survey;
