@@ -123,8 +123,8 @@ fn rows(p: &Path) -> Vec<Vec<String>> {
 }
 
 /// Checks what a survey directory holds against itself: every `paths.csv`
-/// row belongs to an attempt on disk, every attempt but `ends-coincide` has
-/// its band, every probe row belongs to a seed listed as done, and every
+/// row belongs to an attempt on disk, every attempt but `ends-coincide` and
+/// the escapes has its band, every probe row belongs to a seed listed as done, and every
 /// probe seed listed with a minimum has its profile.
 fn assert_consistent(dir: &Path) {
     let attempts = rows(&dir.join("attempts.csv"));
@@ -145,7 +145,8 @@ fn assert_consistent(dir: &Path) {
         tagged.insert(k);
     }
     for (k, a) in attempts.iter().enumerate() {
-        if a[2] != "ends-coincide" {
+        // an escape out of one minimum (min_a = min_b) has no band
+        if a[2] != "ends-coincide" && a[0] != a[1] {
             assert!(
                 tagged.contains(&k),
                 "attempt {k} {a:?} has no band in paths.csv"
@@ -760,7 +761,9 @@ fn same_inputs_give_the_same_bits() {
 #[test]
 fn connect_runs_on_a_survey_database() {
     let dir = tmp("connect");
-    let (o, _) = dsm(&small_survey(&dir), 120);
+    // without escape searches the survey leaves minima apart (measured: 21
+    // minima in 3 components; with them, 34 in one)
+    let (o, _) = dsm(&with(small_survey(&dir), "--escape-modes", "0"), 120);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let d = dir.display().to_string();
     let connect = |extra: &[&str]| {
@@ -817,7 +820,9 @@ fn connect_runs_on_a_survey_database() {
         (0..n).filter(|&i| find(&mut parent, i) == r0).count()
     };
     let rooted_before = rooted();
-    // this coarse landscape keeps yielding new minima: the time limit ends it
+    assert!(rooted_before < rows(&dir.join("minima.csv")).len());
+    // with escapes (the default) the connect loop joins them (measured: 30
+    // minima, one component, in 3 s); the time limit bounds it
     let run = ["--max-attempts", "3", "--images", "6", "--time-limit", "15"];
     let (o, took) = dsm(&connect(&run), 120);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -830,5 +835,123 @@ fn connect_runs_on_a_survey_database() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(rooted() >= after_first);
     assert_consistent(&dir);
+    check_routes(&dir);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `dsm cylinder routes` on a connected survey database: bad input refused;
+/// from the unbuckled state (0) to the lowest minimum of its component,
+/// `routes.csv` alternates minima and transition states that
+/// `transition_states.csv` joins, shares no transition state between
+/// routes, and its first route's highest energy is the lowest barrier by an
+/// independent oracle (Kruskal: add transition states by height until 0 and
+/// the target are joined).
+fn check_routes(dir: &Path) {
+    let d = dir.display().to_string();
+    let (o, took) = dsm(
+        &strings(&["cylinder", "routes", "--db", &d, "--count", "0"]),
+        60,
+    );
+    assert_refused(&o, took, 10.0, "dsm: error: --count must be at least 1");
+    let none = tmp("routes_none");
+    std::fs::create_dir_all(&none).unwrap();
+    let (o, took) = dsm(
+        &strings(&["cylinder", "routes", "--db", &none.display().to_string()]),
+        60,
+    );
+    assert_refused(
+        &o,
+        took,
+        10.0,
+        &format!(
+            "dsm: error: {}: no minima.csv (not a landscape database)",
+            none.display()
+        ),
+    );
+    let minima = rows(&dir.join("minima.csv"));
+    let ts = rows(&dir.join("transition_states.csv"));
+    let e = |r: &Vec<String>| -> f64 { r[1].parse().unwrap() };
+    let n = minima.len();
+    // Kruskal over transition states sorted by their height
+    let mut order: Vec<(f64, usize, usize)> = ts
+        .iter()
+        .map(|t| {
+            let (a, b): (usize, usize) = (t[1].parse().unwrap(), t[2].parse().unwrap());
+            let h: f64 = t[3]
+                .parse::<f64>()
+                .unwrap()
+                .max(e(&minima[a]))
+                .max(e(&minima[b]));
+            (h, a, b)
+        })
+        .collect();
+    order.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], i: usize) -> usize {
+        if p[i] != i {
+            let r = find(p, p[i]);
+            p[i] = r;
+        }
+        p[i]
+    }
+    let mut joined: Vec<Option<f64>> = vec![None; n];
+    joined[0] = Some(e(&minima[0]));
+    for &(h, a, b) in &order {
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        if ra != rb {
+            parent[ra] = rb;
+            let r0 = find(&mut parent, 0);
+            for (m, j) in joined.iter_mut().enumerate() {
+                if j.is_none() && find(&mut parent, m) == r0 {
+                    *j = Some(h);
+                }
+            }
+        }
+    }
+    let to = (0..n)
+        .filter(|&m| joined[m].is_some())
+        .min_by(|&x, &y| e(&minima[x]).total_cmp(&e(&minima[y])).then(x.cmp(&y)))
+        .unwrap();
+    let (o, _) = dsm(
+        &strings(&["cylinder", "routes", "--db", &d, "--to", &to.to_string()]),
+        60,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let routes = rows(&dir.join("routes.csv"));
+    assert!(!routes.is_empty());
+    let mut used = std::collections::BTreeSet::new();
+    let mut first_top = f64::NEG_INFINITY;
+    let mut k = 0;
+    while k < routes.len() {
+        let route = &routes[k][0];
+        let pts: Vec<&Vec<String>> = routes[k..].iter().take_while(|r| &r[0] == route).collect();
+        k += pts.len();
+        assert_eq!((pts[0][1].as_str(), pts[0][2].as_str()), ("min", "0"));
+        assert_eq!(pts.last().unwrap()[2], to.to_string());
+        for w in pts.windows(3).step_by(2) {
+            assert_eq!(
+                (w[0][1].as_str(), w[1][1].as_str(), w[2][1].as_str()),
+                ("min", "ts", "min")
+            );
+            let t = &ts[w[1][2].parse::<usize>().unwrap()];
+            let pair = (t[1].as_str(), t[2].as_str());
+            let ends = (w[0][2].as_str(), w[2][2].as_str());
+            assert!(pair == ends || pair == (ends.1, ends.0), "{w:?} {t:?}");
+            assert!(
+                used.insert(w[1][2].clone()),
+                "transition state {} reused",
+                w[1][2]
+            );
+            let s: Vec<f64> = w.iter().map(|r| r[4].parse().unwrap()).collect();
+            assert!(s[0] <= s[1] && s[1] <= s[2], "{w:?}");
+        }
+        if route == "0" {
+            first_top = pts
+                .iter()
+                .map(|r| r[5].parse::<f64>().unwrap())
+                .fold(f64::NEG_INFINITY, f64::max);
+        }
+    }
+    let oracle = joined[to].unwrap();
+    assert!((first_top - oracle).abs() < 1e-7, "{first_top} vs {oracle}");
 }

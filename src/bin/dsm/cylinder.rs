@@ -40,6 +40,7 @@ use super::cylinder_convergence::{run_convergence, ConvergenceArgs};
 use super::cylinder_design::{run_design, DesignCommand};
 use super::cylinder_escape::{run_escape, EscapeArgs};
 use super::cylinder_phase::{parse_pattern, run_phase};
+use super::cylinder_routes::{run_routes, RoutesArgs};
 use super::disconnectivity::{draw, GraphStyle};
 use super::progress::CliProgress;
 
@@ -255,6 +256,10 @@ enum CylinderCommand {
     /// Single-ended saddle searches out of a survey's minima (eigenvector
     /// following along their softest modes); adds what it finds to the database.
     Escape(EscapeArgs),
+    /// Energy against path length along the lowest routes between two
+    /// minima of a database, sharing no transition state (Fig. 3.12B);
+    /// writes DIR/routes.csv and DIR/routes.png.
+    Routes(RoutesArgs),
     /// Mesh convergence of the landscape figures (0 → 1x1 barrier from the graph, ring-state
     /// energies) over resolutions, one database each in DIR/r<R>/; writes DIR/convergence.csv
     /// (with Richardson limits) and DIR/convergence.png (distance from the limit against cost).
@@ -425,6 +430,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
             run_phase(&sc, &aspects, &lambdas, &opt, &out)
         }
         CylinderCommand::Escape(args) => run_escape(args),
+        CylinderCommand::Routes(args) => run_routes(args),
         CylinderCommand::Convergence(args) => run_convergence(args),
         CylinderCommand::Connect {
             db,

@@ -22,6 +22,7 @@ mod cylinder_convergence;
 mod cylinder_design;
 mod cylinder_escape;
 mod cylinder_phase;
+mod cylinder_routes;
 mod disconnectivity;
 mod lame;
 mod lame_table;
@@ -45,7 +46,7 @@ use dsm::{DsmError, Result};
                   bending; the thesis's legacy spring network).\n\n\
                   The studies (each writes CSV, PNG and .vtu into --out, with progress on stderr):\n  \
                   dsm cap [--scene cap.toml] --out DIR                 spherical-cap snap-through (thesis 3.3)\n  \
-                  dsm cylinder buckling|survey|connect|escape|phase|design ...   compressed cylinder (3.4)\n  \
+                  dsm cylinder buckling|survey|connect|escape|routes|phase|design ...   compressed cylinder (3.4)\n  \
                   dsm lame [--buckling|--relax] --out DIR              Lame wrinkling of a floating annulus (ch. 4)\n  \
                   dsm landscape graph --db DIR --out graph.png         disconnectivity graph of a database\n\n\
                   Mesh and interop tools:\n  dsm info mesh.inp\n  dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt\n  \
