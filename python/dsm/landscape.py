@@ -86,6 +86,19 @@ class Level:
 
 
 @dataclass
+class Route:
+    """A route of transition states between two minima: its highest
+    ``energy`` (``energy_r``), the ``saddle`` (transition-state id) at that
+    energy (None for a route without a step), the ``minima`` along it and
+    the ``transition_states`` between them."""
+
+    energy: float
+    saddle: Optional[int]
+    minima: List[int]
+    transition_states: List[int]
+
+
+@dataclass
 class Graph:
     """A disconnectivity graph (``dsm::landscape::disconnectivity::Graph``)."""
 
@@ -175,6 +188,16 @@ class Database:
             above_top=d["above_top"],
             segments=[(tuple(a), tuple(b), m) for a, b, m in d["segments"]],
         )
+
+    def routes(self, from_, to, count=1) -> List[Route]:
+        """Up to ``count`` lowest routes from minimum ``from_`` to minimum
+        ``to`` sharing no transition state, lowest first (the first is the
+        lowest route: its ``energy`` is the barrier top between the two;
+        ``dsm::landscape::barriers::distinct_routes``). Empty when the two
+        are not connected."""
+        if count < 0:
+            raise ValueError("count = %r must be >= 0" % (count,))
+        return [Route(**r) for r in self._db.routes(from_, to, count)]
 
     def to_pandas(self):
         """``(minima, transition_states, attempts)`` as pandas DataFrames (needs pandas)."""

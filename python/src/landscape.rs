@@ -163,6 +163,37 @@ impl PyDatabase {
         Ok(to_numpy(py, x))
     }
 
+    /// Up to `count` lowest routes from minimum `from_` to minimum `to`
+    /// that share no transition state
+    /// (`dsm::landscape::barriers::distinct_routes`), lowest first, each a
+    /// dict of `energy`, `saddle`, `minima` and `transition_states`.
+    fn routes<'py>(
+        &self,
+        py: Python<'py>,
+        from_: usize,
+        to: usize,
+        count: usize,
+    ) -> PyResult<Bound<'py, PyList>> {
+        let n = self.db.minima().len();
+        for (name, id) in [("from_", from_), ("to", to)] {
+            if id >= n {
+                return Err(value_error(format!(
+                    "{name} = {id}: minimum ids are 0..{n}"
+                )));
+            }
+        }
+        let out = PyList::empty(py);
+        for r in dsm::landscape::barriers::distinct_routes(&self.db, &[from_], &[to], count) {
+            let e = PyDict::new(py);
+            e.set_item("energy", r.energy)?;
+            e.set_item("saddle", r.saddle)?;
+            e.set_item("minima", r.minima)?;
+            e.set_item("transition_states", r.transition_states)?;
+            out.append(e)?;
+        }
+        Ok(out)
+    }
+
     /// The disconnectivity graph (`dsm::landscape::disconnectivity`) as a dict
     /// of `nodes`, `roots`, `levels`, `isolated`, `above_top` and `segments`.
     #[allow(clippy::too_many_arguments)] // the Python keyword arguments of GraphOptions

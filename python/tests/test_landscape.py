@@ -111,6 +111,27 @@ def test_graph_by_hand(db_dir):
         dsm.landscape.Database(db_dir[0]).graph(cluster_key="colour")
 
 
+def test_routes_by_hand(db_dir):
+    """The hand-made graph is the chain 0 -(TS 0, E 2)- 1 -(TS 1, E 1.5)- 2,
+    with 3 isolated: from 0 to 2 the one route climbs to 2 at TS 0; from 2
+    to 1 the route tops at 1.5 (TS 1, above both minima); asking for more
+    routes gives no second one (none avoids TS 0); 3 is reachable from
+    nothing; a minimum with itself is a route without a step."""
+    db = dsm.landscape.Database(db_dir[0])
+    r = db.routes(0, 2, count=3)
+    assert len(r) == 1
+    assert (r[0].energy, r[0].saddle, r[0].minima, r[0].transition_states) == (2, 0, [0, 1, 2], [0, 1])
+    (b,) = db.routes(2, 1)
+    assert (b.energy, b.saddle, b.minima, b.transition_states) == (1.5, 1, [2, 1], [1])
+    assert db.routes(0, 3, count=2) == []
+    (c,) = db.routes(1, 1, count=2)
+    assert (c.energy, c.saddle, c.minima) == (1, None, [1])
+    with pytest.raises(ValueError, match="to = 4: minimum ids are 0..4"):
+        db.routes(0, 4)
+    with pytest.raises(ValueError, match="count"):
+        db.routes(0, 1, count=-1)
+
+
 def snapshot(d):
     """Every path under ``d`` with its size and modification time."""
     out = {}
