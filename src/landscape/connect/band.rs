@@ -1,5 +1,7 @@
 //! Reading a relaxed band: its interior local maxima (every prominent one
-//! seeds a saddle search, not only the highest) and its direction at an image.
+//! seeds a saddle search, not only the highest), its dips, its direction at
+//! an image, and its coinciding images (the generic band helpers the
+//! engine and the cylinder's design barriers share).
 
 /// The interior local maxima of an energy profile `e` (images `1..m`, ends
 /// excluded): `e[k] > e[k − 1]` and `e[k] >= e[k + 1]` (the first image of
@@ -86,6 +88,41 @@ pub fn band_tangent(images: &[Vec<f64>], k: usize) -> Vec<f64> {
         .collect()
 }
 
+/// `band` without the states that lie within `tol` (Euclidean distance) of
+/// the previous kept one; the last state always ends the band (it replaces a
+/// coinciding predecessor), so both ends are kept.
+pub fn drop_coincident(band: &[Vec<f64>], tol: f64) -> Vec<Vec<f64>> {
+    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(band.len());
+    for (k, im) in band.iter().enumerate() {
+        let close = kept.last().is_some_and(|p: &Vec<f64>| {
+            p.iter()
+                .zip(im)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+                < tol
+        });
+        if !close {
+            kept.push(im.clone());
+        } else if k == band.len() - 1 {
+            *kept.last_mut().expect("kept") = im.clone();
+        }
+    }
+    kept
+}
+
+/// The first interior image `k` of an energy profile `e` that is a local
+/// minimum lying more than `tol` below the highest energy on each side of it
+/// (where a band is split at an intermediate minimum).
+pub fn interior_minimum(e: &[f64], tol: f64) -> Option<usize> {
+    let m = e.len().checked_sub(1)?;
+    (1..m).find(|&k| {
+        let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        e[k] <= e[k - 1] && e[k] <= e[k + 1] && left - e[k] > tol && right - e[k] > tol
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,5 +181,34 @@ mod tests {
         assert_eq!(end_neighbour(&[0.0, 1.0, 0.5, 2.0]), Some(2));
         assert_eq!(end_neighbour(&[0.0, 3.0, 1.0]), None);
         assert_eq!(end_neighbour(&[1.0, 0.0]), None);
+    }
+
+    /// Hand-made profiles: a dip of 0.5 between maxima 2 and 3 is found at its
+    /// index; a dip shallower than the tolerance, a monotone profile and a
+    /// too-short profile give none.
+    #[test]
+    fn interior_minimum_of_hand_made_profiles() {
+        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.4), Some(2));
+        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.6), None);
+        assert_eq!(interior_minimum(&[0.0, 1.0, 2.0, 3.0], 0.0), None);
+        assert_eq!(interior_minimum(&[1.0], 0.0), None);
+        assert_eq!(interior_minimum(&[], 0.0), None);
+    }
+
+    /// States within the tolerance of the previous kept one are dropped; the
+    /// last state replaces a coinciding predecessor, so both ends survive.
+    #[test]
+    fn drop_coincident_keeps_both_ends() {
+        let band = vec![
+            vec![0.0],
+            vec![1e-6],
+            vec![1.0],
+            vec![2.0],
+            vec![2.0 + 1e-6],
+        ];
+        assert_eq!(
+            drop_coincident(&band, 1e-3),
+            vec![vec![0.0], vec![1.0], vec![2.0 + 1e-6]]
+        );
     }
 }

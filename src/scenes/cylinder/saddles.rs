@@ -60,16 +60,6 @@ fn as_refined(f: Followed) -> Refined {
     }
 }
 
-/// The band's direction at interior image `k` (0-based): image `k + 1`
-/// minus image `k − 1`.
-pub(crate) fn band_tangent(images: &[Vec<f64>], k: usize) -> Vec<f64> {
-    images[k + 1]
-        .iter()
-        .zip(&images[k - 1])
-        .map(|(p, q)| p - q)
-        .collect()
-}
-
 /// Why [`refine_saddle_along`] found no first-order saddle, with the
 /// point where its last method stopped (eigenvector following's end, else
 /// Newton–Raphson's), so a log can say what was reached.
@@ -226,41 +216,6 @@ pub fn escape_saddles(
     Ok(out)
 }
 
-/// `band` without the states that lie within `tol` (Euclidean distance) of
-/// the previous kept one; the last state always ends the band (it replaces a
-/// coinciding predecessor), so both ends are kept.
-pub(crate) fn drop_coincident(band: &[Vec<f64>], tol: f64) -> Vec<Vec<f64>> {
-    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(band.len());
-    for (k, im) in band.iter().enumerate() {
-        let close = kept.last().is_some_and(|p: &Vec<f64>| {
-            p.iter()
-                .zip(im)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-                < tol
-        });
-        if !close {
-            kept.push(im.clone());
-        } else if k == band.len() - 1 {
-            *kept.last_mut().expect("kept") = im.clone();
-        }
-    }
-    kept
-}
-
-/// The first interior image `k` of an energy profile `e` that is a local
-/// minimum lying more than `tol` below the highest energy on each side of it
-/// (where a band is split at an intermediate minimum).
-pub(crate) fn interior_minimum(e: &[f64], tol: f64) -> Option<usize> {
-    let m = e.len().checked_sub(1)?;
-    (1..m).find(|&k| {
-        let left = e[..k].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let right = e[k + 1..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        e[k] <= e[k - 1] && e[k] <= e[k + 1] && left - e[k] > tol && right - e[k] > tol
-    })
-}
-
 /// The band options of the survey's paths: the string method (and NEB when
 /// `neb`) with Newton-preconditioned images, a loose tolerance `2e-3 kb/t`
 /// (the top image only seeds the refinement of [`super::saddles`]), at most `path_iterations`
@@ -289,39 +244,5 @@ pub(crate) fn transition_options(
         },
         push_amplitude: t,
         saddle: eig_options(),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{drop_coincident, interior_minimum};
-
-    /// Hand-made profiles: a dip of 0.5 between maxima 2 and 3 is found at its
-    /// index; a dip shallower than the tolerance, a monotone profile and a
-    /// too-short profile give none.
-    #[test]
-    fn interior_minimum_of_hand_made_profiles() {
-        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.4), Some(2));
-        assert_eq!(interior_minimum(&[0.0, 2.0, 1.5, 3.0, 0.0], 0.6), None);
-        assert_eq!(interior_minimum(&[0.0, 1.0, 2.0, 3.0], 0.0), None);
-        assert_eq!(interior_minimum(&[1.0], 0.0), None);
-        assert_eq!(interior_minimum(&[], 0.0), None);
-    }
-
-    /// States within the tolerance of the previous kept one are dropped; the
-    /// last state replaces a coinciding predecessor, so both ends survive.
-    #[test]
-    fn drop_coincident_keeps_both_ends() {
-        let band = vec![
-            vec![0.0],
-            vec![1e-6],
-            vec![1.0],
-            vec![2.0],
-            vec![2.0 + 1e-6],
-        ];
-        assert_eq!(
-            drop_coincident(&band, 1e-3),
-            vec![vec![0.0], vec![1.0], vec![2.0 + 1e-6]]
-        );
     }
 }

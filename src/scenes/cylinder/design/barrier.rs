@@ -5,10 +5,10 @@
 use std::time::Instant;
 
 use crate::error::{DsmError, Result};
+use crate::landscape::connect::band::{band_tangent, drop_coincident, interior_minimum};
 use crate::path::pipeline;
 use crate::progress::Progress;
-use crate::scenes::cylinder::saddles::{band_tangent, refine_saddle_along};
-use crate::scenes::cylinder::saddles::{drop_coincident, interior_minimum, transition_options};
+use crate::scenes::cylinder::saddles::{refine_saddle_along, transition_options};
 use crate::scenes::cylinder::states;
 use crate::scenes::cylinder::Cylinder;
 

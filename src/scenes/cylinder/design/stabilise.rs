@@ -13,8 +13,8 @@ use super::fields::{biasing_amplitude, stabilising_field};
 use super::thickness::{apply_thickness, mass};
 use super::{bad, minimum};
 use crate::error::{DsmError, Result};
+use crate::landscape::connect::band::drop_coincident;
 use crate::progress::Progress;
-use crate::scenes::cylinder::saddles::drop_coincident;
 use crate::scenes::cylinder::states::{self, State};
 use crate::scenes::cylinder::{classical_wavelength, Cylinder, CylinderScene};
 
