@@ -516,6 +516,30 @@ impl Cylinder {
             .sum())
     }
 
+    /// `x` (full coordinates) under lattice symmetry `g`: node `n` moves to
+    /// `image(n, g)` with its position rotated by `g.shift` spacings, reflected
+    /// y → −y (`flip_theta`) and z → λ L0 − z (`flip_z`).
+    pub fn symmetry_image(&self, x: &[f64], g: label::Symmetry) -> Vec<f64> {
+        let lat = self.lattice();
+        let phi = 2.0 * PI * g.shift as f64 / self.n_around as f64;
+        let (c, s) = (phi.cos(), phi.sin());
+        let zl = self.lambda() * self.scene.length();
+        let mut out = vec![0.0; x.len()];
+        for n in 0..self.nnode() {
+            let p = &x[3 * n..3 * n + 3];
+            let mut q = [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]];
+            if g.flip_theta {
+                q[1] = -q[1];
+            }
+            if g.flip_z {
+                q[2] = zl - q[2];
+            }
+            let m = lat.image(n, g);
+            out[3 * m..3 * m + 3].copy_from_slice(&q);
+        }
+        out
+    }
+
     /// The lattice geometry for [`label`]: rings, nodes per ring, the stagger of every ring.
     pub fn lattice(&self) -> label::Lattice {
         label::Lattice {

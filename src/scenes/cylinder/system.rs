@@ -9,7 +9,6 @@
 use super::label::shape_distance;
 use super::saddles::{escape_along, refine_saddle_along};
 use super::states;
-use super::survey::transform;
 use super::Cylinder;
 use crate::error::{DsmError, Result};
 use crate::landscape::connect::{Relaxed, System, Tolerances};
@@ -115,13 +114,13 @@ impl System for CylinderSystem<'_> {
         let lat = self.cyl.lattice();
         let w_ref = self.cyl.radial_displacement(reference)?;
         let w = self.cyl.radial_displacement(x)?;
-        // g maps x's field onto the reference's: transform(x, g) ≈ reference
+        // g maps x's field onto the reference's: symmetry_image(x, g) ≈ reference
         let (d, g) = shape_distance(&lat, &w, &w_ref);
         let full = self.cyl.expand(x)?;
         let aligned = self
             .cyl
             .problem()
-            .restrict(&transform(self.cyl, &full, g))?;
+            .restrict(&self.cyl.symmetry_image(&full, g))?;
         Ok((d, aligned))
     }
 

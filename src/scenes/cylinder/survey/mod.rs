@@ -281,28 +281,9 @@ pub struct SurveyReport {
     pub unconnected: Vec<usize>,
 }
 
-/// `x` (full coordinates) under lattice symmetry `g`: node `n` moves to
-/// `image(n, g)` with its position rotated by `g.shift` spacings, reflected
-/// y → −y (`flip_theta`) and z → λ L0 − z (`flip_z`).
+/// `x` (full coordinates) under lattice symmetry `g` ([`Cylinder::symmetry_image`]).
 pub fn transform(cyl: &Cylinder, x: &[f64], g: Symmetry) -> Vec<f64> {
-    let lat = cyl.lattice();
-    let phi = 2.0 * PI * g.shift as f64 / cyl.n_around as f64;
-    let (c, s) = (phi.cos(), phi.sin());
-    let zl = cyl.lambda() * cyl.scene.length();
-    let mut out = vec![0.0; x.len()];
-    for n in 0..cyl.nnode() {
-        let p = &x[3 * n..3 * n + 3];
-        let mut q = [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]];
-        if g.flip_theta {
-            q[1] = -q[1];
-        }
-        if g.flip_z {
-            q[2] = zl - q[2];
-        }
-        let m = lat.image(n, g);
-        out[3 * m..3 * m + 3].copy_from_slice(&q);
-    }
-    out
+    cyl.symmetry_image(x, g)
 }
 
 /// The survey's working state: the scene, the database and the known minima.
