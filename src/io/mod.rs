@@ -91,6 +91,17 @@ pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| DsmError::io("write", path, e))
 }
 
+/// CSV text: `header` and `rows`, each line ending in `\n` (the reports of
+/// the scenes build their files with it).
+pub fn csv_text(header: &str, rows: impl IntoIterator<Item = String>) -> String {
+    let mut text = format!("{header}\n");
+    for row in rows {
+        text += &row;
+        text.push('\n');
+    }
+    text
+}
+
 /// Parses one finite `f64` token (Fortran `D` exponents accepted), or an error
 /// `line N: bad number 'tok' (what)`.
 pub(crate) fn parse_f64(tok: &str, line: usize, what: &str) -> Result<f64> {

@@ -1,9 +1,8 @@
-//! `dsm`: the command line over the library. The thesis's studies run from
-//! scene files into output directories (`dsm cap`, `dsm cylinder …`,
-//! `dsm lame`, `dsm lame-table`, `dsm landscape graph`; one module each
-//! here, the protocols themselves in `dsm::scenes`), and the mesh tools
-//! bridge ABAQUS meshes, the legacy `init` arrays, LAMMPS data files and
-//! ParaView:
+//! `dsm`: the command line over the library. First the thesis's scenes,
+//! each from a scene file (TOML) or flags into an output directory, with
+//! progress on stderr (`dsm cap`, `dsm cylinder …`, `dsm lame`, `dsm
+//! lame-table`, `dsm landscape …`); then the mesh tools, which bridge ABAQUS
+//! meshes, the legacy `init` arrays, LAMMPS data files and ParaView:
 //!
 //! ```text
 //! dsm info mesh.inp                                   # counts, quality, bounding box, sets
@@ -13,15 +12,17 @@
 //! dsm vtk model.txt -o shell.vtu [--coords deformed.txt]   # or: dsm vtk mesh.inp -o mesh.vtu
 //! ```
 //!
+//! The binary parses arguments, dispatches, reports progress and draws the
+//! charts; the protocols and every CSV it writes come from the library
+//! (`dsm::scenes::<scene>` and its `report` module, `dsm::io`), so a Rust or
+//! Python user gets the same files. One module per command (a folder where
+//! a command has parts: `cap/`, `cylinder/`, `lame/`).
+//!
 //! Errors go to stderr as `dsm: error: …` with exit status 1 (2 for usage errors).
 
 mod cap;
-mod cap_plots;
+mod chart;
 mod cylinder;
-mod cylinder_convergence;
-mod cylinder_design;
-mod cylinder_escape;
-mod cylinder_phase;
 mod disconnectivity;
 mod lame;
 mod lame_table;
@@ -40,15 +41,19 @@ use dsm::{DsmError, Result};
 #[command(
     name = "dsm",
     version,
-    about = "Discrete thin-shell mechanics: the thesis's scenes (cap, cylinder, Lamé) from scene files into output directories, landscapes, mesh and LAMMPS tools",
-    long_about = "Discrete thin-shell mechanics (Koiter membrane with hinge, averaged or quadratic-fit \
-                  bending; the thesis's legacy spring network).\n\n\
-                  The studies (each writes CSV, PNG and .vtu into --out, with progress on stderr):\n  \
+    about = "Discrete thin-shell mechanics: the thesis's scenes (cap, cylinder, Lamé) from scene files into output directories; landscapes; mesh and LAMMPS tools",
+    long_about = "Discrete thin-shell mechanics: the thesis's scenes, each from a scene file \
+                  (TOML) or flags into an output directory (CSV, PNG and .vtu, progress on stderr).\n\n\
+                  The scenes:\n  \
                   dsm cap [--scene cap.toml] --out DIR                 spherical-cap snap-through (thesis 3.3)\n  \
-                  dsm cylinder buckling|survey|connect|escape|phase|design ...   compressed cylinder (3.4)\n  \
+                  dsm cylinder buckling|survey|connect|escape|phase|convergence|design ...   compressed cylinder (3.4)\n  \
                   dsm lame [--buckling|--relax] --out DIR              Lame wrinkling of a floating annulus (ch. 4)\n  \
+                  dsm lame-table --dir DIR --csv table.csv             thesis Table 4.4 from relaxed rows\n  \
                   dsm landscape graph --db DIR --out graph.png         disconnectivity graph of a database\n\n\
-                  Mesh and interop tools:\n  dsm info mesh.inp\n  dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt\n  \
+                  Models: the Koiter membrane with hinge, averaged or quadratic-fit bending, and \
+                  the thesis's spring network (the cylinder's model; the legacy init arrays).\n\n\
+                  Mesh and interop tools (ABAQUS .inp, the legacy init arrays, LAMMPS, ParaView):\n  \
+                  dsm info mesh.inp\n  dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt\n  \
                   dsm lammps-data model.txt -o shell.data --script in.shell\n  dsm vtk model.txt -o shell.vtu"
 )]
 struct Cli {
@@ -66,6 +71,12 @@ enum Command {
     Cap(cap::CapArgs),
     /// Axially compressed cylinder (thesis §3.4): linear buckling, stable states, landscape survey.
     Cylinder(cylinder::CylinderArgs),
+    /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
+    Lame(lame::LameArgs),
+    /// Compose relaxed thesis Table 4.4 rows into a CSV and the regime diagram (scripts/lame_table4_4.sh).
+    LameTable(lame_table::LameTableArgs),
+    /// Energy-landscape databases: `dsm landscape graph --db DIR --out g.png` draws the disconnectivity graph.
+    Landscape(disconnectivity::LandscapeArgs),
     /// Print counts, mesh quality, bounding box and sets of an ABAQUS .inp mesh.
     Info {
         /// ABAQUS input file with *Node and S3/S3R/STRI3 *Element blocks.
@@ -156,12 +167,6 @@ enum Command {
         #[arg(long)]
         allow_unknown: bool,
     },
-    /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
-    Lame(lame::LameArgs),
-    /// Compose relaxed thesis Table 4.4 rows into a CSV and the regime diagram (scripts/lame_table4_4.sh).
-    LameTable(lame_table::LameTableArgs),
-    /// Energy-landscape databases: `dsm landscape graph --db DIR --out g.png` draws the disconnectivity graph.
-    Landscape(disconnectivity::LandscapeArgs),
 }
 
 fn main() -> ExitCode {

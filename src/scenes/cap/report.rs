@@ -8,6 +8,8 @@ use crate::error::{DsmError, Result};
 use crate::path::pipeline::MethodReport;
 use crate::path::PathResult;
 
+pub use crate::io::csv_text;
+
 /// Header of `cap.csv`. Columns: α (radians), λ_d, thickness t (length),
 /// mesh nodes, regime (`bistable` / `monostable`), largest indenter force
 /// (force), released apex height z (length); for a bistable cap: barrier
@@ -121,14 +123,4 @@ pub fn path_csv(cap: &Cap, p: &PathResult) -> Result<String> {
         })
         .collect::<Result<Vec<String>>>()?;
     Ok(csv_text(PATH_HEADER, rows))
-}
-
-/// `header` and `rows`, each line ending in `\n`.
-pub fn csv_text(header: &str, rows: impl IntoIterator<Item = String>) -> String {
-    let mut text = format!("{header}\n");
-    for row in rows {
-        text += &row;
-        text.push('\n');
-    }
-    text
 }

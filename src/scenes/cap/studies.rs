@@ -11,9 +11,9 @@
 
 use std::time::Instant;
 
-use super::report::csv_text;
 use super::{indent, release, run, transition_options, CapScene, PathOptimizerKind};
 use crate::error::{DsmError, Result};
+use crate::io::csv_text;
 use crate::progress::Progress;
 
 /// Rings of [`convergence`] in `dsm cap --convergence`.

@@ -16,6 +16,8 @@
 //!   [`pattern::analyse`] extracts `m(r)`, the wrinkle extent `L` and `l_∥`;
 //!   [`defects::classify`] tells defect-free from defect-rich patterns;
 //!   [`krylov`]: the memory-lean Newton–Krylov pieces for large scenes;
+//! - [`report`]: the CSV text of the runs (`wrinkles.csv`, `m_of_r.csv`,
+//!   `summary.csv`, the buckling row, the composed Table 4.4);
 //! - [`table4_4`]: the rows of the thesis's Table 4.4 as scenes;
 //! - [`radial`]: the independent 1-D reference (one Fourier mode, Hermite
 //!   finite elements in `r`).
@@ -46,6 +48,7 @@ pub mod krylov;
 pub mod pattern;
 pub mod radial;
 pub mod relax;
+pub mod report;
 pub mod spectrum;
 pub mod table4_3;
 pub mod table4_4;

@@ -61,6 +61,30 @@ pub enum Perturbation {
     Random,
 }
 
+impl Perturbation {
+    /// Short name (`"uniform"`, `"random"`), as in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Perturbation::Uniform => "uniform",
+            Perturbation::Random => "random",
+        }
+    }
+}
+
+impl std::str::FromStr for Perturbation {
+    type Err = DsmError;
+    /// Parses [`Perturbation::name`]'s names: `uniform`, `random`.
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "uniform" => Ok(Perturbation::Uniform),
+            "random" => Ok(Perturbation::Random),
+            other => Err(DsmError::invalid(format!(
+                "perturbation must be random or uniform (got {other})"
+            ))),
+        }
+    }
+}
+
 /// The relaxation algorithm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RelaxMethod {

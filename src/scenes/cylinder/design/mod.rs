@@ -45,12 +45,14 @@
 //! `fields` (the thickness fields of the designs), `barrier` (the barrier
 //! over a band and the barrier table's row), `buckling` (the
 //! buckling-resistance study), `stabilise` (ring states and the stabilising
-//! study). Everything public is re-exported here.
+//! study), all re-exported here; [`report`] the CSV text of the studies
+//! (`barriers.csv`, `thickness_rows.csv`, `rings.csv`).
 
 mod barrier;
 mod buckling;
 mod density;
 mod fields;
+pub mod report;
 mod stabilise;
 mod thickness;
 

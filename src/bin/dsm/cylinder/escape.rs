@@ -21,8 +21,9 @@ use dsm::landscape::Database;
 use dsm::scenes::cylinder::survey::{self, EscapeOptions, SurveyOptions};
 use dsm::Result;
 
-use super::cylinder::{draw_graph, SceneArgs};
-use super::progress::CliProgress;
+use super::args::SceneArgs;
+use super::graph::draw_graph;
+use crate::progress::CliProgress;
 
 /// Options of `dsm cylinder escape`.
 #[derive(Args, Debug)]
@@ -50,7 +51,7 @@ pub(super) struct EscapeArgs {
 }
 
 /// Runs `dsm cylinder escape`.
-pub(super) fn run_escape(args: EscapeArgs) -> Result<()> {
+pub(super) fn run(args: EscapeArgs) -> Result<()> {
     let start = std::time::Instant::now();
     let mut sc = args.scene.scene()?;
     sc.lambda = args.lambda;

@@ -15,6 +15,8 @@
 //! `fig3_9_states_<tag>.png` (bistable caps), and with `--scan`
 //! `fig3_6_force.png`, `fig3_7_regimes.png`. `<tag>` is `a<α>_l<λ_d>`.
 
+mod plots;
+
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -24,8 +26,7 @@ use dsm::scenes::cap::{
 };
 use dsm::{DsmError, Result};
 
-use super::cap_plots;
-use super::progress::CliProgress;
+use crate::progress::CliProgress;
 
 /// Arguments of `dsm cap`. Flags override the scene file, which overrides the defaults.
 #[derive(Args, Debug)]
@@ -153,9 +154,9 @@ pub fn run(args: &CapArgs) -> Result<()> {
         write_file(&args.out.join("cap.csv"), &report::cap_csv(&reports))?;
     }
     if args.scan {
-        cap_plots::force_displacement(&args.out.join("fig3_6_force.png"), &reports)
+        plots::force_displacement(&args.out.join("fig3_6_force.png"), &reports)
             .map_err(plot_error)?;
-        cap_plots::regimes(&args.out.join("fig3_7_regimes.png"), &reports).map_err(plot_error)?;
+        plots::regimes(&args.out.join("fig3_7_regimes.png"), &reports).map_err(plot_error)?;
     }
     progress.note(&format!("wrote {}", args.out.display()));
     Ok(())
@@ -196,14 +197,14 @@ fn write_case_files(out: &Path, cap: &Cap, r: &CapReport, vtk: bool) -> Result<(
             write_vtu(&out.join(format!("snap_{tag}_{name}.vtu")), cap, y)?;
         }
     }
-    cap_plots::energy_apex(&out.join(format!("fig3_8_energy_{tag}.png")), cap, r)
+    plots::energy_apex(&out.join(format!("fig3_8_energy_{tag}.png")), cap, r)
         .map_err(plot_error)?;
     let labelled = [
         ("A: natural", states[0].1.clone()),
         ("B: transition", states[1].1.clone()),
         ("C: inverted", states[2].1.clone()),
     ];
-    cap_plots::states(
+    plots::states(
         &out.join(format!("fig3_9_states_{tag}.png")),
         cap,
         &labelled,
@@ -265,7 +266,7 @@ fn compare_optimizers(scene: &CapScene, out: &Path, progress: &dyn Progress) -> 
             (format!("{} {}", r.optimizer.name(), r.method), pts)
         })
         .collect();
-    cap_plots::optimizers(
+    plots::optimizers(
         &out.join("path_optimizers.png"),
         &curves,
         all.tol,

@@ -2,15 +2,17 @@
 //! (thesis §3.4.5–3.4.6; library: `dsm::scenes::cylinder::design`), writing
 //! the barrier tables as CSV and the fields as `.vtu`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use dsm::io::vtk::VtuWriter;
+use dsm::io::write_text;
 use dsm::scenes::cylinder::design;
-use dsm::{DsmError, Result};
+use dsm::scenes::cylinder::design::report;
+use dsm::Result;
 
-use super::cylinder::{io_err, SceneArgs};
-use super::progress::CliProgress;
+use super::args::{io_err, SceneArgs};
+use crate::progress::CliProgress;
 
 /// Band options shared by the design subcommands.
 #[derive(Args, Debug)]
@@ -89,51 +91,7 @@ pub(super) enum DesignCommand {
     },
 }
 
-const DESIGN_HEADER: &str = "design,mass_ratio,beta,barrier_r,change_percent,nodes,from,to,\
-from_energy_r,string_barrier_r,saddle_energy_r,refined,outcome,descends_to_a,descends_to_b,seconds,probe_z,lowest,intermediate_energy_r,intermediate_label";
-
-fn design_row(r: &design::DesignRow, nodes: (usize, usize)) -> String {
-    let b = &r.barrier;
-    let opt = |v: Option<f64>| v.map(|v| format!("{v:.8}")).unwrap_or_default();
-    format!(
-        "{},{:.8},{:.6},{:.8},{:.3},{}x{},{},{},{:.8},{:.8},{},{},{},{},{},{:.1},{},{},{},{}",
-        r.design,
-        r.mass_ratio,
-        r.beta,
-        b.barrier_r,
-        r.change_percent,
-        nodes.0,
-        nodes.1,
-        r.from,
-        r.to,
-        r.from_energy_r,
-        b.string_barrier_r,
-        opt(b.saddle_energy_r),
-        u8::from(b.refined),
-        b.outcome,
-        opt(b.descends_to.map(|d| d.0)),
-        opt(b.descends_to.map(|d| d.1)),
-        b.seconds,
-        r.probe_z.map(|z| format!("{z}")).unwrap_or_default(),
-        u8::from(r.lowest),
-        opt(b.intermediate.as_ref().map(|i| i.0)),
-        b.intermediate
-            .as_ref()
-            .map(|i| i.1.clone())
-            .unwrap_or_default()
-    )
-}
-
-fn write_lines(path: &Path, header: &str, rows: &[String]) -> Result<()> {
-    let mut text = format!("{header}\n");
-    for r in rows {
-        text.push_str(r);
-        text.push('\n');
-    }
-    std::fs::write(path, text).map_err(|e| io_err(path, e))
-}
-
-pub(super) fn run_design(what: DesignCommand) -> Result<()> {
+pub(super) fn run(what: DesignCommand) -> Result<()> {
     let start = std::time::Instant::now();
     let progress = CliProgress::new();
     match what {
@@ -155,35 +113,15 @@ pub(super) fn run_design(what: DesignCommand) -> Result<()> {
                 barrier: band.barrier(),
             };
             let rep = design::buckling_design(&sc, &opt, &progress)?;
-            let rows: Vec<String> = rep.rows.iter().map(|r| design_row(r, rep.nodes)).collect();
-            write_lines(&band.out.join("barriers.csv"), DESIGN_HEADER, &rows)?;
+            write_text(
+                &band.out.join("barriers.csv"),
+                &report::barriers_csv(&rep.rows, rep.nodes),
+            )?;
             let cyl = sc.build()?;
-            let t0 = cyl.thickness;
-            let rows_of = design::triangle_rows(&cyl);
-            let nrows = cyl.n_along - 1;
-            let h = sc.length() / nrows as f64;
-            let dw = design::row_average(&cyl, &rep.delta_w)?;
-            let designed = rep
-                .rows
-                .iter()
-                .find(|r| r.design == "designed")
-                .ok_or_else(|| DsmError::invalid("no designed row"))?;
-            let mut prof = Vec::new();
-            for row in 0..nrows {
-                let Some(k) = rows_of.iter().position(|&r| r == row) else {
-                    continue;
-                };
-                prof.push(format!(
-                    "{row},{:.6},{:.8e},{:.8}",
-                    (row as f64 + 0.5) * h / sc.length(),
-                    dw[k],
-                    designed.thickness[k] / t0
-                ));
-            }
-            write_lines(
+            let profile = report::designed_profile(&cyl, &rep)?;
+            write_text(
                 &band.out.join("thickness_rows.csv"),
-                "row,z_over_l0,delta_w_mean,t_over_t0",
-                &prof,
+                &report::profile_csv(&profile),
             )?;
             if !band.no_vtk {
                 for (r, saddle) in rep.rows.iter().zip(&rep.saddles) {
@@ -230,23 +168,11 @@ pub(super) fn run_design(what: DesignCommand) -> Result<()> {
                 ..Default::default()
             };
             let rep = design::stabilising_design(&sc, &opt, &progress)?;
-            let rows: Vec<String> = rep.rows.iter().map(|r| design_row(r, rep.nodes)).collect();
-            write_lines(&band.out.join("barriers.csv"), DESIGN_HEADER, &rows)?;
-            let rings: Vec<String> = rep
-                .rings
-                .iter()
-                .map(|r| {
-                    format!(
-                        "{},{},{:.8},{}",
-                        r.seeded, r.state.label.text, r.state.energy_r, r.state.negative
-                    )
-                })
-                .collect();
-            write_lines(
-                &band.out.join("rings.csv"),
-                "seeded,label,energy_r,negative_eigenvalues",
-                &rings,
+            write_text(
+                &band.out.join("barriers.csv"),
+                &report::barriers_csv(&rep.rows, rep.nodes),
             )?;
+            write_text(&band.out.join("rings.csv"), &report::rings_csv(&rep.rings))?;
             if !band.no_vtk {
                 let cyl = sc.build()?;
                 for r in &rep.rings {

@@ -7,7 +7,7 @@ use dsm::path::PathResult;
 use dsm::scenes::cap::{Cap, CapReport};
 use plotters::prelude::*;
 
-pub type PlotResult = std::result::Result<(), Box<dyn std::error::Error>>;
+use crate::chart::PlotResult;
 
 /// Largest perpendicular force (the smallest value so far) against
 /// (estimated) wall-clock seconds, one

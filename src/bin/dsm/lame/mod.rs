@@ -2,7 +2,7 @@
 //! edge tension): linear buckling analysis (`--buckling`, CSV on stdout) and
 //! relaxed wrinkle patterns (`--relax --out DIR`: wrinkles.csv, summary.csv (with the defect
 //! classification and l_∥), m_of_r.csv, zeta_top.png, profile.png, state.vtu, checkpoint.txt). A thin driver over
-//! `dsm::scenes::lame`.
+//! `dsm::scenes::lame` (the CSV text from `dsm::scenes::lame::report`).
 
 mod plot;
 
@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use dsm::io::{vtk, write_text};
 use dsm::progress::Progress;
-use dsm::scenes::lame::{buckling, pattern, relax, Lame, LameScene};
+use dsm::scenes::lame::{buckling, pattern, relax, report, Lame, LameScene};
 use dsm::shell::substrate::AreaWeight;
 use dsm::{DsmError, Result};
 
@@ -281,33 +281,9 @@ pub fn run(a: LameArgs) -> Result<()> {
         let mut out = std::io::stdout().lock();
         let w = |e: std::io::Error| DsmError::invalid(format!("cannot write stdout: {e}"));
         if !a.no_header {
-            writeln!(out, "r_in,r_out,bending,stretching,gamma_in,gamma_out,substrate,nodes,critical_load_factor,wrinkle_number,scale,critical_gamma_in,critical_gamma_out").map_err(w)?;
+            writeln!(out, "{}", report::BUCKLING_HEADER).map_err(w)?;
         }
-        let (lc, m) = match (&rep.critical_load_factor, &rep.critical_mode) {
-            (Some(l), Some(m)) => (format!("{l:.8}"), m.wrinkle_number.to_string()),
-            _ => ("inf".into(), "0".into()),
-        };
-        let (gic, goc) = rep
-            .critical_tensions
-            .map_or(("inf".into(), "inf".into()), |(i, o)| {
-                (format!("{i:.8}"), format!("{o:.8}"))
-            });
-        writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{gic},{goc}",
-            s.r_in,
-            s.r_out,
-            s.bending,
-            s.stretching,
-            s.gamma_in,
-            s.gamma_out,
-            s.substrate,
-            rep.nodes,
-            lc,
-            m,
-            rep.scaling.name()
-        )
-        .map_err(w)?;
+        writeln!(out, "{}", report::buckling_row(&s, &rep)).map_err(w)?;
     }
     if a.relax {
         let dir = a.out.clone().unwrap_or_default();
@@ -327,15 +303,10 @@ fn run_relax(
 ) -> Result<()> {
     let s = &lame.scene;
     let opt = relax::RelaxOptions {
-        perturbation: match a.perturbation.as_str() {
-            "random" => relax::Perturbation::Random,
-            "uniform" => relax::Perturbation::Uniform,
-            other => {
-                return Err(DsmError::invalid(format!(
-                    "--perturbation must be random or uniform (got {other})"
-                )))
-            }
-        },
+        perturbation: a
+            .perturbation
+            .parse()
+            .map_err(|e: DsmError| DsmError::invalid(format!("--{}", e.message)))?,
         amplitude: a.amplitude,
         seed: a.seed,
         method: a.method.parse()?,
@@ -369,167 +340,23 @@ fn run_relax(
         rep.method.name(), rep.iterations, rep.factorizations, rep.products, rep.converged, rep.grad_max, rep.negative_eigenvalues, rep.check_method, rep.pushes, rep.seconds[0], rep.seconds[1]
     ));
     let pat = pattern::analyse(lame, &rep.x, &pattern::PatternOptions::default());
-    let lam = dsm::scenes::lame::theory::substrate_wavelength(s.bending, s.substrate);
-    let mut csv = String::from("radius,r_over_r_in,wrinkle_number,amplitude,rms,k1,k2,l_par_over_lambda,l_par,m_substrate,extent_amplitude,extent_stress,extent_tft\n");
-    for r in &pat.rings {
-        let (k1, k2, lr, lp) = match r.two_peaks {
-            Some(t) => (
-                t.k1.to_string(),
-                t.k2.to_string(),
-                format!("{:.4}", t.l_par_over_lambda),
-                format!("{:.4}", t.l_par(r.radius)),
-            ),
-            None => (String::new(), String::new(), String::new(), String::new()),
-        };
-        csv.push_str(&format!(
-            "{:.4},{:.4},{},{:.4e},{:.4e},{k1},{k2},{lr},{lp},{:.2},{:.3},{},{:.3}\n",
-            r.radius,
-            r.radius / s.r_in,
-            r.wrinkle_number,
-            r.amplitude,
-            r.rms,
-            2.0 * std::f64::consts::PI * r.radius / lam,
-            pat.extent_amplitude,
-            pat.extent_stress
-                .map_or(String::new(), |v| format!("{v:.3}")),
-            pat.extent_theory
-        ));
-    }
-    write_text(&dir.join("wrinkles.csv"), &csv)?;
-    let opt_f = |v: Option<f64>, prec: usize| v.map_or(String::new(), |v| format!("{v:.prec$e}"));
-    let fields: Vec<(&str, String)> = vec![
-        ("r_in", s.r_in.to_string()),
-        ("r_out", s.r_out.to_string()),
-        ("bending", s.bending.to_string()),
-        ("stretching", s.stretching.to_string()),
-        ("gamma_in", s.gamma_in.to_string()),
-        ("gamma_out", s.gamma_out.to_string()),
-        ("substrate", s.substrate.to_string()),
-        ("poisson", s.poisson.to_string()),
-        ("nodes", lame.nnode().to_string()),
-        ("perturbation", a.perturbation.clone()),
-        ("iterations", (rep.iterations + done).to_string()),
-        ("factorizations", rep.factorizations.to_string()),
-        ("converged", rep.converged.to_string()),
-        ("grad_max", format!("{:.3e}", rep.grad_max)),
-        (
-            "negative_eigenvalues",
-            rep.negative_eigenvalues
-                .map_or(String::new(), |v| v.to_string()),
-        ),
-        (
-            "lowest_eigenvalue",
-            opt_f(rep.lowest_eigenvalues.first().copied(), 4),
-        ),
-        ("total_energy", format!("{:.10e}", rep.total_energy)),
-        ("flat_energy", format!("{flat_energy:.10e}")),
-        ("max_rms", format!("{:.4e}", pat.max_rms)),
-        ("max_rms_radius", format!("{:.3}", pat.max_rms_radius)),
-        ("extent_amplitude", format!("{:.3}", pat.extent_amplitude)),
-        (
-            "extent_stress",
-            pat.extent_stress
-                .map_or(String::new(), |v| format!("{v:.3}")),
-        ),
-        ("extent_tft", format!("{:.3}", pat.extent_theory)),
-        ("seconds_relax", format!("{:.1}", rep.seconds[0])),
-        ("seconds_check", format!("{:.1}", rep.seconds[1])),
-        ("method", rep.method.name().to_string()),
-        ("hessian_products", rep.products.to_string()),
-        ("check_method", rep.check_method.to_string()),
-        ("pencil_lowest", opt_f(rep.pencil_lowest.map(|p| p.0), 4)),
-        ("pencil_residual", opt_f(rep.pencil_lowest.map(|p| p.1), 2)),
-    ];
-    let lambda_bar = lam;
+    write_text(&dir.join("wrinkles.csv"), &report::wrinkles_csv(s, &pat))?;
     let defects = dsm::scenes::lame::defects::classify(lame, &rep.x, None, &Default::default());
-    let mut fields = fields;
-    let blank = String::new;
-    match &defects {
-        Some(d) => fields.extend([
-            ("regime", d.regime.name().to_string()),
-            ("zone_inner", format!("{:.3}", d.zone.0)),
-            ("zone_outer", format!("{:.3}", d.zone.1)),
-            ("zone_rings", d.rings.to_string()),
-            ("m_min", d.m_range.0.to_string()),
-            ("m_max", d.m_range.1.to_string()),
-            ("m_zone_inner", d.m_ends.0.to_string()),
-            ("m_zone_outer", d.m_ends.1.to_string()),
-            ("m_substrate_inner", format!("{:.2}", d.m_substrate.0)),
-            ("m_substrate_outer", format!("{:.2}", d.m_substrate.1)),
-            ("tracking", format!("{:.4}", d.tracking)),
-            ("terminations", d.terminations.to_string()),
-            ("constant_fraction", format!("{:.3}", d.constant_fraction)),
-        ]),
-        None => fields.extend(
-            [
-                "regime",
-                "zone_inner",
-                "zone_outer",
-                "zone_rings",
-                "m_min",
-                "m_max",
-                "m_zone_inner",
-                "m_zone_outer",
-                "m_substrate_inner",
-                "m_substrate_outer",
-                "tracking",
-                "terminations",
-                "constant_fraction",
-            ]
-            .map(|k| (k, blank())),
-        ),
-    }
-    // l_∥ from the two-peak rings of the pattern (eq. 4.38)
-    let lpar: Vec<(f64, f64)> = pat
-        .rings
-        .iter()
-        .filter_map(|r| {
-            r.two_peaks
-                .map(|t| (t.l_par(r.radius), t.l_par_over_lambda))
-        })
-        .collect();
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(|a, b| a.total_cmp(b));
-        (!v.is_empty()).then(|| 0.5 * (v[(v.len() - 1) / 2] + v[v.len() / 2]))
-    };
-    fields.extend([
-        ("lambda_bar", format!("{lambda_bar:.4}")),
-        ("two_peak_rings", lpar.len().to_string()),
-        (
-            "l_par_median",
-            median(lpar.iter().map(|p| p.0).collect()).map_or(blank(), |v| format!("{v:.4}")),
-        ),
-        (
-            "l_par_over_lambda_bar_median",
-            median(lpar.iter().map(|p| p.0 / lambda_bar).collect())
-                .map_or(blank(), |v| format!("{v:.4}")),
-        ),
-        (
-            "l_par_over_lambda_median",
-            median(lpar.iter().map(|p| p.1).collect()).map_or(blank(), |v| format!("{v:.4}")),
-        ),
-    ]);
     if let Some(d) = &defects {
-        let mut t = String::from("radius,wrinkle_number,crossing_count,rms,m_substrate\n");
-        for (r, m, n, a) in &d.per_ring {
-            t.push_str(&format!(
-                "{r:.4},{m},{n},{a:.4e},{:.3}\n",
-                2.0 * std::f64::consts::PI * r / lambda_bar
-            ));
-        }
-        write_text(&dir.join("m_of_r.csv"), &t)?;
+        let lambda_bar = dsm::scenes::lame::theory::substrate_wavelength(s.bending, s.substrate);
+        write_text(&dir.join("m_of_r.csv"), &report::m_of_r_csv(d, lambda_bar))?;
     }
-    let mut summary = fields.iter().map(|f| f.0).collect::<Vec<_>>().join(",");
-    summary.push('\n');
-    summary.push_str(
-        &fields
-            .iter()
-            .map(|f| f.1.as_str())
-            .collect::<Vec<_>>()
-            .join(","),
-    );
-    summary.push('\n');
-    write_text(&dir.join("summary.csv"), &summary)?;
+    let run = report::RelaxedRun {
+        scene: s,
+        nodes: lame.nnode(),
+        perturbation: opt.perturbation,
+        report: &rep,
+        iterations_before: done,
+        flat_energy,
+        pattern: &pat,
+        defects: defects.as_ref(),
+    };
+    write_text(&dir.join("summary.csv"), &report::summary_csv(&run))?;
     let zeta: Vec<f64> = rep.x.chunks(3).map(|p| p[2]).collect();
     let ur = lame.radial_displacement(&rep.x);
     vtk::VtuWriter::from_coordinates(&lame.rest(), &lame.mesh.triangles)

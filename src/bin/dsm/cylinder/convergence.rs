@@ -22,9 +22,9 @@ use dsm::scenes::cylinder::convergence::{self, ConvergenceOptions, ConvergenceRo
 use dsm::Result;
 use plotters::prelude::*;
 
-use super::cap_plots::PlotResult;
-use super::cylinder::{io_err, SceneArgs};
-use super::progress::CliProgress;
+use super::args::{io_err, SceneArgs};
+use crate::chart::PlotResult;
+use crate::progress::CliProgress;
 
 /// Options of `dsm cylinder convergence`.
 #[derive(Args, Debug)]
@@ -55,7 +55,7 @@ pub(super) struct ConvergenceArgs {
 }
 
 /// Runs `dsm cylinder convergence`.
-pub(super) fn run_convergence(a: ConvergenceArgs) -> Result<()> {
+pub(super) fn run(a: ConvergenceArgs) -> Result<()> {
     let mut sc = a.scene.scene()?;
     sc.lambda = a.lambda;
     let opt = ConvergenceOptions {

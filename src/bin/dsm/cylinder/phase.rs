@@ -1,31 +1,77 @@
 //! `dsm cylinder phase`: the coarse phase diagram of lowest minima over a
 //! grid of (A0, λ) (library: `dsm::scenes::cylinder::phase`), as
-//! `DIR/phase.csv` and `DIR/phase.png`.
+//! `DIR/phase.csv` (written by the library) and `DIR/phase.png`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use clap::Args;
 use dsm::scenes::cylinder::phase::{phase_diagram, PhasePoint};
 use dsm::scenes::cylinder::survey::SurveyOptions;
 use dsm::scenes::cylinder::CylinderScene;
 use dsm::{DsmError, Result};
 use plotters::prelude::*;
 
-use super::progress::CliProgress;
+use super::args::{parse_pattern, SceneArgs};
+use crate::chart::PlotResult;
+use crate::progress::CliProgress;
 
-/// `--patterns 1x8,2x9`: `(rows, per_row)` pairs.
-pub fn parse_pattern(s: &str) -> std::result::Result<(usize, usize), String> {
-    let bad = || format!("expected ROWSxPER_ROW such as 1x8, got {s:?}");
-    let (r, n) = s.split_once('x').ok_or_else(bad)?;
-    let rows: usize = r.trim().parse().map_err(|_| bad())?;
-    let per_row: usize = n.trim().parse().map_err(|_| bad())?;
-    if rows == 0 || per_row == 0 {
-        return Err(bad());
-    }
-    Ok((rows, per_row))
+/// Options of `dsm cylinder phase`.
+#[derive(Args, Debug)]
+pub(super) struct PhaseArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Aspect ratios A0 (comma-separated).
+    #[arg(long, value_delimiter = ',', required = true)]
+    aspects: Vec<f64>,
+    /// Shortening ratios λ (comma-separated).
+    #[arg(long, value_delimiter = ',', required = true)]
+    lambdas: Vec<f64>,
+    /// Output directory (one database per point, phase.csv, phase.png).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Heights of the probes of the unbuckled state (fractions of L0).
+    #[arg(long, value_delimiter = ',', default_value = "0.5")]
+    probe_z: Vec<f64>,
+    /// Dimple-adding probes after each probe.
+    #[arg(long, default_value_t = 10)]
+    chain: usize,
+    /// Regular dimple-pattern seeds, ROWSxPER_ROW (comma-separated).
+    #[arg(long, value_delimiter = ',', value_parser = parse_pattern,
+          default_value = "1x6,1x7,1x8,1x9,1x10,2x6,2x7,2x8,2x9")]
+    patterns: Vec<(usize, usize)>,
+    /// Depth of the pattern seeds' dimples (thicknesses).
+    #[arg(long, default_value_t = 3.0)]
+    pattern_depth: f64,
+    /// Low buckling modes used as seeds (each with both signs).
+    #[arg(long, default_value_t = 0)]
+    modes: usize,
+    /// Random dimple-field seeds.
+    #[arg(long, default_value_t = 0)]
+    random: usize,
+    /// Start no new seed at a point after this many seconds there.
+    #[arg(long, value_name = "SECONDS")]
+    time_limit: Option<f64>,
+}
+
+/// Runs `dsm cylinder phase`.
+pub(super) fn run(a: PhaseArgs) -> Result<()> {
+    let sc = a.scene.scene()?;
+    let opt = SurveyOptions {
+        probe_z: a.probe_z,
+        chain: a.chain,
+        modes: a.modes,
+        random: a.random,
+        patterns: a.patterns,
+        pattern_depth: a.pattern_depth,
+        time_limit: a.time_limit,
+        paths: false,
+        ..Default::default()
+    };
+    run_phase(&sc, &a.aspects, &a.lambdas, &opt, &a.out)
 }
 
 /// Runs the grid and writes `phase.csv` (by the library) and `phase.png`.
-pub fn run_phase(
+fn run_phase(
     base: &CylinderScene,
     aspects: &[f64],
     lambdas: &[f64],
@@ -47,8 +93,6 @@ pub fn run_phase(
     );
     Ok(())
 }
-
-type PlotResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
 /// Lowest-minimum labels on the (A0, 1 − λ) plane, coloured by dimple rows.
 fn plot_phase(path: &Path, points: &[PhasePoint]) -> PlotResult {

@@ -1,0 +1,100 @@
+//! What the `dsm cylinder` subcommands share: the scene flags, the parsers
+//! of their choice-valued flags and the message of a failed write.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use dsm::scenes::cylinder::survey::ConnectMethod;
+use dsm::scenes::cylinder::{CylinderScene, EndRings};
+use dsm::{DsmError, Result};
+
+/// Scene keys shared by the subcommands (flags override the scene file,
+/// which overrides the defaults: A0 = 0.8, R0/t = 247, λ = 0.9986, 5 edges per wavelength).
+#[derive(Args, Debug)]
+pub(super) struct SceneArgs {
+    /// Scene file (TOML; keys of `dsm::scenes::cylinder::CylinderScene`).
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+    /// Aspect ratio A0 = L0 / (2 R0).
+    #[arg(long)]
+    aspect: Option<f64>,
+    /// Relative thickness R0 / t.
+    #[arg(long)]
+    rt: Option<f64>,
+    /// Element edges per classical buckling wavelength.
+    #[arg(long)]
+    resolution: Option<f64>,
+    /// Threads of the model's assembly and of the sparse factorisations
+    /// (clamped to the cores; results are deterministic for a given count).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Held end rings: clamped (two rings at R0: displacement and slope), pinned
+    /// (one ring at R0) or membrane (one ring at the Poisson-expanded radius).
+    #[arg(long, value_parser = parse_ends)]
+    ends: Option<EndRings>,
+}
+
+impl SceneArgs {
+    /// The scene: the file's (or the default), the flags applied, validated.
+    pub(super) fn scene(&self) -> Result<CylinderScene> {
+        let mut s: CylinderScene = match &self.scene {
+            Some(p) => dsm::scenes::from_toml_file(p)?,
+            None => CylinderScene::default(),
+        };
+        if let Some(v) = self.aspect {
+            s.aspect = v;
+        }
+        if let Some(v) = self.rt {
+            s.rt = v;
+        }
+        if let Some(v) = self.resolution {
+            s.resolution = v;
+        }
+        if let Some(v) = self.threads {
+            // the model's assembly and the sparse factorisations alike
+            // (each clamped to the cores, with a warning)
+            s.threads = dsm::cholesky::set_solver_threads(v);
+        }
+        if let Some(v) = self.ends {
+            s.ends = v;
+        }
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+/// `--method newton|hvp`.
+pub(super) fn parse_method(s: &str) -> std::result::Result<ConnectMethod, String> {
+    match s {
+        "newton" => Ok(ConnectMethod::Newton),
+        "hvp" => Ok(ConnectMethod::Hvp),
+        _ => Err(format!("expected newton or hvp, got {s:?}")),
+    }
+}
+
+/// `--ends clamped|pinned|membrane`.
+fn parse_ends(s: &str) -> std::result::Result<EndRings, String> {
+    match s {
+        "clamped" => Ok(EndRings::Clamped),
+        "pinned" => Ok(EndRings::Pinned),
+        "membrane" => Ok(EndRings::Membrane),
+        _ => Err(format!("expected clamped, pinned or membrane, got {s:?}")),
+    }
+}
+
+/// `--patterns 1x8,2x9`: `(rows, per_row)` pairs.
+pub(super) fn parse_pattern(s: &str) -> std::result::Result<(usize, usize), String> {
+    let bad = || format!("expected ROWSxPER_ROW such as 1x8, got {s:?}");
+    let (r, n) = s.split_once('x').ok_or_else(bad)?;
+    let rows: usize = r.trim().parse().map_err(|_| bad())?;
+    let per_row: usize = n.trim().parse().map_err(|_| bad())?;
+    if rows == 0 || per_row == 0 {
+        return Err(bad());
+    }
+    Ok((rows, per_row))
+}
+
+/// The error of a failed write (or chart) of `path`.
+pub(super) fn io_err(path: &Path, e: impl std::fmt::Display) -> DsmError {
+    DsmError::invalid(format!("cannot write {}: {e}", path.display()))
+}
