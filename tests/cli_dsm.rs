@@ -239,3 +239,71 @@ fn bad_input_is_a_message_and_exit_1() {
         assert!(help.contains(sub));
     }
 }
+
+/// `dsm lame-table` writes exactly the library's table
+/// (`dsm::scenes::lame::report::{read_runs, table_csv}`) of the run
+/// directories, and its rows carry the summaries' and `time.txt`'s values
+/// (3072 KiB = 3.0 MiB).
+#[test]
+fn lame_table_is_the_library_table() {
+    use dsm::scenes::lame::report::{read_runs, table_csv, RunFilter};
+    let dir = tmp("lame_runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    for (name, regime) in [
+        ("tau3.8_t0.0306_n10", "defect-rich"),
+        ("tau3.1_t0.1191_n10", "defect-free"),
+    ] {
+        let d = dir.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(
+            d.join("summary.csv"),
+            format!("nodes,regime,m_min\n12,{regime},3\n"),
+        )
+        .unwrap();
+        std::fs::write(d.join("time.txt"), "5.5 3072\n").unwrap();
+    }
+    let (csv, png) = (tmp("lame_table.csv"), tmp("lame_table.png"));
+    let o = dsm(&[
+        "lame-table",
+        "--dir",
+        s(&dir),
+        "--csv",
+        s(&csv),
+        "--png",
+        s(&png),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 runs -> "), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let runs = read_runs(&dir, &RunFilter::default()).unwrap();
+    assert_eq!(text, table_csv(&runs));
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3);
+    assert!(lines[1].starts_with("3.1,1.0403,0.1191,0.00129,12,defect-free,10,0.96,"));
+    assert!(lines[2].starts_with("3.8,50.0000,0.0306,0.076,12,defect-rich,10,0.02,"));
+    assert!(lines[1].ends_with(",5.5,3.0"), "{}", lines[1]);
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `dsm --help` introduces the scenes (cap, cylinder, lame) before the mesh
+/// tools, in its text and in its list of commands.
+#[test]
+fn help_introduces_the_scenes_first() {
+    let o = dsm(&["--help"]);
+    assert!(o.status.success());
+    let help = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        help.starts_with("Discrete thin-shell mechanics: the thesis's scenes"),
+        "{help}"
+    );
+    let at = |s: &str| help.find(s).unwrap_or_else(|| panic!("no {s:?} in {help}"));
+    assert!(at("dsm cap ") < at("Mesh and interop tools"));
+    let commands = &help[at("Commands:")..];
+    let pos = |s: &str| commands.find(&format!("\n  {s} ")).unwrap();
+    for scene in ["cap", "cylinder", "lame", "lame-table", "landscape"] {
+        for tool in ["info", "topology", "lammps-data", "vtk"] {
+            assert!(pos(scene) < pos(tool), "{scene} after {tool}: {commands}");
+        }
+    }
+}

@@ -3,6 +3,8 @@
 //! same variant, and a bad name is an error that lists the choices.
 
 use dsm::scenes::cap::{CapModel, PathOptimizerKind};
+use dsm::scenes::cylinder::EndRings;
+use dsm::scenes::lame::relax::Perturbation;
 use dsm::scenes::lame::BendingModel;
 use dsm::shell::Bending;
 use serde::Deserialize;
@@ -65,5 +67,26 @@ fn shell_bending_models_parse_by_name() {
     // names are exact (no case folding, no aliases)
     for bad in ["Hinge", "quad-fit", "", "hinge "] {
         assert!(bad.parse::<Bending>().is_err(), "{bad:?}");
+    }
+}
+
+#[test]
+fn cylinder_end_rings_parse_as_the_scene_file_names_them() {
+    for e in [EndRings::Clamped, EndRings::Pinned, EndRings::Membrane] {
+        assert_eq!(e.name().parse::<EndRings>().unwrap(), e);
+        assert_eq!(from_toml::<EndRings>(e.name()), e, "{}", e.name());
+    }
+    let e = "free".parse::<EndRings>().unwrap_err();
+    assert_eq!(
+        e.message,
+        "expected clamped, pinned or membrane, got \"free\""
+    );
+}
+
+#[test]
+fn lame_perturbations_parse_as_the_scene_file_names_them() {
+    for p in [Perturbation::Uniform, Perturbation::Random] {
+        assert_eq!(p.name().parse::<Perturbation>().unwrap(), p);
+        assert_eq!(from_toml::<Perturbation>(p.name()), p, "{}", p.name());
     }
 }

@@ -50,10 +50,21 @@ pub struct BucklingReport {
     pub samples: Vec<BucklingSample>,
 }
 
+/// Header of the `dsm cylinder buckling` row: A0, R0/t, nodes, `λ_c` and
+/// the classical `λ` (8 decimals each).
+pub const BUCKLING_HEADER: &str = "aspect,rt,nodes,critical_lambda,classical_lambda";
+
 impl BucklingReport {
     /// `(1 − λ_c) / (1 − λ_c,classical)`: the buckling strain relative to the classical one.
     pub fn strain_ratio(&self) -> f64 {
         (1.0 - self.critical_lambda) / (1.0 - self.classical_lambda)
+    }
+    /// The report's CSV row (columns of [`BUCKLING_HEADER`], no newline).
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{:.8},{:.8}",
+            self.aspect, self.rt, self.nodes, self.critical_lambda, self.classical_lambda
+        )
     }
 }
 

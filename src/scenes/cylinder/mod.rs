@@ -106,6 +106,32 @@ pub enum EndRings {
     Membrane,
 }
 
+impl EndRings {
+    /// The scene-file name: `"clamped"`, `"pinned"` or `"membrane"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndRings::Clamped => "clamped",
+            EndRings::Pinned => "pinned",
+            EndRings::Membrane => "membrane",
+        }
+    }
+}
+
+impl std::str::FromStr for EndRings {
+    type Err = DsmError;
+    /// Parses [`EndRings::name`]'s names.
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "clamped" => Ok(EndRings::Clamped),
+            "pinned" => Ok(EndRings::Pinned),
+            "membrane" => Ok(EndRings::Membrane),
+            _ => Err(DsmError::invalid(format!(
+                "expected clamped, pinned or membrane, got {s:?}"
+            ))),
+        }
+    }
+}
+
 /// The cylinder scene, as a scene file gives it (TOML keys = field names).
 /// `Default` is the thesis's short cylinder A0 = 0.8, R0/t = 247, λ = 0.9986.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

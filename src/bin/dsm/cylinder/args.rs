@@ -72,14 +72,9 @@ pub(super) fn parse_method(s: &str) -> std::result::Result<ConnectMethod, String
     }
 }
 
-/// `--ends clamped|pinned|membrane`.
+/// `--ends clamped|pinned|membrane` ([`EndRings`]'s `FromStr`).
 fn parse_ends(s: &str) -> std::result::Result<EndRings, String> {
-    match s {
-        "clamped" => Ok(EndRings::Clamped),
-        "pinned" => Ok(EndRings::Pinned),
-        "membrane" => Ok(EndRings::Membrane),
-        _ => Err(format!("expected clamped, pinned or membrane, got {s:?}")),
-    }
+    s.parse().map_err(|e: DsmError| e.message)
 }
 
 /// `--patterns 1x8,2x9`: `(rows, per_row)` pairs.

@@ -35,11 +35,8 @@ pub(super) fn run(a: BucklingArgs) -> Result<()> {
     };
     let r = buckling::critical_lambda(&sc, &opt, &progress)?;
     if !a.no_header {
-        println!("aspect,rt,nodes,critical_lambda,classical_lambda");
+        println!("{}", buckling::BUCKLING_HEADER);
     }
-    println!(
-        "{},{},{},{:.8},{:.8}",
-        r.aspect, r.rt, r.nodes, r.critical_lambda, r.classical_lambda
-    );
+    println!("{}", r.csv_row());
     Ok(())
 }

@@ -1,9 +1,10 @@
-//! The CSV text of the design studies (`dsm::scenes::cylinder::design::report`):
-//! rows of hand-built reports against lines written out by hand from the
-//! documented formats, and the θ-averaged profile on a coarse cylinder
-//! against what the geometry gives by hand (a field linear in the height
-//! averages, over a row of equal-area triangles with centroids at a third
-//! and two thirds of the row, to the row's middle height).
+//! The CSV text of the cylinder commands (`dsm::scenes::cylinder::design::report`
+//! and the buckling row of `dsm::scenes::cylinder::buckling`): rows of
+//! hand-built reports against lines written out by hand from the documented
+//! formats, and the θ-averaged profile on a coarse cylinder against what the
+//! geometry gives by hand (a field linear in the height averages, over a row
+//! of equal-area triangles with centroids at a third and two thirds of the
+//! row, to the row's middle height).
 
 use dsm::scenes::cylinder::design::report::{
     barriers_csv, design_row, profile_csv, rings_csv, thickness_profile, ProfileRow, DESIGN_HEADER,
@@ -155,4 +156,24 @@ fn profile_of_a_linear_field() {
     }
     assert!(thickness_profile(&cyl, &zc, &t[1..]).is_err());
     assert!(thickness_profile(&cyl, &zc[1..], &t).is_err());
+}
+
+/// The `dsm cylinder buckling` row: A0 and R0/t as given, λ with 8 decimals.
+#[test]
+fn buckling_row_by_hand() {
+    use dsm::scenes::cylinder::buckling::{BucklingReport, BUCKLING_HEADER};
+    let r = BucklingReport {
+        aspect: 0.8,
+        rt: 247.0,
+        nodes: 1234,
+        critical_lambda: 0.9985,
+        bracket: 1e-5,
+        classical_lambda: 0.99766,
+        samples: Vec::new(),
+    };
+    assert_eq!(
+        BUCKLING_HEADER,
+        "aspect,rt,nodes,critical_lambda,classical_lambda"
+    );
+    assert_eq!(r.csv_row(), "0.8,247,1234,0.99850000,0.99766000");
 }
