@@ -207,3 +207,44 @@ fn malformed_files_give_line_numbers() {
         "the file defines no nodes: a *Node section with 'label, x, y[, z]' lines is missing"
     );
 }
+
+/// The `dsm info` report (`dsm::io::inp_info::info_text`) of the unit square
+/// split along its diagonal, every figure by hand: 5 edges (4 boundary, the
+/// diagonal interior), V − E + F = 4 − 5 + 2 = 1, areas 1/2, edges 1 and √2,
+/// smallest angle 45°, shape q = 4√3 (1/2) / (1 + 1 + 2) = √3/2 = 0.8660 on
+/// both triangles (none above 0.9); overflowing coordinates are an error
+/// naming the file, not a NaN.
+#[test]
+fn info_text_of_the_unit_square() {
+    use dsm::io::inp_info::info_text;
+    let square = "*Node\n1, 0, 0, 0\n2, 1, 0, 0\n3, 1, 1, 0\n4, 0, 1, 0\n\
+                  *Element, type=S3\n1, 1, 2, 3\n2, 1, 3, 4\n*Nset, nset=left\n1, 4\n";
+    let m = parse_inp(square, InpOptions::default()).unwrap();
+    let text = info_text("square.inp", &m).unwrap();
+    for want in [
+        "file:       square.inp\n",
+        "nodes:      4\n",
+        "triangles:  2\n",
+        "edges:      5 (1 interior = dihedrals, 4 boundary, 0 non-manifold)\n",
+        "euler char: 1 (V - E + F over the 4 nodes used by triangles)\n",
+        "bbox min:   0.000000e0 0.000000e0 0.000000e0\n",
+        "bbox max:   1.000000e0 1.000000e0 0.000000e0\n",
+        "edge:       min 1.000000e0  max 1.414214e0",
+        "area:       min 5.000000e-1  max 5.000000e-1  total 1.000000e0\n",
+        "min angle:  45.000 deg",
+        "quality:    worst 0.8660, mean 0.8660",
+        "0.0 % of triangles have q > 0.9\n",
+        "nset        LEFT: 2 members\n",
+    ] {
+        assert!(text.contains(want), "missing {want:?} in\n{text}");
+    }
+    let huge = square.replace("1, 1, 0\n4", "1e300, 1e300, 0\n4");
+    let m = parse_inp(&huge, InpOptions::default()).unwrap();
+    let e = info_text("huge.inp", &m).unwrap_err();
+    assert!(
+        e.message
+            .starts_with("huge.inp: edge lengths or triangle areas overflow"),
+        "{}",
+        e.message
+    );
+}

@@ -1,8 +1,8 @@
 //! Readers and writers for the thesis's toolchain: ABAQUS `.inp` meshes in,
 //! LAMMPS data files in and out, VTK (`.vtu`, `.pvd`) out, and the small text
 //! format of the legacy `init` arrays used by the `dsm` CLI, node coordinate
-//! files ([`read_coords`]), and the restart files of long relaxations
-//! ([`checkpoint`]).
+//! files ([`read_coords`]), the restart files of long relaxations
+//! ([`checkpoint`]) and the `dsm info` report of a mesh ([`inp_info`]).
 //!
 //! Every reader returns a [`crate::DsmError`] (status `InvalidArgument`) whose
 //! message starts with `line N:` (1-based) when a line is at fault; none panics.
@@ -12,6 +12,7 @@
 pub mod abaqus;
 pub mod checkpoint;
 pub mod coords;
+pub mod inp_info;
 pub mod lammps;
 pub mod lammps_shell;
 pub mod legacy_text;

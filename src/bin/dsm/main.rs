@@ -32,7 +32,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use dsm::io::abaqus::{read_inp, AbaqusMesh, InpOptions};
+use dsm::io::abaqus::{read_inp, InpOptions};
 use dsm::io::{lammps, legacy_text, read_text, vtk, write_text};
 use dsm::topology::{build_legacy, BuildOptions, LegacyModel, Orientation, ShellMaterial};
 use dsm::{DsmError, Result};
@@ -198,7 +198,10 @@ fn run(cmd: Command) -> Result<()> {
                     allow_unknown_keywords: allow_unknown,
                 },
             )?;
-            print!("{}", info(&mesh, m)?);
+            print!(
+                "{}",
+                dsm::io::inp_info::info_text(&mesh.display().to_string(), &m)?
+            );
             Ok(())
         }
         Command::Topology {
@@ -410,72 +413,4 @@ fn in_file(path: &Path, e: DsmError) -> DsmError {
 
 fn read_model(path: &Path) -> Result<LegacyModel> {
     legacy_text::from_str(&read_text(path)?).map_err(|e| in_file(path, e))
-}
-
-/// The `dsm info` report; an error when the geometry overflows (no NaN or inf is printed).
-fn info(path: &Path, m: AbaqusMesh) -> Result<String> {
-    use std::fmt::Write as _;
-    let mut s = String::new();
-    let _ = writeln!(s, "file:       {}", path.display());
-    let _ = writeln!(s, "nodes:      {}", m.points.len());
-    let _ = writeln!(s, "triangles:  {}", m.triangles.len());
-    let tri = dsm::mesh::TriMesh {
-        points: m.points,
-        triangles: m.triangles,
-    };
-    let q = dsm::mesh::quality(&tri);
-    let _ = writeln!(
-        s,
-        "edges:      {} ({} interior = dihedrals, {} boundary, {} non-manifold)",
-        q.edges,
-        q.interior_edges(),
-        q.boundary_edges,
-        q.nonmanifold_edges
-    );
-    let _ = writeln!(
-        s,
-        "euler char: {} (V - E + F over the {} nodes used by triangles)",
-        q.euler_characteristic(tri.triangles.len()),
-        q.used_nodes
-    );
-    let x: Vec<f64> = tri.points.iter().flatten().copied().collect();
-    let (lo, hi) = lammps::bounding_box(&x);
-    let _ = writeln!(s, "bbox min:   {:.6e} {:.6e} {:.6e}", lo[0], lo[1], lo[2]);
-    let _ = writeln!(s, "bbox max:   {:.6e} {:.6e} {:.6e}", hi[0], hi[1], hi[2]);
-    if !tri.triangles.is_empty() {
-        if !q.is_finite() {
-            return Err(in_file(
-                path,
-                DsmError::non_finite(
-                    "edge lengths or triangle areas overflow: the coordinates are too large \
-                     to measure in double precision (rescale the mesh)",
-                ),
-            ));
-        }
-        let _ = writeln!(
-            s,
-            "edge:       min {:.6e}  max {:.6e}  mean {:.6e}",
-            q.min_edge, q.max_edge, q.mean_side
-        );
-        let _ = writeln!(
-            s,
-            "area:       min {:.6e}  max {:.6e}  total {:.6e}",
-            q.min_area, q.max_area, q.total_area
-        );
-        let _ = writeln!(s, "min angle:  {:.3} deg (equilateral: 60)", q.min_angle);
-        let _ = writeln!(
-            s,
-            "quality:    worst {:.4}, mean {:.4} (q = 4 sqrt(3) area / sum of squared edges; 1 = equilateral, 0 = degenerate); \
-             {:.1} % of triangles have q > 0.9",
-            q.worst_shape,
-            q.mean_shape,
-            100.0 * q.near_equilateral as f64 / tri.triangles.len() as f64
-        );
-    }
-    for (kind, sets) in [("nset", &m.nsets), ("elset", &m.elsets)] {
-        for (name, members) in sets.iter() {
-            let _ = writeln!(s, "{kind:<6}      {name}: {} members", members.len());
-        }
-    }
-    Ok(s)
 }
