@@ -46,7 +46,7 @@ use dsm::{DsmError, Result};
                   (TOML) or flags into an output directory (CSV, PNG and .vtu, progress on stderr).\n\n\
                   The scenes:\n  \
                   dsm cap [--scene cap.toml] --out DIR                 spherical-cap snap-through (thesis 3.3)\n  \
-                  dsm cylinder buckling|survey|connect|escape|phase|convergence|design ...   compressed cylinder (3.4)\n  \
+                  dsm cylinder buckling|survey|connect|escape|routes|phase|convergence|design ...   compressed cylinder (3.4)\n  \
                   dsm lame [--buckling|--relax] --out DIR              Lame wrinkling of a floating annulus (ch. 4)\n  \
                   dsm lame-table --dir DIR --csv table.csv             thesis Table 4.4 from relaxed rows\n  \
                   dsm landscape graph --db DIR --out graph.png         disconnectivity graph of a database\n\n\

@@ -1,6 +1,7 @@
 //! `dsm cylinder design buckling|stabilise`: landscape design by thickness
-//! (thesis §3.4.5–3.4.6; library: `dsm::scenes::cylinder::design`), writing
-//! the barrier tables as CSV and the fields as `.vtu`.
+//! (thesis §3.4.5–3.4.6; library: `dsm::scenes::cylinder::design`, the CSV
+//! text from its `report`), writing the barrier tables as CSV and the fields
+//! as `.vtu`.
 
 use std::path::PathBuf;
 

@@ -26,6 +26,7 @@ mod design;
 mod escape;
 mod graph;
 mod phase;
+mod routes;
 mod survey;
 
 use clap::{Args, Subcommand};
@@ -51,6 +52,10 @@ enum CylinderCommand {
     /// Single-ended saddle searches out of a survey's minima (eigenvector
     /// following along their softest modes); adds what it finds to the database.
     Escape(escape::EscapeArgs),
+    /// Energy against path length along the lowest routes between two
+    /// minima of a database, sharing no transition state (Fig. 3.12B);
+    /// writes DIR/routes.csv and DIR/routes.png.
+    Routes(routes::RoutesArgs),
     /// Mesh convergence of the landscape figures (0 → 1x1 barrier from the graph, ring-state
     /// energies) over resolutions, one database each in DIR/r<R>/; writes DIR/convergence.csv
     /// (with Richardson limits) and DIR/convergence.png (distance from the limit against cost).
@@ -74,6 +79,7 @@ pub fn run(args: CylinderArgs) -> Result<()> {
         CylinderCommand::Survey(a) => survey::run(a),
         CylinderCommand::Phase(a) => phase::run(a),
         CylinderCommand::Escape(a) => escape::run(a),
+        CylinderCommand::Routes(a) => routes::run(a),
         CylinderCommand::Convergence(a) => convergence::run(a),
         CylinderCommand::Connect(a) => connect::run(a),
         CylinderCommand::Design { what } => design::run(what),

@@ -1,8 +1,10 @@
 //! `dsm lame`: the Lamé setup of thesis Chapter 4 (floating annulus under
 //! edge tension): linear buckling analysis (`--buckling`, CSV on stdout) and
-//! relaxed wrinkle patterns (`--relax --out DIR`: wrinkles.csv, summary.csv (with the defect
-//! classification and l_∥), m_of_r.csv, zeta_top.png, profile.png, state.vtu, checkpoint.txt). A thin driver over
-//! `dsm::scenes::lame` (the CSV text from `dsm::scenes::lame::report`).
+//! relaxed wrinkle patterns (`--relax --out DIR`: wrinkles.csv, summary.csv
+//! (with the defect classification and l_∥), m_of_r.csv, zeta_top.png,
+//! profile.png, state.vtu, checkpoint.txt). A thin driver over
+//! `dsm::scenes::lame`; the CSV text comes from `dsm::scenes::lame::report`,
+//! the charts from `plot`.
 
 mod plot;
 
