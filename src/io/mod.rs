@@ -1,8 +1,8 @@
 //! Readers and writers for the thesis's toolchain: ABAQUS `.inp` meshes in,
 //! LAMMPS data files in and out, VTK (`.vtu`, `.pvd`) out, and the small text
 //! format of the legacy `init` arrays used by the `dsm` CLI, node coordinate
-//! files ([`read_coords`]), and the restart files of long relaxations
-//! ([`checkpoint`]).
+//! files ([`read_coords`]), the restart files of long relaxations
+//! ([`checkpoint`]) and the `dsm info` report of a mesh ([`inp_info`]).
 //!
 //! Every reader returns a [`crate::DsmError`] (status `InvalidArgument`) whose
 //! message starts with `line N:` (1-based) when a line is at fault; none panics.
@@ -12,6 +12,7 @@
 pub mod abaqus;
 pub mod checkpoint;
 pub mod coords;
+pub mod inp_info;
 pub mod lammps;
 pub mod lammps_shell;
 pub mod legacy_text;
@@ -89,6 +90,17 @@ pub fn read_text(path: &std::path::Path) -> Result<String> {
 /// Writes a whole text file, with a message naming the path on failure.
 pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| DsmError::io("write", path, e))
+}
+
+/// CSV text: `header` and `rows`, each line ending in `\n` (the reports of
+/// the scenes build their files with it).
+pub fn csv_text(header: &str, rows: impl IntoIterator<Item = String>) -> String {
+    let mut text = format!("{header}\n");
+    for row in rows {
+        text += &row;
+        text.push('\n');
+    }
+    text
 }
 
 /// Parses one finite `f64` token (Fortran `D` exponents accepted), or an error

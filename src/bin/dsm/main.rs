@@ -1,9 +1,8 @@
-//! `dsm`: the command line over the library. The thesis's studies run from
-//! scene files into output directories (`dsm cap`, `dsm cylinder …`,
-//! `dsm lame`, `dsm lame-table`, `dsm landscape graph`; one module each
-//! here, the protocols themselves in `dsm::scenes`), and the mesh tools
-//! bridge ABAQUS meshes, the legacy `init` arrays, LAMMPS data files and
-//! ParaView:
+//! `dsm`: the command line over the library. First the thesis's scenes,
+//! each from a scene file (TOML) or flags into an output directory, with
+//! progress on stderr (`dsm cap`, `dsm cylinder …`, `dsm lame`, `dsm
+//! lame-table`, `dsm landscape …`); then the mesh tools, which bridge ABAQUS
+//! meshes, the legacy `init` arrays, LAMMPS data files and ParaView:
 //!
 //! ```text
 //! dsm info mesh.inp                                   # counts, quality, bounding box, sets
@@ -13,16 +12,17 @@
 //! dsm vtk model.txt -o shell.vtu [--coords deformed.txt]   # or: dsm vtk mesh.inp -o mesh.vtu
 //! ```
 //!
+//! The binary parses arguments, dispatches, reports progress and draws the
+//! charts; the protocols and every CSV it writes come from the library
+//! (`dsm::scenes::<scene>` and its `report` module, `dsm::io`), so a Rust or
+//! Python user gets the same files. One module per command (a folder where
+//! a command has parts: `cap/`, `cylinder/`, `lame/`).
+//!
 //! Errors go to stderr as `dsm: error: …` with exit status 1 (2 for usage errors).
 
 mod cap;
-mod cap_plots;
+mod chart;
 mod cylinder;
-mod cylinder_convergence;
-mod cylinder_design;
-mod cylinder_escape;
-mod cylinder_phase;
-mod cylinder_routes;
 mod disconnectivity;
 mod lame;
 mod lame_table;
@@ -32,7 +32,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use dsm::io::abaqus::{read_inp, AbaqusMesh, InpOptions};
+use dsm::io::abaqus::{read_inp, InpOptions};
 use dsm::io::{lammps, legacy_text, read_text, vtk, write_text};
 use dsm::topology::{build_legacy, BuildOptions, LegacyModel, Orientation, ShellMaterial};
 use dsm::{DsmError, Result};
@@ -41,15 +41,19 @@ use dsm::{DsmError, Result};
 #[command(
     name = "dsm",
     version,
-    about = "Discrete thin-shell mechanics: the thesis's scenes (cap, cylinder, Lamé) from scene files into output directories, landscapes, mesh and LAMMPS tools",
-    long_about = "Discrete thin-shell mechanics (Koiter membrane with hinge, averaged or quadratic-fit \
-                  bending; the thesis's legacy spring network).\n\n\
-                  The studies (each writes CSV, PNG and .vtu into --out, with progress on stderr):\n  \
+    about = "Discrete thin-shell mechanics: the thesis's scenes (cap, cylinder, Lamé) from scene files into output directories; landscapes; mesh and LAMMPS tools",
+    long_about = "Discrete thin-shell mechanics: the thesis's scenes, each from a scene file \
+                  (TOML) or flags into an output directory (CSV, PNG and .vtu, progress on stderr).\n\n\
+                  The scenes:\n  \
                   dsm cap [--scene cap.toml] --out DIR                 spherical-cap snap-through (thesis 3.3)\n  \
-                  dsm cylinder buckling|survey|connect|escape|routes|phase|design ...   compressed cylinder (3.4)\n  \
+                  dsm cylinder buckling|survey|connect|escape|routes|phase|convergence|design ...   compressed cylinder (3.4)\n  \
                   dsm lame [--buckling|--relax] --out DIR              Lame wrinkling of a floating annulus (ch. 4)\n  \
+                  dsm lame-table --dir DIR --csv table.csv             thesis Table 4.4 from relaxed rows\n  \
                   dsm landscape graph --db DIR --out graph.png         disconnectivity graph of a database\n\n\
-                  Mesh and interop tools:\n  dsm info mesh.inp\n  dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt\n  \
+                  Models: the Koiter membrane with hinge, averaged or quadratic-fit bending, and \
+                  the thesis's spring network (the cylinder's model; the legacy init arrays).\n\n\
+                  Mesh and interop tools (ABAQUS .inp, the legacy init arrays, LAMMPS, ParaView):\n  \
+                  dsm info mesh.inp\n  dsm topology mesh.inp --E 70e3 --nu 0.3 --t 0.1 -o model.txt\n  \
                   dsm lammps-data model.txt -o shell.data --script in.shell\n  dsm vtk model.txt -o shell.vtu"
 )]
 struct Cli {
@@ -67,6 +71,12 @@ enum Command {
     Cap(cap::CapArgs),
     /// Axially compressed cylinder (thesis §3.4): linear buckling, stable states, landscape survey.
     Cylinder(cylinder::CylinderArgs),
+    /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
+    Lame(lame::LameArgs),
+    /// Compose relaxed thesis Table 4.4 rows into a CSV and the regime diagram (scripts/lame_table4_4.sh).
+    LameTable(lame_table::LameTableArgs),
+    /// Energy-landscape databases: `dsm landscape graph --db DIR --out g.png` draws the disconnectivity graph.
+    Landscape(disconnectivity::LandscapeArgs),
     /// Print counts, mesh quality, bounding box and sets of an ABAQUS .inp mesh.
     Info {
         /// ABAQUS input file with *Node and S3/S3R/STRI3 *Element blocks.
@@ -157,12 +167,6 @@ enum Command {
         #[arg(long)]
         allow_unknown: bool,
     },
-    /// Wrinkling of a floating annulus (thesis Chapter 4, Lamé setup): buckling analysis, relaxed patterns.
-    Lame(lame::LameArgs),
-    /// Compose relaxed thesis Table 4.4 rows into a CSV and the regime diagram (scripts/lame_table4_4.sh).
-    LameTable(lame_table::LameTableArgs),
-    /// Energy-landscape databases: `dsm landscape graph --db DIR --out g.png` draws the disconnectivity graph.
-    Landscape(disconnectivity::LandscapeArgs),
 }
 
 fn main() -> ExitCode {
@@ -194,7 +198,10 @@ fn run(cmd: Command) -> Result<()> {
                     allow_unknown_keywords: allow_unknown,
                 },
             )?;
-            print!("{}", info(&mesh, m)?);
+            print!(
+                "{}",
+                dsm::io::inp_info::info_text(&mesh.display().to_string(), &m)?
+            );
             Ok(())
         }
         Command::Topology {
@@ -406,72 +413,4 @@ fn in_file(path: &Path, e: DsmError) -> DsmError {
 
 fn read_model(path: &Path) -> Result<LegacyModel> {
     legacy_text::from_str(&read_text(path)?).map_err(|e| in_file(path, e))
-}
-
-/// The `dsm info` report; an error when the geometry overflows (no NaN or inf is printed).
-fn info(path: &Path, m: AbaqusMesh) -> Result<String> {
-    use std::fmt::Write as _;
-    let mut s = String::new();
-    let _ = writeln!(s, "file:       {}", path.display());
-    let _ = writeln!(s, "nodes:      {}", m.points.len());
-    let _ = writeln!(s, "triangles:  {}", m.triangles.len());
-    let tri = dsm::mesh::TriMesh {
-        points: m.points,
-        triangles: m.triangles,
-    };
-    let q = dsm::mesh::quality(&tri);
-    let _ = writeln!(
-        s,
-        "edges:      {} ({} interior = dihedrals, {} boundary, {} non-manifold)",
-        q.edges,
-        q.interior_edges(),
-        q.boundary_edges,
-        q.nonmanifold_edges
-    );
-    let _ = writeln!(
-        s,
-        "euler char: {} (V - E + F over the {} nodes used by triangles)",
-        q.euler_characteristic(tri.triangles.len()),
-        q.used_nodes
-    );
-    let x: Vec<f64> = tri.points.iter().flatten().copied().collect();
-    let (lo, hi) = lammps::bounding_box(&x);
-    let _ = writeln!(s, "bbox min:   {:.6e} {:.6e} {:.6e}", lo[0], lo[1], lo[2]);
-    let _ = writeln!(s, "bbox max:   {:.6e} {:.6e} {:.6e}", hi[0], hi[1], hi[2]);
-    if !tri.triangles.is_empty() {
-        if !q.is_finite() {
-            return Err(in_file(
-                path,
-                DsmError::non_finite(
-                    "edge lengths or triangle areas overflow: the coordinates are too large \
-                     to measure in double precision (rescale the mesh)",
-                ),
-            ));
-        }
-        let _ = writeln!(
-            s,
-            "edge:       min {:.6e}  max {:.6e}  mean {:.6e}",
-            q.min_edge, q.max_edge, q.mean_side
-        );
-        let _ = writeln!(
-            s,
-            "area:       min {:.6e}  max {:.6e}  total {:.6e}",
-            q.min_area, q.max_area, q.total_area
-        );
-        let _ = writeln!(s, "min angle:  {:.3} deg (equilateral: 60)", q.min_angle);
-        let _ = writeln!(
-            s,
-            "quality:    worst {:.4}, mean {:.4} (q = 4 sqrt(3) area / sum of squared edges; 1 = equilateral, 0 = degenerate); \
-             {:.1} % of triangles have q > 0.9",
-            q.worst_shape,
-            q.mean_shape,
-            100.0 * q.near_equilateral as f64 / tri.triangles.len() as f64
-        );
-    }
-    for (kind, sets) in [("nset", &m.nsets), ("elset", &m.elsets)] {
-        for (name, members) in sets.iter() {
-            let _ = writeln!(s, "{kind:<6}      {name}: {} members", members.len());
-        }
-    }
-    Ok(s)
 }

@@ -20,7 +20,8 @@ use dsm::scenes::cylinder::routes::{route_profiles, routes_csv, RoutePoint};
 use dsm::{DsmError, Result};
 use plotters::prelude::*;
 
-use super::cylinder::io_err;
+use super::args::io_err;
+use crate::chart::PlotResult;
 
 /// Options of `dsm cylinder routes`.
 #[derive(Args, Debug)]
@@ -40,7 +41,7 @@ pub(super) struct RoutesArgs {
 }
 
 /// Runs `dsm cylinder routes`.
-pub(super) fn run_routes(a: RoutesArgs) -> Result<()> {
+pub(super) fn run(a: RoutesArgs) -> Result<()> {
     use dsm::scenes::cylinder::connect;
     if !a.db.join("minima.csv").exists() {
         return Err(DsmError::invalid(format!(
@@ -98,8 +99,6 @@ pub(super) fn run_routes(a: RoutesArgs) -> Result<()> {
     eprintln!("dsm: wrote {} and {}", csv.display(), png.display());
     Ok(())
 }
-
-type PlotResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
 fn plot_routes(path: &Path, profiles: &[Vec<RoutePoint>]) -> PlotResult {
     let root = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
