@@ -34,6 +34,7 @@
 #![deny(unsafe_code)]
 
 pub mod cholesky;
+pub mod element;
 pub mod error;
 pub mod fd;
 pub mod ffi;

@@ -5,326 +5,69 @@
 //! column-major lists) and validates them with messages that name the argument
 //! and the offending entry; [`LegacyInput::build`] turns them into a [`Model`].
 
-use std::ops::Range;
-
+use crate::element::ElementTerm;
 use crate::error::{check_finite, try_copy, DsmError, Result};
-use crate::kernels::{bond, bond_fast, dihedral, dihedral_fast, dihedral_hessian};
+use crate::kernels::bond_element::Bonds;
+use crate::kernels::dihedral_element::{DihedralFamily, Dihedrals};
+use crate::kernels::{bond, dihedral};
 use crate::model::Model;
-use crate::sparse::HessianSink;
-use crate::term::{add_hessian_default, node, HessianMethod, Term};
 
 /// Harmonic edge springs `E = ks (r - r0)^2`, with per-type `ks` and `r0`.
-#[derive(Clone, Debug)]
-pub struct BondTerm {
-    nodes: Vec<[usize; 2]>,
-    types: Vec<usize>,
-    ks: Vec<f64>,
-    r0: Vec<f64>,
-}
+pub type BondTerm = ElementTerm<Bonds, 2, 6>;
 
 impl BondTerm {
     /// Bonds between 0-based node pairs; `types[e]` indexes `ks` and `r0` (0-based).
     /// `ks` is the spring constant itself (use [`bond::spring_constant`] for the legacy `S`).
     pub fn new(nodes: Vec<[usize; 2]>, types: Vec<usize>, ks: Vec<f64>, r0: Vec<f64>) -> Self {
-        Self {
+        Self::from_kernel(Bonds {
             nodes,
             types,
             ks,
             r0,
-        }
+        })
     }
     /// 0-based node pairs.
     pub fn pairs(&self) -> &[[usize; 2]] {
-        &self.nodes
+        &self.kernel().nodes
     }
     /// 0-based type of each bond.
     pub fn types(&self) -> &[usize] {
-        &self.types
+        &self.kernel().types
     }
     /// Spring constant `ks` and rest length `r0` of bond `e`.
     pub fn params(&self, e: usize) -> (f64, f64) {
-        let t = self.types[e];
-        (self.ks[t], self.r0[t])
+        self.kernel().params(e)
     }
 }
 
-impl Term for BondTerm {
-    fn name(&self) -> &'static str {
-        "bond"
-    }
-    fn len(&self) -> usize {
-        self.nodes.len()
-    }
-    fn nodes_per_element(&self) -> usize {
-        2
-    }
-    fn nodes(&self, e: usize) -> &[usize] {
-        &self.nodes[e]
-    }
-    fn energy(&self, e: usize, x: &[f64]) -> f64 {
-        let [i, j] = self.nodes[e];
-        let (ks, r0) = self.params(e);
-        bond::energy(&node(x, i), &node(x, j), ks, r0)
-    }
-    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
-        let [i, j] = self.nodes[e];
-        let (ks, r0) = self.params(e);
-        let (en, gl) = bond::energy_gradient(&node(x, i), &node(x, j), ks, r0);
-        g.copy_from_slice(gl.as_slice());
-        en
-    }
-    fn energy_gradient_hessian(
-        &self,
-        e: usize,
-        x: &[f64],
-        method: HessianMethod,
-        g: &mut [f64],
-        h: &mut [f64],
-    ) -> f64 {
-        let [i, j] = self.nodes[e];
-        let (ks, r0) = self.params(e);
-        if method == HessianMethod::Fastest {
-            return bond_fast::energy_gradient_hessian_into(xyz(x, i), xyz(x, j), ks, r0, g, h);
-        }
-        let (xi, xj) = (node(x, i), node(x, j));
-        let (en, gl, hl) = bond::energy_gradient_hessian_dual(&xi, &xj, ks, r0);
-        g.copy_from_slice(gl.as_slice());
-        h.copy_from_slice(hl.as_slice());
-        en
-    }
-    /// The closed-form kernel ([`bond_fast::energy_gradient_hessian_into`],
-    /// inlined) and [`HessianSink::add_pair`], which adds `[B, -B; -B, B]`
-    /// from `B` alone: the values of the default loop, bit for bit, with a
-    /// quarter of the local Hessian read back. Hyper-dual: the default loop.
-    /// (A lane version, 8 bonds per AVX2 `sqrt`/`div`, measured slower: the
-    /// gather and the per-lane transposition cost more than the divisions.)
-    fn add_hessian(
-        &self,
-        elements: Range<usize>,
-        x: &[f64],
-        method: HessianMethod,
-        sink: &mut HessianSink<'_>,
-    ) {
-        if method != HessianMethod::Fastest {
-            return add_hessian_default(self, elements, x, method, sink);
-        }
-        let (mut g, mut h) = ([0.0; 6], [0.0; 36]);
-        for e in elements {
-            let pair = &self.nodes[e];
-            if !sink.wants(pair) {
-                continue;
-            }
-            let (ks, r0) = self.params(e);
-            let (xi, xj) = (xyz(x, pair[0]), xyz(x, pair[1]));
-            bond_fast::energy_gradient_hessian_into(xi, xj, ks, r0, &mut g, &mut h);
-            // B = rows 0..3 of columns 0..3 (column-major)
-            let b: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| h[6 * c + r]));
-            sink.add_pair(e, pair, &b);
-        }
-    }
-    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
-        let [i, j] = self.nodes[e];
-        node(x, i) == node(x, j)
-    }
-    fn sum_energy(&self, elements: Range<usize>, x: &[f64]) -> f64 {
-        let pts = x.as_chunks::<3>().0;
-        let mut energy = 0.0;
-        for e in elements {
-            let [i, j] = self.nodes[e];
-            let (ks, r0) = self.params(e);
-            let (xi, xj) = (&pts[i], &pts[j]);
-            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-            let dr = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt() - r0;
-            energy += ks * dr * dr;
-        }
-        energy
-    }
-    /// A straight scalar loop: a lane (structure-of-arrays) version of it,
-    /// vectorised under AVX2, measured no faster (issue 14: the bond is one
-    /// `sqrt` and one division; gathering into lanes costs as much as it saves).
-    fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
-        let (pts, gs) = (x.as_chunks::<3>().0, g.as_chunks_mut::<3>().0);
-        let mut energy = 0.0;
-        for e in elements {
-            let [i, j] = self.nodes[e];
-            let (ks, r0) = self.params(e);
-            let (xi, xj) = (&pts[i], &pts[j]);
-            let del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-            let r = (del[0] * del[0] + del[1] * del[1] + del[2] * del[2]).sqrt();
-            let dr = r - r0;
-            energy += ks * dr * dr;
-            if r > 0.0 {
-                let f = 2.0 * ks * dr / r;
-                let gi = &mut gs[i];
-                for d in 0..3 {
-                    gi[d] += f * del[d];
-                }
-                let gj = &mut gs[j];
-                for d in 0..3 {
-                    gj[d] -= f * del[d];
-                }
-            }
-        }
-        energy
-    }
-}
+/// The network's dihedral family: named `"dihedral"`.
+#[derive(Clone, Copy, Debug)]
+pub struct NetworkDihedral;
 
-/// Coordinates of node `i` (0-based) as a 3-array view of the global vector.
-#[inline(always)]
-fn xyz(x: &[f64], i: usize) -> &[f64; 3] {
-    x[3 * i..3 * i + 3].try_into().expect("3 entries")
+impl DihedralFamily for NetworkDihedral {
+    const NAME: &'static str = "dihedral";
 }
 
 /// Dihedral bending `E = kb (1 + cos(phi - phi0))`, with per-type `kb` and `phi0`.
-#[derive(Clone, Debug)]
-pub struct DihedralTerm {
-    nodes: Vec<[usize; 4]>,
-    types: Vec<usize>,
-    kb: Vec<f64>,
-    phi0: Vec<f64>,
-    /// `(sin(phi0), cos(phi0))` per type, for the assembly's fast loops.
-    sin_cos_phi0: Vec<(f64, f64)>,
-}
+pub type DihedralTerm = ElementTerm<Dihedrals<NetworkDihedral>, 4, 12>;
 
 impl DihedralTerm {
     /// Hinges over 0-based nodes `(wing1, edge1, edge2, wing2)`; `types[e]` indexes
     /// `kb` and `phi0` (radians). `kb` is the constant itself (see [`dihedral::bending_constant`]).
     pub fn new(nodes: Vec<[usize; 4]>, types: Vec<usize>, kb: Vec<f64>, phi0: Vec<f64>) -> Self {
-        let sin_cos_phi0 = phi0.iter().map(|p| p.sin_cos()).collect();
-        Self {
-            nodes,
-            types,
-            kb,
-            phi0,
-            sin_cos_phi0,
-        }
+        Self::from_kernel(Dihedrals::new(nodes, types, kb, phi0))
     }
     /// 0-based node quadruples.
     pub fn quads(&self) -> &[[usize; 4]] {
-        &self.nodes
+        &self.kernel().nodes
     }
     /// 0-based type of each hinge.
     pub fn types(&self) -> &[usize] {
-        &self.types
+        &self.kernel().types
     }
     /// Constant `kb` and phase `phi0` (radians) of hinge `e`.
     pub fn params(&self, e: usize) -> (f64, f64) {
-        let t = self.types[e];
-        (self.kb[t], self.phi0[t])
-    }
-    fn gather(&self, e: usize, x: &[f64]) -> dihedral::HingeNodes {
-        let n = self.nodes[e];
-        [node(x, n[0]), node(x, n[1]), node(x, n[2]), node(x, n[3])]
-    }
-}
-
-impl Term for DihedralTerm {
-    fn name(&self) -> &'static str {
-        "dihedral"
-    }
-    fn len(&self) -> usize {
-        self.nodes.len()
-    }
-    fn nodes_per_element(&self) -> usize {
-        4
-    }
-    fn nodes(&self, e: usize) -> &[usize] {
-        &self.nodes[e]
-    }
-    fn energy(&self, e: usize, x: &[f64]) -> f64 {
-        let (kb, phi0) = self.params(e);
-        dihedral::energy(&self.gather(e, x), kb, phi0)
-    }
-    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
-        let (kb, phi0) = self.params(e);
-        let (en, gl) = dihedral::energy_gradient(&self.gather(e, x), kb, phi0);
-        g.copy_from_slice(gl.as_slice());
-        en
-    }
-    fn energy_gradient_hessian(
-        &self,
-        e: usize,
-        x: &[f64],
-        method: HessianMethod,
-        g: &mut [f64],
-        h: &mut [f64],
-    ) -> f64 {
-        let xs = self.gather(e, x);
-        if method == HessianMethod::Fastest {
-            let t = self.types[e];
-            let (sin0, cos0) = self.sin_cos_phi0[t];
-            return dihedral_hessian::energy_gradient_hessian_into_sc(
-                &xs, self.kb[t], sin0, cos0, g, h,
-            );
-        }
-        let (kb, phi0) = self.params(e);
-        let (en, gl, hl) = dihedral::energy_gradient_hessian_dual(&xs, kb, phi0);
-        g.copy_from_slice(gl.as_slice());
-        h.copy_from_slice(hl.as_slice());
-        en
-    }
-    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
-        dihedral::is_degenerate(&self.gather(e, x))
-    }
-    fn sum_energy(&self, elements: Range<usize>, x: &[f64]) -> f64 {
-        pulp::Arch::new().dispatch(|| self.lanes_loop::<false>(elements, x, &mut []))
-    }
-    fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
-        pulp::Arch::new().dispatch(|| self.lanes_loop::<true>(elements, x, g))
-    }
-}
-
-impl DihedralTerm {
-    /// The energy (and with `GRAD` the gradient, added into `g`) of
-    /// `elements`, [`dihedral_fast::LANES`] hinges at a time: gathered into
-    /// lanes, evaluated by the vectorised kernel, then added in element order
-    /// (the same sums, in the same order, as a scalar loop). Inlined into the
-    /// caller's `pulp` dispatch so that the lane loop uses AVX2 where present.
-    #[inline(always)]
-    fn lanes_loop<const GRAD: bool>(
-        &self,
-        elements: Range<usize>,
-        x: &[f64],
-        g: &mut [f64],
-    ) -> f64 {
-        use dihedral_fast::{HingeLanes, LANES};
-        let mut energy = 0.0;
-        let mut lanes = HingeLanes::default();
-        let mut e = [0.0; LANES];
-        let mut grad = [[[0.0; LANES]; 3]; 4];
-        let (pts, gs) = (x.as_chunks::<3>().0, g.as_chunks_mut::<3>().0);
-        let mut start = elements.start;
-        while start < elements.end {
-            let used = (elements.end - start).min(LANES);
-            for l in 0..used {
-                let n = self.nodes[start + l];
-                let t = self.types[start + l];
-                let (sin0, cos0) = self.sin_cos_phi0[t];
-                lanes.kb[l] = self.kb[t];
-                lanes.sin0[l] = sin0;
-                lanes.cos0[l] = cos0;
-                for (k, &nk) in n.iter().enumerate() {
-                    for (d, &v) in pts[nk].iter().enumerate() {
-                        lanes.x[k][d][l] = v;
-                    }
-                }
-            }
-            // lanes past `used` keep the previous chunk's (finite, unused) values
-            dihedral_fast::energy_gradient_lanes(&lanes, &mut e, &mut grad);
-            for l in 0..used {
-                energy += e[l];
-                if GRAD {
-                    for (k, &nk) in self.nodes[start + l].iter().enumerate() {
-                        let gk = &mut gs[nk];
-                        for d in 0..3 {
-                            gk[d] += grad[k][d][l];
-                        }
-                    }
-                }
-            }
-            start += used;
-        }
-        energy
+        self.kernel().params(e)
     }
 }
 

@@ -11,7 +11,9 @@
 //! hyper-dual arithmetic; closed forms are checked against it in tests.
 
 pub mod bond;
+pub mod bond_element;
 pub mod bond_fast;
 pub mod dihedral;
+pub mod dihedral_element;
 pub mod dihedral_fast;
 pub mod dihedral_hessian;

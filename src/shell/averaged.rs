@@ -28,14 +28,14 @@
 
 use num_dual::DualNum;
 
-use super::geom::{bending_density, cross, dot, dual_gradient, dual_hessian, gather, sub};
+use super::geom::{bending_density, cross, dot, sub};
 use super::material::Koiter;
 use super::stencil::{stencils, Stencil};
+use crate::element::{gather, Element, ElementTerm};
 use crate::error::Result;
-use crate::term::{HessianMethod, Term};
 
 #[derive(Clone, Debug)]
-struct Element {
+struct RestStencil {
     stencil: Stencil,
     /// `(sin, cos)` of the rest angle of each edge.
     rest: [(f64, f64); 3],
@@ -43,13 +43,16 @@ struct Element {
     coef: [[f64; 3]; 3],
 }
 
-/// Triangle-averaged bending over every interior-triangle stencil of a mesh.
+/// The triangle-averaged bending element family: one 6-node stencil each.
 #[derive(Clone, Debug)]
-pub struct AveragedTerm {
-    elements: Vec<Element>,
+pub struct AveragedStencils {
+    elements: Vec<RestStencil>,
     alpha: f64,
     beta: f64,
 }
+
+/// Triangle-averaged bending over every interior-triangle stencil of a mesh.
+pub type AveragedTerm = ElementTerm<AveragedStencils, 6, 18>;
 
 /// Signed angle data `(sin theta, cos theta)` between the central normal and the
 /// neighbour's across edge `i`; `None` when a normal or the edge vanishes.
@@ -98,25 +101,35 @@ impl AveragedTerm {
                     let s = 1.0 / (2.0 * st.area * l);
                     [s * tu * tu, s * tu * tv, s * tv * tv]
                 });
-                Element {
+                RestStencil {
                     stencil: st,
                     rest: rest_sc,
                     coef,
                 }
             })
             .collect();
-        Ok(Self {
+        Ok(Self::from_kernel(AveragedStencils {
             elements,
             alpha: material.alpha(),
             beta: material.beta(),
-        })
+        }))
     }
 
     /// The stencil of element `e`.
     pub fn stencil(&self, e: usize) -> &Stencil {
-        &self.elements[e].stencil
+        &self.kernel().elements[e].stencil
     }
+    /// Curvature change `[k11, k12, k22]` (rest frame of the central triangle), generic.
+    pub fn curvature<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> [T; 3] {
+        self.kernel().curvature(e, x)
+    }
+    /// Element energy generic over dual numbers.
+    pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> T {
+        self.kernel().energy_dual(e, x)
+    }
+}
 
+impl AveragedStencils {
     /// Curvature change `[k11, k12, k22]` (rest frame of the central triangle), generic.
     pub fn curvature<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> [T; 3] {
         let el = &self.elements[e];
@@ -132,48 +145,23 @@ impl AveragedTerm {
         }
         k
     }
-
-    /// Element energy generic over dual numbers.
-    pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> T {
-        let k = self.curvature(e, x);
-        bending_density(&k, self.alpha, self.beta) * self.elements[e].stencil.weight
-    }
 }
 
-impl Term for AveragedTerm {
+impl Element<6, 18> for AveragedStencils {
     fn name(&self) -> &'static str {
         "averaged"
     }
     fn len(&self) -> usize {
         self.elements.len()
     }
-    fn nodes_per_element(&self) -> usize {
-        6
-    }
-    fn nodes(&self, e: usize) -> &[usize] {
+    fn nodes(&self, e: usize) -> &[usize; 6] {
         &self.elements[e].stencil.nodes
     }
-    fn energy(&self, e: usize, x: &[f64]) -> f64 {
-        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        self.energy_generic(e, &xl)
+    fn energy_dual<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> T {
+        let k = self.curvature(e, x);
+        bending_density(&k, self.alpha, self.beta) * self.elements[e].stencil.weight
     }
-    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
-        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        dual_gradient(&xl, |v| self.energy_generic(e, v), g)
-    }
-    fn energy_gradient_hessian(
-        &self,
-        e: usize,
-        x: &[f64],
-        _method: HessianMethod,
-        g: &mut [f64],
-        h: &mut [f64],
-    ) -> f64 {
-        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        dual_hessian(&xl, |v| self.energy_generic(e, v), g, h)
-    }
-    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
-        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        (0..3).any(|i| hinge_sin_cos(&xl, i).is_none())
+    fn is_degenerate(&self, _e: usize, xl: &[f64; 18]) -> bool {
+        (0..3).any(|i| hinge_sin_cos(xl, i).is_none())
     }
 }

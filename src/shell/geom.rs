@@ -1,9 +1,8 @@
 //! Small vector helpers generic over `num_dual::DualNum`, and rest-geometry checks.
 
 use crate::error::{DsmError, Result};
-use nalgebra::SVector;
 use nalgebra::Vector3;
-use num_dual::{gradient, hessian, Dual2SVec64, DualNum, DualSVec64};
+use num_dual::DualNum;
 
 /// `p[3 i + d] - p[3 j + d]` for local nodes `i`, `j`.
 #[inline]
@@ -48,49 +47,7 @@ pub fn rest_area(t: usize, a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>)
     Ok(area)
 }
 
-/// Gathers the local coordinates of `nodes` from the global vector (node-major).
-pub fn gather<const N: usize>(x: &[f64], nodes: &[usize]) -> [f64; N] {
-    std::array::from_fn(|k| x[3 * nodes[k / 3] + k % 3])
-}
-
-/// Energy, gradient and Hessian (column-major into `g`, `h`) of an `N`-dof element
-/// energy by hyper-dual numbers: one evaluation of `f` for all entries.
-pub fn dual_hessian<const N: usize>(
-    x: &[f64; N],
-    f: impl Fn(&[Dual2SVec64<N>; N]) -> Dual2SVec64<N>,
-    g: &mut [f64],
-    h: &mut [f64],
-) -> f64 {
-    let flat = SVector::<f64, N>::from_column_slice(x);
-    let (e, gr, hs) = hessian(
-        |v: SVector<Dual2SVec64<N>, N>| {
-            let arr: [Dual2SVec64<N>; N] = std::array::from_fn(|i| v[i]);
-            f(&arr)
-        },
-        &flat,
-    );
-    g.copy_from_slice(gr.as_slice());
-    h.copy_from_slice(hs.as_slice());
-    e
-}
-
-/// Energy and gradient of an `N`-dof element energy by dual numbers (one evaluation).
-pub fn dual_gradient<const N: usize>(
-    x: &[f64; N],
-    f: impl Fn(&[DualSVec64<N>; N]) -> DualSVec64<N>,
-    g: &mut [f64],
-) -> f64 {
-    let flat = SVector::<f64, N>::from_column_slice(x);
-    let (e, gr) = gradient(
-        |v: SVector<DualSVec64<N>, N>| {
-            let arr: [DualSVec64<N>; N] = std::array::from_fn(|i| v[i]);
-            f(&arr)
-        },
-        &flat,
-    );
-    g.copy_from_slice(gr.as_slice());
-    e
-}
+pub use crate::element::{dual_gradient, dual_hessian, gather};
 
 /// Koiter density `alpha (tr k)² + beta tr(k²)` of `[k11, k12, k22]`, generic.
 #[inline]

@@ -31,8 +31,12 @@
 //!
 //! The kernel is the legacy dihedral kernel ([`crate::kernels::dihedral`]):
 //! $k[1 - \cos(\theta-\bar\theta)] = k[1 + \cos(\phi - \phi_0)]$ with
-//! $\phi_0 = \phi_{rest} - \pi$, so the gradient is closed form and the exact
-//! Hessian comes from `num-dual`. Node order `[wing1, i, j, wing2]` as in
+//! $\phi_0 = \phi_{rest} - \pi$; the hinge is the same element family as the
+//! network's dihedral ([`crate::kernels::dihedral_element::Dihedrals`]), so
+//! gradient and Hessian are closed forms ([`crate::kernels::dihedral_hessian`];
+//! `num-dual` is the reference, [`crate::HessianMethod::HyperDual`]) and the
+//! model's energy and gradient use the vectorised loop of
+//! [`crate::kernels::dihedral_fast`]. Node order `[wing1, i, j, wing2]` as in
 //! [`crate::topology::Topology::hinges`]; local DOF order
 //! `[x_w1, y_w1, z_w1, x_i, …, z_w2]`.
 //!
@@ -41,18 +45,23 @@
 
 use super::geom::rest_area;
 use super::material::Koiter;
+use crate::element::ElementTerm;
 use crate::error::Result;
-use crate::kernels::{dihedral, dihedral_hessian};
-use crate::term::{node, HessianMethod, Term};
+use crate::kernels::dihedral_element::{DihedralFamily, Dihedrals};
+use crate::term::node;
 use crate::topology::{hinge_angle, Topology};
 
-/// Hinge bending over every interior edge of a mesh.
-#[derive(Clone, Debug)]
-pub struct HingeTerm {
-    hinges: Vec<[usize; 4]>,
-    k: Vec<f64>,
-    phi0: Vec<f64>,
+/// The shell's dihedral family: named `"hinge"`.
+#[derive(Clone, Copy, Debug)]
+pub struct ShellHinge;
+
+impl DihedralFamily for ShellHinge {
+    const NAME: &'static str = "hinge";
 }
+
+/// Hinge bending over every interior edge of a mesh: the network's dihedral
+/// element ([`Dihedrals`]) with one stiffness and phase per hinge.
+pub type HingeTerm = ElementTerm<Dihedrals<ShellHinge>, 4, 12>;
 
 impl HingeTerm {
     /// Hinges of the mesh `triangles` (0-based, consistently oriented) whose rest
@@ -93,68 +102,16 @@ impl HingeTerm {
             k.push(d * l2 / (a1 + a2));
             phi0.push(hinge_angle(rest, h) - std::f64::consts::PI);
         }
-        Ok(Self { hinges, k, phi0 })
+        // one "type" per hinge
+        let types = (0..hinges.len()).collect();
+        Ok(Self::from_kernel(Dihedrals::new(hinges, types, k, phi0)))
     }
     /// Stiffness `k` of hinge `e` (energy units).
     pub fn stiffness(&self, e: usize) -> f64 {
-        self.k[e]
+        self.kernel().params(e).0
     }
     /// Legacy phase `phi0 = phi_rest - pi` of hinge `e` (radians).
     pub fn phase(&self, e: usize) -> f64 {
-        self.phi0[e]
-    }
-}
-
-impl Term for HingeTerm {
-    fn name(&self) -> &'static str {
-        "hinge"
-    }
-    fn len(&self) -> usize {
-        self.hinges.len()
-    }
-    fn nodes_per_element(&self) -> usize {
-        4
-    }
-    fn nodes(&self, e: usize) -> &[usize] {
-        &self.hinges[e]
-    }
-    fn energy(&self, e: usize, x: &[f64]) -> f64 {
-        dihedral::energy(&self.hinges[e].map(|n| node(x, n)), self.k[e], self.phi0[e])
-    }
-    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
-        let (en, gl) =
-            dihedral::energy_gradient(&self.hinges[e].map(|n| node(x, n)), self.k[e], self.phi0[e]);
-        g.copy_from_slice(gl.as_slice());
-        en
-    }
-    fn energy_gradient_hessian(
-        &self,
-        e: usize,
-        x: &[f64],
-        method: HessianMethod,
-        g: &mut [f64],
-        h: &mut [f64],
-    ) -> f64 {
-        if method == HessianMethod::Fastest {
-            // closed form, equal to the hyper-dual Hessian to rounding
-            return dihedral_hessian::energy_gradient_hessian_into(
-                &self.hinges[e].map(|n| node(x, n)),
-                self.k[e],
-                self.phi0[e],
-                g,
-                h,
-            );
-        }
-        let (en, gl, hl) = dihedral::energy_gradient_hessian_dual(
-            &self.hinges[e].map(|n| node(x, n)),
-            self.k[e],
-            self.phi0[e],
-        );
-        g.copy_from_slice(gl.as_slice());
-        h.copy_from_slice(hl.as_slice());
-        en
-    }
-    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
-        dihedral::is_degenerate(&self.hinges[e].map(|n| node(x, n)))
+        self.kernel().params(e).1
     }
 }

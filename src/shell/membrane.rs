@@ -30,17 +30,18 @@
 use nalgebra::{Matrix2, Vector3};
 use num_dual::DualNum;
 
-use super::geom::{dot, dual_hessian, gather, rest_area, sub};
+use super::geom::{dot, rest_area, sub};
 use super::material::Koiter;
+use crate::element::{Element, ElementTerm};
 use crate::error::Result;
-use crate::term::{node, HessianMethod, Term};
+use crate::term::node;
 
 /// Local edge `i` joins local nodes `EDGE[i]` (edge `i` is opposite node `i`).
 pub const EDGE: [[usize; 2]; 3] = [[1, 2], [2, 0], [0, 1]];
 
 /// Rest data of one membrane triangle.
 #[derive(Clone, Debug)]
-struct Element {
+struct RestTriangle {
     nodes: [usize; 3],
     area: f64,
     /// Rest squared lengths `L_i²`.
@@ -49,12 +50,15 @@ struct Element {
     a: [[f64; 3]; 3],
 }
 
-/// Koiter membrane on every triangle of a mesh (one element per triangle).
+/// The Koiter membrane element family: one constant-strain triangle each.
 #[derive(Clone, Debug)]
-pub struct MembraneTerm {
-    elements: Vec<Element>,
+pub struct Membranes {
+    elements: Vec<RestTriangle>,
     material: Koiter,
 }
+
+/// Koiter membrane on every triangle of a mesh (one element per triangle).
+pub type MembraneTerm = ElementTerm<Membranes, 3, 9>;
 
 /// The constant strain matrices `Q_i` (strain per unit `s_i`) of a rest triangle.
 fn strain_matrices(x0: &Vector3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) -> [Matrix2<f64>; 3] {
@@ -102,28 +106,34 @@ impl MembraneTerm {
             let area = rest_area(t, &x0, &x1, &x2)?;
             let xs = [x0, x1, x2];
             let l2 = EDGE.map(|[p, q]| (xs[p] - xs[q]).norm_squared());
-            elements.push(Element {
+            elements.push(RestTriangle {
                 nodes: *tri,
                 area,
                 l2,
                 a: coefficients(&x0, &x1, &x2, &material),
             });
         }
-        Ok(Self { elements, material })
+        Ok(Self::from_kernel(Membranes { elements, material }))
     }
     /// The material.
     pub fn material(&self) -> &Koiter {
-        &self.material
+        &self.kernel().material
     }
     /// Rest area of element `e`.
     pub fn rest_area(&self, e: usize) -> f64 {
-        self.elements[e].area
+        self.kernel().elements[e].area
     }
     /// Coefficients `a_ip` of element `e` (eq. 2.30).
     pub fn coefficient_matrix(&self, e: usize) -> [[f64; 3]; 3] {
-        self.elements[e].a
+        self.kernel().elements[e].a
     }
+    /// The element energy generic over dual numbers (the reference for the closed form).
+    pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 9]) -> T {
+        self.kernel().energy_dual(e, x)
+    }
+}
 
+impl Membranes {
     fn s(&self, e: usize, x: &[f64; 9]) -> [f64; 3] {
         let el = &self.elements[e];
         std::array::from_fn(|i| {
@@ -134,9 +144,19 @@ impl MembraneTerm {
                 - el.l2[i]
         })
     }
+}
 
-    /// The element energy generic over dual numbers (the reference for the closed form).
-    pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 9]) -> T {
+impl Element<3, 9> for Membranes {
+    fn name(&self) -> &'static str {
+        "membrane"
+    }
+    fn len(&self) -> usize {
+        self.elements.len()
+    }
+    fn nodes(&self, e: usize) -> &[usize; 3] {
+        &self.elements[e].nodes
+    }
+    fn energy_dual<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 9]) -> T {
         let el = &self.elements[e];
         let s: [T; 3] = std::array::from_fn(|i| {
             let [p, q] = EDGE[i];
@@ -151,24 +171,9 @@ impl MembraneTerm {
         }
         acc * (0.5 * el.area)
     }
-}
-
-impl Term for MembraneTerm {
-    fn name(&self) -> &'static str {
-        "membrane"
-    }
-    fn len(&self) -> usize {
-        self.elements.len()
-    }
-    fn nodes_per_element(&self) -> usize {
-        3
-    }
-    fn nodes(&self, e: usize) -> &[usize] {
-        &self.elements[e].nodes
-    }
-    fn energy(&self, e: usize, x: &[f64]) -> f64 {
+    fn energy(&self, e: usize, x: &[f64; 9]) -> f64 {
         let el = &self.elements[e];
-        let s = self.s(e, &gather(x, &el.nodes));
+        let s = self.s(e, x);
         let mut acc = 0.0;
         for i in 0..3 {
             for p in 0..3 {
@@ -177,9 +182,8 @@ impl Term for MembraneTerm {
         }
         0.5 * el.area * acc
     }
-    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
+    fn energy_gradient(&self, e: usize, xl: &[f64; 9], g: &mut [f64]) -> f64 {
         let el = &self.elements[e];
-        let xl = gather::<9>(x, &el.nodes);
         let s = self.s(e, &xl);
         let mut energy = 0.0;
         g.iter_mut().for_each(|v| *v = 0.0);
@@ -198,18 +202,13 @@ impl Term for MembraneTerm {
     fn energy_gradient_hessian(
         &self,
         e: usize,
-        x: &[f64],
-        method: HessianMethod,
+        xl: &[f64; 9],
         g: &mut [f64],
         h: &mut [f64],
     ) -> f64 {
         let el = &self.elements[e];
-        let xl = gather::<9>(x, &el.nodes);
-        if method == HessianMethod::HyperDual {
-            return dual_hessian(&xl, |v| self.energy_generic(e, v), g, h);
-        }
-        let energy = self.energy_gradient(e, x, g);
-        let s = self.s(e, &xl);
+        let energy = self.energy_gradient(e, xl, g);
+        let s = self.s(e, xl);
         // grad s_i (9 entries each)
         let ds: [[f64; 9]; 3] = std::array::from_fn(|i| {
             let [p, q] = EDGE[i];

@@ -35,14 +35,14 @@
 use nalgebra::{SMatrix, Vector3};
 use num_dual::DualNum;
 
-use super::geom::{bending_density, cross, dot, dual_gradient, dual_hessian, gather, sub};
+use super::geom::{bending_density, cross, dot, dual_gradient, sub};
 use super::material::Koiter;
 use super::stencil::{stencils, Stencil};
+use crate::element::{gather, Element, ElementTerm};
 use crate::error::{DsmError, Result};
-use crate::term::{HessianMethod, Term};
 
 #[derive(Clone, Debug)]
-struct Element {
+struct RestStencil {
     stencil: Stencil,
     /// `(a4, a5, a6) = C w`, C row-major 3 x 3.
     c: [[f64; 3]; 3],
@@ -50,13 +50,16 @@ struct Element {
     rest: [f64; 3],
 }
 
-/// Quadratic-fit bending over every interior-triangle stencil of a mesh.
+/// The quadratic-fit bending element family: one 6-node stencil each.
 #[derive(Clone, Debug)]
-pub struct QuadFitTerm {
-    elements: Vec<Element>,
+pub struct QuadFitStencils {
+    elements: Vec<RestStencil>,
     alpha: f64,
     beta: f64,
 }
+
+/// Quadratic-fit bending over every interior-triangle stencil of a mesh.
+pub type QuadFitTerm = ElementTerm<QuadFitStencils, 6, 18>;
 
 /// Heights of the three wing nodes above the central triangle's plane, generic.
 fn heights<T: DualNum<Primitive = f64>>(x: &[T; 18]) -> [T; 3] {
@@ -112,24 +115,43 @@ impl QuadFitTerm {
             });
             let w = heights(&xl);
             let rest_a = std::array::from_fn(|r| (0..3).map(|k| c[r][k] * w[k]).sum());
-            elements.push(Element {
+            elements.push(RestStencil {
                 stencil: st,
                 c,
                 rest: rest_a,
             });
         }
-        Ok(Self {
+        Ok(Self::from_kernel(QuadFitStencils {
             elements,
             alpha: material.alpha(),
             beta: material.beta(),
-        })
+        }))
     }
 
     /// The stencil of element `e`.
     pub fn stencil(&self, e: usize) -> &Stencil {
-        &self.elements[e].stencil
+        &self.kernel().elements[e].stencil
     }
+    /// Curvature change `[k11, k12, k22]` (rest frame of the central triangle), generic.
+    pub fn curvature<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> [T; 3] {
+        self.kernel().curvature(e, x)
+    }
+    /// Energy and closed-form gradient of element `e` at local coordinates `xl`
+    /// ([`QuadFitStencils::energy_gradient_closed`]).
+    pub fn energy_gradient_closed(&self, e: usize, xl: &[f64; 18], g: &mut [f64]) -> f64 {
+        self.kernel().energy_gradient_closed(e, xl, g)
+    }
+    /// Energy and gradient of element `e` by dual numbers (the reference path).
+    pub fn energy_gradient_dual(&self, e: usize, xl: &[f64; 18], g: &mut [f64]) -> f64 {
+        dual_gradient(xl, |v| self.energy_generic(e, v), g)
+    }
+    /// Element energy generic over dual numbers.
+    pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> T {
+        self.kernel().energy_dual(e, x)
+    }
+}
 
+impl QuadFitStencils {
     /// Curvature change `[k11, k12, k22]` (rest frame of the central triangle), generic.
     pub fn curvature<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> [T; 3] {
         let el = &self.elements[e];
@@ -142,7 +164,7 @@ impl QuadFitTerm {
     }
 
     /// Energy and closed-form gradient of element `e` at local coordinates `xl`
-    /// (checked against [`Self::energy_gradient_dual`] and finite differences).
+    /// (checked against [`QuadFitTerm::energy_gradient_dual`] and finite differences).
     ///
     /// With $n = (c_1 - c_0)\times(c_2 - c_0)$, $\hat n = n/|n|$ and
     /// $w_k = (o_k - c_0)\cdot\hat n$: $\partial w_k/\partial o_k = \hat n$,
@@ -195,54 +217,27 @@ impl QuadFitTerm {
         }
         energy
     }
-
-    /// Energy and gradient of element `e` by dual numbers (the reference path).
-    pub fn energy_gradient_dual(&self, e: usize, xl: &[f64; 18], g: &mut [f64]) -> f64 {
-        dual_gradient(xl, |v| self.energy_generic(e, v), g)
-    }
-
-    /// Element energy generic over dual numbers.
-    pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> T {
-        let k = self.curvature(e, x);
-        bending_density(&k, self.alpha, self.beta) * self.elements[e].stencil.weight
-    }
 }
 
-impl Term for QuadFitTerm {
+impl Element<6, 18> for QuadFitStencils {
     fn name(&self) -> &'static str {
         "quadfit"
     }
     fn len(&self) -> usize {
         self.elements.len()
     }
-    fn nodes_per_element(&self) -> usize {
-        6
-    }
-    fn nodes(&self, e: usize) -> &[usize] {
+    fn nodes(&self, e: usize) -> &[usize; 6] {
         &self.elements[e].stencil.nodes
     }
-    fn energy(&self, e: usize, x: &[f64]) -> f64 {
-        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        self.energy_generic(e, &xl)
+    fn energy_dual<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 18]) -> T {
+        let k = self.curvature(e, x);
+        bending_density(&k, self.alpha, self.beta) * self.elements[e].stencil.weight
     }
-    fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
-        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        self.energy_gradient_closed(e, &xl, g)
+    fn energy_gradient(&self, e: usize, xl: &[f64; 18], g: &mut [f64]) -> f64 {
+        self.energy_gradient_closed(e, xl, g)
     }
-    fn energy_gradient_hessian(
-        &self,
-        e: usize,
-        x: &[f64],
-        _method: HessianMethod,
-        g: &mut [f64],
-        h: &mut [f64],
-    ) -> f64 {
-        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        dual_hessian(&xl, |v| self.energy_generic(e, v), g, h)
-    }
-    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
-        let xl: [f64; 18] = gather(x, &self.elements[e].stencil.nodes);
-        let n = cross(&sub(&xl, 1, 0), &sub(&xl, 2, 0));
+    fn is_degenerate(&self, _e: usize, xl: &[f64; 18]) -> bool {
+        let n = cross(&sub(xl, 1, 0), &sub(xl, 2, 0));
         dot(&n, &n) <= 0.0
     }
 }
