@@ -34,6 +34,10 @@ pub trait Element<const N: usize, const D: usize>: Clone + std::fmt::Debug + Sen
     fn name(&self) -> &'static str;
     /// Number of elements.
     fn len(&self) -> usize;
+    /// True when the family has no elements.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     /// The 0-based node ids of element `e`.
     fn nodes(&self, e: usize) -> &[usize; N];
     /// Energy of element `e` at local coordinates `x`, generic over dual

@@ -184,7 +184,7 @@ impl Element<3, 9> for Membranes {
     }
     fn energy_gradient(&self, e: usize, xl: &[f64; 9], g: &mut [f64]) -> f64 {
         let el = &self.elements[e];
-        let s = self.s(e, &xl);
+        let s = self.s(e, xl);
         let mut energy = 0.0;
         g.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..3 {
