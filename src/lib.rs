@@ -43,6 +43,7 @@ pub mod kernels;
 pub mod landscape;
 pub mod limits;
 pub mod linalg;
+pub mod material;
 pub mod mesh;
 pub mod model;
 pub mod network;

@@ -29,10 +29,10 @@
 use num_dual::DualNum;
 
 use super::geom::{bending_density, cross, dot, sub};
-use super::material::Koiter;
 use super::stencil::{stencils, Stencil};
 use crate::element::{gather, Element, ElementTerm};
 use crate::error::Result;
+use crate::material::Koiter;
 
 #[derive(Clone, Debug)]
 struct RestStencil {

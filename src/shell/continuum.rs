@@ -9,7 +9,7 @@
 //! approximation of the curvature; the only error is quadrature, which is
 //! checked by refinement in the tests).
 
-use super::material::Koiter;
+use crate::material::Koiter;
 use crate::mesh::TriMesh;
 
 /// Derivatives `[f_x, f_y, f_xx, f_xy, f_yy]` of a height field at `(x, y)`.

@@ -25,11 +25,11 @@
 use super::averaged::AveragedTerm;
 use super::geom::rest_area;
 use super::hinge::HingeTerm;
-use super::material::Koiter;
 use super::membrane::MembraneTerm;
 use super::quadfit::QuadFitTerm;
 use super::stencil::Stencil;
 use crate::error::{check_finite, DsmError, Result};
+use crate::material::Koiter;
 use crate::term::{node, Term};
 
 /// The four element kinds of the Koiter shell models.

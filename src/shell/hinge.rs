@@ -44,10 +44,10 @@
 //! guard: energy `k`, zero gradient and zero Hessian (finite, never NaN).
 
 use super::geom::rest_area;
-use super::material::Koiter;
 use crate::element::ElementTerm;
 use crate::error::Result;
 use crate::kernels::dihedral_element::{DihedralFamily, Dihedrals};
+use crate::material::Koiter;
 use crate::term::node;
 use crate::topology::{hinge_angle, Topology};
 

@@ -31,9 +31,9 @@ use nalgebra::{Matrix2, Vector3};
 use num_dual::DualNum;
 
 use super::geom::{dot, rest_area, sub};
-use super::material::Koiter;
 use crate::element::{Element, ElementTerm};
 use crate::error::Result;
+use crate::material::Koiter;
 use crate::term::node;
 
 /// Local edge `i` joins local nodes `EDGE[i]` (edge `i` is opposite node `i`).

@@ -2,7 +2,7 @@
 //! term and three bending terms, each a [`crate::term::Term`] with an exact
 //! Hessian, plus a builder that assembles a [`crate::Model`] from a mesh.
 //!
-//! - [`material`]: typed Koiter parameters (`E`, `nu`, `t` → `Y`, `D`, `alpha`, `beta`);
+//! - [`material`] (re-exported from [`crate::material`]): typed Koiter parameters (`E`, `nu`, `t` → `Y`, `D`, `alpha`, `beta`);
 //! - [`membrane`]: constant-strain triangle, exact Koiter energy for homogeneous strain;
 //! - [`hinge`]: hinge bending `k [1 - cos(theta - theta_rest)]`;
 //! - [`averaged`]: triangle-averaged bending;
@@ -20,14 +20,15 @@ pub mod element;
 pub mod geom;
 pub mod hinge;
 pub mod linear;
-pub mod material;
 pub mod membrane;
 pub mod quadfit;
 pub mod recommend;
 pub mod stencil;
 pub mod substrate;
 
-pub use material::Koiter;
+/// The material lives below the models that use it ([`crate::material`]);
+/// re-exported here, where the shell models are.
+pub use crate::material::{self, Koiter};
 
 use crate::error::Result;
 use crate::mesh::TriMesh;

@@ -36,10 +36,10 @@ use nalgebra::{SMatrix, Vector3};
 use num_dual::DualNum;
 
 use super::geom::{bending_density, cross, dot, dual_gradient, sub};
-use super::material::Koiter;
 use super::stencil::{stencils, Stencil};
 use crate::element::{gather, Element, ElementTerm};
 use crate::error::{DsmError, Result};
+use crate::material::Koiter;
 
 #[derive(Clone, Debug)]
 struct RestStencil {

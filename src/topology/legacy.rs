@@ -42,7 +42,7 @@ pub fn network_at_rest(mesh: &TriMesh, ks: f64, kb: f64) -> Result<Model> {
 
 /// Isotropic thin-shell material and its Seung–Nelson mapping to the legacy
 /// parameters `S` (per bond type) and `B` (per dihedral type): the same type
-/// as [`crate::shell::Koiter`] (one material, one validation, one set of
+/// as [`crate::material::Koiter`] (one material, one validation, one set of
 /// formulas), named here for the network builder.
 ///
 /// Units are the caller's: `young` is a 3-D Young's modulus (force / length²),
@@ -59,7 +59,7 @@ pub fn network_at_rest(mesh: &TriMesh, ks: f64, kb: f64) -> Result<Model> {
 ///   equilateral mesh) the network's bending rigidity for a mesh inscribed in a
 ///   cylinder is `sqrt(3) kb / 2 = B` (Seung & Nelson 1988); the test bends
 ///   equilateral meshes of two lattice orientations and checks `D / (2 R²)`.
-pub use crate::shell::Koiter as ShellMaterial;
+pub use crate::material::Koiter as ShellMaterial;
 
 /// Options of [`build_legacy`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
