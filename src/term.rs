@@ -3,7 +3,9 @@
 //! A model is a list of terms (edge springs, hinges, later membrane triangles,
 //! substrates, loads …). Assembly (in [`crate::model`]) gathers each element's
 //! coordinates, calls the term, and scatters the result; a term knows nothing
-//! of threads or global matrices.
+//! of threads or global matrices. Element families are written against
+//! [`crate::element::Element`] and become terms through its one adapter,
+//! [`crate::element::ElementTerm`].
 
 /// Largest number of nodes an element may have (the quadratic-fit stencil has 6);
 /// assembly ([`crate::model`], [`crate::sparse`]) sizes its local buffers by it.
