@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+use dsm::scenes::cylinder::connect::ConnectSettings;
 use dsm::scenes::cylinder::survey::ConnectMethod;
 use dsm::scenes::cylinder::{CylinderScene, EndRings};
 use dsm::{DsmError, Result};
@@ -32,6 +33,71 @@ pub(super) struct SceneArgs {
     /// (one ring at R0) or membrane (one ring at the Poisson-expanded radius).
     #[arg(long, value_parser = parse_ends)]
     ends: Option<EndRings>,
+}
+
+/// The connection engine's flags, shared by `survey` and `connect`
+/// (library: [`ConnectSettings`]).
+#[derive(Args, Debug)]
+pub(super) struct EngineArgs {
+    /// Band intervals (images − 1) of a pair's first attempt.
+    #[arg(long, default_value_t = 12)]
+    pub images: usize,
+    /// Iteration limit of each band relaxation.
+    #[arg(long, default_value_t = 60)]
+    pub path_iterations: usize,
+    /// Band iterations each image's Hessian factorisation serves (newton
+    /// method; 1 = refactor every iteration).
+    #[arg(long, default_value_t = 3)]
+    pub band_refresh: usize,
+    /// Band relaxation and saddle refinement: newton (string with
+    /// Newton-preconditioned images, Newton–Raphson on the exact Hessian)
+    /// or hvp (DNEB on L-BFGS, the hybrid search on Hessian-vector products).
+    #[arg(long, default_value = "newton", value_parser = parse_method)]
+    pub method: ConnectMethod,
+    /// Attempts of one pair of minima before the gap search gives it up.
+    #[arg(long, default_value_t = 2)]
+    pub max_tries: usize,
+    /// Band attempts of one connection before it is left unconnected.
+    #[arg(long, default_value_t = 50)]
+    pub max_attempts: usize,
+    /// Interior dips of a band relaxed to stepping-stone minima when an
+    /// attempt leaves its pair apart (0 = none).
+    #[arg(long, default_value_t = 2)]
+    pub band_minima: usize,
+    /// Failed saddle searches whose end points are relaxed (both sides of
+    /// their mode) to stepping-stone minima when an attempt leaves its
+    /// pair apart (0 = none).
+    #[arg(long, default_value_t = 2)]
+    pub search_minima: usize,
+    /// Softest modes of a minimum followed (both sides) by single-ended
+    /// escape searches out of it, once it has ended max-tries attempts
+    /// without a transition state (0 = none).
+    #[arg(long, default_value_t = 2)]
+    pub escape_modes: usize,
+    /// Iteration limit of each escape search.
+    #[arg(long, default_value_t = 150)]
+    pub escape_iterations: usize,
+}
+
+impl EngineArgs {
+    /// The library's settings of these flags, with the run's `time_limit`
+    /// (seconds); the duplicate tolerances stay at their defaults.
+    pub(super) fn settings(&self, time_limit: Option<f64>) -> ConnectSettings {
+        ConnectSettings {
+            method: self.method,
+            images: self.images,
+            path_iterations: self.path_iterations,
+            band_refresh: self.band_refresh,
+            max_tries: self.max_tries,
+            max_attempts: self.max_attempts,
+            band_minima: self.band_minima,
+            search_minima: self.search_minima,
+            escape_modes: self.escape_modes,
+            escape_iterations: self.escape_iterations,
+            time_limit,
+            ..Default::default()
+        }
+    }
 }
 
 impl SceneArgs {

@@ -6,10 +6,9 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use dsm::landscape::Database;
 use dsm::scenes::cylinder::connect::{self, ConnectRun, ConnectSettings};
-use dsm::scenes::cylinder::survey::ConnectMethod;
 use dsm::{DsmError, Result};
 
-use super::args::parse_method;
+use super::args::EngineArgs;
 use super::graph::draw_graph;
 use crate::progress::CliProgress;
 
@@ -27,42 +26,8 @@ pub(super) struct ConnectArgs {
     /// two), instead of the gap search's choice of pairs on a route.
     #[arg(long, requires = "pairs")]
     direct: bool,
-    /// Band intervals of a first attempt.
-    #[arg(long, default_value_t = 12)]
-    images: usize,
-    /// Attempts of a pair before the gap search gives it up.
-    #[arg(long, default_value_t = 2)]
-    max_tries: usize,
-    /// Band attempts of one connection before it is left unconnected.
-    #[arg(long, default_value_t = 50)]
-    max_attempts: usize,
-    /// Interior dips of a band relaxed to stepping-stone minima when an
-    /// attempt leaves its pair apart (0 = none).
-    #[arg(long, default_value_t = 2)]
-    band_minima: usize,
-    /// Failed saddle searches whose end points are relaxed (both sides of
-    /// their mode) to stepping-stone minima when an attempt leaves its
-    /// pair apart (0 = none).
-    #[arg(long, default_value_t = 2)]
-    search_minima: usize,
-    /// Softest modes of a minimum followed (both sides) by single-ended
-    /// escape searches out of it, once it has ended max-tries attempts
-    /// without a transition state (0 = none).
-    #[arg(long, default_value_t = 2)]
-    escape_modes: usize,
-    /// Iteration limit of each escape search.
-    #[arg(long, default_value_t = 150)]
-    escape_iterations: usize,
-    /// Iteration limit of each band relaxation.
-    #[arg(long, default_value_t = 60)]
-    path_iterations: usize,
-    /// Band iterations each image's Hessian factorisation serves (newton
-    /// method; 1 = refactor every iteration).
-    #[arg(long, default_value_t = 3)]
-    band_refresh: usize,
-    /// Band relaxation and saddle refinement (newton or hvp, as for survey).
-    #[arg(long, default_value = "newton", value_parser = parse_method)]
-    method: ConnectMethod,
+    #[command(flatten)]
+    engine: EngineArgs,
     /// Threads of the model's assembly and of the factorisations.
     #[arg(long, default_value_t = 1)]
     threads: usize,
@@ -73,20 +38,7 @@ pub(super) struct ConnectArgs {
 
 /// Runs `dsm cylinder connect`.
 pub(super) fn run(a: ConnectArgs) -> Result<()> {
-    let settings = ConnectSettings {
-        method: a.method,
-        images: a.images,
-        path_iterations: a.path_iterations,
-        band_refresh: a.band_refresh,
-        max_tries: a.max_tries,
-        max_attempts: a.max_attempts,
-        band_minima: a.band_minima,
-        search_minima: a.search_minima,
-        escape_modes: a.escape_modes,
-        escape_iterations: a.escape_iterations,
-        time_limit: a.time_limit,
-        ..Default::default()
-    };
+    let settings = a.engine.settings(a.time_limit);
     run_connect(&a.db, &a.pairs, a.direct, settings, a.threads)
 }
 

@@ -15,14 +15,12 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use dsm::io::vtk::VtuWriter;
 use dsm::landscape::{Database, StateKind};
-use dsm::scenes::cylinder::survey::{
-    self, ConnectMethod, PathProfile, ProbeProfile, SurveyOptions,
-};
+use dsm::scenes::cylinder::survey::{self, PathProfile, ProbeProfile, SurveyOptions};
 use dsm::scenes::cylinder::{Cylinder, CylinderScene};
 use dsm::Result;
 use plotters::prelude::*;
 
-use super::args::{io_err, parse_method, parse_pattern, SceneArgs};
+use super::args::{io_err, parse_pattern, EngineArgs, SceneArgs};
 use super::graph::draw_graph;
 use crate::chart::PlotResult;
 use crate::progress::CliProgress;
@@ -56,44 +54,8 @@ pub(super) struct SurveyArgs {
     /// Depth of the pattern seeds' dimples (thicknesses).
     #[arg(long, default_value_t = 3.0)]
     pattern_depth: f64,
-    /// Band intervals (images − 1).
-    #[arg(long, default_value_t = 12)]
-    images: usize,
-    /// Iteration limit of each band relaxation.
-    #[arg(long, default_value_t = 60)]
-    path_iterations: usize,
-    /// Band iterations each image's Hessian factorisation serves (newton
-    /// method; 1 = refactor every iteration).
-    #[arg(long, default_value_t = 3)]
-    band_refresh: usize,
-    /// Band relaxation and saddle refinement: newton (string with
-    /// Newton-preconditioned images, Newton–Raphson on the exact Hessian)
-    /// or hvp (DNEB on L-BFGS, the hybrid search on Hessian-vector products).
-    #[arg(long, default_value = "newton", value_parser = parse_method)]
-    method: ConnectMethod,
-    /// Attempts of one pair of minima before the gap search gives it up.
-    #[arg(long, default_value_t = 2)]
-    max_tries: usize,
-    /// Band attempts of one connection before it is left unconnected.
-    #[arg(long, default_value_t = 50)]
-    max_attempts: usize,
-    /// Interior dips of a band relaxed to stepping-stone minima when an
-    /// attempt leaves its pair apart (0 = none).
-    #[arg(long, default_value_t = 2)]
-    band_minima: usize,
-    /// Failed saddle searches whose end points are relaxed (both sides of
-    /// their mode) to stepping-stone minima when an attempt leaves its
-    /// pair apart (0 = none).
-    #[arg(long, default_value_t = 2)]
-    search_minima: usize,
-    /// Softest modes of a minimum followed (both sides) by single-ended
-    /// escape searches out of it, once it has ended max-tries attempts
-    /// without a transition state (0 = none).
-    #[arg(long, default_value_t = 2)]
-    escape_modes: usize,
-    /// Iteration limit of each escape search.
-    #[arg(long, default_value_t = 150)]
-    escape_iterations: usize,
+    #[command(flatten)]
+    engine: EngineArgs,
     /// Skip the .vtu files.
     #[arg(long)]
     no_vtk: bool,
@@ -108,6 +70,7 @@ pub(super) struct SurveyArgs {
 pub(super) fn run(a: SurveyArgs) -> Result<()> {
     let mut sc = a.scene.scene()?;
     sc.lambda = a.lambda;
+    let e = &a.engine;
     let opt = SurveyOptions {
         probe_z: a.probe_z,
         chain: a.chain,
@@ -115,16 +78,16 @@ pub(super) fn run(a: SurveyArgs) -> Result<()> {
         random: a.random,
         patterns: a.patterns,
         pattern_depth: a.pattern_depth,
-        images: a.images,
-        path_iterations: a.path_iterations,
-        band_refresh: a.band_refresh,
-        method: a.method,
-        max_tries: a.max_tries,
-        max_attempts: a.max_attempts,
-        band_minima: a.band_minima,
-        search_minima: a.search_minima,
-        escape_modes: a.escape_modes,
-        escape_iterations: a.escape_iterations,
+        images: e.images,
+        path_iterations: e.path_iterations,
+        band_refresh: e.band_refresh,
+        method: e.method,
+        max_tries: e.max_tries,
+        max_attempts: e.max_attempts,
+        band_minima: e.band_minima,
+        search_minima: e.search_minima,
+        escape_modes: e.escape_modes,
+        escape_iterations: e.escape_iterations,
         time_limit: a.time_limit,
         ..Default::default()
     };
