@@ -25,6 +25,7 @@ use dsm::shell::averaged::AveragedTerm;
 use dsm::shell::hinge::HingeTerm;
 use dsm::shell::membrane::MembraneTerm;
 use dsm::shell::quadfit::QuadFitTerm;
+use dsm::shell::substrate::{AreaWeight, SubstrateTerm};
 use dsm::shell::Koiter;
 use dsm::topology::{hinge_angle, Topology};
 use dsm::{HessianMethod, Term};
@@ -154,11 +155,22 @@ fn every_element_type_matches_hyper_dual_through_the_adapter() {
         Box::new(MembraneTerm::new(&rest, &tris, m).unwrap()),
         Box::new(AveragedTerm::new(&rest, &tris, m).unwrap()),
         Box::new(QuadFitTerm::new(&rest, &tris, m).unwrap()),
+        Box::new(SubstrateTerm::new(&rest, &tris, 0.37, 0.05, AreaWeight::Lumped).unwrap()),
+        Box::new(SubstrateTerm::new(&rest, &tris, 0.37, 0.05, AreaWeight::Consistent).unwrap()),
     ];
     let names: Vec<&str> = terms.iter().map(|t| t.name()).collect();
     assert_eq!(
         names,
-        ["bond", "dihedral", "hinge", "membrane", "averaged", "quadfit"]
+        [
+            "bond",
+            "dihedral",
+            "hinge",
+            "membrane",
+            "averaged",
+            "quadfit",
+            "substrate",
+            "substrate"
+        ]
     );
     for t in &terms {
         check_against_hyper_dual(t.as_ref(), nnode, &x);

@@ -22,15 +22,22 @@
 //!   exact `∫ζ²` of the piecewise-linear interpolant; a 9 × 9 element Hessian
 //!   with nonzeros only in the `z` rows and columns.
 //!
-//! Both Hessians are closed forms (the energy is quadratic), checked against
-//! `num-dual` and finite differences in `tests/shell_substrate.rs`.
+//! Each weight is an element family ([`Substrates`], one node or one
+//! triangle) behind the one adapter ([`crate::element::ElementTerm`]). Both
+//! Hessians are closed forms (the energy is quadratic), checked against
+//! hyper-dual numbers and finite differences in `tests/lame.rs` and
+//! `tests/element_adapter.rs`.
 //! Local DOF order: `[x, y, z]` of the node (lumped), or
 //! `[x0, y0, z0, x1, y1, z1, x2, y2, z2]` of the triangle (consistent).
+
+use std::ops::Range;
 
 use num_dual::DualNum;
 
 use super::geom::rest_area;
+use crate::element::{Element, ElementTerm};
 use crate::error::{check_finite, DsmError, Result};
+use crate::sparse::HessianSink;
 use crate::term::{node, HessianMethod, Term};
 
 /// How the substrate energy weights the nodes (see the module docs).
@@ -44,16 +51,137 @@ pub enum AreaWeight {
     Consistent,
 }
 
-/// Liquid-substrate energy `½ K ∫ (z − level)² dA` over a flat rest mesh.
+/// The substrate element family of `N` nodes: one node each (`N = 1`,
+/// lumped weight) or one triangle each (`N = 3`, consistent weight).
 #[derive(Clone, Debug)]
-pub struct SubstrateTerm {
-    weight: AreaWeight,
+pub struct Substrates<const N: usize> {
     stiffness: f64,
     level: f64,
     /// Lumped: `[i]` per node; consistent: the triangles.
-    elements: Vec<[usize; 3]>,
+    elements: Vec<[usize; N]>,
     /// Lumped: `w_i` per node; consistent: rest area per triangle.
     areas: Vec<f64>,
+}
+
+impl<const N: usize> Substrates<N> {
+    /// `K A_e` of element `e`.
+    fn weight(&self, e: usize) -> f64 {
+        self.stiffness * self.areas[e]
+    }
+    /// Deflections `ζ = z − level` of the element's nodes from its local coordinates.
+    fn zeta(&self, x: &[f64]) -> [f64; N] {
+        std::array::from_fn(|a| x[3 * a + 2] - self.level)
+    }
+}
+
+impl Element<1, 3> for Substrates<1> {
+    fn name(&self) -> &'static str {
+        "substrate"
+    }
+    fn len(&self) -> usize {
+        self.elements.len()
+    }
+    fn nodes(&self, e: usize) -> &[usize; 1] {
+        &self.elements[e]
+    }
+    fn energy_dual<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 3]) -> T {
+        let z = x[2].clone() - self.level;
+        z.clone() * z * (0.5 * self.weight(e))
+    }
+    fn energy(&self, e: usize, x: &[f64; 3]) -> f64 {
+        let [z] = self.zeta(x);
+        0.5 * self.weight(e) * z * z
+    }
+    fn energy_gradient(&self, e: usize, x: &[f64; 3], g: &mut [f64]) -> f64 {
+        let k = self.weight(e);
+        let [z] = self.zeta(x);
+        g.iter_mut().for_each(|v| *v = 0.0);
+        g[2] = k * z;
+        0.5 * k * z * z
+    }
+    fn energy_gradient_hessian(&self, e: usize, x: &[f64; 3], g: &mut [f64], h: &mut [f64]) -> f64 {
+        let en = self.energy_gradient(e, x, g);
+        h.iter_mut().for_each(|v| *v = 0.0);
+        h[2 + 2 * 3] = self.weight(e);
+        en
+    }
+}
+
+/// `M ζ` for the consistent mass matrix divided by `A/12`.
+fn mass_times(z: &[f64; 3]) -> [f64; 3] {
+    let s = z[0] + z[1] + z[2];
+    [s + z[0], s + z[1], s + z[2]]
+}
+
+impl Element<3, 9> for Substrates<3> {
+    fn name(&self) -> &'static str {
+        "substrate"
+    }
+    fn len(&self) -> usize {
+        self.elements.len()
+    }
+    fn nodes(&self, e: usize) -> &[usize; 3] {
+        &self.elements[e]
+    }
+    fn energy_dual<T: DualNum<Primitive = f64>>(&self, e: usize, x: &[T; 9]) -> T {
+        let z: [T; 3] = std::array::from_fn(|a| x[3 * a + 2].clone() - self.level);
+        let s = z[0].clone() + z[1].clone() + z[2].clone();
+        let q = s.clone() * s
+            + z[0].clone() * z[0].clone()
+            + z[1].clone() * z[1].clone()
+            + z[2].clone() * z[2].clone();
+        q * (0.5 * self.weight(e) / 12.0)
+    }
+    fn energy(&self, e: usize, x: &[f64; 9]) -> f64 {
+        let z = self.zeta(x);
+        let m = mass_times(&z);
+        0.5 * self.weight(e) / 12.0 * (z[0] * m[0] + z[1] * m[1] + z[2] * m[2])
+    }
+    fn energy_gradient(&self, e: usize, x: &[f64; 9], g: &mut [f64]) -> f64 {
+        let k = self.weight(e);
+        let z = self.zeta(x);
+        let m = mass_times(&z);
+        g.iter_mut().for_each(|v| *v = 0.0);
+        for a in 0..3 {
+            g[3 * a + 2] = k / 12.0 * m[a];
+        }
+        0.5 * k / 12.0 * (z[0] * m[0] + z[1] * m[1] + z[2] * m[2])
+    }
+    fn energy_gradient_hessian(&self, e: usize, x: &[f64; 9], g: &mut [f64], h: &mut [f64]) -> f64 {
+        let en = self.energy_gradient(e, x, g);
+        let k = self.weight(e);
+        h.iter_mut().for_each(|v| *v = 0.0);
+        for a in 0..3 {
+            for b in 0..3 {
+                let m = if a == b { 2.0 } else { 1.0 };
+                h[(3 * a + 2) + (3 * b + 2) * 9] = k / 12.0 * m;
+            }
+        }
+        en
+    }
+}
+
+/// The element family of each area weight, behind the adapter.
+#[derive(Clone, Debug)]
+enum Family {
+    Lumped(ElementTerm<Substrates<1>, 1, 3>),
+    Consistent(ElementTerm<Substrates<3>, 3, 9>),
+}
+
+/// Liquid-substrate energy `½ K ∫ (z − level)² dA` over a flat rest mesh.
+#[derive(Clone, Debug)]
+pub struct SubstrateTerm {
+    family: Family,
+}
+
+/// Evaluates `$body` with `$t` bound to the adapter of either weight.
+macro_rules! with_family {
+    ($self:expr, $t:ident => $body:expr) => {
+        match &$self.family {
+            Family::Lumped($t) => $body,
+            Family::Consistent($t) => $body,
+        }
+    };
 }
 
 impl SubstrateTerm {
@@ -87,8 +215,13 @@ impl SubstrateTerm {
             let [a, b, c] = tri.map(|n| node(rest, n));
             tri_areas.push(rest_area(t, &a, &b, &c)?);
         }
-        let (elements, areas) = match weight {
-            AreaWeight::Consistent => (triangles.to_vec(), tri_areas),
+        let family = match weight {
+            AreaWeight::Consistent => Family::Consistent(ElementTerm::from_kernel(Substrates {
+                stiffness,
+                level,
+                elements: triangles.to_vec(),
+                areas: tri_areas,
+            })),
             AreaWeight::Lumped => {
                 let mut w = vec![0.0; nnode];
                 for (tri, a) in triangles.iter().zip(&tri_areas) {
@@ -97,66 +230,41 @@ impl SubstrateTerm {
                     }
                 }
                 let used: Vec<usize> = (0..nnode).filter(|&i| w[i] > 0.0).collect();
-                (
-                    used.iter().map(|&i| [i, i, i]).collect(),
-                    used.iter().map(|&i| w[i]).collect(),
-                )
+                Family::Lumped(ElementTerm::from_kernel(Substrates {
+                    stiffness,
+                    level,
+                    elements: used.iter().map(|&i| [i]).collect(),
+                    areas: used.iter().map(|&i| w[i]).collect(),
+                }))
             }
         };
-        Ok(Self {
-            weight,
-            stiffness,
-            level,
-            elements,
-            areas,
-        })
+        Ok(Self { family })
     }
 
     /// The area weight in use.
     pub fn weight(&self) -> AreaWeight {
-        self.weight
+        match self.family {
+            Family::Lumped(_) => AreaWeight::Lumped,
+            Family::Consistent(_) => AreaWeight::Consistent,
+        }
     }
 
     /// Substrate stiffness `K = ρ g`.
     pub fn stiffness(&self) -> f64 {
-        self.stiffness
+        with_family!(self, t => t.kernel().stiffness)
     }
 
     /// Total rest area the substrate acts on.
     pub fn total_area(&self) -> f64 {
-        self.areas.iter().sum()
+        with_family!(self, t => t.kernel().areas.iter().sum())
     }
 
     /// Energy of element `e` from its local coordinates `xl` (length `3k`,
     /// node-major), generic over dual numbers: the reference for the closed
     /// forms.
     pub fn energy_generic<T: DualNum<Primitive = f64>>(&self, e: usize, xl: &[T]) -> T {
-        let k = self.stiffness * self.areas[e];
-        let z: Vec<T> = (0..self.nodes_per_element())
-            .map(|a| xl[3 * a + 2].clone() - self.level)
-            .collect();
-        match self.weight {
-            AreaWeight::Lumped => z[0].clone() * z[0].clone() * (0.5 * k),
-            AreaWeight::Consistent => {
-                let s = z[0].clone() + z[1].clone() + z[2].clone();
-                let q = s.clone() * s
-                    + z[0].clone() * z[0].clone()
-                    + z[1].clone() * z[1].clone()
-                    + z[2].clone() * z[2].clone();
-                q * (0.5 * k / 12.0)
-            }
-        }
+        with_family!(self, t => t.kernel().energy_dual(e, &std::array::from_fn(|i| xl[i].clone())))
     }
-
-    fn zeta<const N: usize>(&self, e: usize, x: &[f64]) -> [f64; N] {
-        std::array::from_fn(|a| x[3 * self.elements[e][a] + 2] - self.level)
-    }
-}
-
-/// `M ζ` for the consistent mass matrix divided by `A/12`.
-fn mass_times(z: &[f64; 3]) -> [f64; 3] {
-    let s = z[0] + z[1] + z[2];
-    [s + z[0], s + z[1], s + z[2]]
 }
 
 impl Term for SubstrateTerm {
@@ -164,74 +272,46 @@ impl Term for SubstrateTerm {
         "substrate"
     }
     fn len(&self) -> usize {
-        self.elements.len()
+        with_family!(self, t => t.len())
     }
     fn nodes_per_element(&self) -> usize {
-        match self.weight {
-            AreaWeight::Lumped => 1,
-            AreaWeight::Consistent => 3,
-        }
+        with_family!(self, t => t.nodes_per_element())
     }
     fn nodes(&self, e: usize) -> &[usize] {
-        &self.elements[e][..self.nodes_per_element()]
+        with_family!(self, t => t.nodes(e))
     }
     fn energy(&self, e: usize, x: &[f64]) -> f64 {
-        let k = self.stiffness * self.areas[e];
-        match self.weight {
-            AreaWeight::Lumped => {
-                let [z] = self.zeta::<1>(e, x);
-                0.5 * k * z * z
-            }
-            AreaWeight::Consistent => {
-                let z = self.zeta::<3>(e, x);
-                let m = mass_times(&z);
-                0.5 * k / 12.0 * (z[0] * m[0] + z[1] * m[1] + z[2] * m[2])
-            }
-        }
+        with_family!(self, t => t.energy(e, x))
     }
     fn energy_gradient(&self, e: usize, x: &[f64], g: &mut [f64]) -> f64 {
-        let k = self.stiffness * self.areas[e];
-        g.iter_mut().for_each(|v| *v = 0.0);
-        match self.weight {
-            AreaWeight::Lumped => {
-                let [z] = self.zeta::<1>(e, x);
-                g[2] = k * z;
-                0.5 * k * z * z
-            }
-            AreaWeight::Consistent => {
-                let z = self.zeta::<3>(e, x);
-                let m = mass_times(&z);
-                for a in 0..3 {
-                    g[3 * a + 2] = k / 12.0 * m[a];
-                }
-                0.5 * k / 12.0 * (z[0] * m[0] + z[1] * m[1] + z[2] * m[2])
-            }
-        }
+        with_family!(self, t => t.energy_gradient(e, x, g))
     }
     fn energy_gradient_hessian(
         &self,
         e: usize,
         x: &[f64],
-        _method: HessianMethod,
+        method: HessianMethod,
         g: &mut [f64],
         h: &mut [f64],
     ) -> f64 {
-        // quadratic energy: the closed form is exact, whatever the method
-        let en = self.energy_gradient(e, x, g);
-        let k = self.stiffness * self.areas[e];
-        h.iter_mut().for_each(|v| *v = 0.0);
-        let n = 3 * self.nodes_per_element();
-        match self.weight {
-            AreaWeight::Lumped => h[2 + 2 * n] = k,
-            AreaWeight::Consistent => {
-                for a in 0..3 {
-                    for b in 0..3 {
-                        let m = if a == b { 2.0 } else { 1.0 };
-                        h[(3 * a + 2) + (3 * b + 2) * n] = k / 12.0 * m;
-                    }
-                }
-            }
-        }
-        en
+        with_family!(self, t => t.energy_gradient_hessian(e, x, method, g, h))
+    }
+    fn is_degenerate(&self, e: usize, x: &[f64]) -> bool {
+        with_family!(self, t => t.is_degenerate(e, x))
+    }
+    fn sum_energy(&self, elements: Range<usize>, x: &[f64]) -> f64 {
+        with_family!(self, t => t.sum_energy(elements, x))
+    }
+    fn add_energy_gradient(&self, elements: Range<usize>, x: &[f64], g: &mut [f64]) -> f64 {
+        with_family!(self, t => t.add_energy_gradient(elements, x, g))
+    }
+    fn add_hessian(
+        &self,
+        elements: Range<usize>,
+        x: &[f64],
+        method: HessianMethod,
+        sink: &mut HessianSink<'_>,
+    ) {
+        with_family!(self, t => t.add_hessian(elements, x, method, sink))
     }
 }
