@@ -9,11 +9,13 @@
 //! - [`mesh`] and [`topology`]: triangle meshes, edges and hinges; [`io`]:
 //!   ABAQUS in, legacy text, LAMMPS data and VTK out;
 //! - [`material`]: the thin-shell material behind every model;
-//! - [`kernels`] and [`shell`]: element energies (the legacy network's
+//! - [`term`], [`element`]: families of elements and the one adapter from an
+//!   element energy to a term;
+//! - [`kernels`]: the element energies, one file each (the legacy network's
 //!   springs and dihedrals, shared with the shell's hinge; Koiter membrane,
 //!   averaged and quadratic-fit bending, the liquid substrate);
-//! - [`term`], [`element`], [`network`]: families of elements, the one
-//!   adapter from an element energy to a term, and the legacy spring network;
+//! - [`network`] and [`shell`]: the legacy spring network and the Koiter
+//!   shell models built from those kernels;
 //! - [`model`], [`sparse`]: assembly of energy, gradient and Hessians;
 //!   [`problem`]: fixed DOFs, loads and indenters on a model;
 //! - [`cholesky`], [`linalg`]: sparse factorisations with dsm's own thread

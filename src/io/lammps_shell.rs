@@ -37,8 +37,8 @@ use std::fmt::Write as _;
 
 use super::lammps::bounding_box;
 use crate::error::{DsmError, Result};
+use crate::kernels::stencil::stencils;
 use crate::mesh::TriMesh;
-use crate::shell::stencil::stencils;
 use crate::shell::{Bending, Koiter};
 use crate::topology::Topology;
 

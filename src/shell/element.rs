@@ -12,23 +12,23 @@
 //! - hinge: `[wing1, i, j, wing2]` as [`crate::topology::Topology::hinges`]
 //!   (triangles `(wing1, i, j)` and `(wing2, j, i)`);
 //! - triangle-averaged and quadratic-fit: the stencil `[c0, c1, c2, o0, o1, o2]`
-//!   of [`super::stencil`] with its area `weight` (own plus borrowed rest area,
+//!   of [`crate::kernels::stencil`] with its area `weight` (own plus borrowed rest area,
 //!   the boundary rule there).
 //!
 //! Each returns the energy and its gradient (energy/length) with respect to
 //! the current coordinates; the force is minus the gradient. Non-finite input
 //! or output is `DsmError` (`NonFinite`), a degenerate rest element (a
 //! zero-area rest triangle; for the 6-node kinds also a zero-area neighbour
-//! triangle `(c_{i+1}, c_{i+2}, o_i)`, [`super::stencil::check_nodes`]) is
+//! triangle `(c_{i+1}, c_{i+2}, o_i)`, [`crate::kernels::stencil::check_nodes`]) is
 //! `InvalidArgument`.
 
-use super::averaged::AveragedTerm;
-use super::geom::rest_area;
 use super::hinge::HingeTerm;
-use super::membrane::MembraneTerm;
-use super::quadfit::QuadFitTerm;
-use super::stencil::Stencil;
 use crate::error::{check_finite, DsmError, Result};
+use crate::kernels::averaged::AveragedTerm;
+use crate::kernels::geom::rest_area;
+use crate::kernels::membrane::MembraneTerm;
+use crate::kernels::quadfit::QuadFitTerm;
+use crate::kernels::stencil::Stencil;
 use crate::material::Koiter;
 use crate::term::{node, Term};
 

@@ -29,24 +29,26 @@
 //! vanishes (closed or periodic surfaces, the plate modes of Figs. 2.6/2.7)
 //! this does not matter; for doubly curved shells with boundaries it does.
 //!
-//! The kernel is the legacy dihedral kernel ([`crate::kernels::dihedral`]):
-//! $k[1 - \cos(\theta-\bar\theta)] = k[1 + \cos(\phi - \phi_0)]$ with
-//! $\phi_0 = \phi_{rest} - \pi$; the hinge is the same element family as the
-//! network's dihedral ([`crate::kernels::dihedral_element::Dihedrals`]), so
-//! gradient and Hessian are closed forms ([`crate::kernels::dihedral_hessian`];
-//! `num-dual` is the reference, [`crate::HessianMethod::HyperDual`]) and the
-//! model's energy and gradient use the vectorised loop of
-//! [`crate::kernels::dihedral_fast`]. Node order `[wing1, i, j, wing2]` as in
+//! **Kernel.** The hinge is the network's dihedral element
+//! ([`crate::kernels::dihedral_element::Dihedrals`]) with one stiffness and
+//! phase per hinge: $k[1 - \cos(\theta-\bar\theta)] = k[1 + \cos(\phi - \phi_0)]$
+//! with $\phi_0 = \phi_{rest} - \pi$, so this file only computes $k$ and
+//! $\phi_0$ from the mesh and the material. By default
+//! ([`crate::HessianMethod::Fastest`]) the gradient and Hessian are closed
+//! forms ([`crate::kernels::dihedral_hessian`]) and the model's energy and
+//! gradient run the vectorised loop of [`crate::kernels::dihedral_fast`];
+//! hyper-dual numbers ([`crate::HessianMethod::HyperDual`]) are the
+//! reference the tests hold them to. Node order `[wing1, i, j, wing2]` as in
 //! [`crate::topology::Topology::hinges`]; local DOF order
 //! `[x_w1, y_w1, z_w1, x_i, …, z_w2]`.
 //!
 //! Degenerate deformed hinges (zero edge or collinear wing) follow the legacy
 //! guard: energy `k`, zero gradient and zero Hessian (finite, never NaN).
 
-use super::geom::rest_area;
 use crate::element::ElementTerm;
 use crate::error::Result;
 use crate::kernels::dihedral_element::{DihedralFamily, Dihedrals};
+use crate::kernels::geom::rest_area;
 use crate::material::Koiter;
 use crate::term::node;
 use crate::topology::{hinge_angle, Topology};

@@ -1,30 +1,33 @@
 //! The thesis's Koiter-based discrete shell models (Chapter 2): a membrane
-//! term and three bending terms, each a [`crate::term::Term`] with an exact
-//! Hessian, plus a builder that assembles a [`crate::Model`] from a mesh.
+//! energy and three bending energies, and the builders that assemble a
+//! [`crate::Model`] from a mesh and a material.
 //!
-//! - [`material`] (re-exported from [`crate::material`]): typed Koiter parameters (`E`, `nu`, `t` → `Y`, `D`, `alpha`, `beta`);
+//! The element formulas live in [`crate::kernels`], one file each, and are
+//! re-exported here under their model names so that `dsm::shell::membrane`
+//! and the like keep their paths; the material is [`crate::material`]. What
+//! this module adds is the model level: which terms a shell gets
+//! ([`Bending`], [`shell_model`], [`add_bending`]), the hinge's constants from
+//! the mesh, single elements for distributed engines, linear statics,
+//! continuum references and model advice.
+//!
 //! - [`membrane`]: constant-strain triangle, exact Koiter energy for homogeneous strain;
-//! - [`hinge`]: hinge bending `k [1 - cos(theta - theta_rest)]`;
+//! - [`hinge`]: hinge bending `k [1 - cos(theta - theta_rest)]` on the shared dihedral kernel;
 //! - [`averaged`]: triangle-averaged bending;
 //! - [`quadfit`]: quadratic-fit bending;
-//! - [`element`]: one element of any of these from its own nodes (the LAMMPS plugin's kernels);
-//! - [`linear`]: small-deflection statics `K u = f` by sparse Cholesky;
 //! - [`substrate`]: liquid substrate `½ K ∫ζ² dA` (lumped or consistent area weight);
 //! - [`stencil`]: triangle neighbours and the boundary rule of the 6-node models;
+//! - [`element`]: one element of any model from its own nodes (the LAMMPS plugin's kernels);
+//! - [`linear`]: small-deflection statics `K u = f` by sparse Cholesky;
 //! - [`continuum`]: Koiter reference energies of smooth graphs (quadrature);
 //! - [`recommend`]: "model no more than a scene needs".
 
-pub mod averaged;
 pub mod continuum;
 pub mod element;
-pub mod geom;
 pub mod hinge;
 pub mod linear;
-pub mod membrane;
-pub mod quadfit;
 pub mod recommend;
-pub mod stencil;
-pub mod substrate;
+
+pub use crate::kernels::{averaged, geom, membrane, quadfit, stencil, substrate};
 
 /// The material lives below the models that use it ([`crate::material`]);
 /// re-exported here, where the shell models are.
