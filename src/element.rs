@@ -17,7 +17,7 @@ use std::ops::Range;
 use nalgebra::SVector;
 use num_dual::{gradient, hessian, Dual2SVec64, DualNum, DualSVec64};
 
-use crate::sparse::HessianSink;
+use crate::hessian_sink::HessianSink;
 use crate::term::{add_hessian_default, HessianMethod, Term};
 
 /// A family of elements of `N` nodes (`D = 3 N` local coordinates) sharing

@@ -16,7 +16,8 @@
 //!   averaged and quadratic-fit bending, the liquid substrate);
 //! - [`network`] and [`shell`]: the legacy spring network and the Koiter
 //!   shell models built from those kernels;
-//! - [`model`], [`sparse`]: assembly of energy, gradient and Hessians;
+//! - [`model`], [`sparse`], [`hessian_sink`]: assembly of energy, gradient
+//!   and Hessians, the sparse pattern, and where terms add their Hessians;
 //!   [`problem`]: fixed DOFs, loads and indenters on a model;
 //! - [`cholesky`], [`linalg`]: sparse factorisations with dsm's own thread
 //!   count, Lanczos / LOBPCG / PCG and preconditioners;
@@ -42,6 +43,7 @@ pub mod element;
 pub mod error;
 pub mod fd;
 pub mod ffi;
+pub mod hessian_sink;
 pub mod io;
 pub mod kernels;
 pub mod landscape;

@@ -9,7 +9,7 @@
 use std::sync::Mutex;
 
 use crate::error::{check_finite, DsmError, Result, Status};
-use crate::sparse::{HessianSink, SparseHessian, SparsePattern};
+use crate::sparse::{SparseHessian, SparsePattern};
 use crate::term::{HessianMethod, Term, MAX_NODES};
 
 mod parallel;
@@ -325,8 +325,7 @@ impl Model {
                             }
                         }
                         let elements = j * REFILL_BATCH..((j + 1) * REFILL_BATCH).min(t.len());
-                        let mut sink =
-                            HessianSink::new(pattern, positions, owned.clone(), piece, offset);
+                        let mut sink = pattern.sink(positions, owned.clone(), piece, offset);
                         t.add_hessian(elements, x, self.hessian_method, &mut sink);
                         if Some(ti) == last {
                             let upto = batch.behind.clamp(owned.start, owned.end);

@@ -96,9 +96,9 @@ pub trait Term: Send + Sync + std::fmt::Debug {
     /// refill task owns ([`crate::Model::hessian_sparse`]).
     ///
     /// The default computes each element `sink` wants
-    /// ([`crate::sparse::HessianSink::wants`]) with
+    /// ([`crate::hessian_sink::HessianSink::wants`]) with
     /// [`Term::energy_gradient_hessian`] and adds it
-    /// ([`crate::sparse::HessianSink::add`]); it is compiled per term type,
+    /// ([`crate::hessian_sink::HessianSink::add`]); it is compiled per term type,
     /// so the kernel is called directly. Terms may override it with a faster
     /// loop that adds the same values in the same order.
     fn add_hessian(
@@ -106,7 +106,7 @@ pub trait Term: Send + Sync + std::fmt::Debug {
         elements: std::ops::Range<usize>,
         x: &[f64],
         method: HessianMethod,
-        sink: &mut crate::sparse::HessianSink<'_>,
+        sink: &mut crate::hessian_sink::HessianSink<'_>,
     ) {
         add_hessian_default(self, elements, x, method, sink);
     }
@@ -121,7 +121,7 @@ pub(crate) fn add_hessian_default<T: Term + ?Sized>(
     elements: std::ops::Range<usize>,
     x: &[f64],
     method: HessianMethod,
-    sink: &mut crate::sparse::HessianSink<'_>,
+    sink: &mut crate::hessian_sink::HessianSink<'_>,
 ) {
     let k = term.nodes_per_element();
     let mut g = [0.0; 3 * MAX_NODES];

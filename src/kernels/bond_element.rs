@@ -6,7 +6,7 @@ use std::ops::Range;
 
 use super::{bond, bond_fast};
 use crate::element::{Element, ElementTerm};
-use crate::sparse::HessianSink;
+use crate::hessian_sink::HessianSink;
 use crate::term::{add_hessian_default, HessianMethod};
 
 /// Harmonic edge springs `E = ks (r - r0)^2` between 0-based node pairs, with

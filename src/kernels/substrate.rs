@@ -37,7 +37,7 @@ use num_dual::DualNum;
 use super::geom::rest_area;
 use crate::element::{Element, ElementTerm};
 use crate::error::{check_finite, DsmError, Result};
-use crate::sparse::HessianSink;
+use crate::hessian_sink::HessianSink;
 use crate::term::{node, HessianMethod, Term};
 
 /// How the substrate energy weights the nodes (see the module docs).
