@@ -18,6 +18,9 @@
 //! isolated hinges that are degenerate (zero shared edge, collinear wing),
 //! flat (phi = 0 and ±1e-8) and folded (phi = ±pi and pi - 1e-8).
 
+mod common;
+use common::Rng;
+
 use dsm::kernels::{bond, dihedral, dihedral_fast};
 use dsm::mesh;
 use dsm::model::{scatter_matrix, PARALLEL_MIN_ELEMENTS};
@@ -26,17 +29,6 @@ use dsm::sparse::SparseHessian;
 use dsm::term::node;
 use dsm::topology::Topology;
 use dsm::{HessianMethod, Model};
-
-/// The crate's xorshift64* generator from a raw state, uniform in [0, 1).
-struct Rng(dsm::mesh::XorShift);
-impl Rng {
-    fn new(state: u64) -> Self {
-        Self(dsm::mesh::XorShift::from_state(state))
-    }
-    fn next(&mut self) -> f64 {
-        self.0.next_f64()
-    }
-}
 
 /// A legacy network: coordinates, bonds and hinges with per-element types.
 struct Net {

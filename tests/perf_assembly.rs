@@ -5,6 +5,9 @@
 //! element-by-element definition of the model), the hyper-dual Hessian
 //! (independent automatic differentiation), and dense `H v` products.
 
+mod common;
+use common::Rng;
+
 use dsm::kernels::{bond, dihedral};
 use dsm::mesh;
 use dsm::model::PARALLEL_MIN_ELEMENTS;
@@ -13,25 +16,6 @@ use dsm::sparse::SparseHessian;
 use dsm::term::{node, HessianMethod, Term};
 use dsm::topology::Topology;
 use dsm::Model;
-
-/// The crate's xorshift64* generator from a raw state, uniform in [0, 1).
-struct Rng(dsm::mesh::XorShift);
-impl Rng {
-    fn new(state: u64) -> Self {
-        Self(dsm::mesh::XorShift::from_state(state))
-    }
-    fn next(&mut self) -> f64 {
-        self.0.next_f64()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() * n as f64) as usize % n
-    }
-    fn shuffle<T>(&mut self, v: &mut [T]) {
-        for i in (1..v.len()).rev() {
-            v.swap(i, self.below(i + 1));
-        }
-    }
-}
 
 /// A legacy network on a perturbed cylinder with 3 bond and 4 hinge types,
 /// elements in random order, and the evaluation point.

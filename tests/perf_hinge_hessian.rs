@@ -2,22 +2,11 @@
 //! an independent derivation (automatic differentiation of the energy formula).
 //! Tolerance: 1e-13 relative to the largest entry of the reference Hessian.
 
+mod common;
+use common::Rng;
+
 use dsm::kernels::{dihedral, dihedral_hessian};
 use nalgebra::{Rotation3, Vector3};
-
-/// The crate's xorshift64* generator from a raw state, uniform in [-1, 1).
-struct Rng(dsm::mesh::XorShift);
-impl Rng {
-    fn new(state: u64) -> Self {
-        Self(dsm::mesh::XorShift::from_state(state))
-    }
-    fn next(&mut self) -> f64 {
-        self.0.next_signed()
-    }
-    fn vec(&mut self) -> Vector3<f64> {
-        Vector3::new(self.next(), self.next(), self.next())
-    }
-}
 
 /// Compares closed form and hyper-dual. Errors are relative to the element's
 /// natural scales: `kb |∇phi|` for the gradient (the gradient itself vanishes at
@@ -60,13 +49,17 @@ fn well_conditioned(x: &dihedral::HingeNodes) -> bool {
 /// A hinge with shared edge (x2, x3) on a rotated, shifted axis, wings at
 /// half-plane angles 0 and `theta` about the edge.
 fn hinge_at(theta: f64, rng: &mut Rng) -> dihedral::HingeNodes {
-    let rot = Rotation3::new(rng.vec() * 3.0);
-    let shift = rng.vec() * 2.0;
+    let rot = Rotation3::new(rng.signed_vector() * 3.0);
+    let shift = rng.signed_vector() * 2.0;
     let p = [
-        Vector3::new(0.3 + 0.2 * rng.next(), 0.9 + 0.1 * rng.next(), 0.0),
+        Vector3::new(0.3 + 0.2 * rng.signed(), 0.9 + 0.1 * rng.signed(), 0.0),
         Vector3::new(0.0, 0.0, 0.0),
         Vector3::new(1.1, 0.0, 0.0),
-        Vector3::new(0.6 + 0.2 * rng.next(), 0.8 * theta.cos(), 0.8 * theta.sin()),
+        Vector3::new(
+            0.6 + 0.2 * rng.signed(),
+            0.8 * theta.cos(),
+            0.8 * theta.sin(),
+        ),
     ];
     p.map(|v| rot * v + shift)
 }
@@ -77,13 +70,13 @@ fn closed_form_matches_hyper_dual_on_random_hinges() {
     let mut worst: f64 = 0.0;
     let mut i = 0;
     while i < 2000 {
-        let x: dihedral::HingeNodes = std::array::from_fn(|_| rng.vec() * 2.0);
+        let x: dihedral::HingeNodes = std::array::from_fn(|_| rng.signed_vector() * 2.0);
         if !well_conditioned(&x) {
             continue;
         }
         i += 1;
-        let kb = 0.1 + rng.next().abs() * 5.0;
-        let phi0 = 3.2 * rng.next();
+        let kb = 0.1 + rng.signed().abs() * 5.0;
+        let phi0 = 3.2 * rng.signed();
         worst = worst.max(compare(&x, kb, phi0, &format!("random hinge {i}")));
     }
     eprintln!("worst relative Hessian error on random hinges: {worst:e}");
@@ -139,7 +132,8 @@ fn closed_form_matches_hyper_dual_at_large_and_small_scale() {
     for scale in [1e-3, 1.0, 750.0] {
         for _ in 0..200 {
             let offset = Vector3::new(750.0, -320.0, 15.0) * (scale / 750.0);
-            let x: dihedral::HingeNodes = std::array::from_fn(|_| rng.vec() * scale + offset);
+            let x: dihedral::HingeNodes =
+                std::array::from_fn(|_| rng.signed_vector() * scale + offset);
             if !well_conditioned(&x.map(|p| (p - offset) / scale)) {
                 continue;
             }

@@ -8,6 +8,9 @@
 //! refill, a dense matrix assembled here entry by entry with
 //! `Model::for_each_element_hessian` + `scatter_matrix`.
 
+mod common;
+use common::Rng;
+
 use std::collections::BTreeSet;
 
 use dsm::kernels::{bond, bond_fast, dihedral_hessian};
@@ -18,20 +21,6 @@ use dsm::sparse::SparseHessian;
 use dsm::term::{node, HessianMethod};
 use dsm::topology::Topology;
 use dsm::Model;
-
-/// The crate's xorshift64* generator from a raw state, uniform in [0, 1).
-struct Rng(dsm::mesh::XorShift);
-impl Rng {
-    fn new(state: u64) -> Self {
-        Self(dsm::mesh::XorShift::from_state(state))
-    }
-    fn next(&mut self) -> f64 {
-        self.0.next_f64()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() * n as f64) as usize % n
-    }
-}
 
 fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))

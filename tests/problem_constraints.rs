@@ -1,33 +1,20 @@
 //! The scene layer: fixed DOFs, loads, indenter, reduced derivatives.
 //! Oracles: central finite differences, hyper-dual numbers, closed-form force law.
 
+mod common;
+use common::network_cap;
+
 use std::sync::Arc;
 
-use dsm::kernels::{bond, dihedral};
 use dsm::mesh::spherical_cap;
 use dsm::problem::{boundary_nodes, Indenter, Problem};
 use dsm::solve::{lbfgs, Objective, StopCriteria};
-use dsm::topology::network_at_rest;
 use dsm::Status;
 use nalgebra::Vector3;
 
 /// A small network cap (R = 10, α = 0.5, 3 rings: 37 nodes), edge kept in z = 0, apex fixed in x–y.
 fn cap_problem() -> Problem {
-    let mesh = spherical_cap(3, 10.0, 0.5);
-    let model = network_at_rest(
-        &mesh,
-        bond::spring_constant(100.0),
-        dihedral::bending_constant(1.0),
-    )
-    .unwrap();
-    let mut p = Problem::new(Arc::new(model), mesh.coordinates()).unwrap();
-    p.fix_components(&boundary_nodes(&mesh.triangles), &[2])
-        .unwrap();
-    let apex = (0..mesh.nnode())
-        .find(|&i| mesh.points[i][0] == 0.0 && mesh.points[i][1] == 0.0)
-        .unwrap();
-    p.fix_components(&[apex], &[0, 1]).unwrap();
-    p
+    network_cap(3, 1.0).0
 }
 
 fn apex_of(p: &Problem) -> usize {

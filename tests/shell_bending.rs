@@ -101,7 +101,7 @@ fn degenerate_triangles() {
     // degenerate deformed configuration (all nodes at one point): finite output
     let mesh = rectangle_regular(3, 3, 3.0, 3.0);
     for b in Bending::ALL {
-        let mut model = shell_model(&mesh, mat(), b).unwrap();
+        let model = shell_model(&mesh, mat(), b).unwrap();
         let x = vec![0.5; model.ndof()];
         let mut g = vec![0.0; model.ndof()];
         let e = model.energy_gradient(&x, &mut g).unwrap();
@@ -110,7 +110,7 @@ fn degenerate_triangles() {
             "{}",
             b.name()
         );
-        let h = dense_hessian(&mut model, &x, dsm::HessianMethod::Fastest);
+        let h = dense_hessian(&model, &x);
         assert!(h.iter().all(|v| v.is_finite()), "{}", b.name());
         assert!(!model.degenerate_elements(&x).unwrap().is_empty());
     }

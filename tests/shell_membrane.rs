@@ -154,12 +154,12 @@ fn degenerate_triangles() {
     assert!(err.message.contains("triangle 2"), "{}", err.message);
     // collapsed deformed triangle: finite energy, gradient, Hessian
     let mesh = rectangle_regular(1, 1, 1.0, 1.0);
-    let mut model = membrane_model(&mesh, Koiter::new(1.0, 0.3, 0.1).unwrap());
+    let model = membrane_model(&mesh, Koiter::new(1.0, 0.3, 0.1).unwrap());
     let x = vec![0.0; model.ndof()];
     let mut g = vec![0.0; model.ndof()];
     let e = model.energy_gradient(&x, &mut g).unwrap();
     assert!(e.is_finite() && e > 0.0);
-    let h = dense_hessian(&mut model, &x, dsm::HessianMethod::Fastest);
+    let h = dense_hessian(&model, &x);
     assert!(h.iter().all(|v| v.is_finite()));
     // bad material
     assert_eq!(

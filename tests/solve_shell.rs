@@ -2,30 +2,14 @@
 //! agree on the energy (the oracle is their mutual agreement plus the gradient
 //! norm each reports, recomputed here independently).
 
-use std::sync::Arc;
+mod common;
+use common::network_cap;
 
-use dsm::kernels::{bond, dihedral};
-use dsm::mesh::spherical_cap;
-use dsm::problem::{boundary_nodes, Problem};
 use dsm::solve::{cg, fire, lbfgs, newton, Objective, StopCriteria};
-use dsm::topology::network_at_rest;
 
 #[test]
 fn four_minimizers_agree_on_a_loaded_cap() {
-    let mesh = spherical_cap(4, 10.0, 0.5);
-    let model = network_at_rest(
-        &mesh,
-        bond::spring_constant(100.0),
-        dihedral::bending_constant(2.0),
-    )
-    .unwrap();
-    let mut p = Problem::new(Arc::new(model), mesh.coordinates()).unwrap();
-    p.fix_components(&boundary_nodes(&mesh.triangles), &[2])
-        .unwrap();
-    let apex = (0..mesh.nnode())
-        .find(|&i| mesh.points[i][0] == 0.0 && mesh.points[i][1] == 0.0)
-        .unwrap();
-    p.fix_components(&[apex], &[0, 1]).unwrap();
+    let (mut p, apex) = network_cap(4, 2.0);
     p.add_point_force(apex, [0.0, 0.0, -20.0]).unwrap();
     let y0 = p.reference_free();
     let tol = 1e-7;

@@ -6,6 +6,12 @@ use dsm::network::LegacyArrays;
 use dsm::topology::{hinge_angle, Topology};
 use dsm::Model;
 
+#[path = "../common/mod.rs"]
+mod common;
+// not every test that includes this module uses it
+#[allow(unused_imports)]
+pub use common::dense_hessian;
+
 /// A deterministic pseudo-random sequence in [-1, 1) (xorshift64*), so fixtures
 /// are reproducible without a `rand` dependency.
 pub struct Jitter(dsm::mesh::XorShift);
@@ -157,14 +163,6 @@ pub fn hessian_sweep(model: &Model, x: &[f64], h: &[f64]) -> Sweep {
         })
         .collect();
     Sweep { errors }
-}
-
-/// Dense Hessian of `model` at `x` (column-major).
-pub fn dense_hessian(model: &Model, x: &[f64]) -> Vec<f64> {
-    let n = x.len();
-    let mut h = vec![0.0; n * n];
-    model.hessian_dense(x, &mut h).unwrap();
-    h
 }
 
 /// Max |a - b| over two equal-length slices.

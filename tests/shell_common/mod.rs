@@ -1,5 +1,10 @@
-//! Shared oracles for the shell tests: finite-difference sweeps and comparisons.
+//! Shared oracles for the shell tests: finite-difference sweeps and comparisons
+//! (the dense Hessian is the common test support's, `tests/common`).
 #![allow(dead_code)]
+
+#[path = "../common/mod.rs"]
+mod common;
+pub use common::dense_hessian;
 
 use dsm::{HessianMethod, Model};
 
@@ -48,16 +53,6 @@ pub fn check_gradient(model: &Model, x: &[f64], scale: f64, tol: f64) {
     );
 }
 
-/// Dense Hessian with the given element-Hessian method.
-pub fn dense_hessian(model: &mut Model, x: &[f64], method: HessianMethod) -> Vec<f64> {
-    let n = model.ndof();
-    model.set_hessian_method(method);
-    let mut h = vec![0.0; n * n];
-    model.hessian_dense(x, &mut h).unwrap();
-    model.set_hessian_method(HessianMethod::Fastest);
-    h
-}
-
 /// Max |a - b| / max |a|.
 pub fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let m = a.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
@@ -72,8 +67,11 @@ pub fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
 /// differences of the gradient over a step sweep to `tol_fd` (best step).
 pub fn check_hessian(model: &mut Model, x: &[f64], scale: f64, tol_exact: f64, tol_fd: f64) {
     let n = model.ndof();
-    let h = dense_hessian(model, x, HessianMethod::Fastest);
-    let hd = dense_hessian(model, x, HessianMethod::HyperDual);
+    model.set_hessian_method(HessianMethod::Fastest);
+    let h = dense_hessian(model, x);
+    model.set_hessian_method(HessianMethod::HyperDual);
+    let hd = dense_hessian(model, x);
+    model.set_hessian_method(HessianMethod::Fastest);
     let d = rel_diff(&hd, &h);
     assert!(d < tol_exact, "Fastest vs HyperDual Hessian: rel. diff {d}");
     let mut errs = Vec::new();
