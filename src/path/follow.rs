@@ -95,58 +95,6 @@ pub struct Followed {
     /// The followed mode at the last iterate (its unstable mode when
     /// converged); `None` when no eigenpair converged there.
     pub mode: Option<Mode>,
-    /// The highest iterate, when the search went on past it to lower
-    /// energy (it crossed a barrier without stopping on its saddle);
-    /// `None` when the last iterate is the highest.
-    pub crossed: Option<TrailTop>,
-}
-
-/// The highest iterate of a search and the direction of motion there.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrailTop {
-    /// The iterate (same length as the start).
-    pub x: Vec<f64>,
-    /// Its energy.
-    pub energy: f64,
-    /// The iterate after it minus the one before it (the one itself when
-    /// it is the start): the direction in which the search crossed.
-    pub tangent: Vec<f64>,
-}
-
-/// Keeps the highest of the iterates visited in order, with its two
-/// neighbours' difference ([`TrailTop`]).
-#[derive(Default)]
-struct TrailTracker {
-    top: Option<(f64, Vec<f64>)>,
-    before: Option<Vec<f64>>,
-    after: Option<Vec<f64>>,
-    last: Option<Vec<f64>>,
-    top_is_last: bool,
-}
-
-impl TrailTracker {
-    /// Visits the next iterate `x` of energy `e`.
-    fn visit(&mut self, x: &[f64], e: f64) {
-        if self.top.as_ref().is_none_or(|(t, _)| e > *t) {
-            self.before = self.last.take();
-            self.top = Some((e, x.to_vec()));
-            self.after = None;
-            self.top_is_last = true;
-        } else if self.top_is_last {
-            self.after = Some(x.to_vec());
-            self.top_is_last = false;
-        }
-        self.last = Some(x.to_vec());
-    }
-
-    /// The highest iterate when a lower one followed it.
-    fn crossed(self) -> Option<TrailTop> {
-        let (energy, x) = self.top?;
-        let after = self.after?;
-        let from = self.before.unwrap_or_else(|| x.clone());
-        let tangent = after.iter().zip(&from).map(|(a, b)| a - b).collect();
-        Some(TrailTop { x, energy, tangent })
-    }
 }
 
 use crate::sparse::csc_mul_vec as matvec;
@@ -344,9 +292,7 @@ pub fn follow(
     let mut mode: Option<Mode> = None;
     let mut it = 0;
     let rel = opt.saddle.rel_tol;
-    let mut trail = TrailTracker::default();
     while it < opt.max_iterations {
-        trail.visit(&x, e);
         let h = obj.hessian(&x)?;
         let mut modes = saddle::ritz_pairs_of(&h, opt.modes, &opt.saddle)?;
         if modes.is_empty() {
@@ -476,7 +422,6 @@ pub fn follow(
             break;
         }
     }
-    trail.visit(&x, e);
     let check = saddle::check(obj, &x, &opt.saddle)?;
     let grad_max = gmax(&g);
     Ok(Followed {
@@ -487,35 +432,5 @@ pub fn follow(
         converged: grad_max <= opt.tol && check.is_first_order_saddle(),
         saddle: check,
         mode,
-        crossed: trail.crossed().filter(|t| t.energy > e),
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::TrailTracker;
-
-    #[test]
-    fn the_trail_keeps_its_highest_iterate_and_the_motion_across_it() {
-        let mut t = TrailTracker::default();
-        for (k, e) in [1.0, 3.0, 2.0, 0.0].into_iter().enumerate() {
-            t.visit(&[k as f64, (k * k) as f64], e);
-        }
-        let top = t.crossed().unwrap();
-        assert_eq!((top.energy, top.x.clone()), (3.0, vec![1.0, 1.0]));
-        // iterate 2 minus iterate 0
-        assert_eq!(top.tangent, vec![2.0, 4.0]);
-        // rising to the end: nothing crossed
-        let mut t = TrailTracker::default();
-        for (k, e) in [1.0, 2.0, 3.0].into_iter().enumerate() {
-            t.visit(&[k as f64], e);
-        }
-        assert_eq!(t.crossed(), None);
-        // highest at the start: the tangent runs from it to the next
-        let mut t = TrailTracker::default();
-        for (k, e) in [5.0, 2.0, 1.0].into_iter().enumerate() {
-            t.visit(&[k as f64], e);
-        }
-        assert_eq!(t.crossed().unwrap().tangent, vec![1.0]);
-    }
 }

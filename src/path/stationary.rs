@@ -121,7 +121,6 @@ mod tests {
                 value: -1.0,
                 vector: vec![1.0],
             }),
-            crossed: None,
         };
         let p = StationaryPoint::from(f);
         assert!(p.converged && p.is_first_order_saddle());

@@ -49,21 +49,6 @@ pub fn follow_options(cyl: &Cylinder, max_iterations: usize) -> FollowOptions {
     }
 }
 
-/// A search that crossed a barrier without stopping on its saddle
-/// ([`Followed::crossed`]) is refined again from its highest iterate, along
-/// the direction it crossed in ([`refine_saddle_along`] without a second
-/// crossing retry); `None` when it did not cross or that gives no
-/// first-order saddle.
-fn refine_crossing(cyl: &Cylinder, f: &Followed) -> Result<Option<Refined>> {
-    let Some(top) = &f.crossed else {
-        return Ok(None);
-    };
-    if !top.tangent.iter().any(|v| *v != 0.0) {
-        return Ok(None);
-    }
-    Ok(refine_band_top(cyl, &top.x, Some(&top.tangent), false)?.ok())
-}
-
 fn as_refined(f: Followed) -> Refined {
     Refined {
         x: f.x,
@@ -94,18 +79,6 @@ pub(crate) fn refine_saddle_along(
     cyl: &Cylinder,
     guess: &[f64],
     tangent: Option<&[f64]>,
-) -> Result<std::result::Result<Refined, NoSaddle>> {
-    refine_band_top(cyl, guess, tangent, true)
-}
-
-/// [`refine_saddle_along`]; with `retry_crossing`, an eigenvector
-/// following that crossed a barrier is refined again from the crossing
-/// ([`refine_crossing`]).
-fn refine_band_top(
-    cyl: &Cylinder,
-    guess: &[f64],
-    tangent: Option<&[f64]>,
-    retry_crossing: bool,
 ) -> Result<std::result::Result<Refined, NoSaddle>> {
     let t = cyl.thickness;
     let ropt = refine_options(cyl);
@@ -142,17 +115,9 @@ fn refine_band_top(
     let mut followed = None;
     if direction.iter().any(|v| *v != 0.0) {
         let f = follow(cyl.problem(), guess, &direction, &follow_options(cyl, 60))?;
-        let crossing = if retry_crossing && !qualifies(&as_refined(f.clone())) {
-            refine_crossing(cyl, &f)?.filter(&qualifies)
-        } else {
-            None
-        };
         let f = as_refined(f);
         if qualifies(&f) {
             return Ok(Ok(f));
-        }
-        if let Some(c) = crossing {
-            return Ok(Ok(c));
         }
         followed = Some(f);
     }
@@ -216,11 +181,7 @@ pub fn escape_search(
 
 /// [`escape_search`] along the direction `d` (free DOFs, any nonzero
 /// length): eigenvector following from `x` moved t/4 (largest component)
-/// along `d`. A search that ends on no first-order saddle (index 1,
-/// `max|g| <= 2e-3 kb/t`) after crossing a barrier on its way (its end
-/// lower than an earlier iterate) is refined again from its highest
-/// iterate along the direction it crossed in, as a band top
-/// ([`refine_saddle_along`]), and that saddle returned when it is one.
+/// along `d`.
 pub fn escape_along(
     cyl: &Cylinder,
     x: &[f64],
@@ -229,20 +190,7 @@ pub fn escape_along(
 ) -> Result<Refined> {
     let x0 = pushed_along(x, d, 0.25 * cyl.thickness);
     let f = follow(cyl.problem(), &x0, d, &follow_options(cyl, max_iterations))?;
-    let tol = escape_tolerance(cyl);
-    let saddle = |r: &Refined| r.saddle.is_first_order_saddle() && r.grad_max <= tol;
-    if !saddle(&as_refined(f.clone())) {
-        if let Some(c) = refine_crossing(cyl, &f)?.filter(&saddle) {
-            return Ok(c);
-        }
-    }
     Ok(as_refined(f))
-}
-
-/// Largest `max|g|` at which an escape search's end counts as a saddle:
-/// `2e-3 kb/t`, the bands' tolerance.
-pub fn escape_tolerance(cyl: &Cylinder) -> f64 {
-    2e-3 * cyl.kb / cyl.thickness
 }
 
 /// [`escape_search`] along each of the `modes` softest Hessian modes of the

@@ -7,7 +7,7 @@
 //! stiff shell.
 
 use super::label::shape_distance;
-use super::saddles::{escape_along, escape_tolerance, refine_saddle_along};
+use super::saddles::{escape_along, refine_saddle_along};
 use super::states;
 use super::Cylinder;
 use crate::error::{DsmError, Result};
@@ -195,7 +195,7 @@ impl System for CylinderSystem<'_> {
     /// at resolution 3 stop there, docs/README-cylinder.md).
     fn escape_search(&self, x: &[f64], d: &[f64], _opt: &HybridOptions) -> Result<StationaryPoint> {
         let r = escape_along(self.cyl, x, d, self.opt.escape_iterations)?;
-        let tol = escape_tolerance(self.cyl);
+        let tol = 2e-3 * self.cyl.kb / self.cyl.thickness;
         let first = r.saddle.is_first_order_saddle() && r.grad_max <= tol;
         let mut sp = StationaryPoint::from(r);
         sp.mode = lowest_modes(self.cyl.problem(), &sp.x, 1, &states::eig_options())?
