@@ -268,3 +268,29 @@ fn shape_distance_is_zero_under_rotation_and_reflection_only() {
     let c = dimples(&lat, r, &[(0.4, 30.0), (1.9, 42.0), (3.2, 60.0)], 3.0, 4.0);
     assert!(shape_distance(&lat, &a, &c).0 > 0.1);
 }
+
+/// The CLI's choice-valued flags parse in the library (`FromStr` and
+/// `label::parse_pattern`), with the message naming what was expected.
+#[test]
+fn choice_values_parse_in_the_library() {
+    use dsm::scenes::cylinder::connect::ConnectMethod;
+    use dsm::scenes::cylinder::label::parse_pattern;
+    assert_eq!(
+        "newton".parse::<ConnectMethod>().unwrap(),
+        ConnectMethod::Newton
+    );
+    assert_eq!("hvp".parse::<ConnectMethod>().unwrap(), ConnectMethod::Hvp);
+    let e = "lbfgs".parse::<ConnectMethod>().unwrap_err();
+    assert_eq!(e.status, dsm::Status::InvalidArgument);
+    assert_eq!(e.message, "expected newton or hvp, got \"lbfgs\"");
+    assert_eq!("pinned".parse::<EndRings>().unwrap(), EndRings::Pinned);
+    assert_eq!(parse_pattern("1x8").unwrap(), (1, 8));
+    assert_eq!(parse_pattern(" 2 x 9 ").unwrap(), (2, 9));
+    for bad in ["", "1x", "x8", "0x8", "1x0", "1y8", "-1x8", "1x8x2"] {
+        let e = parse_pattern(bad).unwrap_err();
+        assert_eq!(
+            e.message,
+            format!("expected ROWSxPER_ROW such as 1x8, got {bad:?}")
+        );
+    }
+}

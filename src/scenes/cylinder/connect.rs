@@ -26,6 +26,20 @@ pub enum ConnectMethod {
     Hvp,
 }
 
+impl std::str::FromStr for ConnectMethod {
+    type Err = DsmError;
+    /// Parses `newton` or `hvp` (the CLI's `--method`).
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "newton" => Ok(ConnectMethod::Newton),
+            "hvp" => Ok(ConnectMethod::Hvp),
+            _ => Err(DsmError::invalid(format!(
+                "expected newton or hvp, got {s:?}"
+            ))),
+        }
+    }
+}
+
 /// The knobs of a cylinder connection run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConnectSettings {

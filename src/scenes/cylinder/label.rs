@@ -288,3 +288,17 @@ pub fn shape_distance(lat: &Lattice, a: &[f64], b: &[f64]) -> (f64, Symmetry) {
     }
     ((best.0 / a.len() as f64).sqrt(), best.1)
 }
+
+/// Parses a regular dimple pattern `ROWSxPER_ROW` (`"1x8"`, `"2x9"`; the
+/// labels' form) into `(rows, per_row)`, both at least 1.
+pub fn parse_pattern(s: &str) -> crate::error::Result<(usize, usize)> {
+    let bad =
+        || crate::error::DsmError::invalid(format!("expected ROWSxPER_ROW such as 1x8, got {s:?}"));
+    let (r, n) = s.split_once('x').ok_or_else(bad)?;
+    let rows: usize = r.trim().parse().map_err(|_| bad())?;
+    let per_row: usize = n.trim().parse().map_err(|_| bad())?;
+    if rows == 0 || per_row == 0 {
+        return Err(bad());
+    }
+    Ok((rows, per_row))
+}

@@ -129,13 +129,9 @@ impl SceneArgs {
     }
 }
 
-/// `--method newton|hvp`.
+/// `--method newton|hvp` ([`ConnectMethod`]'s `FromStr`).
 pub(super) fn parse_method(s: &str) -> std::result::Result<ConnectMethod, String> {
-    match s {
-        "newton" => Ok(ConnectMethod::Newton),
-        "hvp" => Ok(ConnectMethod::Hvp),
-        _ => Err(format!("expected newton or hvp, got {s:?}")),
-    }
+    s.parse().map_err(|e: DsmError| e.message)
 }
 
 /// `--ends clamped|pinned|membrane` ([`EndRings`]'s `FromStr`).
@@ -143,19 +139,16 @@ fn parse_ends(s: &str) -> std::result::Result<EndRings, String> {
     s.parse().map_err(|e: DsmError| e.message)
 }
 
-/// `--patterns 1x8,2x9`: `(rows, per_row)` pairs.
+/// `--patterns 1x8,2x9`: `(rows, per_row)` pairs
+/// ([`dsm::scenes::cylinder::label::parse_pattern`]).
 pub(super) fn parse_pattern(s: &str) -> std::result::Result<(usize, usize), String> {
-    let bad = || format!("expected ROWSxPER_ROW such as 1x8, got {s:?}");
-    let (r, n) = s.split_once('x').ok_or_else(bad)?;
-    let rows: usize = r.trim().parse().map_err(|_| bad())?;
-    let per_row: usize = n.trim().parse().map_err(|_| bad())?;
-    if rows == 0 || per_row == 0 {
-        return Err(bad());
-    }
-    Ok((rows, per_row))
+    dsm::scenes::cylinder::label::parse_pattern(s).map_err(|e| e.message)
 }
 
 /// The error of a failed write (or chart) of `path`.
 pub(super) fn io_err(path: &Path, e: impl std::fmt::Display) -> DsmError {
-    DsmError::invalid(format!("cannot write {}: {e}", path.display()))
+    DsmError::new(
+        dsm::Status::Io,
+        format!("cannot write {}: {e}", path.display()),
+    )
 }
