@@ -285,8 +285,7 @@ fn main() {
                             saddle: Default::default(),
                         },
                     )
-                    .unwrap()
-                    .into(),
+                    .unwrap(),
                     _ => follow::follow(
                         &c,
                         x0,
@@ -296,8 +295,7 @@ fn main() {
                             ..Default::default()
                         },
                     )
-                    .unwrap()
-                    .into(),
+                    .unwrap(),
                 };
                 tally.seconds += t.elapsed().as_secs_f64();
                 tally.searches += 1;

@@ -161,7 +161,7 @@ fn small_survey_finds_unbuckled_dimple_and_saddle_and_resumes() {
     assert!(
         f.converged,
         "follow: {} iterations, gmax {:.1e}, {} negative",
-        f.iterations, f.grad_max, f.saddle.negative
+        f.iterations, f.grad_max, f.index
     );
     let (neg, _) = dense_negative_count(p.hessian(&f.x).unwrap());
     assert_eq!(neg, 1, "followed saddle index");

@@ -64,7 +64,7 @@ fn from_both_sides_of_minimum_c_to_the_two_muller_brown_saddles() {
         assert!(
             r.converged,
             "side {sign}: not converged after {} iterations at {:?} (gmax {:.1e}, {} negative)",
-            r.iterations, r.x, r.grad_max, r.saddle.negative
+            r.iterations, r.x, r.grad_max, r.index
         );
         found.push((r.x.clone(), r.energy));
     }
@@ -97,8 +97,15 @@ fn from_points_of_straight_bands_along_their_tangents_to_the_saddle_between() {
             assert!(r.converged, "from {x0:?}: {r:?}");
             assert!(near(&r.x, saddle), "from {x0:?}: saddle at {:?}", r.x);
             assert!((r.energy - energy).abs() < 1e-2, "E = {}", r.energy);
-            assert_eq!(r.saddle.negative, 1);
-            assert!(r.mode.as_ref().is_some_and(|m| m.value < 0.0));
+            assert_eq!(r.index, 1);
+            // the returned mode is the unstable one: negative curvature
+            let v = r.mode.as_ref().expect("the followed mode");
+            let h = f.hessian(&r.x).unwrap().to_dense();
+            let curvature: f64 = (0..2)
+                .flat_map(|i| (0..2).map(move |j| (i, j)))
+                .map(|(i, j)| v[i] * h[(i, j)] * v[j])
+                .sum();
+            assert!(curvature < 0.0, "curvature {curvature}");
         }
     }
 }
@@ -212,7 +219,7 @@ fn a_convex_bowl_has_no_saddle_and_the_search_says_so() {
     assert!(!r.converged);
     assert_eq!(r.iterations, 25);
     assert!(r.x.iter().all(|v| v.is_finite()) && r.energy.is_finite());
-    assert_eq!(r.saddle.negative, 0);
+    assert_eq!(r.index, 0);
 }
 
 #[test]
@@ -249,4 +256,29 @@ fn bad_inputs_are_errors() {
         let e = follow(&f, x, d, &o).unwrap_err();
         assert_eq!(e.status, status, "{e}");
     }
+}
+
+/// Newton–Raphson refinement (`dsm::path::refine::refine`) returns the same
+/// result type: from beside the index-2 point (0, 0) of the hand-derived
+/// landscape it lands there with a zero gradient, index 2 and
+/// `converged == false` (not a first-order saddle); from beside the saddle
+/// (0, √3/2) it lands on it, index 1, E = 7/16, converged.
+#[test]
+fn refinement_reports_the_index_it_lands_on() {
+    use dsm::path::refine::{refine, RefineOptions};
+    let f = index_two_landscape();
+    let opt = RefineOptions {
+        tol: 1e-10,
+        max_step: 0.1,
+        max_iterations: 50,
+        saddle: Default::default(),
+    };
+    let top = refine(&f, &[0.02, -0.01], &opt).unwrap();
+    assert!(top.grad_max <= 1e-10 && top.x.iter().all(|v| v.abs() < 1e-8));
+    assert_eq!((top.index, top.converged), (2, false));
+    let s = refine(&f, &[0.03, 0.85], &opt).unwrap();
+    assert_eq!((s.index, s.converged), (1, true));
+    assert!((s.x[1] - 0.75f64.sqrt()).abs() < 1e-8 && s.x[0].abs() < 1e-8);
+    assert!((s.energy - 7.0 / 16.0).abs() < 1e-12);
+    assert!(s.mode.is_none() && s.gradient_calls == 0);
 }

@@ -44,7 +44,8 @@
 use faer::sparse::SparseColMat;
 
 use super::refine::{backtrack_on_gradient, gmax, LuSolver, Trial};
-use super::saddle::{self, Mode, SaddleCheck, SaddleOptions};
+use super::saddle::{self, Mode, SaddleOptions};
+use super::StationaryPoint;
 use crate::cholesky;
 use crate::error::{DsmError, Result};
 use crate::solve::{dot, Objective};
@@ -74,27 +75,6 @@ impl Default for FollowOptions {
             saddle: SaddleOptions::default(),
         }
     }
-}
-
-/// Outcome of [`follow`].
-#[derive(Clone, Debug, PartialEq)]
-pub struct Followed {
-    /// The last point.
-    pub x: Vec<f64>,
-    /// Its energy.
-    pub energy: f64,
-    /// `max|g_i|` at `x`.
-    pub grad_max: f64,
-    /// Iterations made.
-    pub iterations: usize,
-    /// True when `grad_max <= tol` and the saddle check finds exactly one
-    /// negative eigenvalue.
-    pub converged: bool,
-    /// Saddle check at `x`.
-    pub saddle: SaddleCheck,
-    /// The followed mode at the last iterate (its unstable mode when
-    /// converged); `None` when no eigenpair converged there.
-    pub mode: Option<Mode>,
 }
 
 use crate::sparse::csc_mul_vec as matvec;
@@ -256,14 +236,16 @@ fn most_parallel(modes: &[Mode], d: &[f64]) -> usize {
 /// Follows from `x0` uphill along the Hessian mode most parallel to
 /// `direction` (length `obj.dim()`, not zero; its sign picks the side when the
 /// start is stationary along the mode) to a first-order saddle of `obj`.
-/// Returns the last iterate whether or not it converged
-/// ([`Followed::converged`]); errors only on bad input.
+/// Returns the last iterate whether or not it converged (`converged`:
+/// `max|g| <= tol` at a point the saddle check finds of index 1; `mode`: the
+/// followed mode at the last iterate, its unstable mode when converged;
+/// costs not counted); errors only on bad input.
 pub fn follow(
     obj: &dyn Objective,
     x0: &[f64],
     direction: &[f64],
     opt: &FollowOptions,
-) -> Result<Followed> {
+) -> Result<StationaryPoint> {
     crate::solve::check_start(obj, x0)?;
     let n = obj.dim();
     if direction.len() != n {
@@ -424,13 +406,16 @@ pub fn follow(
     }
     let check = saddle::check(obj, &x, &opt.saddle)?;
     let grad_max = gmax(&g);
-    Ok(Followed {
+    Ok(StationaryPoint {
         x,
         energy: e,
         grad_max,
-        iterations: it,
         converged: grad_max <= opt.tol && check.is_first_order_saddle(),
-        saddle: check,
-        mode,
+        index: check.negative,
+        lowest: check.lowest,
+        mode: mode.map(|m| m.vector),
+        iterations: it,
+        gradient_calls: 0,
+        hvps: 0,
     })
 }

@@ -16,7 +16,8 @@ use faer::sparse::linalg::lu::{factorize_symbolic_lu, NumericLu, SymbolicLu};
 use faer::sparse::SparseColMat;
 use faer::Conj;
 
-use super::saddle::{self, SaddleCheck, SaddleOptions};
+use super::saddle::{self, SaddleOptions};
+use super::StationaryPoint;
 use crate::error::{DsmError, Result};
 use crate::solve::Objective;
 
@@ -31,23 +32,6 @@ pub struct RefineOptions {
     pub max_iterations: usize,
     /// Eigen-solver options of the final saddle check.
     pub saddle: SaddleOptions,
-}
-
-/// Outcome of [`refine`].
-#[derive(Clone, Debug, PartialEq)]
-pub struct Refined {
-    /// The refined point.
-    pub x: Vec<f64>,
-    /// Its energy.
-    pub energy: f64,
-    /// `max|g_i|` at `x`.
-    pub grad_max: f64,
-    /// Iterations made.
-    pub iterations: usize,
-    /// True when `grad_max <= tol`.
-    pub converged: bool,
-    /// Saddle check at `x`.
-    pub saddle: SaddleCheck,
 }
 
 pub(crate) fn gmax(g: &[f64]) -> f64 {
@@ -164,7 +148,9 @@ pub(crate) fn backtrack_on_gradient(
 }
 
 /// Newton–Raphson from `x0` to a stationary point of `obj`, then a saddle check.
-pub fn refine(obj: &dyn Objective, x0: &[f64], opt: &RefineOptions) -> Result<Refined> {
+/// The result's `converged` is the gradient test (`grad_max <= tol`) and a
+/// first-order index; `mode` is `None` and the costs are not counted.
+pub fn refine(obj: &dyn Objective, x0: &[f64], opt: &RefineOptions) -> Result<StationaryPoint> {
     crate::solve::check_start(obj, x0)?;
     if !(opt.tol > 0.0 && opt.max_step > 0.0) {
         return Err(DsmError::invalid(format!(
@@ -192,12 +178,16 @@ pub fn refine(obj: &dyn Objective, x0: &[f64], opt: &RefineOptions) -> Result<Re
     }
     let check = saddle::check(obj, &x, &opt.saddle)?;
     let grad_max = gmax(&g);
-    Ok(Refined {
+    Ok(StationaryPoint {
         x,
         energy: e,
         grad_max,
+        converged: grad_max <= opt.tol && check.is_first_order_saddle(),
+        index: check.negative,
+        lowest: check.lowest,
+        mode: None,
         iterations: it,
-        converged: grad_max <= opt.tol,
-        saddle: check,
+        gradient_calls: 0,
+        hvps: 0,
     })
 }

@@ -19,11 +19,11 @@
 use super::states::{eig_options, pushed_along};
 use super::Cylinder;
 use crate::error::Result;
-use crate::path::follow::{follow, FollowOptions, Followed};
+use crate::path::follow::{follow, FollowOptions};
 use crate::path::pipeline::{Methods, TransitionOptions};
-use crate::path::refine::{refine, RefineOptions, Refined};
+use crate::path::refine::{refine, RefineOptions};
 use crate::path::saddle::{self, lowest_modes, Mode};
-use crate::path::{PathOptimizer, RollbackOptions};
+use crate::path::{PathOptimizer, RollbackOptions, StationaryPoint};
 use crate::solve::Objective;
 
 /// Options of the Newton–Raphson refinement: to 100× the minimiser's force
@@ -49,17 +49,6 @@ pub fn follow_options(cyl: &Cylinder, max_iterations: usize) -> FollowOptions {
     }
 }
 
-fn as_refined(f: Followed) -> Refined {
-    Refined {
-        x: f.x,
-        energy: f.energy,
-        grad_max: f.grad_max,
-        iterations: f.iterations,
-        converged: f.converged,
-        saddle: f.saddle,
-    }
-}
-
 /// Why [`refine_saddle_along`] found no first-order saddle, with the
 /// point where its last method stopped (eigenvector following's end, else
 /// Newton–Raphson's), so a log can say what was reached.
@@ -68,7 +57,7 @@ pub(crate) struct NoSaddle {
     /// Outcome word, e.g. `no-saddle-refined-gmax-…-negative-…-followed-…`.
     pub why: String,
     /// Where the last method stopped (not a qualifying saddle).
-    pub reached: Refined,
+    pub reached: StationaryPoint,
 }
 
 /// Refines a band's top image `guess` (free DOFs) to a first-order saddle of
@@ -79,14 +68,14 @@ pub(crate) fn refine_saddle_along(
     cyl: &Cylinder,
     guess: &[f64],
     tangent: Option<&[f64]>,
-) -> Result<std::result::Result<Refined, NoSaddle>> {
+) -> Result<std::result::Result<StationaryPoint, NoSaddle>> {
     let t = cyl.thickness;
     let ropt = refine_options(cyl);
     let mut r = refine(cyl.problem(), guess, &ropt)?;
     // stored when first order and at least as stationary as the band's tolerance
     let band_tol = transition_options(cyl, false, 0).tol;
-    let qualifies = |r: &Refined| r.saddle.is_first_order_saddle() && r.grad_max <= band_tol;
-    if r.saddle.negative == 2 && r.converged {
+    let qualifies = |r: &StationaryPoint| r.is_first_order_saddle() && r.grad_max <= band_tol;
+    if r.index == 2 && r.grad_max <= ropt.tol {
         // a second, soft unstable mode (a dimple pinned on a lattice site
         // that is a saddle for sliding): push off along it (± t/2) and refine again
         let modes = lowest_modes(cyl.problem(), &r.x, 2, &eig_options())?;
@@ -115,7 +104,6 @@ pub(crate) fn refine_saddle_along(
     let mut followed = None;
     if direction.iter().any(|v| *v != 0.0) {
         let f = follow(cyl.problem(), guess, &direction, &follow_options(cyl, 60))?;
-        let f = as_refined(f);
         if qualifies(&f) {
             return Ok(Ok(f));
         }
@@ -129,28 +117,27 @@ pub(crate) fn refine_saddle_along(
     if !(check.is_first_order_saddle() && gm <= band_tol) {
         let ef = followed
             .as_ref()
-            .map(|f| {
-                format!(
-                    "-followed-gmax-{:.1e}-negative-{}",
-                    f.grad_max, f.saddle.negative
-                )
-            })
+            .map(|f| format!("-followed-gmax-{:.1e}-negative-{}", f.grad_max, f.index))
             .unwrap_or_default();
         let why = format!(
             "no-saddle-refined-gmax-{:.1e}-negative-{}{ef}-image-gmax-{gm:.1e}-negative-{}",
-            r.grad_max, r.saddle.negative, check.negative
+            r.grad_max, r.index, check.negative
         );
         let mut reached = followed.unwrap_or(r);
         reached.converged = false;
         return Ok(Err(NoSaddle { why, reached }));
     }
-    Ok(Ok(Refined {
+    Ok(Ok(StationaryPoint {
         x: guess.to_vec(),
         energy: e,
         grad_max: gm,
-        iterations: 0,
+        index: check.negative,
+        lowest: check.lowest,
+        mode: None,
         converged: false,
-        saddle: check,
+        iterations: 0,
+        gradient_calls: 0,
+        hvps: 0,
     }))
 }
 
@@ -162,7 +149,7 @@ pub struct EscapeSearch {
     /// Side of the mode (+1 or −1).
     pub sign: f64,
     /// The search's last point: a first-order saddle when `converged`.
-    pub result: Refined,
+    pub result: StationaryPoint,
 }
 
 /// One eigenvector-following search out of the minimum `x` (free DOFs)
@@ -174,7 +161,7 @@ pub fn escape_search(
     mode: &Mode,
     sign: f64,
     max_iterations: usize,
-) -> Result<Refined> {
+) -> Result<StationaryPoint> {
     let d: Vec<f64> = mode.vector.iter().map(|v| sign * v).collect();
     escape_along(cyl, x, &d, max_iterations)
 }
@@ -187,10 +174,9 @@ pub fn escape_along(
     x: &[f64],
     d: &[f64],
     max_iterations: usize,
-) -> Result<Refined> {
+) -> Result<StationaryPoint> {
     let x0 = pushed_along(x, d, 0.25 * cyl.thickness);
-    let f = follow(cyl.problem(), &x0, d, &follow_options(cyl, max_iterations))?;
-    Ok(as_refined(f))
+    follow(cyl.problem(), &x0, d, &follow_options(cyl, max_iterations))
 }
 
 /// [`escape_search`] along each of the `modes` softest Hessian modes of the

@@ -196,8 +196,8 @@ impl System for CylinderSystem<'_> {
     fn escape_search(&self, x: &[f64], d: &[f64], _opt: &HybridOptions) -> Result<StationaryPoint> {
         let r = escape_along(self.cyl, x, d, self.opt.escape_iterations)?;
         let tol = 2e-3 * self.cyl.kb / self.cyl.thickness;
-        let first = r.saddle.is_first_order_saddle() && r.grad_max <= tol;
-        let mut sp = StationaryPoint::from(r);
+        let first = r.is_first_order_saddle() && r.grad_max <= tol;
+        let mut sp = r;
         sp.mode = lowest_modes(self.cyl.problem(), &sp.x, 1, &states::eig_options())?
             .into_iter()
             .next()
@@ -236,7 +236,7 @@ impl System for CylinderSystem<'_> {
         }
         match refine_saddle_along(self.cyl, x, guess)? {
             Ok(r) => {
-                let mut sp = StationaryPoint::from(r);
+                let mut sp = r;
                 sp.mode = lowest_modes(self.cyl.problem(), &sp.x, 1, &states::eig_options())?
                     .into_iter()
                     .next()
@@ -248,7 +248,7 @@ impl System for CylinderSystem<'_> {
             // (its index, iterations and lowest mode, along which the engine
             // may descend from it), never as converged
             Err(no) => {
-                let mut sp = StationaryPoint::from(no.reached);
+                let mut sp = no.reached;
                 sp.mode = lowest_modes(self.cyl.problem(), &sp.x, 1, &states::eig_options())?
                     .into_iter()
                     .next()

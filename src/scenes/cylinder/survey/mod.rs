@@ -1099,9 +1099,9 @@ pub fn escape(
                 let r = escape_search(sv.cyl, &x, m, sign, esc.max_iterations)?;
                 let mut ts = None;
                 let (energy_r, negative, iterations) =
-                    (sv.cyl.energy_r(r.energy), r.saddle.negative, r.iterations);
-                let outcome = if r.saddle.is_first_order_saddle() && r.grad_max <= band_tol {
-                    let sp = StationaryPoint::from(r);
+                    (sv.cyl.energy_r(r.energy), r.index, r.iterations);
+                let outcome = if r.is_first_order_saddle() && r.grad_max <= band_tol {
+                    let sp = r;
                     let (result, ts_id) = sv.store_saddle(&sp)?;
                     ts = ts_id;
                     result
