@@ -13,7 +13,7 @@
 //! and which are final after it. The refill uses it to zero each column just
 //! before its first contribution and to scan it for finiteness just after
 //! its last one, while it is still in cache, instead of three extra passes
-//! over the whole value array (issue 14, round 4).
+//! over the whole value array.
 
 use crate::error::{reserve, try_copy, try_vec, Result};
 use crate::term::Term;

@@ -5,10 +5,18 @@
 //! preconditioners ([`precond`]); for Newton–Krylov relaxations,
 //! preconditioned conjugate gradients ([`pcg`]) and the lowest pairs of a
 //! pencil `H x = θ P x` by Lanczos without reorthogonalisation ([`pencil`],
-//! a fixed handful of vectors for a million DOFs).
+//! a fixed handful of vectors for a million DOFs); sparse LU of indefinite
+//! Hessians (`lu`, crate-internal) and the shift-invert Lanczos of the
+//! saddle checks (`shift_invert`, crate-internal).
+//!
+//! The sparse Cholesky helper ([`crate::cholesky`]) stays a module of its
+//! own below [`crate::solve`]: Newton's method uses it, and this module sits
+//! above `solve` (it uses its `Objective`).
 
 pub mod lanczos;
 pub mod lobpcg;
+pub(crate) mod lu;
 pub mod pcg;
 pub mod pencil;
 pub mod precond;
+pub(crate) mod shift_invert;

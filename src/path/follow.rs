@@ -43,11 +43,12 @@
 
 use faer::sparse::SparseColMat;
 
-use super::refine::{backtrack_on_gradient, gmax, LuSolver, Trial};
+use super::refine::{backtrack_on_gradient, gmax, Trial};
 use super::saddle::{self, Mode, SaddleOptions};
 use super::StationaryPoint;
 use crate::cholesky;
 use crate::error::{DsmError, Result};
+use crate::linalg::lu::LuSolver;
 use crate::solve::{dot, Objective};
 
 /// Options of [`follow`].

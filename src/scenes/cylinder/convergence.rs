@@ -1,4 +1,4 @@
-//! Mesh convergence of the cylinder's landscape figures (issue 24 item 5).
+//! Mesh convergence of the cylinder's landscape figures.
 //!
 //! At each resolution (element edges per classical wavelength) the scene
 //! gets a database of its own, `DIR/r<R>/`: the unbuckled state and the
