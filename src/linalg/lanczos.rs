@@ -142,15 +142,7 @@ fn orthogonalise(w: &mut [f64], basis: &[Vec<f64>]) {
 /// values ascending and the column-major eigenvector matrix (`m × m`).
 fn tridiagonal_eigen(alpha: &[f64], beta: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
     let m = alpha.len();
-    let t = faer::Mat::<f64>::from_fn(m, m, |i, j| {
-        if i == j {
-            alpha[i]
-        } else if i == j + 1 || j == i + 1 {
-            beta[i.min(j)]
-        } else {
-            0.0
-        }
-    });
+    let t = super::tridiagonal(alpha, beta, m);
     let evd = t.self_adjoint_eigen(Side::Lower).map_err(|e| {
         DsmError::new(
             Status::NumericalFailure,

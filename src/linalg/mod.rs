@@ -20,3 +20,17 @@ pub mod pcg;
 pub mod pencil;
 pub mod precond;
 pub(crate) mod shift_invert;
+
+/// The leading `m × m` part of the symmetric tridiagonal matrix with
+/// diagonal `alpha` and off-diagonal `beta` (the Lanczos recurrence's `T`).
+pub(crate) fn tridiagonal(alpha: &[f64], beta: &[f64], m: usize) -> faer::Mat<f64> {
+    faer::Mat::<f64>::from_fn(m, m, |i, j| {
+        if i == j {
+            alpha[i]
+        } else if i == j + 1 || j == i + 1 {
+            beta[i.min(j)]
+        } else {
+            0.0
+        }
+    })
+}

@@ -118,15 +118,7 @@ where
 /// Eigen-decomposition of the leading `m × m` part of the tridiagonal
 /// `(alpha, beta)`: values ascending and eigenvectors (columns).
 fn tridiagonal_eigen(alpha: &[f64], beta: &[f64], m: usize) -> Result<(Vec<f64>, faer::Mat<f64>)> {
-    let t = faer::Mat::<f64>::from_fn(m, m, |i, j| {
-        if i == j {
-            alpha[i]
-        } else if i == j + 1 || j == i + 1 {
-            beta[i.min(j)]
-        } else {
-            0.0
-        }
-    });
+    let t = super::tridiagonal(alpha, beta, m);
     let evd = t.self_adjoint_eigen(Side::Lower).map_err(|e| {
         DsmError::new(
             Status::NumericalFailure,

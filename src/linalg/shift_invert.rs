@@ -94,15 +94,7 @@ pub(crate) fn lanczos_pairs(
         v = w.iter().map(|a| a / b).collect();
     }
     let m = alpha.len();
-    let t = faer::Mat::<f64>::from_fn(m, m, |i, j| {
-        if i == j {
-            alpha[i]
-        } else if i == j + 1 || j == i + 1 {
-            beta[i.min(j)]
-        } else {
-            0.0
-        }
-    });
+    let t = super::tridiagonal(&alpha, &beta, m);
     if !vectors {
         return Ok((
             t.self_adjoint_eigenvalues(Side::Lower).map_err(eig_error)?,
