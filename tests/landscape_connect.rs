@@ -649,8 +649,10 @@ impl dsm::landscape::connect::System for RidgeTops<'_> {
 
 /// When bands cannot find saddles, escapes out of their end minima do: on
 /// [`four_wells`] with [`RidgeTops`], A and B are attempted twice (both
-/// fail), then B is escaped from (the `b` side first on a tie), then A. The
-/// escapes' saddles lead to C and C′, and A and B are joined A–C–B.
+/// fail), then B is escaped from (the `b` side first on a tie); the gap
+/// search then tries bands from A to the new C and C′ (they fail too), and
+/// only then is A escaped from. The escapes' saddles lead to C and C′, and
+/// A and B are joined A–C–B.
 /// Oracles: every stored transition state has index 1 by a dense
 /// finite-difference Hessian and zero gradient; the x → −x and y → −y
 /// symmetries of the landscape give the four saddles (A–C, A–C′, B–C,
@@ -696,11 +698,25 @@ fn escape_searches_join_minima_whose_bands_find_no_saddle() {
             "{escape:?}"
         );
         drop(c);
-        // resume: A's escape, never B's again
-        let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+        // resume: bands from A to the new minima C and C′ first (they
+        // fail, max_tries each), then A's escape, never B's again
+        let more = ConnectOptions {
+            max_attempts: 10,
+            ..opt
+        };
+        let mut c = Connector::new(&sys, &mut db, more, &Silent).unwrap();
         let rep = c.connect(a, b).unwrap();
-        assert_eq!(rep.stop, Stop::Connected);
-        assert_eq!(rep.attempts[0].pair, (a, a), "{:?}", rep.attempts[0]);
+        let resumed: Vec<(usize, usize)> = rep.attempts.iter().map(|t| t.pair).collect();
+        assert_eq!(rep.stop, Stop::Connected, "{resumed:?}");
+        assert_eq!(resumed.last(), Some(&(a, a)), "{resumed:?}");
+        let bands = &resumed[..resumed.len() - 1];
+        assert!(!bands.is_empty(), "{resumed:?}");
+        assert!(
+            bands
+                .iter()
+                .all(|&(i, j)| i != j && (i == a || j == a) && i != b && j != b),
+            "{resumed:?}"
+        );
         drop(c);
         let rows: Vec<(usize, usize)> = db.attempts().iter().map(|t| (t.min_a, t.min_b)).collect();
         assert_eq!(rows.iter().filter(|&&r| r == (b, b)).count(), 1, "{rows:?}");

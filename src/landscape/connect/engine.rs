@@ -404,8 +404,8 @@ impl<'a> Connector<'a> {
         self.recorded(m, m, tries, |c, rep| c.escape_inner(m, rep))
     }
 
-    /// The minimum to escape from before the next attempt to join `a` and
-    /// `b`: one of their two components with `escape_after` failed attempts
+    /// The minimum to escape from when the gap search has no pair left to
+    /// join `a` and `b`: one of their two components with `escape_after` failed attempts
     /// (no transition state stored) and no escape yet; the one with the most
     /// failures, then one of `b`'s component, then the lowest id.
     fn escape_due(&self, a: usize, b: usize) -> Option<usize> {
@@ -469,14 +469,15 @@ impl<'a> Connector<'a> {
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 break Stop::TimeLimit;
             }
-            let rep = if let Some(m) = self.escape_due(a, b) {
-                self.escape(m)?
-            } else {
-                let Some((i, j)) = self.next_gap(a, b)? else {
-                    break Stop::NoPair;
-                };
+            // bands first: an escape (several single-ended searches) only
+            // once the gap search has no pair left to try
+            let rep = if let Some((i, j)) = self.next_gap(a, b)? {
                 let tries = self.tries(i, j);
                 self.attempt(i, j, tries)?
+            } else if let Some(m) = self.escape_due(a, b) {
+                self.escape(m)?
+            } else {
+                break Stop::NoPair;
             };
             self.note_attempt(&format!("connect {a}-{b}"), &rep);
             attempts.push(rep);

@@ -32,9 +32,10 @@
 //!    new minima: stepping stones the gap search tries next;
 //! 6. record the attempt's [`Outcome`] in `attempts.csv` and save.
 //!
-//! Before an attempt, a minimum of the two components being joined that
-//! has ended [`ConnectOptions::escape_after`] attempts without a transition
-//! state is escaped from instead, once ([`Connector::escape`]): single-ended searches
+//! When the gap search has no pair left to try, a minimum of the two
+//! components being joined that has ended [`ConnectOptions::escape_after`]
+//! attempts without a transition state is escaped from, once
+//! ([`Connector::escape`]): single-ended searches
 //! along ± its softest modes ([`System::escape_search`]), each first-order
 //! saddle found descended and stored as in step 4, the failed searches'
 //! ends relaxed as in step 5. A band whose top is a ridge of many soft
@@ -107,9 +108,9 @@ pub struct ConnectOptions {
     pub search_minima: usize,
     /// Softest modes of a minimum followed (each on both sides) by the
     /// single-ended escape searches out of it ([`System::escape_search`]),
-    /// run once per minimum, before the next attempt, when a minimum of the
-    /// two components being joined has ended `escape_after` attempts without
-    /// a transition state. 0 turns escapes off. Default 2.
+    /// run once per minimum when the gap search has no pair left and a
+    /// minimum of the two components being joined has ended `escape_after`
+    /// attempts without a transition state. 0 turns escapes off. Default 2.
     pub escape_modes: usize,
     /// Failed attempts (no transition state stored) of a minimum before it
     /// is escaped from (≥ 1). Default 2.
