@@ -287,11 +287,18 @@ fn parse_rust_structs(text: &str) -> BTreeMap<String, Vec<(String, String)>> {
     out
 }
 
+/// The files that hold the `#[repr(C)]` structs: the minimizer and path APIs.
+fn solver_api_sources() -> String {
+    ["src/ffi/minimize_api.rs", "src/ffi/path_api.rs"]
+        .iter()
+        .map(|f| fs::read_to_string(root().join(f)).unwrap())
+        .collect()
+}
+
 #[test]
 fn c_structs_match_repr_c_rust_structs() {
     let header = parse_header_structs(&fs::read_to_string(root().join("include/dsm.h")).unwrap());
-    let rust =
-        parse_rust_structs(&fs::read_to_string(root().join("src/ffi/solve_api.rs")).unwrap());
+    let rust = parse_rust_structs(&solver_api_sources());
     let names: Vec<_> = header.keys().cloned().collect();
     assert_eq!(
         names,
@@ -305,7 +312,7 @@ fn c_structs_match_repr_c_rust_structs() {
     );
     assert_eq!(
         header, rust,
-        "struct fields differ between dsm.h and src/ffi/solve_api.rs"
+        "struct fields differ between dsm.h and src/ffi/minimize_api.rs, path_api.rs"
     );
     // the parsers notice a difference
     let h = parse_header_structs("typedef struct A { double x; size_t n; } A;");

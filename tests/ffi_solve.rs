@@ -1,6 +1,6 @@
 //! Scenes, minimizers, NEB/string and the saddle check through the C ABI
-//! (`src/ffi/solve_api.rs`), called as a C program would, on legacy networks
-//! (bonds + dihedrals from `build_legacy`) of a spherical cap.
+//! (`src/ffi/{problem,minimize,path}_api.rs`), called as a C program would,
+//! on legacy networks (bonds + dihedrals from `build_legacy`) of a spherical cap.
 //!
 //! Oracles:
 //! - the Rust API (`Problem` + `dsm::solve::*::minimize`, `neb::run`,

@@ -7,16 +7,19 @@
 //! with `Status::NotInitialized`. `dsm_legacy_init` reads `DSM_NUM_THREADS`
 //! (default 1, `0` = all cores) for the number of threads the model uses, so an
 //! unchanged legacy program can use more than one core.
+//!
+//! Every call after `init` finds the global model and runs the body it shares
+//! with its `dsm_model_*` twin (`model_ops.rs`), so both give the same status
+//! and message for the same mistake.
 
 use std::sync::{Arc, RwLock};
 
-use super::handle::{DsmModel, Want};
+use super::guard;
+use super::handle::DsmModel;
+use super::minimize_api::{DsmMinOptions, DsmMinResult};
 use super::model_api::read_legacy;
-use super::solve_api::{minimize_on, DsmMinOptions, DsmMinResult};
-use super::{guard, out_ptr, slice_in, slice_out, write_out};
+use super::model_ops::{self, HESSIAN_FASTEST};
 use crate::error::{DsmError, Result, Status};
-use crate::problem::Problem;
-use crate::term::HessianMethod;
 
 /// The legacy `comphdiff` step (`eps0 = 1d-5` in the thesis).
 pub const COMPHDIFF_EPS: f64 = 1e-5;
@@ -114,13 +117,8 @@ fn threads_from_env() -> Result<usize> {
 /// `n` valid for one write.
 #[no_mangle]
 pub unsafe extern "C" fn dsm_legacy_threads(n: *mut usize) -> i32 {
-    guard(|| {
-        let m = current()?;
-        let n = out_ptr(n, "n")?;
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(n, m.threads()) };
-        Ok(())
-    })
+    // SAFETY: pointer contract forwarded from the caller.
+    guard(|| unsafe { model_ops::threads(&*current()?, n) })
 }
 
 /// Frees the global model (later calls fail with `NotInitialized` until the next init).
@@ -138,13 +136,8 @@ pub extern "C" fn dsm_legacy_free() -> i32 {
 /// `ndof` valid for one write.
 #[no_mangle]
 pub unsafe extern "C" fn dsm_legacy_ndof(ndof: *mut usize) -> i32 {
-    guard(|| {
-        let m = current()?;
-        let ndof = out_ptr(ndof, "ndof")?;
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(ndof, m.ndof()) };
-        Ok(())
-    })
+    // SAFETY: pointer contract forwarded from the caller.
+    guard(|| unsafe { model_ops::ndof(&*current()?, ndof) })
 }
 
 /// Energy only (new entry point, Fortran `compe`).
@@ -153,17 +146,8 @@ pub unsafe extern "C" fn dsm_legacy_ndof(ndof: *mut usize) -> i32 {
 /// `x` readable for `nx` doubles; `e` one write.
 #[no_mangle]
 pub unsafe extern "C" fn dsm_legacy_compe(x: *const f64, nx: usize, e: *mut f64) -> i32 {
-    guard(|| {
-        let m = current()?;
-        m.expect_len("x", nx, Want::X)?;
-        // SAFETY: pointer contract forwarded from the caller; length checked.
-        let x = unsafe { slice_in(x, nx, "x")? };
-        let e = out_ptr(e, "e")?;
-        let energy = m.energy(x)?;
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(e, energy) };
-        Ok(())
-    })
+    // SAFETY: pointer contract forwarded from the caller.
+    guard(|| unsafe { model_ops::energy(&*current()?, x, nx, e) })
 }
 
 /// The legacy `compev`: energy and gradient.
@@ -178,18 +162,8 @@ pub unsafe extern "C" fn dsm_legacy_compev(
     v: *mut f64,
     nv: usize,
 ) -> i32 {
-    guard(|| {
-        let m = current()?;
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("gradient", nv, Want::Ndof)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, v) = unsafe { (slice_in(x, nx, "x")?, slice_out(v, nv, "v")?) };
-        let e = out_ptr(e, "e")?;
-        let energy = m.energy_gradient(x, v)?;
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(e, energy) };
-        Ok(())
-    })
+    // SAFETY: pointer contract forwarded from the caller.
+    guard(|| unsafe { model_ops::energy_gradient(&*current()?, x, nx, e, v, nv, "v") })
 }
 
 /// The legacy `comph`: exact dense Hessian (fastest exact method).
@@ -198,14 +172,8 @@ pub unsafe extern "C" fn dsm_legacy_compev(
 /// `x` readable for `nx`, `h` writable for `nh` doubles.
 #[no_mangle]
 pub unsafe extern "C" fn dsm_legacy_comph(x: *const f64, nx: usize, h: *mut f64, nh: usize) -> i32 {
-    guard(|| {
-        let m = current()?;
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("h", nh, Want::Dense)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
-        m.hessian(HessianMethod::Fastest, x, h)
-    })
+    // SAFETY: pointer contract forwarded from the caller.
+    guard(|| unsafe { model_ops::hessian(&*current()?, HESSIAN_FASTEST, x, nx, h, nh) })
 }
 
 /// The legacy `comphdiff`: central differences of the gradient, `eps = 1e-5`.
@@ -219,14 +187,8 @@ pub unsafe extern "C" fn dsm_legacy_comphdiff(
     h: *mut f64,
     nh: usize,
 ) -> i32 {
-    guard(|| {
-        let m = current()?;
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("h", nh, Want::Dense)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
-        m.hessian_fd(x, COMPHDIFF_EPS, h)
-    })
+    // SAFETY: pointer contract forwarded from the caller.
+    guard(|| unsafe { model_ops::hessian_fd(&*current()?, x, nx, COMPHDIFF_EPS, h, nh) })
 }
 
 /// Sparse-Hessian entry count of the global model into `*nnz`.
@@ -235,14 +197,8 @@ pub unsafe extern "C" fn dsm_legacy_comphdiff(
 /// `nnz` valid for one write.
 #[no_mangle]
 pub unsafe extern "C" fn dsm_legacy_sparse_nnz(nnz: *mut usize) -> i32 {
-    guard(|| {
-        let m = current()?;
-        let nnz = out_ptr(nnz, "nnz")?;
-        let n = m.sparse_nnz()?;
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(nnz, n) };
-        Ok(())
-    })
+    // SAFETY: pointer contract forwarded from the caller.
+    guard(|| unsafe { model_ops::sparse_nnz(&*current()?, nnz) })
 }
 
 /// CSC pattern of the global model's Hessian (as `dsm_model_sparse_pattern`).
@@ -259,17 +215,8 @@ pub unsafe extern "C" fn dsm_legacy_sparse_pattern(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        super::handle::check_base(index_base)?;
-        m.expect_len("col_ptr", ncol_ptr, Want::ColPtr)?;
-        m.expect_len("row_idx", nrow_idx, Want::Nnz)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (cp, ri) = unsafe {
-            (
-                slice_out(col_ptr, ncol_ptr, "col_ptr")?,
-                slice_out(row_idx, nrow_idx, "row_idx")?,
-            )
-        };
-        m.sparse_pattern(index_base, cp, ri)
+        // SAFETY: pointer contract forwarded from the caller.
+        unsafe { model_ops::sparse_pattern(&m, index_base, col_ptr, ncol_ptr, row_idx, nrow_idx) }
     })
 }
 
@@ -286,11 +233,8 @@ pub unsafe extern "C" fn dsm_legacy_sparse_values(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("values", nvalues, Want::Nnz)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, v) = unsafe { (slice_in(x, nx, "x")?, slice_out(values, nvalues, "values")?) };
-        m.sparse_values(HessianMethod::Fastest, x, v)
+        // SAFETY: pointer contract forwarded from the caller.
+        unsafe { model_ops::sparse_values(&m, HESSIAN_FASTEST, x, nx, values, nvalues) }
     })
 }
 
@@ -309,18 +253,8 @@ pub unsafe extern "C" fn dsm_legacy_hvp(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("v", nv, Want::Ndof)?;
-        m.expect_len("out", nout, Want::Ndof)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, v, o) = unsafe {
-            (
-                slice_in(x, nx, "x")?,
-                slice_in(v, nv, "v")?,
-                slice_out(out, nout, "out")?,
-            )
-        };
-        m.hvp(HessianMethod::Fastest, x, v, o)
+        // SAFETY: pointer contract forwarded from the caller.
+        unsafe { model_ops::hvp(&m, HESSIAN_FASTEST, x, nx, v, nv, out, nout) }
     })
 }
 
@@ -334,17 +268,8 @@ pub unsafe extern "C" fn dsm_legacy_degenerate_count(
     nx: usize,
     count: *mut usize,
 ) -> i32 {
-    guard(|| {
-        let m = current()?;
-        m.expect_len("x", nx, Want::X)?;
-        // SAFETY: pointer contract forwarded from the caller; length checked.
-        let x = unsafe { slice_in(x, nx, "x")? };
-        let count = out_ptr(count, "count")?;
-        let n = m.degenerate(x)?.len();
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(count, n) };
-        Ok(())
-    })
+    // SAFETY: pointer contract forwarded from the caller.
+    guard(|| unsafe { model_ops::degenerate_count(&*current()?, x, nx, count) })
 }
 
 /// Minimises the global model from `x0` with every DOF free and no loads
@@ -364,17 +289,7 @@ pub unsafe extern "C" fn dsm_legacy_minimize(
 ) -> i32 {
     guard(|| {
         let m = current()?;
-        if ndof != m.ndof() {
-            return Err(DsmError::shape(format!(
-                "ndof = {ndof}, expected ndof = {} (3 * nnode)",
-                m.ndof()
-            )));
-        }
         // SAFETY: pointer contract forwarded from the caller.
-        let x = unsafe { slice_in(x0, ndof, "x")? };
-        crate::error::check_finite("x", x)?;
-        let p = Problem::new(m.shared_model(), x.to_vec())?;
-        // SAFETY: pointer contract forwarded from the caller.
-        unsafe { minimize_on(&p, method, opt, x0, ndof, x_out, res) }
+        unsafe { model_ops::minimize(&m, method, opt, x0, ndof, x_out, res) }
     })
 }

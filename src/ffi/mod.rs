@@ -9,6 +9,13 @@
 //! - global-state calls (`dsm_legacy_*`) on which the Fortran module
 //!   `fortran/dsm.f90` sits: `init` replaces the one global model.
 //!
+//! Files: `model_api` (handles) and `legacy` (the global model) find their
+//! model and run the body the two share in `model_ops`; `problem_api`
+//! (scenes), `minimize_api` (minimizers) and `path_api` (NEB, string, saddle
+//! check) are the three solver APIs; `element_api`, `topology` and `error`
+//! (last-error text, status names) the rest; `handle` is the model behind
+//! `DsmModel *`.
+//!
 //! Rules every entry point follows:
 //! - it returns a stable [`Status`] code (`0` = success);
 //! - on failure a message naming the argument and entry is kept per thread and
@@ -31,8 +38,11 @@ mod element_api;
 mod error;
 mod handle;
 mod legacy;
+mod minimize_api;
 mod model_api;
-mod solve_api;
+mod model_ops;
+mod path_api;
+mod problem_api;
 mod topology;
 
 // The C ABI is flat (`dsm::ffi::dsm_*`, as in `include/dsm.h`); the modules
@@ -40,8 +50,10 @@ mod topology;
 pub use element_api::*;
 pub use error::*;
 pub use legacy::*;
+pub use minimize_api::*;
 pub use model_api::*;
-pub use solve_api::*;
+pub use path_api::*;
+pub use problem_api::*;
 pub use topology::*;
 
 use std::cell::{Cell, RefCell};
@@ -188,6 +200,21 @@ pub(crate) unsafe fn write_out<T>(ptr: *mut T, value: T) {
     // SAFETY: the caller passes a pointer checked non-NULL and aligned by
     // `out_ptr` and guarantees it is writable.
     unsafe { ptr.write(value) }
+}
+
+/// Reads an options pointer (NULL = defaults).
+///
+/// # Safety
+/// `opt` NULL or valid for one read.
+pub(crate) unsafe fn read_opt<T: Copy + Default>(opt: *const T) -> Result<T> {
+    if opt.is_null() {
+        return Ok(T::default());
+    }
+    if !(opt as usize).is_multiple_of(std::mem::align_of::<T>()) {
+        return Err(DsmError::invalid("opt is not aligned"));
+    }
+    // SAFETY: non-NULL, aligned, readable by the caller's contract.
+    Ok(unsafe { opt.read() })
 }
 
 fn check_aligned<T>(ptr: *const T, name: &str) -> Result<()> {

@@ -1,6 +1,11 @@
 //! `dsm_model_*`: handle-based calls. See `include/dsm.h` for shapes and index bases.
+//!
+//! Every call with a `dsm_legacy_*` twin borrows the handle and runs the body
+//! the two share (`model_ops.rs`), so both give the same status and message for
+//! the same mistake.
 
-use super::handle::{hessian_method, DsmModel, Want};
+use super::handle::{DsmModel, Want};
+use super::model_ops;
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
 use crate::error::{try_copy, DsmError, Result, Status};
 use crate::network::LegacyArrays;
@@ -128,14 +133,8 @@ pub unsafe extern "C" fn dsm_model_free(m: *mut DsmModel) {
 /// `m` a live handle; `ndof` valid for one write.
 #[no_mangle]
 pub unsafe extern "C" fn dsm_model_ndof(m: *const DsmModel, ndof: *mut usize) -> i32 {
-    guard(|| {
-        // SAFETY: handle contract forwarded from the caller.
-        let h = unsafe { handle(m)? };
-        let ndof = out_ptr(ndof, "ndof")?;
-        // SAFETY: checked by `out_ptr`; writable by the caller's contract.
-        unsafe { write_out(ndof, h.ndof()) };
-        Ok(())
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; `ndof` as the caller promises.
+    guard(|| unsafe { model_ops::ndof(handle(m)?, ndof) })
 }
 
 /// Energy at `x` (`nx = ndof` values) into `*e`.
@@ -149,18 +148,8 @@ pub unsafe extern "C" fn dsm_model_energy(
     nx: usize,
     e: *mut f64,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
-        let h = unsafe { handle(m)? };
-        h.expect_len("x", nx, Want::X)?;
-        // SAFETY: pointer contract forwarded from the caller; length checked.
-        let x = unsafe { slice_in(x, nx, "x")? };
-        let e = out_ptr(e, "e")?;
-        let energy = h.energy(x)?;
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(e, energy) };
-        Ok(())
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; arrays as the caller promises.
+    guard(|| unsafe { model_ops::energy(handle(m)?, x, nx, e) })
 }
 
 /// Energy and gradient at `x`.
@@ -176,19 +165,8 @@ pub unsafe extern "C" fn dsm_model_energy_gradient(
     g: *mut f64,
     ng: usize,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
-        let h = unsafe { handle(m)? };
-        h.expect_len("x", nx, Want::X)?;
-        h.expect_len("gradient", ng, Want::Ndof)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, g) = unsafe { (slice_in(x, nx, "x")?, slice_out(g, ng, "g")?) };
-        let e = out_ptr(e, "e")?;
-        let energy = h.energy_gradient(x, g)?;
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(e, energy) };
-        Ok(())
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; arrays as the caller promises.
+    guard(|| unsafe { model_ops::energy_gradient(handle(m)?, x, nx, e, g, ng, "g") })
 }
 
 /// Dense exact Hessian (`ndof x ndof`, column-major) by `method` (0 fastest, 1 hyper-dual).
@@ -204,15 +182,8 @@ pub unsafe extern "C" fn dsm_model_hessian(
     h: *mut f64,
     nh: usize,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
-        let m = unsafe { handle(m)? };
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("h", nh, Want::Dense)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
-        m.hessian(hessian_method(method)?, x, h)
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; arrays as the caller promises.
+    guard(|| unsafe { model_ops::hessian(handle(m)?, method, x, nx, h, nh) })
 }
 
 /// The legacy central-difference Hessian (column i = (g(x+eps e_i) - g(x-eps e_i)) / (2 eps)).
@@ -228,15 +199,8 @@ pub unsafe extern "C" fn dsm_model_hessian_fd(
     h: *mut f64,
     nh: usize,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
-        let m = unsafe { handle(m)? };
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("h", nh, Want::Dense)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
-        m.hessian_fd(x, eps, h)
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; arrays as the caller promises.
+    guard(|| unsafe { model_ops::hessian_fd(handle(m)?, x, nx, eps, h, nh) })
 }
 
 /// Number of stored entries (both triangles) of the sparse Hessian into `*nnz`.
@@ -245,15 +209,8 @@ pub unsafe extern "C" fn dsm_model_hessian_fd(
 /// `m` a live handle; `nnz` valid for one write.
 #[no_mangle]
 pub unsafe extern "C" fn dsm_model_sparse_nnz(m: *const DsmModel, nnz: *mut usize) -> i32 {
-    guard(|| {
-        // SAFETY: handle contract forwarded from the caller.
-        let h = unsafe { handle(m)? };
-        let nnz = out_ptr(nnz, "nnz")?;
-        let n = h.sparse_nnz()?;
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(nnz, n) };
-        Ok(())
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; `nnz` as the caller promises.
+    guard(|| unsafe { model_ops::sparse_nnz(handle(m)?, nnz) })
 }
 
 /// Copies the CSC pattern: `col_ptr` (`ndof + 1`), `row_idx` (`nnz`), indices shifted by `index_base`.
@@ -270,19 +227,10 @@ pub unsafe extern "C" fn dsm_model_sparse_pattern(
     nrow_idx: usize,
 ) -> i32 {
     guard(|| {
-        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
-        let m = unsafe { handle(m)? };
-        super::handle::check_base(index_base)?;
-        m.expect_len("col_ptr", ncol_ptr, Want::ColPtr)?;
-        m.expect_len("row_idx", nrow_idx, Want::Nnz)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (cp, ri) = unsafe {
-            (
-                slice_out(col_ptr, ncol_ptr, "col_ptr")?,
-                slice_out(row_idx, nrow_idx, "row_idx")?,
-            )
-        };
-        m.sparse_pattern(index_base, cp, ri)
+        // SAFETY: `m` is NULL (refused by `handle`) or a live handle; arrays as the caller promises.
+        unsafe {
+            model_ops::sparse_pattern(handle(m)?, index_base, col_ptr, ncol_ptr, row_idx, nrow_idx)
+        }
     })
 }
 
@@ -299,15 +247,8 @@ pub unsafe extern "C" fn dsm_model_sparse_values(
     values: *mut f64,
     nvalues: usize,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
-        let m = unsafe { handle(m)? };
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("values", nvalues, Want::Nnz)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, v) = unsafe { (slice_in(x, nx, "x")?, slice_out(values, nvalues, "values")?) };
-        m.sparse_values(hessian_method(method)?, x, v)
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; arrays as the caller promises.
+    guard(|| unsafe { model_ops::sparse_values(handle(m)?, method, x, nx, values, nvalues) })
 }
 
 /// Hessian-vector product `out = H(x) v` without forming `H`.
@@ -326,22 +267,8 @@ pub unsafe extern "C" fn dsm_model_hvp(
     out: *mut f64,
     nout: usize,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
-        let m = unsafe { handle(m)? };
-        m.expect_len("x", nx, Want::X)?;
-        m.expect_len("v", nv, Want::Ndof)?;
-        m.expect_len("out", nout, Want::Ndof)?;
-        // SAFETY: pointer contract forwarded from the caller; lengths checked.
-        let (x, v, o) = unsafe {
-            (
-                slice_in(x, nx, "x")?,
-                slice_in(v, nv, "v")?,
-                slice_out(out, nout, "out")?,
-            )
-        };
-        m.hvp(hessian_method(method)?, x, v, o)
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; arrays as the caller promises.
+    guard(|| unsafe { model_ops::hvp(handle(m)?, method, x, nx, v, nv, out, nout) })
 }
 
 /// Number of degenerate elements at `x` into `*count`.
@@ -355,18 +282,8 @@ pub unsafe extern "C" fn dsm_model_degenerate_count(
     nx: usize,
     count: *mut usize,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: `m` is NULL (refused by `handle`) or a live handle from dsm_model_new_legacy, the caller's contract.
-        let m = unsafe { handle(m)? };
-        m.expect_len("x", nx, Want::X)?;
-        // SAFETY: pointer contract forwarded from the caller; length checked.
-        let x = unsafe { slice_in(x, nx, "x")? };
-        let count = out_ptr(count, "count")?;
-        let n = m.degenerate(x)?.len();
-        // SAFETY: checked by `out_ptr`.
-        unsafe { write_out(count, n) };
-        Ok(())
-    })
+    // SAFETY: `m` is NULL (refused by `handle`) or a live handle; arrays as the caller promises.
+    guard(|| unsafe { model_ops::degenerate_count(handle(m)?, x, nx, count) })
 }
 
 /// Lists degenerate elements: `terms[k]` (bonds = base + 0, dihedrals = base + 1) and
