@@ -125,6 +125,9 @@ fn expect_both(
     );
 }
 
+/// A call on one path, for the tables of cases below.
+type Call = Box<dyn Fn() -> i32>;
+
 /// Every output buffer of the calls below, filled with a sentinel.
 struct Outputs {
     e: f64,
@@ -412,57 +415,72 @@ fn both_paths_give_the_same_status_and_text() {
         let count = &mut o.count as *mut usize;
         let dense = NDOF * NDOF;
 
-        // wrong length of x
-        let sm = Status::ShapeMismatch;
-        expect_both(
-            "energy, short x",
-            || dsm_legacy_compe(xp, n1, e),
-            || dsm_model_energy(m, xp, n1, e),
-            sm,
-            &short,
+        let (sm, np, nf) = (
+            Status::ShapeMismatch,
+            Status::NullPointer,
+            Status::NonFinite,
         );
-        expect_both(
-            "gradient, short x",
-            || dsm_legacy_compev(xp, n1, e, gp, NDOF),
-            || dsm_model_energy_gradient(m, xp, n1, e, gp, NDOF),
-            sm,
-            &short,
-        );
-        expect_both(
-            "hessian, short x",
-            || dsm_legacy_comph(xp, n1, hp, dense),
-            || dsm_model_hessian(m, 0, xp, n1, hp, dense),
-            sm,
-            &short,
-        );
-        expect_both(
-            "hessian_fd, short x",
-            || dsm_legacy_comphdiff(xp, n1, hp, dense),
-            || dsm_model_hessian_fd(m, xp, n1, 1e-5, hp, dense),
-            sm,
-            &short,
-        );
-        expect_both(
-            "sparse_values, short x",
-            || dsm_legacy_sparse_values(xp, n1, vp, nnz),
-            || dsm_model_sparse_values(m, 0, xp, n1, vp, nnz),
-            sm,
-            &short,
-        );
-        expect_both(
-            "hvp, short x",
-            || dsm_legacy_hvp(xp, n1, xp, NDOF, op, NDOF),
-            || dsm_model_hvp(m, 0, xp, n1, xp, NDOF, op, NDOF),
-            sm,
-            &short,
-        );
-        expect_both(
-            "degenerate_count, short x",
-            || dsm_legacy_degenerate_count(xp, n1, count),
-            || dsm_model_degenerate_count(m, xp, n1, count),
-            sm,
-            &short,
-        );
+        // Every shared call that reads coordinates, at (x, nx) with good
+        // outputs, so that the mistake in x is the only one.
+        let x_calls = |x: *const f64, nx: usize| -> Vec<(&'static str, Call, Call)> {
+            vec![
+                (
+                    "energy",
+                    Box::new(move || dsm_legacy_compe(x, nx, e)),
+                    Box::new(move || dsm_model_energy(m, x, nx, e)),
+                ),
+                (
+                    "gradient",
+                    Box::new(move || dsm_legacy_compev(x, nx, e, gp, NDOF)),
+                    Box::new(move || dsm_model_energy_gradient(m, x, nx, e, gp, NDOF)),
+                ),
+                (
+                    "hessian",
+                    Box::new(move || dsm_legacy_comph(x, nx, hp, dense)),
+                    Box::new(move || dsm_model_hessian(m, 0, x, nx, hp, dense)),
+                ),
+                (
+                    "hessian_fd",
+                    Box::new(move || dsm_legacy_comphdiff(x, nx, hp, dense)),
+                    Box::new(move || dsm_model_hessian_fd(m, x, nx, 1e-5, hp, dense)),
+                ),
+                (
+                    "sparse_values",
+                    Box::new(move || dsm_legacy_sparse_values(x, nx, vp, nnz)),
+                    Box::new(move || dsm_model_sparse_values(m, 0, x, nx, vp, nnz)),
+                ),
+                (
+                    "hvp",
+                    Box::new(move || dsm_legacy_hvp(x, nx, xp, NDOF, op, NDOF)),
+                    Box::new(move || dsm_model_hvp(m, 0, x, nx, xp, NDOF, op, NDOF)),
+                ),
+                (
+                    "degenerate_count",
+                    Box::new(move || dsm_legacy_degenerate_count(x, nx, count)),
+                    Box::new(move || dsm_model_degenerate_count(m, x, nx, count)),
+                ),
+            ]
+        };
+        // wrong length, NULL, NaN and Inf (1-based, Fortran notation) in x
+        let x_mistakes: [(&str, *const f64, usize, Status, &str); 4] = [
+            ("short x", xp, n1, sm, &short),
+            ("NULL x", ptr::null(), NDOF, np, "x is NULL"),
+            ("NaN in x", nan.as_ptr(), NDOF, nf, x_nan),
+            (
+                "Inf in x",
+                inf.as_ptr(),
+                NDOF,
+                nf,
+                "x(2) = inf is not finite",
+            ),
+        ];
+        for (mistake, x, nx, status, message) in x_mistakes {
+            for (call, global, handle) in x_calls(x, nx) {
+                let what = format!("{call}, {mistake}");
+                expect_both(&what, global, handle, status, message);
+            }
+        }
+
         // wrong length of an output
         expect_both(
             "gradient, short gradient",
@@ -508,16 +526,6 @@ fn both_paths_give_the_same_status_and_text() {
         );
 
         // NULL pointers
-        let np = Status::NullPointer;
-        let null_x = "x is NULL";
-        let nx: *const f64 = ptr::null();
-        expect_both(
-            "energy, NULL x",
-            || dsm_legacy_compe(nx, NDOF, e),
-            || dsm_model_energy(m, nx, NDOF, e),
-            np,
-            null_x,
-        );
         expect_both(
             "energy, NULL e",
             || dsm_legacy_compe(xp, NDOF, ptr::null_mut()),
@@ -571,64 +579,14 @@ fn both_paths_give_the_same_status_and_text() {
             (np.code(), "g is NULL".into())
         );
 
-        // non-finite coordinates: 1-based, Fortran notation, on both paths
-        let nf = Status::NonFinite;
-        let (np_, ip) = (nan.as_ptr(), inf.as_ptr());
-        expect_both(
-            "energy, NaN",
-            || dsm_legacy_compe(np_, NDOF, e),
-            || dsm_model_energy(m, np_, NDOF, e),
-            nf,
-            x_nan,
-        );
-        expect_both(
-            "gradient, NaN",
-            || dsm_legacy_compev(np_, NDOF, e, gp, NDOF),
-            || dsm_model_energy_gradient(m, np_, NDOF, e, gp, NDOF),
-            nf,
-            x_nan,
-        );
-        expect_both(
-            "hessian, Inf",
-            || dsm_legacy_comph(ip, NDOF, hp, dense),
-            || dsm_model_hessian(m, 0, ip, NDOF, hp, dense),
-            nf,
-            "x(2) = inf is not finite",
-        );
-        expect_both(
-            "hessian_fd, NaN",
-            || dsm_legacy_comphdiff(np_, NDOF, hp, dense),
-            || dsm_model_hessian_fd(m, np_, NDOF, 1e-5, hp, dense),
-            nf,
-            x_nan,
-        );
-        expect_both(
-            "sparse_values, NaN",
-            || dsm_legacy_sparse_values(np_, NDOF, vp, nnz),
-            || dsm_model_sparse_values(m, 0, np_, NDOF, vp, nnz),
-            nf,
-            x_nan,
-        );
-        expect_both(
-            "hvp, NaN in x",
-            || dsm_legacy_hvp(np_, NDOF, xp, NDOF, op, NDOF),
-            || dsm_model_hvp(m, 0, np_, NDOF, xp, NDOF, op, NDOF),
-            nf,
-            x_nan,
-        );
+        // a non-finite entry of another input vector
+        let ip = inf.as_ptr();
         expect_both(
             "hvp, Inf in v",
             || dsm_legacy_hvp(xp, NDOF, ip, NDOF, op, NDOF),
             || dsm_model_hvp(m, 0, xp, NDOF, ip, NDOF, op, NDOF),
             nf,
             "v(2) = inf is not finite",
-        );
-        expect_both(
-            "degenerate_count, NaN",
-            || dsm_legacy_degenerate_count(np_, NDOF, count),
-            || dsm_model_degenerate_count(m, np_, NDOF, count),
-            nf,
-            x_nan,
         );
 
         // an index base out of range
@@ -646,8 +604,8 @@ fn both_paths_give_the_same_status_and_text() {
         let none: *const DsmMinOptions = ptr::null();
         expect_both(
             "minimize, NaN in x0",
-            || dsm_legacy_minimize(MIN_LBFGS, none, np_, NDOF, xo, res),
-            || dsm_model_minimize(m, MIN_LBFGS, none, np_, NDOF, xo, res),
+            || dsm_legacy_minimize(MIN_LBFGS, none, nan.as_ptr(), NDOF, xo, res),
+            || dsm_model_minimize(m, MIN_LBFGS, none, nan.as_ptr(), NDOF, xo, res),
             nf,
             x_nan,
         );
@@ -660,8 +618,8 @@ fn both_paths_give_the_same_status_and_text() {
         );
         expect_both(
             "minimize, NULL x0",
-            || dsm_legacy_minimize(MIN_LBFGS, none, nx, NDOF, xo, res),
-            || dsm_model_minimize(m, MIN_LBFGS, none, nx, NDOF, xo, res),
+            || dsm_legacy_minimize(MIN_LBFGS, none, ptr::null(), NDOF, xo, res),
+            || dsm_model_minimize(m, MIN_LBFGS, none, ptr::null(), NDOF, xo, res),
             np,
             "x0 is NULL",
         );

@@ -25,6 +25,23 @@ use crate::problem::Problem;
 /// `DSM_HESSIAN_FASTEST`, the method of every legacy Hessian call.
 pub(crate) const HESSIAN_FASTEST: i32 = 0;
 
+/// Checks the lengths of `x` (`nx`) and of one output array (`name`, `nout`
+/// entries, length `want`), in that order, then borrows both.
+///
+/// # Safety
+/// `x` readable for `nx` doubles, `out` writable for `nout` values.
+unsafe fn x_and_out<'a, T>(
+    m: &DsmModel,
+    x: *const f64,
+    nx: usize,
+    (out, nout, name, want): (*mut T, usize, &str, Want),
+) -> Result<(&'a [f64], &'a mut [T])> {
+    m.expect_len("x", nx, Want::X)?;
+    m.expect_len(name, nout, want)?;
+    // SAFETY: pointer contract forwarded from the caller; lengths checked.
+    unsafe { Ok((slice_in(x, nx, "x")?, slice_out(out, nout, name)?)) }
+}
+
 /// Writes the number of degrees of freedom to `*ndof`.
 ///
 /// # Safety
@@ -99,10 +116,8 @@ pub(crate) unsafe fn hessian(
     h: *mut f64,
     nh: usize,
 ) -> Result<()> {
-    m.expect_len("x", nx, Want::X)?;
-    m.expect_len("h", nh, Want::Dense)?;
-    // SAFETY: pointer contract forwarded from the caller; lengths checked.
-    let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
+    // SAFETY: pointer contract forwarded from the caller.
+    let (x, h) = unsafe { x_and_out(m, x, nx, (h, nh, "h", Want::Dense))? };
     m.hessian(hessian_method(method)?, x, h)
 }
 
@@ -118,10 +133,8 @@ pub(crate) unsafe fn hessian_fd(
     h: *mut f64,
     nh: usize,
 ) -> Result<()> {
-    m.expect_len("x", nx, Want::X)?;
-    m.expect_len("h", nh, Want::Dense)?;
-    // SAFETY: pointer contract forwarded from the caller; lengths checked.
-    let (x, h) = unsafe { (slice_in(x, nx, "x")?, slice_out(h, nh, "h")?) };
+    // SAFETY: pointer contract forwarded from the caller.
+    let (x, h) = unsafe { x_and_out(m, x, nx, (h, nh, "h", Want::Dense))? };
     m.hessian_fd(x, eps, h)
 }
 
@@ -174,10 +187,8 @@ pub(crate) unsafe fn sparse_values(
     values: *mut f64,
     nvalues: usize,
 ) -> Result<()> {
-    m.expect_len("x", nx, Want::X)?;
-    m.expect_len("values", nvalues, Want::Nnz)?;
-    // SAFETY: pointer contract forwarded from the caller; lengths checked.
-    let (x, v) = unsafe { (slice_in(x, nx, "x")?, slice_out(values, nvalues, "values")?) };
+    // SAFETY: pointer contract forwarded from the caller.
+    let (x, v) = unsafe { x_and_out(m, x, nx, (values, nvalues, "values", Want::Nnz))? };
     m.sparse_values(hessian_method(method)?, x, v)
 }
 
