@@ -66,7 +66,8 @@ pub struct ConnectSettings {
     pub search_minima: usize,
     /// Softest modes of a minimum followed (both sides) by the escape
     /// searches out of it, once it has ended `max_tries` attempts without a
-    /// transition state ([`ConnectOptions::escape_modes`]; 0 = none).
+    /// transition state and the gap search has no pair left
+    /// ([`ConnectOptions::escape_modes`]; 0 = none).
     pub escape_modes: usize,
     /// Iteration limit of each escape search
     /// ([`SystemOptions::escape_iterations`]).

@@ -71,7 +71,8 @@ pub(super) struct EngineArgs {
     pub search_minima: usize,
     /// Softest modes of a minimum followed (both sides) by single-ended
     /// escape searches out of it, once it has ended max-tries attempts
-    /// without a transition state (0 = none).
+    /// without a transition state and the gap search has no pair left to
+    /// try (0 = none).
     #[arg(long, default_value_t = 2)]
     pub escape_modes: usize,
     /// Iteration limit of each escape search.

@@ -111,8 +111,8 @@ pub struct SurveyOptions {
     /// ([`ConnectSettings::search_minima`]; 0 = none).
     pub search_minima: usize,
     /// Softest modes followed by the escape searches out of a minimum that
-    /// has ended `max_tries` attempts without a transition state
-    /// ([`ConnectSettings::escape_modes`]; 0 = none).
+    /// has ended `max_tries` attempts without a transition state, once the
+    /// gap search has no pair left ([`ConnectSettings::escape_modes`]; 0 = none).
     pub escape_modes: usize,
     /// Iteration limit of each escape search
     /// ([`ConnectSettings::escape_iterations`]).
