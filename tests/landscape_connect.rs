@@ -739,3 +739,75 @@ fn escape_searches_join_minima_whose_bands_find_no_saddle() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// The washboard `E = y² + ε (1 − cos 2πx)`: minima at x = 0 and x = 1
+/// (E = 0) and a first-order saddle at (1/2, 0) with E = 2ε (closed form).
+fn washboard(eps: f64) -> dsm::solve::FnObjective {
+    dsm::solve::FnObjective::new(2, move |p, g| {
+        let w = 2.0 * std::f64::consts::PI;
+        g[0] = eps * w * (w * p[0]).sin();
+        g[1] = 2.0 * p[1];
+        p[1] * p[1] + eps * (1.0 - (w * p[0]).cos())
+    })
+}
+
+/// A band whose profile stays within the energy tolerance (1e-6) joins its
+/// pair as a band join, without a saddle search: on [`washboard`] with
+/// ε = 1e-7 (barrier 2e-7, closed form) the one attempt is `band-join-0`,
+/// the pair is connected, and the stored state is marked (`band_join` = 1,
+/// `negative_eigenvalues` 0) with an energy between 1.9ε (every path from
+/// x = 0 to x = 1 crosses x = 1/2, and the band is sampled within 1/44 of
+/// it: E ≥ ε (1 + cos(2π/44)) > 1.9ε) and the barrier 2ε. With
+/// `band_joins = false` the same attempt is no band join; with ε = 1e-2
+/// (barrier 2e-2, above the tolerance) it refines the closed-form saddle
+/// (1/2, 0) and stores it with index 1 (dense eigen-decomposition).
+#[test]
+fn a_flat_band_joins_its_pair_and_a_barrier_above_resolution_does_not() {
+    for (eps, band_joins) in [(1e-7, true), (1e-7, false), (1e-2, true)] {
+        let f = washboard(eps);
+        let sys = Analytic::new(&f);
+        let dir = tmp_db(&format!("washboard{eps}{band_joins}"));
+        let mut db = Database::open_or_create(&dir).unwrap();
+        let opt = ConnectOptions {
+            band_joins,
+            max_attempts: 1,
+            escape_modes: 0,
+            ..Default::default()
+        };
+        let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+        let (a, _) = c.add_minimum(&[0.01, 0.01]).unwrap().unwrap();
+        let (b, _) = c.add_minimum(&[0.99, -0.01]).unwrap().unwrap();
+        assert_ne!(a, b);
+        let rep = c.connect(a, b).unwrap();
+        let attempt = &rep.attempts[0];
+        drop(c);
+        let flat = eps < 1e-6;
+        if flat && band_joins {
+            assert_eq!(attempt.outcome, Outcome::BandJoin(0), "{attempt:?}");
+            assert!(attempt.saddles.is_empty());
+            assert!(db.connected(a, b));
+            let t = &db.transition_states()[0];
+            assert!(t.is_band_join() && t.negative_eigenvalues == 0, "{t:?}");
+            assert!(
+                t.energy_r >= 1.9 * eps && t.energy_r <= 2.0 * eps + 1e-15,
+                "{t:?}"
+            );
+            assert_eq!((t.min_a, t.min_b), (a, b));
+        } else if flat {
+            assert!(
+                !matches!(attempt.outcome, Outcome::BandJoin(_)),
+                "{attempt:?}"
+            );
+            assert!(db.transition_states().iter().all(|t| !t.is_band_join()));
+        } else {
+            assert_eq!(rep.stop, Stop::Connected, "{attempt:?}");
+            assert!(!attempt.saddles.is_empty());
+            let xs = check_stored_saddles(&db, |x| fd_hessian(&f, x));
+            assert_eq!(xs.len(), 1);
+            assert!(dist(&xs[0], &[0.5, 0.0]) < 1e-5, "{:?}", xs[0]);
+            assert!((db.transition_states()[0].energy_r - 2.0 * eps).abs() < 1e-9);
+            assert!(!db.transition_states()[0].is_band_join());
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -95,7 +95,14 @@ impl Minimum {
     }
 }
 
-/// A transition state (first-order saddle) joining two minima.
+/// The extra column that marks a [`TransitionState`] as a band join (value
+/// 1): the highest sampled state of a band whose whole profile spans at
+/// most the duplicate energy tolerance, stored in place of a refined saddle
+/// (see [`crate::landscape::connect::ConnectOptions::band_joins`]).
+pub const BAND_JOIN_COLUMN: &str = "band_join";
+
+/// A transition state (first-order saddle) joining two minima, or a band
+/// join ([`TransitionState::is_band_join`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TransitionState {
     /// 0-based id, assigned by [`Database::add_transition_state`].
@@ -132,6 +139,15 @@ impl TransitionState {
             negative_eigenvalues: 1,
             ..Self::default()
         }
+    }
+
+    /// True for a band join: not a refined saddle but the highest sampled
+    /// state of a band between `min_a` and `min_b` whose profile spans at
+    /// most the duplicate energy tolerance, so `energy_r` is an upper bound
+    /// of a barrier below the database's energy resolution
+    /// (`negative_eigenvalues` is 0: the state is not a stationary point).
+    pub fn is_band_join(&self) -> bool {
+        self.extra.get(BAND_JOIN_COLUMN) == Some(&1.0)
     }
 }
 

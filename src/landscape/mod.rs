@@ -15,7 +15,7 @@ pub mod disconnectivity;
 pub(crate) mod states;
 pub(crate) mod table;
 
-pub use database::{Attempt, Database, Minimum, StateKind, TransitionState};
+pub use database::{Attempt, Database, Minimum, StateKind, TransitionState, BAND_JOIN_COLUMN};
 
 /// Disjoint sets over `0..n` with path halving and union by size.
 #[derive(Clone, Debug)]

@@ -65,6 +65,14 @@ pub fn significant_minima(e: &[f64], tol: f64) -> Vec<usize> {
         .collect()
 }
 
+/// True when the energy profile `e` spans at most `tol` (`max − min ≤
+/// tol`; an empty profile is flat, one with a NaN entry never is).
+pub fn flat(e: &[f64], tol: f64) -> bool {
+    let hi = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let lo = e.iter().copied().fold(f64::INFINITY, f64::min);
+    e.is_empty() || (!e.iter().any(|v| v.is_nan()) && hi - lo <= tol)
+}
+
 /// The image beside the band's end when that end is the band's highest
 /// image (its barrier then lies within the first interval, unresolved):
 /// 1 or `m − 1` for a profile of `m + 1 ≥ 3` images, else `None`.
@@ -210,5 +218,15 @@ mod tests {
             drop_coincident(&band, 1e-3),
             vec![vec![0.0], vec![1.0], vec![2.0 + 1e-6]]
         );
+    }
+
+    /// Spans by hand; a NaN entry is never flat.
+    #[test]
+    fn flat_profiles_by_hand() {
+        assert!(flat(&[1.0, 3.0, -0.5, 2.0], 3.5));
+        assert!(!flat(&[1.0, 3.0, -0.5, 2.0], 3.4));
+        assert!(flat(&[2.0], 0.0) && flat(&[], 0.0));
+        assert!(!flat(&[0.0, f64::NAN, 0.0], 1.0));
+        assert!(!flat(&[f64::NAN], 1.0));
     }
 }

@@ -3,11 +3,11 @@
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
-use super::band::{band_tangent, end_neighbour, significant_maxima, significant_minima};
+use super::band::{band_tangent, end_neighbour, flat, significant_maxima, significant_minima};
 use super::gap;
 use super::{BandMethod, ConnectOptions, Outcome, Relaxed, System};
 use crate::error::{DsmError, Result, Status};
-use crate::landscape::{Database, StateKind, TransitionState};
+use crate::landscape::{Database, StateKind, TransitionState, BAND_JOIN_COLUMN};
 use crate::path::dneb::{self, DnebOptions};
 use crate::path::string::{self, StringOptions};
 use crate::path::StationaryPoint;
@@ -710,6 +710,11 @@ impl<'a> Connector<'a> {
         rep.band.clone_from(&path.images);
         rep.band_converged = path.converged;
         let profile_r: Vec<f64> = path.energies.iter().map(|&e| sys.energy_r(e)).collect();
+        if self.opt.band_joins {
+            if let Some(id) = self.band_join(i, j, &path.images, &path.energies)? {
+                return Ok(Outcome::BandJoin(id));
+            }
+        }
         let maxima = significant_maxima(&profile_r, tol.energy_r);
         let end_seed = end_neighbour(&profile_r);
         if maxima.is_empty() && end_seed.is_none() {
@@ -762,6 +767,62 @@ impl<'a> Connector<'a> {
             });
         }
         Ok(outcome_of(rep, self.db.connected(i, j)))
+    }
+
+    /// Stores the relaxed band `images` (raw `energies`) between minima `i`
+    /// and `j` as a band join when it is flat: its profile at the images and
+    /// at the midpoints between consecutive images spans at most the
+    /// duplicate energy tolerance. The highest sampled state is stored, with
+    /// `negative_eigenvalues` 0, its `max|g|` and the [`BAND_JOIN_COLUMN`]
+    /// marker. `None` when the band is not flat (or a midpoint's energy is
+    /// not finite).
+    fn band_join(
+        &mut self,
+        i: usize,
+        j: usize,
+        images: &[Vec<f64>],
+        energies: &[f64],
+    ) -> Result<Option<usize>> {
+        let sys = self.sys;
+        let tol = sys.tolerances().energy_r;
+        let mut profile_r: Vec<f64> = energies.iter().map(|&e| sys.energy_r(e)).collect();
+        if !flat(&profile_r, tol) {
+            return Ok(None);
+        }
+        let top = (0..energies.len()).fold(0, |b, k| if energies[k] > energies[b] { k } else { b });
+        let (mut top_energy, mut top_x) = (energies[top], images[top].clone());
+        for w in images.windows(2) {
+            let mid: Vec<f64> = w[0].iter().zip(&w[1]).map(|(a, b)| 0.5 * (a + b)).collect();
+            let e = match sys.objective().value(&mid) {
+                Ok(e) if e.is_finite() => e,
+                Ok(_) => return Ok(None),
+                Err(e) if recoverable(&e) => return Ok(None),
+                Err(e) => return Err(e),
+            };
+            profile_r.push(sys.energy_r(e));
+            if !flat(&profile_r, tol) {
+                return Ok(None);
+            }
+            if e > top_energy {
+                (top_energy, top_x) = (e, mid);
+            }
+        }
+        let mut g = vec![0.0; top_x.len()];
+        sys.objective().value_gradient(&top_x, &mut g)?;
+        let grad_max = g.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let mut ts = TransitionState::new(i, j, sys.energy_r(top_energy), top_energy);
+        ts.negative_eigenvalues = 0;
+        ts.path_length = sys.path_length(&self.minima[i], &top_x, &self.minima[j])?;
+        for (name, v) in sys.saddle_columns(&top_x)? {
+            ts.extra.insert(name, v);
+        }
+        ts.extra.insert("grad_max".into(), grad_max);
+        ts.extra.insert(BAND_JOIN_COLUMN.into(), 1.0);
+        let id = self.db.add_transition_state(ts)?;
+        self.db
+            .save_coordinates(StateKind::TransitionState, id, &top_x)?;
+        self.ts.insert(id, Some(top_x));
+        Ok(Some(id))
     }
 
     /// The searches of [`Connector::escape`] out of minimum `m`.

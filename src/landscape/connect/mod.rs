@@ -9,7 +9,10 @@
 //! 2. relax a band between the pair (its second minimum aligned to the
 //!    first): a doubly nudged elastic band on L-BFGS ([`crate::path::dneb`])
 //!    or the string method ([`crate::path::string`]); the `t`-th retry of a
-//!    pair uses `t + 1` times the segments and the iterations;
+//!    pair uses `t + 1` times the segments and the iterations; when the
+//!    band is flat (its profile, images and midpoints, spans at most the
+//!    duplicate energy tolerance), store it as a band join and stop
+//!    ([`ConnectOptions::band_joins`]): its barrier is below resolution;
 //! 3. refine the interior local maxima of the band's profile (the
 //!    highest, and each other one whose prominence reaches the duplicate
 //!    energy tolerance, [`band::significant_maxima`]) to a
@@ -115,6 +118,18 @@ pub struct ConnectOptions {
     /// Failed attempts (no transition state stored) of a minimum before it
     /// is escaped from (≥ 1). Default 2.
     pub escape_after: usize,
+    /// A relaxed band whose profile, sampled at its images and at the
+    /// midpoints between them, spans at most the duplicate energy tolerance
+    /// ([`Tolerances::energy_r`]) joins its pair without a saddle search: its
+    /// highest sampled state is stored as a band join
+    /// ([`crate::landscape::TransitionState::is_band_join`]; outcome
+    /// [`Outcome::BandJoin`]), an upper bound of a barrier the database
+    /// cannot resolve. Such pairs are copies of one state that the mesh
+    /// pins at neighbouring sites (a dimple that slides almost freely); the
+    /// saddle between them is too flat for a refinement to converge on
+    /// (measured on the cylinder at resolution 6: 60 s searches ending at
+    /// index 0). Default true.
+    pub band_joins: bool,
     /// Wall-clock limit in seconds of one `connect` or
     /// `connect_unconnected` call (checked before each attempt). Default none.
     pub time_limit: Option<f64>,
@@ -131,6 +146,7 @@ impl Default for ConnectOptions {
             search_minima: 2,
             escape_modes: 2,
             escape_after: 2,
+            band_joins: true,
             time_limit: None,
         }
     }

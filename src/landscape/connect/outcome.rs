@@ -17,6 +17,11 @@ pub enum Outcome {
         /// Transition states stored by the attempt.
         stored: usize,
     },
+    /// The band between the pair is flat: its profile spans at most the
+    /// duplicate energy tolerance, and it was stored as a band join
+    /// (transition state with this id, [`crate::landscape::TransitionState::is_band_join`])
+    /// without refining a saddle. Word `band-join-<id>`.
+    BandJoin(usize),
     /// New transition states were stored; the pair is still apart. Word
     /// `ts-stored-<stored>`.
     TsStored {
@@ -51,9 +56,13 @@ pub enum Outcome {
 }
 
 impl Outcome {
-    /// True when the attempt stored at least one transition state.
+    /// True when the attempt stored at least one transition state (a band
+    /// join included).
     pub fn stored_any(&self) -> bool {
-        matches!(self, Self::Connected { .. } | Self::TsStored { .. })
+        matches!(
+            self,
+            Self::Connected { .. } | Self::TsStored { .. } | Self::BandJoin(_)
+        )
     }
 }
 
@@ -61,6 +70,7 @@ impl fmt::Display for Outcome {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Connected { stored } => write!(f, "connected-{stored}"),
+            Self::BandJoin(id) => write!(f, "band-join-{id}"),
             Self::TsStored { stored } => write!(f, "ts-stored-{stored}"),
             Self::MinimaStored { stored } => write!(f, "minima-stored-{stored}"),
             Self::TsKnown(id) => write!(f, "ts-known-{id}"),
@@ -99,6 +109,7 @@ impl FromStr for Outcome {
             .or_else(|| number("ts-stored-").map(|stored| Self::TsStored { stored }))
             .or_else(|| number("minima-stored-").map(|stored| Self::MinimaStored { stored }))
             .or_else(|| number("ts-known-").map(Self::TsKnown))
+            .or_else(|| number("band-join-").map(Self::BandJoin))
             .or_else(|| number("descends-to-one-minimum-").map(Self::DescendsToOneMinimum))
             .ok_or_else(|| DsmError::invalid(format!("'{s}' is not a connection outcome word")))
     }
@@ -115,6 +126,7 @@ mod tests {
             Outcome::TsStored { stored: 1 },
             Outcome::MinimaStored { stored: 2 },
             Outcome::TsKnown(17),
+            Outcome::BandJoin(3),
             Outcome::DescendsToOneMinimum(0),
             Outcome::DescentNotMinimum,
             Outcome::NoSaddle,
@@ -134,6 +146,8 @@ mod tests {
             "minima-stored",
             "ts-known-x",
             "ts-known-1-2",
+            "band-join",
+            "band-join--1",
             "split-at-3",
             "no-saddle-refined",
         ] {

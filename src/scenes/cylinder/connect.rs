@@ -72,6 +72,9 @@ pub struct ConnectSettings {
     /// Iteration limit of each escape search
     /// ([`SystemOptions::escape_iterations`]).
     pub escape_iterations: usize,
+    /// Flat bands (profile within `energy_tol`) join their pair as band
+    /// joins, without a saddle search ([`ConnectOptions::band_joins`]).
+    pub band_joins: bool,
     /// Largest `|ΔE_r|` of duplicates.
     pub energy_tol: f64,
     /// Largest symmetry-reduced RMS radial difference of duplicates (thicknesses).
@@ -93,6 +96,7 @@ impl Default for ConnectSettings {
             search_minima: ConnectOptions::default().search_minima,
             escape_modes: ConnectOptions::default().escape_modes,
             escape_iterations: SystemOptions::default().escape_iterations,
+            band_joins: true,
             energy_tol: 1e-4,
             shape_tol: 0.05,
             time_limit: None,
@@ -152,6 +156,7 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
         search_minima: s.search_minima,
         escape_modes: s.escape_modes,
         escape_after: s.max_tries,
+        band_joins: s.band_joins,
         time_limit: s.time_limit,
     };
     (system, connect)

@@ -78,6 +78,12 @@ pub(super) struct EngineArgs {
     /// Iteration limit of each escape search.
     #[arg(long, default_value_t = 150)]
     pub escape_iterations: usize,
+    /// Refine every band, even one whose profile stays within the
+    /// duplicate energy tolerance (1e-4 E_r) of its ends; by default such a
+    /// flat band joins its pair as a band join (a barrier below resolution,
+    /// stored with `band_join` = 1 in transition_states.csv).
+    #[arg(long)]
+    pub no_band_joins: bool,
 }
 
 impl EngineArgs {
@@ -95,6 +101,7 @@ impl EngineArgs {
             search_minima: self.search_minima,
             escape_modes: self.escape_modes,
             escape_iterations: self.escape_iterations,
+            band_joins: !self.no_band_joins,
             time_limit,
             ..Default::default()
         }

@@ -88,6 +88,7 @@ pub(super) fn run(a: SurveyArgs) -> Result<()> {
         search_minima: e.search_minima,
         escape_modes: e.escape_modes,
         escape_iterations: e.escape_iterations,
+        band_joins: !e.no_band_joins,
         time_limit: a.time_limit,
         ..Default::default()
     };

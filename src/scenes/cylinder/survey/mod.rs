@@ -117,6 +117,9 @@ pub struct SurveyOptions {
     /// Iteration limit of each escape search
     /// ([`ConnectSettings::escape_iterations`]).
     pub escape_iterations: usize,
+    /// Flat bands join their pair without a saddle search
+    /// ([`ConnectSettings::band_joins`]).
+    pub band_joins: bool,
     /// How bands are relaxed and their maxima refined (default:
     /// Newton-preconditioned string and Newton–Raphson on the exact Hessian).
     pub method: ConnectMethod,
@@ -152,6 +155,7 @@ impl Default for SurveyOptions {
             search_minima: ConnectSettings::default().search_minima,
             escape_modes: ConnectSettings::default().escape_modes,
             escape_iterations: ConnectSettings::default().escape_iterations,
+            band_joins: ConnectSettings::default().band_joins,
             method: ConnectMethod::Newton,
             energy_tol: 1e-4,
             shape_tol: 0.05,
@@ -484,6 +488,7 @@ impl Survey<'_> {
                 search_minima: self.opt.search_minima,
                 escape_modes: self.opt.escape_modes,
                 escape_iterations: self.opt.escape_iterations,
+                band_joins: self.opt.band_joins,
                 energy_tol: self.opt.energy_tol,
                 shape_tol: self.opt.shape_tol,
                 time_limit: self
