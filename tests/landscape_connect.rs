@@ -811,3 +811,72 @@ fn a_flat_band_joins_its_pair_and_a_barrier_above_resolution_does_not() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `E = 5 y² + f(x)` with `f' = k x (x − s)(x − 1)`, k = 100, s = 0.03: a
+/// shallow minimum at the origin, a first-order saddle at (s, 0) with
+/// `f(s) = k s³ (1/6 − s/12)` ≈ 4.43e-4 and a deep minimum at (1, 0), f(1)
+/// = k (s/6 − 1/12) (closed form). A band of 12 intervals has its first
+/// interior image at x ≈ 1/12 > s, already below the origin, so the band's
+/// highest image is its end and no image resolves the barrier. The band
+/// leaves the origin along its softest mode (curvature k s = 3 in x, 10 in
+/// y), as a dimple's band leaves a shallow cylinder minimum.
+fn shallow_end() -> dsm::solve::FnObjective {
+    dsm::solve::FnObjective::new(2, |p, g| {
+        let (k, s, x) = (100.0, 0.03, p[0]);
+        g[0] = k * x * (x - s) * (x - 1.0);
+        g[1] = 10.0 * p[1];
+        let f = k * (x.powi(4) / 4.0 - (1.0 + s) * x.powi(3) / 3.0 + s * x * x / 2.0);
+        5.0 * p[1] * p[1] + f
+    })
+}
+
+/// When the band's highest image is one of its end minima, the saddle is
+/// searched for from just beside that end along the band's way out
+/// ([`System::end_search`](dsm::landscape::connect::System::end_search)):
+/// on [`shallow_end`] with [`RidgeTops`] (every search from a band image
+/// fails), the one attempt stores the closed-form saddle (s, 0), energy
+/// k s³ (1/6 − s/12), index 1 by a dense eigen-decomposition, from a
+/// search recorded at the end image 0, and connects the pair.
+#[test]
+fn a_barrier_within_the_first_interval_is_found_beside_the_end() {
+    let f = shallow_end();
+    let sys = RidgeTops(Analytic::new(&f));
+    let dir = tmp_db("shallow_end");
+    let mut db = Database::open_or_create(&dir).unwrap();
+    let opt = ConnectOptions {
+        max_attempts: 1,
+        escape_modes: 0,
+        band_minima: 0,
+        search_minima: 0,
+        ..Default::default()
+    };
+    let mut c = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+    let (a, _) = c.add_minimum(&[0.001, 0.01]).unwrap().unwrap();
+    let (b, _) = c.add_minimum(&[0.9, -0.01]).unwrap().unwrap();
+    let rep = c.connect(a, b).unwrap();
+    let attempt = &rep.attempts[0];
+    drop(c);
+    let top = attempt
+        .band_energies
+        .iter()
+        .enumerate()
+        .fold(
+            0,
+            |t, (k, e)| if *e > attempt.band_energies[t] { k } else { t },
+        );
+    assert_eq!(top, 0, "{:?}", attempt.band_energies);
+    assert_eq!(rep.stop, Stop::Connected, "{attempt:?}");
+    let stored: Vec<_> = attempt
+        .saddles
+        .iter()
+        .filter(|s| matches!(s.result, dsm::landscape::connect::SaddleResult::Stored(_)))
+        .collect();
+    assert_eq!(stored.len(), 1, "{:?}", attempt.saddles);
+    assert_eq!(stored[0].image, 0);
+    let xs = check_stored_saddles(&db, |x| fd_hessian(&f, x));
+    let s = 0.03_f64;
+    assert!(dist(&xs[0], &[s, 0.0]) < 1e-6, "{:?}", xs[0]);
+    let barrier = 100.0 * s.powi(3) * (1.0 / 6.0 - s / 12.0);
+    assert!((db.transition_states()[0].energy_r - barrier).abs() < 1e-10);
+    let _ = std::fs::remove_dir_all(&dir);
+}

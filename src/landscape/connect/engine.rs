@@ -732,8 +732,13 @@ impl<'a> Connector<'a> {
                 .iter()
                 .any(|s| matches!(s.result, SaddleResult::Stored(_) | SaddleResult::Known(_)))
         };
-        if let Some(k) = end_seed.filter(|k| !joined(rep) && !maxima.contains(k)) {
-            self.search_at(&path.images, k, &mut found, rep)?;
+        if let Some(k) = end_seed.filter(|_| !joined(rep)) {
+            // first from just beside the end minimum along the band's way out
+            let end = if k == 1 { 0 } else { path.images.len() - 1 };
+            self.search_beside_end(&path.images[end], &path.images[k], end, &mut found, rep)?;
+            if !joined(rep) && !maxima.contains(&k) {
+                self.search_at(&path.images, k, &mut found, rep)?;
+            }
         }
         // the band dips into another basin between its ends and its saddles
         // did not join the pair: relax its lowest dips (stepping stones)
@@ -920,6 +925,30 @@ impl<'a> Connector<'a> {
         let search_seconds = search_start.elapsed().as_secs_f64();
         rep.search_seconds += search_seconds;
         self.record_search(k, searched, search_seconds, found, rep)
+    }
+
+    /// Searches a saddle beside the band's end minimum `x_end` (band image
+    /// `end`) towards its neighbour image `next` ([`System::end_search`])
+    /// and records it in `rep` as a search from image `end`.
+    fn search_beside_end(
+        &mut self,
+        x_end: &[f64],
+        next: &[f64],
+        end: usize,
+        found: &mut Vec<(f64, Vec<f64>)>,
+        rep: &mut AttemptReport,
+    ) -> Result<()> {
+        let mut d: Vec<f64> = next.iter().zip(x_end).map(|(a, b)| a - b).collect();
+        let norm = d.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return Ok(());
+        }
+        d.iter_mut().for_each(|v| *v /= norm);
+        let t0 = Instant::now();
+        let searched = self.sys.end_search(x_end, &d, &self.opt.saddle);
+        let seconds = t0.elapsed().as_secs_f64();
+        rep.search_seconds += seconds;
+        self.record_search(end, searched, seconds, found, rep)
     }
 
     /// Records the search from `image` (its result `searched`, its

@@ -22,8 +22,10 @@
 //!    (preconditioned by [`System::preconditioner`] when the system gives
 //!    one); a system may search its own way (the cylinder: Newton–Raphson
 //!    along the band); when no saddle found joins two minima and the band's
-//!    highest image is one of its ends, also from the image beside that end
-//!    (the barrier then lies within the band's first interval);
+//!    highest image is one of its ends (the barrier then lies within the
+//!    band's first interval), also from just beside that end minimum along
+//!    the band's way out ([`System::end_search`]) and, failing that, from the
+//!    image beside it;
 //! 4. from each new first-order saddle, step off along ± its unstable mode
 //!    ([`System::push_off`]), relax both sides ([`System::relax`]),
 //!    deduplicate the minima against the database (energy tolerance first,

@@ -129,6 +129,28 @@ pub trait System: Sync {
         hybrid::search_with(self.objective(), &start, Some(d), opt, pc.as_deref())
     }
 
+    /// A search for the saddle beside the minimum `x` at a band's end, in
+    /// the unit direction `d` along which the band leaves it, when that end
+    /// is the band's highest image (the barrier then lies within the band's
+    /// first interval, nearer `x` than any image); the result counts as a
+    /// saddle when it is `converged` with index 1 and carries its unstable
+    /// `mode`. Default: the hybrid search on Hessian-vector products
+    /// ([`hybrid::search_with`], preconditioned by
+    /// [`System::preconditioner`]) from `x + push_off / 20 · d`, seeded with
+    /// `d`. Measured on the A0 = 0.8 cylinder at resolution 3: the 1x8–1x9
+    /// saddle lies 4e-6 E_r above the 1x8, and this search reaches it in 3
+    /// iterations (0.6 s), where searches from the image beside the end
+    /// (5e-3 E_r lower) slide into the 1x9.
+    fn end_search(&self, x: &[f64], d: &[f64], opt: &HybridOptions) -> Result<StationaryPoint> {
+        let start = x
+            .iter()
+            .zip(d)
+            .map(|(a, b)| a + 0.05 * self.push_off() * b)
+            .collect::<Vec<f64>>();
+        let pc = self.preconditioner(&start)?;
+        hybrid::search_with(self.objective(), &start, Some(d), opt, pc.as_deref())
+    }
+
     /// The stored `path_length` of a transition state at `x` between minima
     /// `a` and `b` (the system's own measure). Default: the aligned
     /// distances `a`–`x` plus `x`–`b`.
