@@ -30,6 +30,10 @@ PREFIX ?= /usr/local
 BUILD := build
 # Cargo's output directory (honours CARGO_TARGET_DIR).
 RUSTLIB := $(or $(CARGO_TARGET_DIR),target)/release
+# The C ABI crate (capi/, dsm-capi) builds libdsm_capi.{so,a}: the rlib name
+# `dsm` belongs to the safe library. `make lib` copies them here under the
+# installed names (no SONAME, so what links the copy needs libdsm.so).
+DSMLIB := $(BUILD)/lib
 VERSION := $(shell sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n 1)
 # What `rustc --print native-static-libs` reports for the staticlib on Linux.
 NATIVE_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
@@ -43,14 +47,18 @@ DSM_AR ?= gcc-ar
 
 all: lib fortran
 
-# Cargo decides itself whether anything needs rebuilding. `--tests` makes Cargo
-# resolve features as `cargo test` does (dev-dependencies unified); without it the
-# two commands build different variants of libdsm.{so,a} under the same file name
-# and each rebuilds the library the other one just built.
+# Cargo decides itself whether anything needs rebuilding. The workspace's default
+# members (dsm and dsm-capi), with `--tests`, make Cargo resolve features as
+# `cargo test` does (dev-dependencies unified); without them the two commands
+# build different variants of the C ABI's libraries under the same file name and
+# each rebuilds the library the other one just built.
 lib:
 	$(CARGO) build --release --lib --tests
+	@mkdir -p $(DSMLIB)
+	cp -p $(RUSTLIB)/libdsm_capi.so $(DSMLIB)/libdsm.so
+	cp -p $(RUSTLIB)/libdsm_capi.a $(DSMLIB)/libdsm.a
 
-$(RUSTLIB)/libdsm.so $(RUSTLIB)/libdsm.a: lib
+$(DSMLIB)/libdsm.so $(DSMLIB)/libdsm.a: lib
 
 # The Fortran modules, built per compiler (a .mod file belongs to one compiler):
 # dsm_bind (private C glue), dsm (the thesis's four procedures), dsm_ext (the rest).
@@ -73,11 +81,11 @@ $(FBUILD)/dsm_ext.o: fortran/dsm_ext.f90 $(FBUILD)/dsm_bind.o
 
 # The Fortran wrappers as a shared library that finds libdsm.so next to it.
 $(FBUILD)/libdsm_fortran.so: $(FOBJS) lib
-	$(FC) -shared -o $@ $(FOBJS) -L$(RUSTLIB) -ldsm -Wl,-rpath,'$$ORIGIN'
+	$(FC) -shared -o $@ $(FOBJS) -L$(DSMLIB) -ldsm -Wl,-rpath,'$$ORIGIN'
 
 # One static archive with the Rust library and the Fortran module objects.
 $(FBUILD)/libdsm.a: $(FOBJS) lib
-	cp $(RUSTLIB)/libdsm.a $@.tmp
+	cp $(DSMLIB)/libdsm.a $@.tmp
 	$(DSM_AR) rs $@.tmp $(FOBJS)
 	mv $@.tmp $@
 
@@ -86,7 +94,7 @@ install: IPREFIX = $(abspath $(PREFIX))
 install: all
 	@test -n "$(PREFIX)"
 	install -d $(IPREFIX)/lib/pkgconfig $(IPREFIX)/include
-	install -m 755 $(RUSTLIB)/libdsm.so $(FBUILD)/libdsm_fortran.so $(IPREFIX)/lib/
+	install -m 755 $(DSMLIB)/libdsm.so $(FBUILD)/libdsm_fortran.so $(IPREFIX)/lib/
 	install -m 644 $(FBUILD)/libdsm.a $(IPREFIX)/lib/
 	install -m 644 include/dsm.h $(FMODS:%=$(FBUILD)/%.mod) $(IPREFIX)/include/
 	sed -e 's|@PREFIX@|$(IPREFIX)|' -e 's|@VERSION@|$(VERSION)|' dsm.pc.in > $(IPREFIX)/lib/pkgconfig/dsm.pc
@@ -97,12 +105,12 @@ install: all
 # flang-19); FLANG= (empty) skips it.
 FLANG ?= $(shell command -v flang-new-19 2>/dev/null)
 LINK_DIR := $(abspath $(BUILD)/linktest)
-# The compilers whose Fortran link-test results tests/ffi_link.rs must find.
+# The compilers whose Fortran link-test results capi/tests/ffi_link.rs must find.
 LINK_COMPILERS := $(FC_NAME) $(if $(FLANG),$(notdir $(FLANG)))
 LINK_ENV := DSM_LINK_DIR=$(LINK_DIR) DSM_LINK_COMPILERS="$(LINK_COMPILERS)"
 
 # The link programs first: the Fortran ones write the files that the Rust test
-# tests/ffi_link.rs compares with the Rust API inside the one `cargo test` run.
+# capi/tests/ffi_link.rs compares with the Rust API inside the one `cargo test` run.
 test: all
 	$(if $(LAMMPS_INCLUDE),$(MAKE) lammps-plugin,@echo "no LAMMPS (make lammps-venv): the LAMMPS plugin tests skip")
 	$(MAKE) linktest-programs
@@ -144,9 +152,8 @@ setup:
 # The Python package (python/, docs/README-python.md): the pinned environment of
 # python/requirements-dev.txt in build/py-venv, the abi3 wheel that maturin
 # builds (into build/py-wheels), installed there. The wheel's Cargo build has a
-# target directory of its own: libdsm.rlib carries no hash in its name (the
-# crate is also a cdylib), so the library without the CLI features and the
-# one with them would overwrite each other and each build would redo the other.
+# target directory of its own, so that it never touches what `make lib` and
+# `cargo test` built (the library without the CLI features there, with them here).
 PY_VENV := $(BUILD)/py-venv
 PY := $(PY_VENV)/bin/python
 PY_WHEELS := $(BUILD)/py-wheels
@@ -222,7 +229,7 @@ $(LAMMPS_PLUGIN): $(PLUGIN_SRC) $(PLUGIN_HDR) lib
 	@mkdir -p $(dir $@)
 	$(MPICXX) -std=c++17 -O2 -fPIC -shared -Wall -Wextra -DLAMMPS_SMALLBIG \
 	  -I$(LAMMPS_INCLUDE) -Iplugins/lammps -Iinclude $(PLUGIN_SRC) \
-	  $(RUSTLIB)/libdsm.a -Wl,--exclude-libs,ALL -lpthread -ldl -lm -o $@
+	  $(DSMLIB)/libdsm.a -Wl,--exclude-libs,ALL -lpthread -ldl -lm -o $@
 
 lammps-test: lammps-plugin
 	DSM_LAMMPS_PLUGIN=$(abspath $(LAMMPS_PLUGIN)) DSM_LAMMPS_PYTHON=$(LAMMPS_PYTHON) \

@@ -211,7 +211,8 @@ fn time_min(min_reps: usize, budget: f64, mut f: impl FnMut()) -> f64 {
 
 /// A Fortran driver (`benches/baseline/driver.f90`), compiled once per run:
 /// against the thesis-style baseline module, or against dsm's legacy Fortran
-/// module (`fortran/dsm.f90` over the C ABI of `target/release/libdsm.a`).
+/// module (`fortran/dsm.f90` over the C ABI of `target/release/libdsm_capi.a`,
+/// what `make` installs as libdsm.a).
 /// `None` without gfortran (or, for the latter, without the static library:
 /// run `make` or `cargo build --release --lib` first).
 struct Baseline {
@@ -241,7 +242,7 @@ impl Baseline {
     fn build_legacy_module() -> Option<Baseline> {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let tmp = Path::new(env!("CARGO_TARGET_TMPDIR"));
-        let lib = tmp.parent()?.join("release/libdsm.a");
+        let lib = tmp.parent()?.join("release/libdsm_capi.a");
         if !lib.exists() {
             eprintln!(
                 "{} missing: run `make` for the legacy-module column",

@@ -1,8 +1,8 @@
 /*
  * dsm.h — C interface of dsm (discrete thin-shell mechanics).
  *
- * Hand-written; tests/ffi_header.rs fails when this header and the
- * `extern "C"` functions in src/ffi drift (names, argument names and types).
+ * Hand-written; capi/tests/ffi_header.rs fails when this header and the
+ * `extern "C"` functions in capi/src drift (names, argument names and types).
  *
  * Conventions
  * - Every function returning int32_t returns a status (DSM_OK = 0 on success).

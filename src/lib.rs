@@ -28,21 +28,21 @@
 //! - [`scenes`]: the thesis's studies as library code (cap, cylinder, Lamé,
 //!   Chapter 2 benchmarks);
 //! - [`error`], [`limits`], [`progress`], [`fd`]: errors with C status codes,
-//!   size and memory checks, progress sinks, finite differences for tests;
-//! - `ffi`: the C ABI under `include/dsm.h`, on which `fortran/dsm.f90` sits.
+//!   size and memory checks, progress sinks, finite differences for tests.
+//!
+//! The C ABI under `include/dsm.h` (on which `fortran/dsm.f90` sits) is the
+//! workspace's second crate, `dsm-capi` (`capi/`): this one has no `unsafe`.
 //!
 //! Conventions: node ids are 0-based in the Rust API and 1-based in the legacy
 //! (C/Fortran) API; coordinates are node-major `x[3 i + d]`; dense matrices are
 //! column-major; angles are radians.
 
-// `unsafe` only in the C ABI (`src/ffi`, which allows it and says why each block is sound).
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 
 pub mod cholesky;
 pub mod element;
 pub mod error;
 pub mod fd;
-pub mod ffi;
 pub mod hessian_sink;
 pub mod io;
 pub mod kernels;

@@ -270,7 +270,7 @@ fn expect_status(st: i32, sizes_ok: bool, reads: bool, what: &str) -> Result<(),
     let msg = {
         let mut b = vec![0u8; 512];
         // SAFETY: b holds 512 writable bytes.
-        let n = unsafe { dsm::ffi::dsm_last_error_message(b.as_mut_ptr().cast(), b.len()) };
+        let n = unsafe { dsm_capi::dsm_last_error_message(b.as_mut_ptr().cast(), b.len()) };
         String::from_utf8_lossy(&b[..n.min(511)]).into_owned()
     };
     prop_assert_ne!(st, Internal.code(), "{}: {}", what, msg);
@@ -291,13 +291,13 @@ fn expect_status(st: i32, sizes_ok: bool, reads: bool, what: &str) -> Result<(),
 }
 
 /// A valid 4-node model (ndof 12, 2 triangles) for the evaluation-call property.
-fn small_model() -> *mut dsm::ffi::DsmModel {
+fn small_model() -> *mut dsm_capi::DsmModel {
     let bl = [1, 2, 3, 2, 4, 2, 3, 1, 4, 3, 1, 1, 1, 1, 1];
     let dl = [1, 2, 3, 4, 1];
     let mut m = std::ptr::null_mut();
     // SAFETY: every array is valid for its stated length; m is writable.
     let st = unsafe {
-        dsm::ffi::dsm_model_new_legacy(
+        dsm_capi::dsm_model_new_legacy(
             bl.as_ptr(),
             5,
             3,
@@ -325,7 +325,7 @@ proptest! {
 
     #[test]
     fn c_init_size_arguments(sz in prop::array::uniform8(size()), n in nnode()) {
-        use dsm::ffi::{dsm_legacy_init, dsm_model_free, dsm_model_new_legacy};
+        use dsm_capi::{dsm_legacy_init, dsm_model_free, dsm_model_new_legacy};
         let ok = init_sizes_ok(&sz, n);
         let [br, bc, dr, dc, ns, nr0, nb, nphi0] = sz;
         // (evaluated only when the sizes are consistent, so it cannot overflow)
@@ -351,7 +351,7 @@ proptest! {
 
     #[test]
     fn c_evaluation_size_arguments(n in prop::array::uniform4(size()), method in 0i32..2) {
-        use dsm::ffi::*;
+        use dsm_capi::*;
         let m = small_model();
         let (nx, ny, nz, nw) = (n[0], n[1], n[2], n[3]);
         let xl = |k: usize| k == 12;
@@ -379,7 +379,7 @@ proptest! {
 
     #[test]
     fn c_topology_and_path_size_arguments(n in prop::array::uniform4(size())) {
-        use dsm::ffi::*;
+        use dsm_capi::*;
         let (ntri, nx, nimages, ndof) = (n[0], n[1], n[2], n[3]);
         let mut out = [0usize; 4];
         let [a, b, c, d] = out.each_mut().map(|r| r as *mut usize);
@@ -408,7 +408,7 @@ proptest! {
             let st = dsm_saddle_check(p, std::ptr::null(), ndof, &mut neg, std::ptr::null_mut(), nimages);
             expect_status(st, ndof == 12 && nimages <= 6, true, "saddle_check")?;
             dsm_problem_free(p);
-            dsm::ffi::dsm_model_free(m);
+            dsm_capi::dsm_model_free(m);
         }
     }
 

@@ -11,14 +11,14 @@
 
 mod shell_common;
 
-use dsm::ffi::{
-    dsm_element_averaged, dsm_element_hinge, dsm_element_membrane, dsm_element_quadfit,
-};
 use dsm::mesh::spherical_cap;
 use dsm::shell::stencil::stencils;
 use dsm::shell::{shell_model, Bending, Koiter};
 use dsm::topology::Topology;
 use dsm::Status;
+use dsm_capi::{
+    dsm_element_averaged, dsm_element_hinge, dsm_element_membrane, dsm_element_quadfit,
+};
 use shell_common::perturb;
 
 const E: f64 = 7.0;
@@ -320,7 +320,7 @@ fn element_calls_follow_the_abi_rules() {
 fn last_error_string() -> String {
     let mut buf = vec![0u8; 4096];
     // SAFETY: `buf` is writable for its length.
-    let n = unsafe { dsm::ffi::dsm_last_error_message(buf.as_mut_ptr().cast(), buf.len()) };
+    let n = unsafe { dsm_capi::dsm_last_error_message(buf.as_mut_ptr().cast(), buf.len()) };
     String::from_utf8_lossy(&buf[..n.min(buf.len() - 1)]).into_owned()
 }
 

@@ -1,8 +1,9 @@
 //! A legacy Fortran program goes from a triangle mesh to `init`/`compev`
 //! without MATLAB (tests/data/fortran/topology_init.f90), through the `dsm`
 //! module's `build_topology` and through a model file written by
-//! `dsm topology mesh.inp`. Compiled with gfortran against the cdylib that
-//! this `cargo test` built (`target/<profile>/deps/libdsm.so`); skipped, with a
+//! `dsm topology mesh.inp`. Compiled with gfortran against the C ABI's cdylib
+//! that this `cargo test` built (`target/<profile>/deps/libdsm_capi.so`, the
+//! `dsm-capi` crate's file name for what `make` installs as libdsm.so); skipped, with a
 //! message, when gfortran is not installed.
 //!
 //! Oracles: at the rest state energy and gradient vanish (construction of the
@@ -103,7 +104,7 @@ fn fortran_program_builds_topology_and_calls_init_compev() {
         .unwrap()
         .to_path_buf();
     assert!(
-        deps.join("libdsm.so").exists(),
+        deps.join("libdsm_capi.so").exists(),
         "no cdylib in {}",
         deps.display()
     );
@@ -144,7 +145,7 @@ fn fortran_program_builds_topology_and_calls_init_compev() {
             "-L",
         ])
         .arg(&deps)
-        .arg("-ldsm")
+        .arg("-ldsm_capi")
         .arg("-Wl,--disable-new-dtags")
         .arg(format!("-Wl,-rpath,{}", deps.display())));
     let out_txt = dir.join("out.txt");

@@ -5,7 +5,7 @@ through `make linktest-programs`) writes every `init` argument it passed and,
 at several points, x and the energy, gradient and Hessian its `compev` /
 `comph` returned (es24.16: every double round-trips). Here the same arrays go
 through `dsm.Model.legacy` (1-based ids, Fortran shapes) and the results must
-equal the Fortran program's to 1e-14, as tests/ffi_link.rs requires of the
+equal the Fortran program's to 1e-14, as capi/tests/ffi_link.rs requires of the
 Rust API. Without the driver's output (a plain `make pytest`) the comparison
 skips, saying why; `make test` sets DSM_PY_REQUIRE_LINK=1, and a missing file
 then fails.

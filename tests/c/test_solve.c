@@ -64,7 +64,7 @@ static DsmProblem *truss_problem(const DsmModel *m) {
 }
 
 static void test_layout(void) {
-    /* the same sizes as src/ffi/solve_api.rs asserts for the repr(C) structs */
+    /* the same sizes as capi/src/{minimize,path}_api.rs assert for the repr(C) structs */
     CHECK(sizeof(DsmMinOptions) == 7 * 8, "sizeof(DsmMinOptions) = %zu", sizeof(DsmMinOptions));
     CHECK(sizeof(DsmMinResult) == 5 * 8 + 2 * 4, "sizeof(DsmMinResult) = %zu", sizeof(DsmMinResult));
     CHECK(sizeof(DsmPathOptions) == 7 * 8 + 2 * 4, "sizeof(DsmPathOptions) = %zu", sizeof(DsmPathOptions));

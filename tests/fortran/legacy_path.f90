@@ -7,7 +7,7 @@
 ! the six zero eigenvalues of comph at a free flat rest state (LAPACK dsyev),
 ! and the extended entry points of `use dsm_ext` against the legacy ones.
 ! It also writes every input and result (es24.16) to the file named by its first
-! argument; tests/ffi_link.rs rebuilds the same models with the Rust API and
+! argument; capi/tests/ffi_link.rs rebuilds the same models with the Rust API and
 ! compares (the reference values are Rust's, never this program's own).
 program legacy_path
   use dsm

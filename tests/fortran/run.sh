@@ -2,7 +2,7 @@
 # Fortran link tests against an installed dsm tree (usage: FC=... run.sh PREFIX OUTDIR),
 # for any supported compiler (gfortran, flang-new-19): the legacy-style program through
 # pkg-config (shared and static; its output file is checked against the Rust API by
-# tests/ffi_link.rs), the name-clash program (a legacy code that owns every name but
+# capi/tests/ffi_link.rs), the name-clash program (a legacy code that owns every name but
 # the four of module dsm), DSM_NUM_THREADS, the bad-input programs with and without
 # stat=, and runs under valgrind memcheck.
 set -euo pipefail

@@ -3,7 +3,7 @@
 ! for threaded assembly (> 20 000 elements), checks that dsm_ext's dsm_threads()
 ! reports the count given as its second argument, and writes init's arrays and
 ! compev's result in the legacy output format to the file named by its first
-! argument; tests/ffi_link.rs compares each run with the Rust API (one thread)
+! argument; capi/tests/ffi_link.rs compares each run with the Rust API (one thread)
 ! and the threaded run with the one-thread run (1e-12 relative).
 program threads
   use dsm

@@ -7,8 +7,8 @@
 //! Both build the same deterministic result from the same inputs.
 
 use super::{check_byte_len, guard, out_ptr, slice_in, slice_out, write_out};
-use crate::error::{DsmError, Result};
-use crate::topology::{build_legacy, BuildOptions, LegacyModel, Orientation, ShellMaterial};
+use dsm::error::{DsmError, Result};
+use dsm::topology::{build_legacy, BuildOptions, LegacyModel, Orientation, ShellMaterial};
 
 /// Degenerate-triangle tolerance of the C/Fortran builder (area <= 1e-12 * longest edge²).
 pub const DEGENERATE_TOLERANCE: f64 = 1e-12;
@@ -47,7 +47,7 @@ unsafe fn build(
     let nnode = x.len() / 3;
     let nt = tri.len() / 3;
     let mut triangles = Vec::new();
-    crate::error::reserve(&mut triangles, "the triangle list", nt)?;
+    dsm::error::reserve(&mut triangles, "the triangle list", nt)?;
     for t in 0..nt {
         let mut ids = [0usize; 3];
         for (c, slot) in ids.iter_mut().enumerate() {
@@ -64,7 +64,7 @@ unsafe fn build(
         triangles.push(ids);
     }
     let mut points: Vec<[f64; 3]> = Vec::new();
-    crate::error::reserve(&mut points, "the node list", nnode)?;
+    dsm::error::reserve(&mut points, "the node list", nnode)?;
     points.extend(x.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
     let tol = |name: &str, v: f64| -> Result<Option<f64>> {
         if v.is_nan() {
@@ -216,7 +216,7 @@ pub unsafe extern "C" fn dsm_build_topology(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::rectangle_equilateral;
+    use dsm::mesh::rectangle_equilateral;
 
     /// The C path gives the same arrays as the Rust builder (oracle: `build_legacy`
     /// itself, whose rest-state properties are tested in tests/topology_builder.rs).
@@ -296,7 +296,7 @@ mod tests {
                 phi0.len(),
             )
         };
-        assert_eq!(st, 0, "{}", crate::ffi::error::last_error_string());
+        assert_eq!(st, 0, "{}", crate::error::last_error_string());
         assert_eq!(bl, reference.blist_column_major());
         assert_eq!(dl, reference.dlist_column_major());
         assert_eq!(
@@ -333,9 +333,9 @@ mod tests {
                 0,
             )
         };
-        assert_eq!(st, crate::Status::ShapeMismatch.code());
+        assert_eq!(st, dsm::Status::ShapeMismatch.code());
         assert!(short.iter().all(|&v| v == -7));
-        let msg = crate::ffi::error::last_error_string();
+        let msg = crate::error::last_error_string();
         assert!(
             msg.starts_with(&format!(
                 "blist has {} entries, the mesh needs {}",
@@ -363,9 +363,9 @@ mod tests {
                 p3,
             )
         };
-        assert_eq!(st, crate::Status::InvalidArgument.code());
+        assert_eq!(st, dsm::Status::InvalidArgument.code());
         assert_eq!(
-            crate::ffi::error::last_error_string(),
+            crate::error::last_error_string(),
             format!("tri(1,2) = 99 is outside 1..nnode = {}", mesh.nnode())
         );
         // a NULL size pointer
@@ -385,6 +385,6 @@ mod tests {
                 p3,
             )
         };
-        assert_eq!(st, crate::Status::NullPointer.code());
+        assert_eq!(st, dsm::Status::NullPointer.code());
     }
 }

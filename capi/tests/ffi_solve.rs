@@ -1,5 +1,5 @@
 //! Scenes, minimizers, NEB/string and the saddle check through the C ABI
-//! (`src/ffi/{problem,minimize,path}_api.rs`), called as a C program would,
+//! (`capi/src/{problem,minimize,path}_api.rs`), called as a C program would,
 //! on legacy networks (bonds + dihedrals from `build_legacy`) of a spherical cap.
 //!
 //! Oracles:
@@ -19,13 +19,13 @@
 use std::ptr;
 use std::sync::Arc;
 
-use dsm::ffi::*;
 use dsm::path::{neb, string, PathOptimizer};
 use dsm::problem::Problem;
 use dsm::scenes::cap::{CapModel, CapScene};
 use dsm::solve::{cg, fire, lbfgs, newton, StopCriteria};
 use dsm::topology::LegacyModel;
 use dsm::Status;
+use dsm_capi::*;
 
 const SENTINEL: f64 = -12345.678;
 
@@ -1148,7 +1148,7 @@ fn prescribed_dofs_in_place_threads_and_the_legacy_global() {
     let mut res_l = DsmMinResult::default_for_test();
     // SAFETY: arrays of the stated lengths; locals.
     unsafe {
-        use dsm::ffi::*;
+        use dsm_capi::*;
         assert_eq!(
             dsm_legacy_minimize(
                 MIN_NEWTON,
@@ -1236,6 +1236,6 @@ impl ForTest for DsmMinResult {
 fn last_error_string() -> String {
     let mut buf = vec![0u8; 4096];
     // SAFETY: `buf` is writable for its length.
-    let n = unsafe { dsm::ffi::dsm_last_error_message(buf.as_mut_ptr().cast(), buf.len()) };
+    let n = unsafe { dsm_capi::dsm_last_error_message(buf.as_mut_ptr().cast(), buf.len()) };
     String::from_utf8_lossy(&buf[..n.min(buf.len() - 1)]).into_owned()
 }

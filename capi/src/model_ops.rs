@@ -19,8 +19,8 @@ use super::handle::{hessian_method, DsmModel, Want};
 use super::minimize_api::{minimize_on, DsmMinOptions, DsmMinResult};
 use super::problem_api::check_ndof_len;
 use super::{out_ptr, slice_in, slice_out, write_out};
-use crate::error::{check_finite, Result};
-use crate::problem::Problem;
+use dsm::error::{check_finite, Result};
+use dsm::problem::Problem;
 
 /// `DSM_HESSIAN_FASTEST`, the method of every legacy Hessian call.
 pub(crate) const HESSIAN_FASTEST: i32 = 0;

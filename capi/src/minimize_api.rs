@@ -10,10 +10,10 @@ use super::model_api::handle;
 use super::model_ops;
 use super::problem_api::{check_ndof, finite, finite_out, problem_ref, DsmProblem};
 use super::{guard, out_ptr, read_opt, slice_in, slice_out, write_out, DsmModel};
-use crate::error::{DsmError, Result, Status};
-use crate::problem::Problem;
-use crate::solve::fire::FireOptions;
-use crate::solve::{cg, fire, lbfgs, newton, MinResult, StopCriteria, StopReason};
+use dsm::error::{DsmError, Result, Status};
+use dsm::problem::Problem;
+use dsm::solve::fire::FireOptions;
+use dsm::solve::{cg, fire, lbfgs, newton, MinResult, StopCriteria, StopReason};
 
 /// Minimizer codes of `dsm_minimize` (`DSM_MIN_*` in `dsm.h`).
 pub const MIN_LBFGS: i32 = 0;

@@ -9,10 +9,10 @@ use std::f64::consts::PI;
 use std::ptr;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use dsm::ffi::*;
 use dsm::mesh::cylinder;
 use dsm::topology::{hinge_angle, network_at_rest, Topology};
 use dsm::Status;
+use dsm_capi::*;
 
 /// Legacy `init` arrays (1-based, column-major, one type per element) for
 /// `mesh`'s rest state, with the kernel constants `ks`, `kb` expressed as the

@@ -15,9 +15,9 @@
 use super::handle::{check_base, DsmModel};
 use super::model_api::handle;
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
-use crate::error::{DsmError, Result, Status};
-use crate::problem::{Indenter, Problem};
-use crate::solve::Objective;
+use dsm::error::{DsmError, Result, Status};
+use dsm::problem::{Indenter, Problem};
+use dsm::solve::Objective;
 
 /// An opaque scene for the C ABI: a model plus fixed DOFs, prescribed values,
 /// point forces and an optional spherical indenter.

@@ -9,10 +9,10 @@
 use super::minimize_api::nonneg;
 use super::problem_api::{check_ndof, finite, finite_out, problem_ref, DsmProblem};
 use super::{guard, out_ptr, read_opt, slice_in, slice_out, write_out};
-use crate::error::{DsmError, Result, Status};
-use crate::path::{neb, saddle, string, PathOptimizer, PathResult};
-use crate::solve::fire::FireOptions;
-use crate::solve::Objective;
+use dsm::error::{DsmError, Result, Status};
+use dsm::path::{neb, saddle, string, PathOptimizer, PathResult};
+use dsm::solve::fire::FireOptions;
+use dsm::solve::Objective;
 
 /// Path optimizer codes of `DsmPathOptions::optimizer` (`DSM_PATH_*` in `dsm.h`).
 pub const PATH_FIRE: i32 = 0;
@@ -245,7 +245,7 @@ unsafe fn path_on(
         ));
     };
     let mut full = Vec::new();
-    crate::error::reserve(&mut full, "the output images", total)?;
+    dsm::error::reserve(&mut full, "the output images", total)?;
     for y in &r.images {
         full.extend(p.expand(y)?);
     }

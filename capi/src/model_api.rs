@@ -7,8 +7,8 @@
 use super::handle::{DsmModel, Want};
 use super::model_ops;
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
-use crate::error::{try_copy, DsmError, Result, Status};
-use crate::network::LegacyArrays;
+use dsm::error::{try_copy, DsmError, Result, Status};
+use dsm::network::LegacyArrays;
 
 /// Copies the legacy `init` arrays from C pointers (shared with `dsm_legacy_init`).
 ///
@@ -34,7 +34,7 @@ pub(crate) unsafe fn read_legacy(
     nnode: i64,
 ) -> Result<LegacyArrays> {
     // Every size is checked before any caller memory is touched.
-    crate::network::check_legacy_sizes(
+    dsm::network::check_legacy_sizes(
         blist_rows, blist_cols, dlist_rows, dlist_cols, ns, nr0, nb, nphi0, nnode,
     )?;
     // Cannot overflow: check_legacy_sizes bounded the row counts.

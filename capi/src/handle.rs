@@ -3,11 +3,11 @@
 
 use std::sync::{Arc, Mutex, OnceLock};
 
-use crate::error::{DsmError, Result, Status};
-use crate::model::Model;
-use crate::network::LegacyArrays;
-use crate::sparse::{SparseHessian, SparsePattern};
-use crate::term::HessianMethod;
+use dsm::error::{DsmError, Result, Status};
+use dsm::model::Model;
+use dsm::network::LegacyArrays;
+use dsm::sparse::{SparseHessian, SparsePattern};
+use dsm::term::HessianMethod;
 
 /// An opaque, immutable model for the C ABI. `Send + Sync`: any number of
 /// threads may evaluate the same handle at once.

@@ -8,8 +8,8 @@
 use std::ptr;
 use std::sync::Mutex;
 
-use dsm::ffi::*;
 use dsm::Status;
+use dsm_capi::*;
 
 /// The legacy global is one per process: tests that touch it take this lock.
 static GLOBAL: Mutex<()> = Mutex::new(());

@@ -1,4 +1,7 @@
-//! The C ABI declared in `include/dsm.h` (the only module with `unsafe`).
+//! The C ABI declared in `include/dsm.h`, over the safe library `dsm`: the
+//! workspace's only crate with `unsafe` (each block says why it is sound).
+//! Built as `libdsm_capi.{so,a}`, installed by `make install` as
+//! `libdsm.so` and `libdsm.a`.
 //!
 //! Three families of calls (plus the per-element kernels `dsm_element_*`):
 //! - handle-based calls (`dsm_model_*`): an opaque [`DsmModel`] built from
@@ -31,7 +34,6 @@
 //! matrices `ndof x ndof` column-major. Sparse outputs take an explicit
 //! `index_base` (0 or 1). Inputs and outputs must not overlap.
 
-#![allow(unsafe_code)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
 mod element_api;
@@ -45,7 +47,7 @@ mod path_api;
 mod problem_api;
 mod topology;
 
-// The C ABI is flat (`dsm::ffi::dsm_*`, as in `include/dsm.h`); the modules
+// The C ABI is flat (`dsm_capi::dsm_*`, as in `include/dsm.h`); the modules
 // that implement it, and their helpers, are private.
 pub use element_api::*;
 pub use error::*;
@@ -60,7 +62,7 @@ use std::cell::{Cell, RefCell};
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::Once;
 
-use crate::error::{DsmError, Result, Status};
+use dsm::error::{DsmError, Result, Status};
 pub use handle::DsmModel;
 
 thread_local! {
@@ -268,7 +270,7 @@ mod tests {
         let out = std::process::Command::new(std::env::current_exe().unwrap())
             .args([
                 "--exact",
-                "ffi::tests::panic_child",
+                "tests::panic_child",
                 "--nocapture",
                 "--test-threads=1",
             ])
@@ -291,7 +293,7 @@ mod tests {
             .unwrap_or_else(|| panic!("no message in {stdout}"));
         let line = stdout[at..].lines().next().unwrap();
         assert!(
-            line.starts_with("last error: internal error (Rust panic at src/ffi/mod.rs:")
+            line.starts_with("last error: internal error (Rust panic at capi/src/lib.rs:")
                 && line.ends_with(": inside-boom); please report it"),
             "{line}"
         );

@@ -3,9 +3,9 @@
 //! `plugins/lammps/` calls per angle / dihedral). See `include/dsm.h`.
 
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
-use crate::error::Result;
-use crate::shell::element::{energy_gradient, ElementKind};
-use crate::shell::Koiter;
+use dsm::error::Result;
+use dsm::shell::element::{energy_gradient, ElementKind};
+use dsm::shell::Koiter;
 
 /// Shared body of the four calls: reads the arrays, evaluates, writes on success.
 ///
@@ -32,14 +32,14 @@ unsafe fn element(
     // the reads below must not exceed them either: refuse wrong lengths first.
     for (name, len) in [("rest", nrest), ("x", nx)] {
         if len != ndof {
-            return Err(crate::error::DsmError::shape(format!(
+            return Err(dsm::error::DsmError::shape(format!(
                 "{name}: a {} element needs {ndof} coordinates, got {len}",
                 kind.name()
             )));
         }
     }
     if ngradient != 0 && ngradient != ndof {
-        return Err(crate::error::DsmError::shape(format!(
+        return Err(dsm::error::DsmError::shape(format!(
             "gradient: a {} element has {ndof} gradient entries, got {ngradient} (0: energy only)",
             kind.name()
         )));

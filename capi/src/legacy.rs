@@ -19,7 +19,7 @@ use super::handle::DsmModel;
 use super::minimize_api::{DsmMinOptions, DsmMinResult};
 use super::model_api::read_legacy;
 use super::model_ops::{self, HESSIAN_FASTEST};
-use crate::error::{DsmError, Result, Status};
+use dsm::error::{DsmError, Result, Status};
 
 /// The legacy `comphdiff` step (`eps0 = 1d-5` in the thesis).
 pub const COMPHDIFF_EPS: f64 = 1e-5;
@@ -95,7 +95,7 @@ fn threads_from_env() -> Result<usize> {
         Ok(v) => v.trim().parse::<usize>().map_err(|_| {
             DsmError::invalid(format!(
                 "{NUM_THREADS_VAR} = '{}' is not a thread count (a non-negative integer; 0 = all cores)",
-                crate::limits::echo(&v)
+                dsm::limits::echo(&v)
             ))
         })?,
         Err(std::env::VarError::NotUnicode(_)) => {
@@ -104,7 +104,7 @@ fn threads_from_env() -> Result<usize> {
             )))
         }
     };
-    let (n, warning) = crate::limits::thread_count(requested);
+    let (n, warning) = dsm::limits::thread_count(requested);
     if let Some(w) = warning {
         eprintln!("dsm: warning: {NUM_THREADS_VAR}: {w}");
     }

@@ -1,4 +1,4 @@
-//! Keeps `include/dsm.h` in sync with the `extern "C"` functions in `src/ffi`.
+//! Keeps `include/dsm.h` in sync with the `extern "C"` functions in `capi/src`.
 //!
 //! The header is hand-written (so every pointer argument carries its shape,
 //! index base and storage order in a comment). This test parses both sides
@@ -151,15 +151,16 @@ fn parse_rust(text: &str) -> BTreeMap<String, Sig> {
     out
 }
 
+/// The repository root (this crate is `capi/` in it).
 fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap()
 }
 
 #[test]
 fn header_matches_extern_c_functions() {
     let header = parse_header(&fs::read_to_string(root().join("include/dsm.h")).unwrap());
     let mut rust = BTreeMap::new();
-    for entry in fs::read_dir(root().join("src/ffi")).unwrap() {
+    for entry in fs::read_dir(root().join("capi/src")).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "rs") {
             rust.extend(parse_rust(&fs::read_to_string(&path).unwrap()));
@@ -174,7 +175,7 @@ fn header_matches_extern_c_functions() {
     let rn: Vec<_> = rust.keys().collect();
     assert_eq!(
         hn, rn,
-        "function names differ between include/dsm.h and src/ffi"
+        "function names differ between include/dsm.h and capi/src"
     );
     for (name, sig) in &rust {
         assert_eq!(
@@ -221,7 +222,7 @@ fn status_macros_match_the_rust_enum() {
         let value: i32 = line.split_whitespace().nth(2).unwrap().parse().unwrap();
         assert_eq!(value, status.code(), "{name}");
         // SAFETY: dsm_status_name returns a static NUL-terminated string.
-        let spelled = unsafe { CStr::from_ptr(dsm::ffi::dsm_status_name(value)) };
+        let spelled = unsafe { CStr::from_ptr(dsm_capi::dsm_status_name(value)) };
         assert_eq!(spelled.to_str().unwrap(), name);
     }
 }
@@ -289,7 +290,7 @@ fn parse_rust_structs(text: &str) -> BTreeMap<String, Vec<(String, String)>> {
 
 /// The files that hold the `#[repr(C)]` structs: the minimizer and path APIs.
 fn solver_api_sources() -> String {
-    ["src/ffi/minimize_api.rs", "src/ffi/path_api.rs"]
+    ["capi/src/minimize_api.rs", "capi/src/path_api.rs"]
         .iter()
         .map(|f| fs::read_to_string(root().join(f)).unwrap())
         .collect()
@@ -312,7 +313,7 @@ fn c_structs_match_repr_c_rust_structs() {
     );
     assert_eq!(
         header, rust,
-        "struct fields differ between dsm.h and src/ffi/minimize_api.rs, path_api.rs"
+        "struct fields differ between dsm.h and capi/src/minimize_api.rs, path_api.rs"
     );
     // the parsers notice a difference
     let h = parse_header_structs("typedef struct A { double x; size_t n; } A;");
@@ -333,8 +334,8 @@ fn macro_value(text: &str, name: &str) -> i32 {
 
 #[test]
 fn solver_codes_match_the_rust_constants() {
-    use dsm::ffi::*;
     use dsm::solve::StopReason::*;
+    use dsm_capi::*;
     let text = fs::read_to_string(root().join("include/dsm.h")).unwrap();
     for (name, v) in [
         ("DSM_MIN_LBFGS", MIN_LBFGS),
