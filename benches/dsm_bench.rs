@@ -724,37 +724,36 @@ impl Lammps {
 /// Writes the scene (evaluation point, one type per element) as a LAMMPS
 /// data file `dir/scene.data` through `dsm::io::lammps` (what `dsm lammps-data` writes).
 fn write_lammps_data(scene: &Scene, dir: &Path) -> bool {
-    let model = dsm::topology::LegacyModel {
-        nnode: scene.nnode,
-        coordinates: scene.x.clone(),
-        blist: scene
-            .bonds
-            .iter()
-            .enumerate()
-            .map(|(e, &[i, j])| [i as i32 + 1, j as i32 + 1, e as i32 + 1])
-            .collect(),
-        dlist: scene
-            .hinges
-            .iter()
-            .enumerate()
-            .map(|(e, h)| {
-                [
-                    h[0] as i32 + 1,
-                    h[1] as i32 + 1,
-                    h[2] as i32 + 1,
-                    h[3] as i32 + 1,
-                    e as i32 + 1,
-                ]
-            })
-            .collect(),
-        s: vec![scene.s; scene.bonds.len()],
-        r0: scene.r0.clone(),
-        b: vec![scene.b; scene.hinges.len()],
-        phi0: scene.phi0.clone(),
-        triangles: Vec::new(),
-        node_sets: Vec::new(),
-        flipped: 0,
-    };
+    let blist: Vec<[i32; 3]> = scene
+        .bonds
+        .iter()
+        .enumerate()
+        .map(|(e, &[i, j])| [i as i32 + 1, j as i32 + 1, e as i32 + 1])
+        .collect();
+    let dlist: Vec<[i32; 5]> = scene
+        .hinges
+        .iter()
+        .enumerate()
+        .map(|(e, h)| {
+            [
+                h[0] as i32 + 1,
+                h[1] as i32 + 1,
+                h[2] as i32 + 1,
+                h[3] as i32 + 1,
+                e as i32 + 1,
+            ]
+        })
+        .collect();
+    let arrays = dsm::network::LegacyArrays::from_rows(
+        scene.nnode,
+        &blist,
+        &dlist,
+        vec![scene.s; scene.bonds.len()],
+        scene.r0.clone(),
+        vec![scene.b; scene.hinges.len()],
+        scene.phi0.clone(),
+    );
+    let model = dsm::topology::LegacyModel::new(arrays, scene.x.clone());
     std::fs::create_dir_all(dir).is_ok()
         && std::fs::write(
             dir.join("scene.data"),

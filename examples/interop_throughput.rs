@@ -55,8 +55,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "| {} | {:.1} | {t_parse:.1} | {t_build:.1} | {t_data:.1} | {t_vtu:.1} | {} | {} |",
             m.triangles.len(),
             text.len() as f64 / 1e6,
-            legacy.blist.len(),
-            legacy.dlist.len()
+            legacy.arrays.blist_rows,
+            legacy.arrays.dlist_rows
         );
     }
     Ok(())

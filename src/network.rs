@@ -73,10 +73,10 @@ impl DihedralTerm {
 
 /// The legacy `init` arguments, owned: the one owned form of them (the C ABI
 /// copies the caller's arrays into it, [`crate::topology::LegacyModel::arrays`]
-/// builds it from a mesh, the tests construct it directly). 1-based ids,
+/// holds it for a mesh, the tests construct it directly). 1-based ids,
 /// column-major lists, exactly as Fortran passes them; [`LegacyArrays::input`]
 /// borrows it as the [`LegacyInput`] that validates and builds.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct LegacyArrays {
     /// Bond list, `blist_rows x blist_cols` column-major.
     pub blist: Vec<i32>,
@@ -103,6 +103,31 @@ pub struct LegacyArrays {
 }
 
 impl LegacyArrays {
+    /// The arrays from bond rows `(node1, node2, type)` and dihedral rows
+    /// `(n1, n2, n3, n4, type)` (1-based, as Fortran), stored column-major.
+    pub fn from_rows(
+        nnode: usize,
+        blist: &[[i32; 3]],
+        dlist: &[[i32; 5]],
+        s: Vec<f64>,
+        r0: Vec<f64>,
+        b: Vec<f64>,
+        phi0: Vec<f64>,
+    ) -> Self {
+        LegacyArrays {
+            blist: column_major(blist),
+            blist_rows: blist.len(),
+            blist_cols: 3,
+            dlist: column_major(dlist),
+            dlist_rows: dlist.len(),
+            dlist_cols: 5,
+            s,
+            r0,
+            b,
+            phi0,
+            nnode: nnode as i64,
+        }
+    }
     /// Borrows the arrays as a [`LegacyInput`].
     pub fn input(&self) -> LegacyInput<'_> {
         LegacyInput {
@@ -119,6 +144,15 @@ impl LegacyArrays {
             nnode: self.nnode,
         }
     }
+}
+
+/// `rows` as Fortran stores them: column-major `rows.len() x N`.
+fn column_major<const N: usize>(rows: &[[i32; N]]) -> Vec<i32> {
+    let mut out = Vec::with_capacity(rows.len() * N);
+    for c in 0..N {
+        out.extend(rows.iter().map(|r| r[c]));
+    }
+    out
 }
 
 /// The arguments of the legacy Fortran `init`, as the caller passed them.

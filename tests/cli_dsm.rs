@@ -49,8 +49,12 @@ fn pipeline_from_inp_to_lammps_and_vtk() {
     assert!(stderr(&o).contains("Poisson ratio is 1/3"));
     let legacy = dsm::io::legacy_text::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
     // S = E t = 100, B = E t^3 / (12 (1 - nu^2)) = 1 / (12 * 0.9375)
-    assert!(legacy.s.iter().all(|&v| (v - 100.0).abs() < 1e-12));
-    assert!(legacy.b.iter().all(|&v| (v - 1.0 / 11.25).abs() < 1e-15));
+    assert!(legacy.arrays.s.iter().all(|&v| (v - 100.0).abs() < 1e-12));
+    assert!(legacy
+        .arrays
+        .b
+        .iter()
+        .all(|&v| (v - 1.0 / 11.25).abs() < 1e-15));
     assert_eq!(
         legacy
             .node_sets
@@ -84,12 +88,12 @@ fn pipeline_from_inp_to_lammps_and_vtk() {
     let back =
         dsm::io::lammps::from_data_str(&std::fs::read_to_string(&datafile).unwrap()).unwrap();
     assert_eq!(
-        (back.blist.clone(), back.dlist.clone()),
-        (legacy.blist.clone(), legacy.dlist.clone())
+        (back.arrays.blist.clone(), back.arrays.dlist.clone()),
+        (legacy.arrays.blist.clone(), legacy.arrays.dlist.clone())
     );
     assert_eq!(
-        (back.r0.clone(), back.phi0.clone()),
-        (legacy.r0.clone(), legacy.phi0.clone())
+        (back.arrays.r0.clone(), back.arrays.phi0.clone()),
+        (legacy.arrays.r0.clone(), legacy.arrays.phi0.clone())
     );
     let sc = std::fs::read_to_string(&script).unwrap();
     assert!(sc.contains("group          LEFT id 1 4\n"), "{sc}");

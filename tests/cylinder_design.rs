@@ -152,14 +152,14 @@ fn element_parameters_match_the_closed_form() {
     let (s, b) = element_parameters(&cyl, &vec![t0; ntri]).unwrap();
     let s_closed = y * t0;
     let b_closed = y * t0.powi(3) / (12.0 * (1.0 - NU * NU));
-    for (k, (&si, &li)) in s.iter().zip(&cyl.legacy.s).enumerate() {
+    for (k, (&si, &li)) in s.iter().zip(&cyl.legacy.arrays.s).enumerate() {
         assert!(
             (si - li).abs() <= 1e-12 * li,
             "bond {k}: {si} vs scene {li}"
         );
         assert!((si - s_closed).abs() <= 1e-12 * s_closed);
     }
-    for (k, (&bi, &li)) in b.iter().zip(&cyl.legacy.b).enumerate() {
+    for (k, (&bi, &li)) in b.iter().zip(&cyl.legacy.arrays.b).enumerate() {
         assert!(
             (bi - li).abs() <= 1e-12 * li,
             "dihedral {k}: {bi} vs scene {li}"
@@ -184,12 +184,12 @@ fn element_parameters_match_the_closed_form() {
         assert!(!tris.is_empty() && tris.len() <= 2);
         tris.iter().map(|&k| t[k]).sum::<f64>() / tris.len() as f64
     };
-    for row in &cyl.legacy.blist {
+    for row in cyl.legacy.bond_rows() {
         let tb = mean_over(row[0] as usize - 1, row[1] as usize - 1);
         let k = row[2] as usize - 1;
         assert!((s[k] - y * tb).abs() <= 1e-12 * s[k]);
     }
-    for row in &cyl.legacy.dlist {
+    for row in cyl.legacy.dihedral_rows() {
         let th = mean_over(row[1] as usize - 1, row[2] as usize - 1);
         let k = row[4] as usize - 1;
         let closed = y * th.powi(3) / (12.0 * (1.0 - NU * NU));

@@ -38,8 +38,8 @@ fn plate_fixture_with_sets_continuations_and_ignored_keywords() {
     let legacy =
         dsm::topology::build_legacy(&tri.points, &tri.triangles, 1.0, 1.0, &Default::default())
             .unwrap();
-    assert_eq!(legacy.blist.len(), 9);
-    assert_eq!(legacy.dlist.len(), 3);
+    assert_eq!(legacy.arrays.blist_rows, 9);
+    assert_eq!(legacy.arrays.dlist_rows, 3);
 }
 
 #[test]

@@ -176,7 +176,7 @@ fn check_data(text: &str) {
     if let Ok(m) = lammps::from_data_str(text) {
         assert!(m.to_model().is_ok());
         let again = lammps::from_data_str(&lammps::to_data_string(&m)).unwrap();
-        assert_eq!(again.blist, m.blist);
+        assert_eq!(again.arrays.blist, m.arrays.blist);
     }
 }
 

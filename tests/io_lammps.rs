@@ -35,19 +35,19 @@ fn energy_gradient(m: &LegacyModel, x: &[f64]) -> (f64, Vec<f64>) {
 #[test]
 fn data_file_round_trip_is_exact() {
     let m = displaced(&cap_model());
-    assert!(m.r0.len() > 1 && m.phi0.len() > 1);
+    assert!(m.arrays.r0.len() > 1 && m.arrays.phi0.len() > 1);
     let text = lammps::to_data_string(&m);
     let back = lammps::from_data_str(&text).unwrap();
     assert_eq!(back.coordinates, m.coordinates);
-    assert_eq!(back.blist, m.blist);
-    assert_eq!(back.dlist, m.dlist);
+    assert_eq!(back.arrays.blist, m.arrays.blist);
+    assert_eq!(back.arrays.dlist, m.arrays.dlist);
     assert_eq!(
-        (back.s.clone(), back.r0.clone()),
-        (m.s.clone(), m.r0.clone())
+        (back.arrays.s.clone(), back.arrays.r0.clone()),
+        (m.arrays.s.clone(), m.arrays.r0.clone())
     );
     assert_eq!(
-        (back.b.clone(), back.phi0.clone()),
-        (m.b.clone(), m.phi0.clone())
+        (back.arrays.b.clone(), back.arrays.phi0.clone()),
+        (m.arrays.b.clone(), m.arrays.phi0.clone())
     );
     // Without our exact comments, the LAMMPS coefficients alone reproduce the
     // energy to rounding (K = S sqrt(3)/4, d in degrees).
@@ -140,7 +140,7 @@ fn edit_first_row(text: &str, header: &str, f: impl Fn(Vec<&str>) -> String) -> 
 #[test]
 fn malformed_data_files_give_line_numbers() {
     let m = cap_model();
-    let n = m.nnode; // 37
+    let n = m.nnode(); // 37
     let good = lammps::to_data_string(&m);
     let atoms = format!("{n} atoms");
     let cases: Vec<(String, &str)> = vec![
@@ -223,7 +223,7 @@ fn malformed_data_files_give_line_numbers() {
 #[test]
 fn malformed_legacy_text_gives_line_numbers() {
     let m = cap_model();
-    assert_eq!((m.nnode, m.triangles.len()), (37, 54));
+    assert_eq!((m.nnode(), m.triangles.len()), (37, 54));
     let good = legacy_text::to_string(&m);
     let cases: Vec<(String, &str)> = vec![
         (

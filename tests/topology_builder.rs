@@ -66,18 +66,18 @@ fn counts_match_euler_and_wings_are_opposite() {
     let legacy = build(&mesh, &BuildOptions::default()).unwrap();
     let v = mesh.nnode();
     let f = mesh.triangles.len();
-    assert_eq!(legacy.blist.len(), v + f - 1);
-    assert_eq!(legacy.dlist.len(), v + f - 1 - 2 * (nx + ny));
-    for d in &legacy.dlist {
+    assert_eq!(legacy.arrays.blist_rows, v + f - 1);
+    assert_eq!(legacy.arrays.dlist_rows, v + f - 1 - 2 * (nx + ny));
+    for d in legacy.dihedral_rows() {
         // the wings are not on the shared edge and the four nodes are distinct
         let mut ids = d[..4].to_vec();
         ids.sort();
         ids.dedup();
         assert_eq!(ids.len(), 4, "{d:?}");
         // flat rest: phi0 = 0 (phi = pi on a flat hinge in kernel order)
-        assert!(legacy.phi0[d[4] as usize - 1].abs() < 1e-12);
+        assert!(legacy.arrays.phi0[d[4] as usize - 1].abs() < 1e-12);
     }
-    for bnd in &legacy.blist {
+    for bnd in legacy.bond_rows() {
         assert!(1 <= bnd[0] && bnd[0] < bnd[1] && bnd[1] as usize <= v);
     }
 }
@@ -93,16 +93,16 @@ fn merging_types_on_an_equilateral_sheet() {
         ..Default::default()
     };
     let legacy = build(&mesh, &opts).unwrap();
-    assert_eq!(legacy.r0.len(), 1);
-    assert_eq!(legacy.phi0.len(), 1);
-    assert!((legacy.r0[0] - 0.5).abs() < 1e-12);
+    assert_eq!(legacy.arrays.r0.len(), 1);
+    assert_eq!(legacy.arrays.phi0.len(), 1);
+    assert!((legacy.arrays.r0[0] - 0.5).abs() < 1e-12);
     let model = legacy.to_model().unwrap();
     assert!(model.energy(&legacy.coordinates).unwrap().abs() < 1e-14);
     // the regular (right-triangle) mesh has two lengths: a and a sqrt(2)
     let reg = dsm::mesh::rectangle_regular(3, 3, 3.0, 3.0);
     let legacy = build(&reg, &opts).unwrap();
-    assert_eq!(legacy.r0.len(), 2);
-    assert!((legacy.r0[1] - 2f64.sqrt()).abs() < 1e-12);
+    assert_eq!(legacy.arrays.r0.len(), 2);
+    assert!((legacy.arrays.r0[1] - 2f64.sqrt()).abs() < 1e-12);
 }
 
 fn two_triangles() -> TriMesh {
@@ -185,8 +185,8 @@ fn reorient_recovers_the_consistent_mesh() {
     assert!(build(&bad, &BuildOptions::default()).is_err());
     let fixed = build(&bad, &opts).unwrap();
     assert_eq!(fixed.flipped, flips.len());
-    assert_eq!(fixed.blist, reference.blist);
-    assert_eq!(fixed.dlist.len(), reference.dlist.len());
+    assert_eq!(fixed.arrays.blist, reference.arrays.blist);
+    assert_eq!(fixed.arrays.dlist_rows, reference.arrays.dlist_rows);
     let model = fixed.to_model().unwrap();
     assert!(model.energy(&fixed.coordinates).unwrap().abs() < 1e-12);
 }

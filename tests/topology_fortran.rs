@@ -174,7 +174,12 @@ fn fortran_program_builds_topology_and_calls_init_compev() {
     .unwrap();
     assert_eq!(
         lines[0],
-        format!("A_sizes {} {} {}", a.blist.len(), a.dlist.len(), a.s.len())
+        format!(
+            "A_sizes {} {} {}",
+            a.arrays.blist_rows,
+            a.arrays.dlist_rows,
+            a.arrays.s.len()
+        )
     );
     compare("A", &lines, &a);
     let bad = lines.iter().find(|l| l.starts_with("A_bad")).unwrap();

@@ -93,7 +93,7 @@ fn bending_ratio(mesh: &TriMesh, r: f64, d: f64) -> f64 {
         &BuildOptions::default(),
     )
     .unwrap();
-    for p in &mut legacy.phi0 {
+    for p in &mut legacy.arrays.phi0 {
         *p = 0.0; // flat rest shape: the mesh as given is the bent state
     }
     let model = legacy.to_model().unwrap();

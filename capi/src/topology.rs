@@ -126,7 +126,8 @@ pub unsafe extern "C" fn dsm_build_topology_sizes(
         ];
         // SAFETY: pointer contract forwarded from the caller.
         let m = unsafe { build(tri, ntri, x, nx, None, r0_tol, phi0_tol, reorient)? };
-        let sizes = [m.blist.len(), m.r0.len(), m.dlist.len(), m.phi0.len()];
+        let a = &m.arrays;
+        let sizes = [a.blist_rows, a.r0.len(), a.dlist_rows, a.phi0.len()];
         for (p, v) in outs.into_iter().zip(sizes) {
             // SAFETY: checked by `out_ptr`.
             unsafe { write_out(p, v) };
@@ -186,14 +187,14 @@ pub unsafe extern "C" fn dsm_build_topology(
         };
         // SAFETY: pointer contract forwarded from the caller.
         let m = unsafe { build(tri, ntri, x, nx, material, r0_tol, phi0_tol, reorient)? };
-        let (bl, dl) = (m.blist_column_major(), m.dlist_column_major());
+        let a = &m.arrays;
         let want = [
-            ("blist", nblist, bl.len()),
-            ("dlist", ndlist, dl.len()),
-            ("S", ns, m.s.len()),
-            ("r0_", nr0, m.r0.len()),
-            ("B", nb, m.b.len()),
-            ("phi0_", nphi0, m.phi0.len()),
+            ("blist", nblist, a.blist.len()),
+            ("dlist", ndlist, a.dlist.len()),
+            ("S", ns, a.s.len()),
+            ("r0_", nr0, a.r0.len()),
+            ("B", nb, a.b.len()),
+            ("phi0_", nphi0, a.phi0.len()),
         ];
         for (name, got, need) in want {
             if got != need {
@@ -203,12 +204,12 @@ pub unsafe extern "C" fn dsm_build_topology(
             }
         }
         // Lengths checked above: every copy succeeds.
-        outs.0.copy_from_slice(&bl);
-        outs.1.copy_from_slice(&dl);
-        outs.2.copy_from_slice(&m.s);
-        outs.3.copy_from_slice(&m.r0);
-        outs.4.copy_from_slice(&m.b);
-        outs.5.copy_from_slice(&m.phi0);
+        outs.0.copy_from_slice(&a.blist);
+        outs.1.copy_from_slice(&a.dlist);
+        outs.2.copy_from_slice(&a.s);
+        outs.3.copy_from_slice(&a.r0);
+        outs.4.copy_from_slice(&a.b);
+        outs.5.copy_from_slice(&a.phi0);
         Ok(())
     })
 }
@@ -260,7 +261,15 @@ mod tests {
             ..Default::default()
         };
         let reference = build_legacy(&mesh.points, &mesh.triangles, s_ref, b_ref, &opts).unwrap();
-        assert_eq!(sz, [reference.blist.len(), 1, reference.dlist.len(), 1]);
+        assert_eq!(
+            sz,
+            [
+                reference.arrays.blist_rows,
+                1,
+                reference.arrays.dlist_rows,
+                1
+            ]
+        );
         let mut bl = vec![0i32; 3 * sz[0]];
         let mut dl = vec![0i32; 5 * sz[2]];
         let (mut s, mut r0, mut b, mut phi0) = (
@@ -297,8 +306,9 @@ mod tests {
             )
         };
         assert_eq!(st, 0, "{}", crate::error::last_error_string());
-        assert_eq!(bl, reference.blist_column_major());
-        assert_eq!(dl, reference.dlist_column_major());
+        let reference = reference.arrays;
+        assert_eq!(bl, reference.blist);
+        assert_eq!(dl, reference.dlist);
         assert_eq!(
             (s, r0, b, phi0),
             (reference.s, reference.r0, reference.b, reference.phi0)

@@ -59,26 +59,26 @@ fn cap(rings: usize, r: f64, alpha: f64, t: f64) -> CapFixture {
 }
 
 fn new_model(lm: &LegacyModel) -> *mut DsmModel {
-    let (bl, dl) = (lm.blist_column_major(), lm.dlist_column_major());
+    let (bl, dl) = (&lm.arrays.blist, &lm.arrays.dlist);
     let mut m = ptr::null_mut();
     // SAFETY: live Vecs of the stated lengths; `m` a local.
     let st = unsafe {
         dsm_model_new_legacy(
             bl.as_ptr(),
-            lm.blist.len(),
+            lm.arrays.blist_rows,
             3,
             dl.as_ptr(),
-            lm.dlist.len(),
+            lm.arrays.dlist_rows,
             5,
-            lm.s.as_ptr(),
-            lm.s.len(),
-            lm.r0.as_ptr(),
-            lm.r0.len(),
-            lm.b.as_ptr(),
-            lm.b.len(),
-            lm.phi0.as_ptr(),
-            lm.phi0.len(),
-            lm.nnode as i64,
+            lm.arrays.s.as_ptr(),
+            lm.arrays.s.len(),
+            lm.arrays.r0.as_ptr(),
+            lm.arrays.r0.len(),
+            lm.arrays.b.as_ptr(),
+            lm.arrays.b.len(),
+            lm.arrays.phi0.as_ptr(),
+            lm.arrays.phi0.len(),
+            lm.arrays.nnode,
             &mut m,
         )
     };
@@ -1143,7 +1143,7 @@ fn prescribed_dofs_in_place_threads_and_the_legacy_global() {
         grad_max: 1e-6,
         ..opt
     };
-    let (bl, dl) = (lm.blist_column_major(), lm.dlist_column_major());
+    let (bl, dl) = (&lm.arrays.blist, &lm.arrays.dlist);
     let mut out_l = vec![SENTINEL; n];
     let mut res_l = DsmMinResult::default_for_test();
     // SAFETY: arrays of the stated lengths; locals.
@@ -1163,20 +1163,20 @@ fn prescribed_dofs_in_place_threads_and_the_legacy_global() {
         assert!(out_l.iter().all(|&v| v == SENTINEL));
         let st = dsm_legacy_init(
             bl.as_ptr(),
-            lm.blist.len(),
+            lm.arrays.blist_rows,
             3,
             dl.as_ptr(),
-            lm.dlist.len(),
+            lm.arrays.dlist_rows,
             5,
-            lm.s.as_ptr(),
-            lm.s.len(),
-            lm.r0.as_ptr(),
-            lm.r0.len(),
-            lm.b.as_ptr(),
-            lm.b.len(),
-            lm.phi0.as_ptr(),
-            lm.phi0.len(),
-            lm.nnode as i64,
+            lm.arrays.s.as_ptr(),
+            lm.arrays.s.len(),
+            lm.arrays.r0.as_ptr(),
+            lm.arrays.r0.len(),
+            lm.arrays.b.as_ptr(),
+            lm.arrays.b.len(),
+            lm.arrays.phi0.as_ptr(),
+            lm.arrays.phi0.len(),
+            lm.arrays.nnode,
         );
         assert_eq!(st, 0);
         assert_eq!(

@@ -25,6 +25,7 @@ use std::fmt::Write as _;
 use super::{parse_f64, parse_i64};
 use crate::error::{DsmError, Result};
 use crate::kernels::{bond, dihedral};
+use crate::network::LegacyArrays;
 use crate::topology::LegacyModel;
 
 /// Writes `model` as a LAMMPS data file (`atom_style molecular`).
@@ -35,12 +36,13 @@ pub fn to_data_string(model: &LegacyModel) -> String {
         "LAMMPS data file written by dsm {}: legacy spring network (bond harmonic, dihedral fourier)\n",
         env!("CARGO_PKG_VERSION")
     );
-    let _ = writeln!(s, "{} atoms", model.nnode);
+    let a = &model.arrays;
+    let _ = writeln!(s, "{} atoms", model.nnode());
     let _ = writeln!(s, "1 atom types");
-    let _ = writeln!(s, "{} bonds", model.blist.len());
-    let _ = writeln!(s, "{} bond types", model.s.len());
-    let _ = writeln!(s, "{} dihedrals", model.dlist.len());
-    let _ = writeln!(s, "{} dihedral types\n", model.b.len());
+    let _ = writeln!(s, "{} bonds", a.blist_rows);
+    let _ = writeln!(s, "{} bond types", a.s.len());
+    let _ = writeln!(s, "{} dihedrals", a.dlist_rows);
+    let _ = writeln!(s, "{} dihedral types\n", a.b.len());
     let (lo, hi) = bounding_box(&model.coordinates);
     let extent = (0..3).map(|d| hi[d] - lo[d]).fold(0.0, f64::max);
     let margin = if extent > 0.0 { 0.05 * extent } else { 1.0 };
@@ -54,7 +56,7 @@ pub fn to_data_string(model: &LegacyModel) -> String {
     }
     let _ = writeln!(s, "\nMasses\n\n1 1\n");
     let _ = writeln!(s, "Bond Coeffs # harmonic\n");
-    for (t, (&sv, &r0)) in model.s.iter().zip(&model.r0).enumerate() {
+    for (t, (&sv, &r0)) in a.s.iter().zip(&a.r0).enumerate() {
         let _ = writeln!(
             s,
             "{} {:e} {:e} # S = {sv:e}",
@@ -64,7 +66,7 @@ pub fn to_data_string(model: &LegacyModel) -> String {
         );
     }
     let _ = writeln!(s, "\nDihedral Coeffs # fourier\n");
-    for (t, (&b, &p)) in model.b.iter().zip(&model.phi0).enumerate() {
+    for (t, (&b, &p)) in a.b.iter().zip(&a.phi0).enumerate() {
         let _ = writeln!(
             s,
             "{} 1 {:e} 1 {:e} # B = {b:e} phi0 = {p:e}",
@@ -77,15 +79,15 @@ pub fn to_data_string(model: &LegacyModel) -> String {
     for (i, p) in model.coordinates.chunks(3).enumerate() {
         let _ = writeln!(s, "{} 1 1 {:e} {:e} {:e}", i + 1, p[0], p[1], p[2]);
     }
-    if !model.blist.is_empty() {
+    if a.blist_rows > 0 {
         let _ = writeln!(s, "\nBonds\n");
-        for (k, r) in model.blist.iter().enumerate() {
+        for (k, r) in model.bond_rows().enumerate() {
             let _ = writeln!(s, "{} {} {} {}", k + 1, r[2], r[0], r[1]);
         }
     }
-    if !model.dlist.is_empty() {
+    if a.dlist_rows > 0 {
         let _ = writeln!(s, "\nDihedrals\n");
-        for (k, r) in model.dlist.iter().enumerate() {
+        for (k, r) in model.dihedral_rows().enumerate() {
             let _ = writeln!(s, "{} {} {} {} {} {}", k + 1, r[4], r[0], r[1], r[2], r[3]);
         }
     }
@@ -283,19 +285,16 @@ pub fn from_data_str(text: &str) -> Result<LegacyModel> {
     }
     let bcoef: Vec<(f64, f64)> = collect(bcoef, "coefficients of bond type")?;
     let dcoef: Vec<(f64, f64)> = collect(dcoef, "coefficients of dihedral type")?;
-    let m = LegacyModel {
-        nnode: atoms.len(),
-        coordinates,
-        blist: collect(bonds, "bond")?,
-        dlist: collect(dihedrals, "dihedral")?,
-        s: bcoef.iter().map(|c| c.0).collect(),
-        r0: bcoef.iter().map(|c| c.1).collect(),
-        b: dcoef.iter().map(|c| c.0).collect(),
-        phi0: dcoef.iter().map(|c| c.1).collect(),
-        triangles: Vec::new(),
-        node_sets: Vec::new(),
-        flipped: 0,
-    };
+    let arrays = LegacyArrays::from_rows(
+        atoms.len(),
+        &collect(bonds, "bond")?,
+        &collect(dihedrals, "dihedral")?,
+        bcoef.iter().map(|c| c.0).collect(),
+        bcoef.iter().map(|c| c.1).collect(),
+        dcoef.iter().map(|c| c.0).collect(),
+        dcoef.iter().map(|c| c.1).collect(),
+    );
+    let m = LegacyModel::new(arrays, coordinates);
     m.to_model()?;
     Ok(m)
 }

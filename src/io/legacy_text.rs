@@ -21,6 +21,7 @@ use std::fmt::Write as _;
 
 use super::{parse_f64, parse_i64};
 use crate::error::{DsmError, Result};
+use crate::network::LegacyArrays;
 use crate::topology::LegacyModel;
 
 /// The required first line.
@@ -34,25 +35,26 @@ pub fn to_string(model: &LegacyModel) -> String {
         s,
         "# init arrays: E = sum ks (r - r0)^2 + sum kb (1 + cos(phi - phi0)), ks = S sqrt(3)/4, kb = 2 B / sqrt(3)"
     );
-    let _ = writeln!(s, "nnode {}", model.nnode);
+    let arrays = &model.arrays;
+    let _ = writeln!(s, "nnode {}", model.nnode());
     let _ = writeln!(s, "coordinates");
     for p in model.coordinates.chunks(3) {
         let _ = writeln!(s, "{:e} {:e} {:e}", p[0], p[1], p[2]);
     }
-    let _ = writeln!(s, "bond_types {}", model.s.len());
-    for (a, b) in model.s.iter().zip(&model.r0) {
+    let _ = writeln!(s, "bond_types {}", arrays.s.len());
+    for (a, b) in arrays.s.iter().zip(&arrays.r0) {
         let _ = writeln!(s, "{a:e} {b:e}");
     }
-    let _ = writeln!(s, "dihedral_types {}", model.b.len());
-    for (a, b) in model.b.iter().zip(&model.phi0) {
+    let _ = writeln!(s, "dihedral_types {}", arrays.b.len());
+    for (a, b) in arrays.b.iter().zip(&arrays.phi0) {
         let _ = writeln!(s, "{a:e} {b:e}");
     }
-    let _ = writeln!(s, "bonds {}", model.blist.len());
-    for r in &model.blist {
+    let _ = writeln!(s, "bonds {}", arrays.blist_rows);
+    for r in model.bond_rows() {
         let _ = writeln!(s, "{} {} {}", r[0], r[1], r[2]);
     }
-    let _ = writeln!(s, "dihedrals {}", model.dlist.len());
-    for r in &model.dlist {
+    let _ = writeln!(s, "dihedrals {}", arrays.dlist_rows);
+    for r in model.dihedral_rows() {
         let _ = writeln!(s, "{} {} {} {} {}", r[0], r[1], r[2], r[3], r[4]);
     }
     if !model.triangles.is_empty() {
@@ -94,19 +96,12 @@ pub fn from_str(text: &str) -> Result<LegacyModel> {
         return Err(DsmError::invalid(format!("line {l}: expected 'nnode N'")));
     }
     let nnode = count(f[1], l, "nnode")?;
-    let mut m = LegacyModel {
-        nnode,
-        coordinates: Vec::new(),
-        blist: Vec::new(),
-        dlist: Vec::new(),
-        s: Vec::new(),
-        r0: Vec::new(),
-        b: Vec::new(),
-        phi0: Vec::new(),
-        triangles: Vec::new(),
-        node_sets: Vec::new(),
-        flipped: 0,
-    };
+    let mut coordinates = Vec::new();
+    let (mut blist, mut dlist) = (Vec::new(), Vec::new());
+    let mut bond_types: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let mut dihedral_types: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let mut triangles = Vec::new();
+    let mut node_sets: Vec<(String, Vec<usize>)> = Vec::new();
     let mut seen: Vec<&str> = Vec::new();
     while let Some((l, f)) = lines.next() {
         let name = f[0];
@@ -117,7 +112,7 @@ pub fn from_str(text: &str) -> Result<LegacyModel> {
                 )));
             }
             let set = f[1].to_uppercase();
-            if m.node_sets.iter().any(|(n, _)| *n == set) {
+            if node_sets.iter().any(|(n, _)| *n == set) {
                 return Err(DsmError::invalid(format!(
                     "line {l}: node set {set} appears twice"
                 )));
@@ -138,7 +133,7 @@ pub fn from_str(text: &str) -> Result<LegacyModel> {
                 }
                 ids.push(v as usize - 1);
             }
-            m.node_sets.push((set, ids));
+            node_sets.push((set, ids));
             continue;
         }
         if seen.contains(&name) {
@@ -176,19 +171,19 @@ pub fn from_str(text: &str) -> Result<LegacyModel> {
             match name {
                 "coordinates" => {
                     for t in &rf {
-                        m.coordinates.push(parse_f64(t, rl, "coordinate")?);
+                        coordinates.push(parse_f64(t, rl, "coordinate")?);
                     }
                 }
                 "bond_types" => {
-                    m.s.push(parse_f64(rf[0], rl, "S")?);
-                    m.r0.push(parse_f64(rf[1], rl, "r0")?);
+                    bond_types.0.push(parse_f64(rf[0], rl, "S")?);
+                    bond_types.1.push(parse_f64(rf[1], rl, "r0")?);
                 }
                 "dihedral_types" => {
-                    m.b.push(parse_f64(rf[0], rl, "B")?);
-                    m.phi0.push(parse_f64(rf[1], rl, "phi0")?);
+                    dihedral_types.0.push(parse_f64(rf[0], rl, "B")?);
+                    dihedral_types.1.push(parse_f64(rf[1], rl, "phi0")?);
                 }
-                "bonds" => m.blist.push(ints::<3>(&rf, rl)?),
-                "dihedrals" => m.dlist.push(ints::<5>(&rf, rl)?),
+                "bonds" => blist.push(ints::<3>(&rf, rl)?),
+                "dihedrals" => dlist.push(ints::<5>(&rf, rl)?),
                 _ => {
                     let t = ints::<3>(&rf, rl)?;
                     let mut tri = [0usize; 3];
@@ -206,7 +201,7 @@ pub fn from_str(text: &str) -> Result<LegacyModel> {
                             t[0], t[1], t[2]
                         )));
                     }
-                    m.triangles.push(tri);
+                    triangles.push(tri);
                 }
             }
         }
@@ -214,6 +209,20 @@ pub fn from_str(text: &str) -> Result<LegacyModel> {
     if !seen.contains(&"coordinates") {
         return Err(DsmError::invalid("the file has no 'coordinates' section"));
     }
+    let arrays = LegacyArrays::from_rows(
+        nnode,
+        &blist,
+        &dlist,
+        bond_types.0,
+        bond_types.1,
+        dihedral_types.0,
+        dihedral_types.1,
+    );
+    let m = LegacyModel {
+        triangles,
+        node_sets,
+        ..LegacyModel::new(arrays, coordinates)
+    };
     m.to_model()?; // validates ids and types exactly as init would
     Ok(m)
 }

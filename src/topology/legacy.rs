@@ -77,25 +77,19 @@ pub struct BuildOptions {
     pub degenerate_tolerance: f64,
 }
 
-/// The arguments of the legacy `init`, built from a mesh (ids 1-based, as Fortran).
+/// The arguments of the legacy `init` built from a mesh (ids 1-based, as
+/// Fortran), with the mesh they came from: the [`LegacyArrays`] (their one
+/// owned form) plus rest coordinates, triangles and node sets.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LegacyModel {
-    /// Number of nodes (`ndof = 3 nnode`).
-    pub nnode: usize,
+    /// The `init` arrays: column-major `blist` (`nbond x 3`, rows
+    /// `(node1, node2, type)`), `dlist` (`ndihedral x 5`, rows
+    /// `(wing1, edge1, edge2, wing2, type)`, kernel order), `S` and `r0_` per
+    /// bond type, `B` (`kb = 2 B / sqrt(3)`) and `phi0_` (radians in
+    /// `(-pi, pi]`, `phi_rest - pi`) per dihedral type, and `nnode`.
+    pub arrays: LegacyArrays,
     /// Rest coordinates, node-major `x[3 i + d]` (0-based `i`), length `3 nnode`.
     pub coordinates: Vec<f64>,
-    /// Bond rows `(node1, node2, type)`, 1-based.
-    pub blist: Vec<[i32; 3]>,
-    /// Dihedral rows `(wing1, edge1, edge2, wing2, type)`, 1-based, kernel order.
-    pub dlist: Vec<[i32; 5]>,
-    /// `S` per bond type (2-D Young's modulus).
-    pub s: Vec<f64>,
-    /// `r0_` per bond type (rest length).
-    pub r0: Vec<f64>,
-    /// `B` per dihedral type (bending parameter, `kb = 2 B / sqrt(3)`).
-    pub b: Vec<f64>,
-    /// `phi0_` per dihedral type, radians in `(-pi, pi]` (`phi_rest - pi`).
-    pub phi0: Vec<f64>,
     /// The mesh's triangles, 0-based, consistently oriented (after any
     /// re-orientation); empty when the model was read from a file without them.
     pub triangles: Vec<[usize; 3]>,
@@ -108,43 +102,43 @@ pub struct LegacyModel {
 }
 
 impl LegacyModel {
-    /// `blist` as Fortran stores it: column-major `nbond x 3`.
-    pub fn blist_column_major(&self) -> Vec<i32> {
-        column_major(&self.blist)
-    }
-    /// `dlist` as Fortran stores it: column-major `ndihedral x 5`.
-    pub fn dlist_column_major(&self) -> Vec<i32> {
-        column_major(&self.dlist)
-    }
-    /// The `init` arguments in their one owned form (column-major lists).
-    pub fn arrays(&self) -> LegacyArrays {
-        LegacyArrays {
-            blist: self.blist_column_major(),
-            blist_rows: self.blist.len(),
-            blist_cols: 3,
-            dlist: self.dlist_column_major(),
-            dlist_rows: self.dlist.len(),
-            dlist_cols: 5,
-            s: self.s.clone(),
-            r0: self.r0.clone(),
-            b: self.b.clone(),
-            phi0: self.phi0.clone(),
-            nnode: self.nnode as i64,
+    /// A model of `arrays` at rest coordinates `coordinates`, without
+    /// triangles or node sets (as read from a file that has none).
+    pub fn new(arrays: LegacyArrays, coordinates: Vec<f64>) -> Self {
+        LegacyModel {
+            arrays,
+            coordinates,
+            triangles: Vec::new(),
+            node_sets: Vec::new(),
+            flipped: 0,
         }
+    }
+    /// Number of nodes (`ndof = 3 nnode`).
+    pub fn nnode(&self) -> usize {
+        self.arrays.nnode as usize
+    }
+    /// Bond rows `(node1, node2, type)`, 1-based, in `blist` order.
+    pub fn bond_rows(&self) -> impl ExactSizeIterator<Item = [i32; 3]> + '_ {
+        rows(&self.arrays.blist, self.arrays.blist_rows)
+    }
+    /// Dihedral rows `(wing1, edge1, edge2, wing2, type)`, 1-based, kernel
+    /// order, in `dlist` order.
+    pub fn dihedral_rows(&self) -> impl ExactSizeIterator<Item = [i32; 5]> + '_ {
+        rows(&self.arrays.dlist, self.arrays.dlist_rows)
     }
     /// Builds the model exactly as the legacy `init` would (through
     /// [`LegacyInput`](crate::network::LegacyInput)).
     pub fn to_model(&self) -> Result<Model> {
-        self.arrays().input().build()
+        self.arrays.input().build()
     }
 }
 
-fn column_major<const N: usize>(rows: &[[i32; N]]) -> Vec<i32> {
-    let mut out = Vec::with_capacity(rows.len() * N);
-    for c in 0..N {
-        out.extend(rows.iter().map(|r| r[c]));
-    }
-    out
+/// The rows of the column-major `nrows x N` list `list` (its first `N` columns).
+fn rows<const N: usize>(
+    list: &[i32],
+    nrows: usize,
+) -> impl ExactSizeIterator<Item = [i32; N]> + '_ {
+    (0..nrows).map(move |r| std::array::from_fn(|c| list[c * nrows + r]))
 }
 
 /// Assigns types to `values`: with `tol = None` one type per value; otherwise
@@ -244,25 +238,29 @@ pub fn build_legacy(
     let (btype, r0_types) = assign_types(&r0, options.r0_tolerance);
     let (dtype, phi0_types) = assign_types(&phi0, options.phi0_tolerance);
     let id = |n: usize| n as i32 + 1;
+    let blist: Vec<[i32; 3]> = topo
+        .edges
+        .iter()
+        .zip(&btype)
+        .map(|(&[i, j], &t)| [id(i), id(j), t])
+        .collect();
+    let dlist: Vec<[i32; 5]> = topo
+        .hinges
+        .iter()
+        .zip(&dtype)
+        .map(|(h, &t)| [id(h[0]), id(h[1]), id(h[2]), id(h[3]), t])
+        .collect();
     Ok(LegacyModel {
-        nnode: points.len(),
+        arrays: LegacyArrays::from_rows(
+            points.len(),
+            &blist,
+            &dlist,
+            vec![s; r0_types.len()],
+            r0_types,
+            vec![b; phi0_types.len()],
+            phi0_types,
+        ),
         coordinates: x,
-        blist: topo
-            .edges
-            .iter()
-            .zip(&btype)
-            .map(|(&[i, j], &t)| [id(i), id(j), t])
-            .collect(),
-        dlist: topo
-            .hinges
-            .iter()
-            .zip(&dtype)
-            .map(|(h, &t)| [id(h[0]), id(h[1]), id(h[2]), id(h[3]), t])
-            .collect(),
-        s: vec![s; r0_types.len()],
-        r0: r0_types,
-        b: vec![b; phi0_types.len()],
-        phi0: phi0_types,
         triangles: tris,
         node_sets: Vec::new(),
         flipped,

@@ -241,12 +241,12 @@ fn run(cmd: Command) -> Result<()> {
             eprintln!(
                 "dsm: {} nodes, {} triangles -> {} bonds ({} types), {} dihedrals ({} types); \
                  S = {s:e}, B = {b:e}{}; wrote {}",
-                legacy.nnode,
+                legacy.nnode(),
                 legacy.triangles.len(),
-                legacy.blist.len(),
-                legacy.r0.len(),
-                legacy.dlist.len(),
-                legacy.phi0.len(),
+                legacy.arrays.blist_rows,
+                legacy.arrays.r0.len(),
+                legacy.arrays.dlist_rows,
+                legacy.arrays.phi0.len(),
                 if legacy.flipped > 0 {
                     format!("; re-oriented {} triangles", legacy.flipped)
                 } else {
@@ -339,7 +339,7 @@ fn run(cmd: Command) -> Result<()> {
                 }
                 let rest = &legacy.coordinates;
                 let x = match &coords {
-                    Some(c) => dsm::io::read_coords(c, legacy.nnode)?,
+                    Some(c) => dsm::io::read_coords(c, legacy.nnode())?,
                     None => rest.clone(),
                 };
                 let model = legacy.to_model()?;

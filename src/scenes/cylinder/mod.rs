@@ -376,17 +376,17 @@ impl Cylinder {
     pub fn set_model(&mut self, params: Option<(Vec<f64>, Vec<f64>)>) -> Result<()> {
         let mut lm = self.legacy.clone();
         if let Some((s, b)) = params {
-            if s.len() != lm.s.len() || b.len() != lm.b.len() {
+            if s.len() != lm.arrays.s.len() || b.len() != lm.arrays.b.len() {
                 return Err(DsmError::shape(format!(
                     "per-element parameters: {} S and {} B given, the mesh has {} bonds and {} dihedrals",
                     s.len(),
                     b.len(),
-                    lm.s.len(),
-                    lm.b.len()
+                    lm.arrays.s.len(),
+                    lm.arrays.b.len()
                 )));
             }
-            lm.s = s;
-            lm.b = b;
+            lm.arrays.s = s;
+            lm.arrays.b = b;
         }
         let mut model = lm.to_model()?;
         model.set_threads(self.scene.threads)?;

@@ -82,7 +82,7 @@ pub fn element_parameters(cyl: &Cylinder, thickness: &[f64]) -> Result<(Vec<f64>
         )));
     }
     let lm = &cyl.legacy;
-    if lm.s.len() != lm.blist.len() || lm.b.len() != lm.dlist.len() {
+    if lm.arrays.s.len() != lm.arrays.blist_rows || lm.arrays.b.len() != lm.arrays.dlist_rows {
         return Err(DsmError::invalid(
             "the cylinder's network shares element types; per-element parameters need one type per element",
         ));
@@ -96,12 +96,12 @@ pub fn element_parameters(cyl: &Cylinder, thickness: &[f64]) -> Result<(Vec<f64>
         })?;
         Ok(tris.iter().map(|&k| thickness[k]).sum::<f64>() / tris.len() as f64)
     };
-    let mut s = vec![0.0; lm.s.len()];
-    for row in &lm.blist {
+    let mut s = vec![0.0; lm.arrays.s.len()];
+    for row in lm.bond_rows() {
         s[(row[2] - 1) as usize] = y * mean_t(row[0], row[1])?;
     }
-    let mut b = vec![0.0; lm.b.len()];
-    for row in &lm.dlist {
+    let mut b = vec![0.0; lm.arrays.b.len()];
+    for row in lm.dihedral_rows() {
         let t = mean_t(row[1], row[2])?;
         b[(row[4] - 1) as usize] = y * t.powi(3) / (12.0 * (1.0 - NU * NU));
     }
