@@ -113,9 +113,10 @@ impl LegacyModel {
             flipped: 0,
         }
     }
-    /// Number of nodes (`ndof = 3 nnode`).
+    /// Number of nodes (`ndof = 3 nnode`); 0 when `arrays.nnode` was set
+    /// negative by hand (such arrays fail [`LegacyModel::to_model`]).
     pub fn nnode(&self) -> usize {
-        self.arrays.nnode as usize
+        usize::try_from(self.arrays.nnode).unwrap_or(0)
     }
     /// Bond rows `(node1, node2, type)`, 1-based, in `blist` order.
     pub fn bond_rows(&self) -> impl ExactSizeIterator<Item = [i32; 3]> + '_ {
