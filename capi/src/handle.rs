@@ -280,6 +280,18 @@ impl DsmModel {
     }
 }
 
+/// Borrows a handle pointer.
+///
+/// # Safety
+/// `m` must be NULL or a pointer returned by `dsm_model_new_legacy` and not yet freed.
+pub(crate) unsafe fn handle<'a>(m: *const DsmModel) -> Result<&'a DsmModel> {
+    if m.is_null() {
+        return Err(DsmError::new(Status::NullPointer, "model is NULL"));
+    }
+    // SAFETY: non-NULL, and the caller guarantees a live handle from `dsm_model_new_legacy`.
+    Ok(unsafe { &*m })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -16,7 +16,7 @@ use std::sync::{Arc, RwLock};
 
 use super::guard;
 use super::handle::DsmModel;
-use super::minimize_api::{DsmMinOptions, DsmMinResult};
+use super::minimize::{DsmMinOptions, DsmMinResult};
 use super::model_api::read_legacy;
 use super::model_ops::{self, HESSIAN_FASTEST};
 use dsm::error::{DsmError, Result, Status};

@@ -15,9 +15,11 @@
 //! Files: `model_api` (handles) and `legacy` (the global model) find their
 //! model and run the body the two share in `model_ops`; `problem_api`
 //! (scenes), `minimize_api` (minimizers) and `path_api` (NEB, string, saddle
-//! check) are the three solver APIs; `element_api`, `topology` and `error`
-//! (last-error text, status names) the rest; `handle` is the model behind
-//! `DsmModel *`.
+//! check) are the three solver APIs; `minimize` holds the minimizers' codes,
+//! C structs and the body the handle, scene and global calls share;
+//! `element_api`, `topology` and `error` (last-error text, status names) the
+//! rest; `handle` is the model behind `DsmModel *` (and `handle()`, which
+//! borrows one).
 //!
 //! Rules every entry point follows:
 //! - it returns a stable [`Status`] code (`0` = success);
@@ -40,6 +42,7 @@ mod element_api;
 mod error;
 mod handle;
 mod legacy;
+mod minimize;
 mod minimize_api;
 mod model_api;
 mod model_ops;
@@ -52,6 +55,9 @@ mod topology;
 pub use element_api::*;
 pub use error::*;
 pub use legacy::*;
+pub use minimize::{
+    stop_reason_code, DsmMinOptions, DsmMinResult, MIN_CG, MIN_FIRE, MIN_LBFGS, MIN_NEWTON,
+};
 pub use minimize_api::*;
 pub use model_api::*;
 pub use path_api::*;

@@ -4,10 +4,10 @@
 //! the two share (`model_ops.rs`), so both give the same status and message for
 //! the same mistake.
 
-use super::handle::{DsmModel, Want};
+use super::handle::{handle, DsmModel, Want};
 use super::model_ops;
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
-use dsm::error::{try_copy, DsmError, Result, Status};
+use dsm::error::{try_copy, Result};
 use dsm::network::LegacyArrays;
 
 /// Copies the legacy `init` arrays from C pointers (shared with `dsm_legacy_init`).
@@ -57,18 +57,6 @@ pub(crate) unsafe fn read_legacy(
         }
     };
     Ok(arrays)
-}
-
-/// Borrows a handle pointer.
-///
-/// # Safety
-/// `m` must be NULL or a pointer returned by `dsm_model_new_legacy` and not yet freed.
-pub(crate) unsafe fn handle<'a>(m: *const DsmModel) -> Result<&'a DsmModel> {
-    if m.is_null() {
-        return Err(DsmError::new(Status::NullPointer, "model is NULL"));
-    }
-    // SAFETY: non-NULL, and the caller guarantees a live handle from `dsm_model_new_legacy`.
-    Ok(unsafe { &*m })
 }
 
 /// Builds a model from the legacy `init` arrays; `*out` is set only on success.

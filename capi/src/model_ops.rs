@@ -16,7 +16,7 @@
 //! and of the Fortran module that sits on these calls.
 
 use super::handle::{hessian_method, DsmModel, Want};
-use super::minimize_api::{minimize_on, DsmMinOptions, DsmMinResult};
+use super::minimize::{minimize_on, DsmMinOptions, DsmMinResult};
 use super::problem_api::check_ndof_len;
 use super::{out_ptr, slice_in, slice_out, write_out};
 use dsm::error::{check_finite, Result};

@@ -6,7 +6,7 @@
 //! last image are the fixed end states. Not converging within the limits is a
 //! success (`converged == 0`).
 
-use super::minimize_api::nonneg;
+use super::minimize::nonneg;
 use super::problem_api::{check_ndof, finite, finite_out, problem_ref, DsmProblem};
 use super::{guard, out_ptr, read_opt, slice_in, slice_out, write_out};
 use dsm::error::{DsmError, Result, Status};

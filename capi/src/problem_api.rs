@@ -12,8 +12,7 @@
 //! (`x0[5] = NaN is not finite (0-based index)`); the minimizers and paths
 //! (`minimize_api.rs`, `path_api.rs`) use these checks too.
 
-use super::handle::{check_base, DsmModel};
-use super::model_api::handle;
+use super::handle::{check_base, handle, DsmModel};
 use super::{guard, out_ptr, slice_in, slice_out, write_out};
 use dsm::error::{DsmError, Result, Status};
 use dsm::problem::{Indenter, Problem};

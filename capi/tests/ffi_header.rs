@@ -290,7 +290,7 @@ fn parse_rust_structs(text: &str) -> BTreeMap<String, Vec<(String, String)>> {
 
 /// The files that hold the `#[repr(C)]` structs: the minimizer and path APIs.
 fn solver_api_sources() -> String {
-    ["capi/src/minimize_api.rs", "capi/src/path_api.rs"]
+    ["capi/src/minimize.rs", "capi/src/path_api.rs"]
         .iter()
         .map(|f| fs::read_to_string(root().join(f)).unwrap())
         .collect()
@@ -313,7 +313,7 @@ fn c_structs_match_repr_c_rust_structs() {
     );
     assert_eq!(
         header, rust,
-        "struct fields differ between dsm.h and capi/src/minimize_api.rs, path_api.rs"
+        "struct fields differ between dsm.h and capi/src/minimize.rs, path_api.rs"
     );
     // the parsers notice a difference
     let h = parse_header_structs("typedef struct A { double x; size_t n; } A;");

@@ -1,5 +1,5 @@
 //! Scenes, minimizers, NEB/string and the saddle check through the C ABI
-//! (`capi/src/{problem,minimize,path}_api.rs`), called as a C program would,
+//! (`capi/src/{problem,minimize,path}_api.rs`, `capi/src/minimize.rs`), called as a C program would,
 //! on legacy networks (bonds + dihedrals from `build_legacy`) of a spherical cap.
 //!
 //! Oracles:
