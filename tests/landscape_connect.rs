@@ -880,3 +880,89 @@ fn a_barrier_within_the_first_interval_is_found_beside_the_end() {
     assert!((db.transition_states()[0].energy_r - barrier).abs() < 1e-10);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// [`Analytic`] on the curved valley whose distances to states near the
+/// middle minimum C = (0, 0) count tenfold, so the gap search never
+/// prefers a pair with C, and every saddle search is cut to one iteration
+/// (none converges).
+struct FarFromMiddle<'a>(Analytic<'a>);
+
+impl dsm::landscape::connect::System for FarFromMiddle<'_> {
+    fn objective(&self) -> &dyn Objective {
+        self.0.objective()
+    }
+    fn relax(&self, x: &[f64]) -> dsm::Result<dsm::landscape::connect::Relaxed> {
+        self.0.relax(x)
+    }
+    fn align(&self, r: &[f64], x: &[f64]) -> dsm::Result<(f64, Vec<f64>)> {
+        let (d, y) = self.0.align(r, x)?;
+        let near = |p: &[f64]| p[0].hypot(p[1]) < 0.5;
+        Ok((if near(r) || near(x) { 10.0 * d } else { d }, y))
+    }
+    fn describe(&self, x: &[f64], e: f64) -> dsm::Result<Minimum> {
+        self.0.describe(x, e)
+    }
+    fn energy_r(&self, e: f64) -> f64 {
+        self.0.energy_r(e)
+    }
+    fn tolerances(&self) -> dsm::landscape::connect::Tolerances {
+        self.0.tolerances()
+    }
+    fn band_images(&self) -> usize {
+        self.0.band_images()
+    }
+    fn push_off(&self) -> f64 {
+        self.0.push_off()
+    }
+}
+
+/// A band that dips into a known minimum of one end's component makes the
+/// pair through it the next attempt: on the curved valley, A = (−2, 2) and
+/// the middle minimum C = (0, 0) are joined by a hand-made row, B = (3,
+/// 4.5) is apart; the band A–B dips into C's basin (closed form: its dip
+/// relaxes to C). With `through_known` the second attempt is (C, B); without
+/// it, the gap search (which [`FarFromMiddle`] steers away from C) retries
+/// (A, B).
+#[test]
+fn a_band_through_a_known_minimum_pairs_it_with_the_far_end_next() {
+    let f = valley();
+    for through_known in [true, false] {
+        let sys = FarFromMiddle(Analytic::new(&f));
+        let dir = tmp_db(&format!("through{through_known}"));
+        let mut db = Database::open_or_create(&dir).unwrap();
+        let opt = ConnectOptions {
+            max_attempts: 2,
+            through_known,
+            search_minima: 0,
+            escape_modes: 0,
+            saddle: HybridOptions {
+                max_iterations: 1,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let (a, b, c) = {
+            let mut conn = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+            let (a, _) = conn.add_minimum(&[-2.1, 2.1]).unwrap().unwrap();
+            let (b, _) = conn.add_minimum(&[3.1, 4.4]).unwrap().unwrap();
+            let (c, _) = conn.add_minimum(&[0.1, 0.1]).unwrap().unwrap();
+            (a, b, c)
+        };
+        let e = db.minima()[a].energy_r;
+        db.add_transition_state(TransitionState::new(a, c, e + 1.0, e + 1.0))
+            .unwrap();
+        db.save().unwrap();
+        let mut conn = Connector::new(&sys, &mut db, opt, &Silent).unwrap();
+        let rep = conn.connect(a, b).unwrap();
+        let pairs: Vec<(usize, usize)> = rep.attempts.iter().map(|t| t.pair).collect();
+        let dip = &rep.attempts[0].band_minima;
+        assert!(
+            dip.iter().any(|m| m.minimum == Some(c) && !m.new),
+            "{dip:?}"
+        );
+        let second = if through_known { (c, b) } else { (a, b) };
+        assert_eq!(pairs, vec![(a, b), second], "{through_known}");
+        drop(conn);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -434,6 +434,42 @@ impl<'a> Connector<'a> {
             .map(|(m, _)| m)
     }
 
+    /// The pairs through known minima that attempt `rep` points at
+    /// ([`ConnectOptions::through_known`]), in the order its stepping stones
+    /// reached them.
+    ///
+    /// [`ConnectOptions::through_known`]: super::ConnectOptions::through_known
+    fn pairs_through_known(&self, rep: &AttemptReport) -> Vec<(usize, usize)> {
+        let (i, j) = rep.pair;
+        if self.db.connected(i, j) && i != j {
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        let known = rep
+            .band_minima
+            .iter()
+            .chain(&rep.search_minima)
+            .filter_map(|m| m.minimum);
+        for k in known {
+            let pair = if i == j {
+                // an escape out of i reached k's basin
+                (!self.db.connected(i, k)).then_some((i, k))
+            } else if k == i || k == j {
+                None
+            } else if self.db.connected(k, i) && !self.db.connected(k, j) {
+                Some((k, j))
+            } else if self.db.connected(k, j) && !self.db.connected(k, i) {
+                Some((i, k))
+            } else {
+                None
+            };
+            if let Some(p) = pair.filter(|p| !out.contains(p)) {
+                out.push(p);
+            }
+        }
+        out
+    }
+
     fn deadline(&self) -> Option<Instant> {
         self.opt
             .time_limit
@@ -459,6 +495,7 @@ impl<'a> Connector<'a> {
         self.check_id(a)?;
         self.check_id(b)?;
         let mut attempts = Vec::new();
+        let mut through: Vec<(usize, usize)> = Vec::new();
         let stop = loop {
             if self.db.connected(a, b) {
                 break Stop::Connected;
@@ -469,9 +506,16 @@ impl<'a> Connector<'a> {
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 break Stop::TimeLimit;
             }
+            through.retain(|&(i, j)| {
+                !self.db.connected(i, j) && self.tries(i, j) < self.opt.max_tries
+            });
             // bands first: an escape (several single-ended searches) only
             // once the gap search has no pair left to try
-            let rep = if let Some((i, j)) = self.next_gap(a, b)? {
+            let rep = if !through.is_empty() {
+                let (i, j) = through.remove(0);
+                let tries = self.tries(i, j);
+                self.attempt(i, j, tries)?
+            } else if let Some((i, j)) = self.next_gap(a, b)? {
                 let tries = self.tries(i, j);
                 self.attempt(i, j, tries)?
             } else if let Some(m) = self.escape_due(a, b) {
@@ -480,6 +524,13 @@ impl<'a> Connector<'a> {
                 break Stop::NoPair;
             };
             self.note_attempt(&format!("connect {a}-{b}"), &rep);
+            if self.opt.through_known {
+                for p in self.pairs_through_known(&rep) {
+                    if !through.contains(&p) {
+                        through.push(p);
+                    }
+                }
+            }
             attempts.push(rep);
         };
         Ok(PairReport {

@@ -37,6 +37,10 @@
 //!    new minima: stepping stones the gap search tries next;
 //! 6. record the attempt's [`Outcome`] in `attempts.csv` and save.
 //!
+//! After an attempt that leaves its pair apart, a stepping stone that
+//! relaxed to a known minimum of one end's component pairs that minimum
+//! with the other end for the next attempt ([`ConnectOptions::through_known`]).
+//!
 //! When the gap search has no pair left to try, a minimum of the two
 //! components being joined that has ended [`ConnectOptions::escape_after`]
 //! attempts without a transition state is escaped from, once
@@ -132,6 +136,20 @@ pub struct ConnectOptions {
     /// (measured on the cylinder at resolution 6: 60 s searches ending at
     /// index 0). Default true.
     pub band_joins: bool,
+    /// When an attempt on `(i, j)` leaves the pair apart and one of its
+    /// stepping stones (a band dip or a failed search's end) relaxes to a
+    /// known minimum `k` of `i`'s component (of `j`'s), the band passed
+    /// through `k`'s basin: `(k, j)` (`(i, k)`) is attempted next, before
+    /// the gap search's choice (NEWCONNECT's split at an intermediate
+    /// minimum). After an escape out of `m`, every known minimum its
+    /// searches' ends reach outside `m`'s component is paired with `m`.
+    /// Pairs already tried `max_tries` times are skipped. Kept in memory only
+    /// (a rerun goes back to the gap search). Measured on the A0 = 0.8
+    /// cylinder at resolution 3: the bands from the 1x7s to the 1x8s dip
+    /// into the 1x9 on almost every attempt, while the gap search keeps
+    /// choosing the nearer 1x7s; the band 1x9–1x8 joins in one attempt
+    /// (24 s). Default true.
+    pub through_known: bool,
     /// Wall-clock limit in seconds of one `connect` or
     /// `connect_unconnected` call (checked before each attempt). Default none.
     pub time_limit: Option<f64>,
@@ -149,6 +167,7 @@ impl Default for ConnectOptions {
             escape_modes: 2,
             escape_after: 2,
             band_joins: true,
+            through_known: true,
             time_limit: None,
         }
     }

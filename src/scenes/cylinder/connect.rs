@@ -157,6 +157,7 @@ pub fn engine_options(cyl: &Cylinder, s: &ConnectSettings) -> (SystemOptions, Co
         escape_modes: s.escape_modes,
         escape_after: s.max_tries,
         band_joins: s.band_joins,
+        through_known: true,
         time_limit: s.time_limit,
     };
     (system, connect)
