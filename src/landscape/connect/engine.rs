@@ -762,7 +762,7 @@ impl<'a> Connector<'a> {
         rep.band_converged = path.converged;
         let profile_r: Vec<f64> = path.energies.iter().map(|&e| sys.energy_r(e)).collect();
         if self.opt.band_joins {
-            if let Some(id) = self.band_join(i, j, &path.images, &path.energies)? {
+            if let Some(id) = self.band_join(i, j, &path.images, &path.energies, &profile_r)? {
                 return Ok(Outcome::BandJoin(id));
             }
         }
@@ -825,7 +825,8 @@ impl<'a> Connector<'a> {
         Ok(outcome_of(rep, self.db.connected(i, j)))
     }
 
-    /// Stores the relaxed band `images` (raw `energies`) between minima `i`
+    /// Stores the relaxed band `images` (raw `energies`, dimensionless
+    /// `profile_r`) between minima `i`
     /// and `j` as a band join when it is flat: its profile at the images and
     /// at the midpoints between consecutive images spans at most the
     /// duplicate energy tolerance. The highest sampled state is stored, with
@@ -838,15 +839,16 @@ impl<'a> Connector<'a> {
         j: usize,
         images: &[Vec<f64>],
         energies: &[f64],
+        profile_r: &[f64],
     ) -> Result<Option<usize>> {
         let sys = self.sys;
         let tol = sys.tolerances().energy_r;
-        let mut profile_r: Vec<f64> = energies.iter().map(|&e| sys.energy_r(e)).collect();
-        if !flat(&profile_r, tol) {
+        if !flat(profile_r, tol) {
             return Ok(None);
         }
         let top = (0..energies.len()).fold(0, |b, k| if energies[k] > energies[b] { k } else { b });
         let (mut top_energy, mut top_x) = (energies[top], images[top].clone());
+        let mut sampled = profile_r.to_vec();
         for w in images.windows(2) {
             let mid: Vec<f64> = w[0].iter().zip(&w[1]).map(|(a, b)| 0.5 * (a + b)).collect();
             let e = match sys.objective().value(&mid) {
@@ -855,8 +857,8 @@ impl<'a> Connector<'a> {
                 Err(e) if recoverable(&e) => return Ok(None),
                 Err(e) => return Err(e),
             };
-            profile_r.push(sys.energy_r(e));
-            if !flat(&profile_r, tol) {
+            sampled.push(sys.energy_r(e));
+            if !flat(&sampled, tol) {
                 return Ok(None);
             }
             if e > top_energy {
@@ -865,7 +867,7 @@ impl<'a> Connector<'a> {
         }
         let mut g = vec![0.0; top_x.len()];
         sys.objective().value_gradient(&top_x, &mut g)?;
-        let grad_max = g.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let grad_max = crate::path::refine::gmax(&g);
         let mut ts = TransitionState::new(i, j, sys.energy_r(top_energy), top_energy);
         ts.negative_eigenvalues = 0;
         ts.path_length = sys.path_length(&self.minima[i], &top_x, &self.minima[j])?;
